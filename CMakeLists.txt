@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.25)
+project(sleipnir VERSION 0.1.0 LANGUAGES C CXX)
+
+# sleipnir: GPS waypoint driving with stereo vision for an off-road vehicle.
+# One library target per code folder; dependencies point one way:
+#   core <- drivers, perception <- navigation <- control <- sim <- apps
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SLEIPNIR_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(SLEIPNIR_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SLEIPNIR_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(SLEIPNIR_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+add_library(sleipnir_warnings INTERFACE)
+target_compile_options(sleipnir_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports -Wrestrict false positives inside std::string concatenation (GCC bug 105329).
+  target_compile_options(sleipnir_warnings INTERFACE -Wno-restrict)
+endif()
+if(SLEIPNIR_WERROR)
+  target_compile_options(sleipnir_warnings INTERFACE -Werror)
+endif()
+
+include(cmake/Dependencies.cmake)
+include(cmake/SleipnirLibrary.cmake)
+
+add_compile_definitions(SLEIPNIR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_subdirectory(core)
+add_subdirectory(drivers)
+add_subdirectory(perception)
+add_subdirectory(navigation)
+add_subdirectory(control)
+add_subdirectory(sim)
+add_subdirectory(apps)
+
+if(SLEIPNIR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SLEIPNIR_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(SLEIPNIR_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,15 @@
+#pragma once
+// Each subcommand of the sleipnir program registers itself on the CLI11 app; main.cpp lists them.
+// A command's callback returns through `exit_code` so main can return it.
+
+#include <CLI/CLI.hpp>
+
+namespace sleipnir::apps {
+
+extern int exit_code;
+
+void register_route(CLI::App& app);
+void register_sim(CLI::App& app);
+void register_config(CLI::App& app);
+
+}  // namespace sleipnir::apps

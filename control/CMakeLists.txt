@@ -1,0 +1,1 @@
+sleipnir_add_library(control DEPENDS sleipnir::core sleipnir::navigation sleipnir::drivers)

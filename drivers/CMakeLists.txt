@@ -1,0 +1,1 @@
+sleipnir_add_library(drivers DEPENDS sleipnir::core PkgConfig::LIBSERIAL)

@@ -1,0 +1,1 @@
+sleipnir_add_library(perception DEPENDS sleipnir::core ${OpenCV_LIBS})

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs everything sleipnir needs to build, run and test, from Debian 12's archive only.
+# Idempotent: packages already present are left alone. Runs apt-get as root, or through sudo.
+set -euo pipefail
+
+packages=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config git
+  # libraries the code links
+  libeigen3-dev libopencv-dev libgeographiclib-dev libserial-dev libompl-dev
+  libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
+  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # independent peers the tests compare against (CAN logs, python-can, OpenCV from Python)
+  can-utils python3 python3-can python3-numpy python3-opencv python3-serial
+  # fuzzing (libFuzzer with sanitizers)
+  clang libclang-rt-14-dev
+)
+
+if [ "$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"

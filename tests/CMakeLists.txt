@@ -1,0 +1,23 @@
+# One GoogleTest executable per code folder: tests/<folder>/*_test.cpp -> <folder>_tests.
+add_library(sleipnir_test_support INTERFACE)
+target_include_directories(sleipnir_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
+foreach(folder core drivers perception navigation control sim apps)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
+  if(NOT test_sources)
+    continue()
+  endif()
+  set(target ${folder}_tests)
+  add_executable(${target} ${test_sources})
+  if(folder STREQUAL "apps")
+    target_link_libraries(${target} PRIVATE sleipnir::sim)
+    add_dependencies(${target} sleipnir)
+    target_compile_definitions(${target} PRIVATE SLEIPNIR_BINARY="$<TARGET_FILE:sleipnir>")
+  else()
+    target_link_libraries(${target} PRIVATE sleipnir::${folder})
+  endif()
+  target_link_libraries(${target} PRIVATE sleipnir_test_support GTest::gtest GTest::gmock GTest::gtest_main sleipnir_warnings)
+  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS ${folder})
+endforeach()

@@ -1,0 +1,91 @@
+#include "sleipnir/core/params.hpp"
+
+#include <gtest/gtest.h>
+
+namespace sleipnir::core {
+namespace {
+
+struct Inner {
+  int count = 3;
+  static const ParamTable<Inner>& params() {
+    static const auto t = ParamTable<Inner>().add("count", &Inner::count, "", 1, 10, "how many");
+    return t;
+  }
+};
+
+struct Opts {
+  double gain = 0.5;
+  bool enabled = true;
+  std::string mode = "fast";
+  Inner inner;
+  static const ParamTable<Opts>& params() {
+    static const auto t = ParamTable<Opts>()
+                              .add("gain", &Opts::gain, "1/s", 0.0, 2.0, "loop gain")
+                              .add("enabled", &Opts::enabled, "switch")
+                              .add("mode", &Opts::mode, "speed", {"fast", "slow"})
+                              .nest("inner", &Opts::inner);
+    return t;
+  }
+};
+
+std::string error_of(const std::string& yaml) {
+  try {
+    ConfigFile::parse(yaml, "test.yaml").section<Opts>("ctl");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Params, DefaultsWhenSectionAbsent) {
+  const auto o = ConfigFile::parse("other: {x: 1}\n", "t.yaml").section<Opts>("ctl");
+  EXPECT_DOUBLE_EQ(o.gain, 0.5);
+  EXPECT_TRUE(o.enabled);
+  EXPECT_EQ(o.inner.count, 3);
+}
+
+TEST(Params, OverridesNestedKeys) {
+  const auto o = ConfigFile::parse("ctl:\n  gain: 1.5\n  mode: slow\n  inner:\n    count: 7\n", "t.yaml").section<Opts>("ctl");
+  EXPECT_DOUBLE_EQ(o.gain, 1.5);
+  EXPECT_EQ(o.mode, "slow");
+  EXPECT_EQ(o.inner.count, 7);
+}
+
+TEST(Params, RefusesOutOfRangeWithKeyLineAndRange) {
+  EXPECT_EQ(error_of("ctl:\n  gain: 3\n"), "test.yaml:2: 'ctl.gain' = 3.0 1/s is out of range [0.0, 2.0]");
+}
+
+TEST(Params, RefusesUnknownKeyAndNamesKnownOnes) {
+  const auto e = error_of("ctl:\n  gian: 1\n");
+  EXPECT_NE(e.find("test.yaml:2: unknown parameter 'ctl.gian'"), std::string::npos) << e;
+  EXPECT_NE(e.find("gain"), std::string::npos);
+}
+
+TEST(Params, RefusesWrongTypesAndWords) {
+  EXPECT_NE(error_of("ctl:\n  gain: fast\n").find("'ctl.gain' = 'fast' is not a number"), std::string::npos);
+  EXPECT_NE(error_of("ctl:\n  mode: medium\n").find("is not one of: fast, slow"), std::string::npos);
+  EXPECT_NE(error_of("ctl:\n  inner:\n    count: 2.5\n").find("test.yaml:3: 'ctl.inner.count' must be a whole number"),
+            std::string::npos);
+}
+
+TEST(Params, SyntaxErrorNamesLine) {
+  try {
+    ConfigFile::parse("a: [1, 2\nb: 3\n", "bad.yaml");
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "bad.yaml");
+    EXPECT_FALSE(e.position().empty());
+  }
+}
+
+TEST(Params, DescribeListsEveryParameterWithUnitAndRange) {
+  const auto info = Opts::params().describe(Opts{});
+  ASSERT_EQ(info.size(), 4u);
+  EXPECT_EQ(info[0].key, "gain");
+  EXPECT_EQ(info[0].unit, "1/s");
+  EXPECT_EQ(info[0].range, "[0.0, 2.0]");
+  EXPECT_EQ(info[3].key, "inner.count");
+}
+
+}  // namespace
+}  // namespace sleipnir::core
