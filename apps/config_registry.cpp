@@ -1,5 +1,7 @@
 #include "config_registry.hpp"
 
+#include "stack_config.hpp"
+
 namespace sleipnir::apps {
 
 namespace {
@@ -13,6 +15,10 @@ void append(std::vector<core::ParamInfo>& out, const std::string& section) {
 std::vector<core::ParamInfo> all_parameters() {
   std::vector<core::ParamInfo> out;
   // Sections of config/*.yaml, in the order a person reads them. Add a line per options struct.
+  append<navigation::SpeedProfileOptions>(out, "navigation.speed_profile");
+  append<control::RouteFollowerOptions>(out, "control.route_follower");
+  append<sim::VehicleModelOptions>(out, "sim.vehicle");
+  append<sim::RouteTrialOptions>(out, "sim.trial");
   return out;
 }
 

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "sleipnir 0.1.0");
 
+  sleipnir::apps::register_route(app);
+  sleipnir::apps::register_sim(app);
   sleipnir::apps::register_config(app);
 
   try {

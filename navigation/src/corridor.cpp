@@ -101,13 +101,10 @@ GeodeticPoint Corridor::to_geodetic(const Eigen::Vector2d& enu_m) const {
 
 CorridorQuery Corridor::query(const Eigen::Vector2d& p) const {
   CorridorQuery q;
-  // Nearest centerline segment: the R-tree orders by exact point-segment distance; ties at a
-  // shared waypoint go to the lower segment index so that stations stay monotone.
   double best = std::numeric_limits<double>::infinity();
   const BPoint bp(p.x(), p.y());
-  for (auto it = index_->centerline.qbegin(bgi::nearest(bp, 2)); it != index_->centerline.qend(); ++it) {
-    const std::size_t i = it->second;
-    const SegmentHit h = hit_segment(points_[i], points_[i + 1], p);
+  // Ties (at a shared waypoint) go to the lower segment index so that stations stay monotone.
+  auto consider = [&](std::size_t i, const SegmentHit& h) {
     if (h.distance_m < best - 1e-9 || (std::abs(h.distance_m - best) <= 1e-9 && i < q.segment)) {
       best = h.distance_m;
       q.segment = i;
@@ -115,18 +112,36 @@ CorridorQuery Corridor::query(const Eigen::Vector2d& p) const {
       q.lateral_offset_m = h.side * h.distance_m;
       q.nearest_centerline_point = h.nearest;
     }
-  }
-  // Boundary: outside the union, the distance to it is the least distance to any band; inside,
-  // the largest depth into any band (a conservative bound on the distance to the union's edge).
-  double depth = half_width_m(q.segment) - best;
+  };
+  // The bands whose boxes hold the point: depth into each, and a first nearest centerline.
+  double depth = -std::numeric_limits<double>::infinity();
   for (auto it = index_->bands.qbegin(bgi::intersects(bp)); it != index_->bands.qend(); ++it) {
     const std::size_t i = it->second;
     const SegmentHit h = hit_segment(points_[i], points_[i + 1], p);
     depth = std::max(depth, half_width_m(i) - h.distance_m);
+    consider(i, h);
   }
+  if (std::isfinite(best)) {
+    // Any nearer centerline lies within `best` of the point: a small box query finds them all.
+    const BBox around(BPoint(p.x() - best, p.y() - best), BPoint(p.x() + best, p.y() + best));
+    for (auto it = index_->centerline.qbegin(bgi::intersects(around)); it != index_->centerline.qend(); ++it) {
+      const std::size_t i = it->second;
+      consider(i, hit_segment(points_[i], points_[i + 1], p));
+    }
+  } else {
+    for (auto it = index_->centerline.qbegin(bgi::nearest(bp, 1)); it != index_->centerline.qend(); ++it) {
+      const std::size_t n = it->second;
+      for (std::size_t i = n > 0 ? n - 1 : 0; i <= std::min(n + 1, segment_count() - 1); ++i) {
+        consider(i, hit_segment(points_[i], points_[i + 1], p));
+      }
+    }
+  }
+  // Inside, depth is the largest depth into any band (a conservative bound on the distance to the
+  // union's edge). Outside every band box, the distance to the corridor is the least distance to a
+  // band: the few nearest centerlines hold it.
+  depth = std::max(depth, half_width_m(q.segment) - best);
   if (depth < 0.0) {
-    // Outside every band that could hold it; a wider band farther away may still be nearer to its edge.
-    for (auto it = index_->centerline.qbegin(bgi::nearest(bp, 8)); it != index_->centerline.qend(); ++it) {
+    for (auto it = index_->centerline.qbegin(bgi::nearest(bp, 4)); it != index_->centerline.qend(); ++it) {
       const std::size_t i = it->second;
       depth = std::max(depth, half_width_m(i) - hit_segment(points_[i], points_[i + 1], p).distance_m);
     }
@@ -134,6 +149,14 @@ CorridorQuery Corridor::query(const Eigen::Vector2d& p) const {
   q.boundary_distance_m = depth;
   q.inside = depth >= 0.0;
   return q;
+}
+
+bool Corridor::contains(const Eigen::Vector2d& p) const {
+  for (auto it = index_->bands.qbegin(bgi::intersects(BPoint(p.x(), p.y()))); it != index_->bands.qend(); ++it) {
+    const std::size_t i = it->second;
+    if (hit_segment(points_[i], points_[i + 1], p).distance_m <= half_width_m(i)) return true;
+  }
+  return false;
 }
 
 CorridorQuery Corridor::query_near_station(const Eigen::Vector2d& p, double min_station_m, double max_station_m) const {

@@ -124,6 +124,7 @@ TEST(Corridor, IndexAgreesWithBruteForceOnRace2004) {
     }
     ASSERT_NEAR(std::abs(q.lateral_offset_m), best, 1e-6) << "point " << k;
     ASSERT_EQ(q.inside, depth >= 0.0) << "point " << k;
+    ASSERT_EQ(c.contains(p), depth >= 0.0) << "point " << k;
     ASSERT_NEAR(q.boundary_distance_m, depth, 1e-6) << "point " << k;
   }
 }

@@ -54,7 +54,8 @@ class Corridor {
   /// a vehicle that knows roughly where it is along the route uses this so that a route crossing
   /// itself does not confuse it.
   CorridorQuery query_near_station(const Eigen::Vector2d& p_enu_m, double min_station_m, double max_station_m) const;
-  bool contains(const Eigen::Vector2d& p_enu_m) const { return query(p_enu_m).inside; }
+  /// Inside or not, without the rest of the query (stops at the first band that holds the point).
+  bool contains(const Eigen::Vector2d& p_enu_m) const;
 
   /// The centerline point at station s (clamped to [0, length]).
   Eigen::Vector2d point_at_station(double station_m) const;

@@ -1,0 +1,59 @@
+#pragma once
+// Follows the route corridor: tracks the vehicle's progress along it, steers with pure pursuit
+// onto the centerline ahead and drives the speed profile. The same code runs on the vehicle, in
+// simulation and in replay: it sees only a pose from Localization and the time it is given.
+
+#include <string>
+
+#include "sleipnir/control/actuator_command.hpp"
+#include "sleipnir/control/pure_pursuit.hpp"
+#include "sleipnir/control/speed_controller.hpp"
+#include "sleipnir/navigation/corridor.hpp"
+#include "sleipnir/navigation/localization.hpp"
+#include "sleipnir/navigation/speed_profile.hpp"
+
+namespace sleipnir::control {
+
+struct RouteFollowerOptions {
+  double speed_preview_s = 0.5;       // the speed target is read this far ahead (time at current speed)
+  double speed_preview_min_m = 1.0;   // ... and at least this far, so the vehicle starts from rest
+  double progress_window_back_m = 10.0;   // station search window behind the last known station
+  double progress_window_ahead_m = 30.0;  // ... and ahead of it (so a route crossing itself does not confuse it)
+  double finish_tolerance_m = 1.5;    // the route is complete within this distance of its end station
+  PursuitOptions pursuit;
+  SpeedControllerOptions speed;
+
+  static const core::ParamTable<RouteFollowerOptions>& params();
+};
+
+/// What the follower knows after a step, for logs, summaries and the supervisor.
+struct RouteFollowerStatus {
+  double station_m = 0.0;
+  double lateral_offset_m = 0.0;
+  double boundary_distance_m = 0.0;
+  bool inside = true;
+  double target_speed_mps = 0.0;
+  bool finished = false;
+  bool has_pose = false;
+};
+
+class RouteFollower {
+ public:
+  RouteFollower(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile, RouteFollowerOptions o = {});
+
+  /// One control cycle at time t_s. Without a pose the vehicle brakes to a stop.
+  ActuatorCommand update(double t_s, const navigation::Localization& localization);
+
+  const RouteFollowerStatus& status() const { return status_; }
+  const RouteFollowerOptions& options() const { return o_; }
+
+ private:
+  const navigation::Corridor& corridor_;
+  const navigation::SpeedProfile& profile_;
+  RouteFollowerOptions o_;
+  SpeedController speed_;
+  RouteFollowerStatus status_;
+  double last_t_s_ = -1.0;
+};
+
+}  // namespace sleipnir::control

@@ -1,0 +1,124 @@
+// The sleipnir program's command-line contracts (DESIGN.md, README): run the real binary.
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "run_command.hpp"
+#include "test_data.hpp"
+
+namespace {
+
+using sleipnir::testing::run_command;
+namespace fs = std::filesystem;
+
+const std::string kBin = SLEIPNIR_BINARY;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("sleipnir-cli-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(Cli, SimWithNoArgumentsDrivesTheSiteVisitCourse) {
+  const auto dir = temp_dir("sim");
+  // No arguments but --out (so the test does not litter the working directory).
+  const auto r = run_command("cd " + dir.string() + " && " + kBin + " sim --out report");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("completed"), std::string::npos);
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "report/summary.json"));
+  for (const char* key : {"completed", "time_s", "distance_m", "max_abs_lateral_offset_m", "min_boundary_distance_m",
+                          "corridor_exits", "mean_speed_mps"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_TRUE(j["completed"].get<bool>());
+  EXPECT_EQ(j["corridor_exits"].get<int>(), 0);
+  const cv::Mat png = cv::imread((dir / "report/track.png").string());
+  EXPECT_GT(png.cols, 400);
+  std::ifstream kml(dir / "report/track.kml");
+  const std::string text((std::istreambuf_iterator<char>(kml)), {});
+  EXPECT_NE(text.find("<name>driven track</name>"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, SimPartOfALongRoute) {
+  SLEIPNIR_REQUIRE_SHARED_DATA(path, "routes/dgc2004/RDDF.txt");
+  const auto dir = temp_dir("section");
+  const auto r = run_command(kBin + " sim --quiet --json --route " + path.string() +
+                             " --from-station 10000 --distance 600 --out " + (dir / "r").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output.substr(0, r.output.find('\n')));
+  EXPECT_NEAR(j["route_length_m"].get<double>(), 600.0, 1e-3);
+  EXPECT_TRUE(j["completed"].get<bool>());
+  fs::remove_all(dir);
+}
+
+TEST(Cli, RouteInfoJson) {
+  const auto r = run_command(kBin + " route info --json " + (sleipnir::testing::project_root() / "routes/site_visit.rddf").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["waypoints"].get<int>(), 8);
+  EXPECT_NEAR(j["length_m"].get<double>(), 214.0, 10.0);
+  EXPECT_GE(j["offset_min_m"].get<double>(), 3.0);
+  EXPECT_LE(j["offset_max_m"].get<double>(), 5.0);
+  EXPECT_LE(j["speed_max_mps"].get<double>(), 4.5);
+  EXPECT_GT(j["estimated_time_s"].get<double>(), 214.0 / 4.5);
+}
+
+TEST(Cli, RouteExportWritesAllThree) {
+  const auto dir = temp_dir("export");
+  const auto r = run_command(kBin + " route export " + (sleipnir::testing::project_root() / "routes/site_visit.rddf").string() +
+                             " --kml " + (dir / "c.kml").string() + " --geojson " + (dir / "c.geojson").string() +
+                             " --gpx " + (dir / "c.gpx").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto g = nlohmann::json::parse(std::ifstream(dir / "c.geojson"));
+  EXPECT_EQ(g["features"].size(), 2u + 8u);
+  EXPECT_GT(fs::file_size(dir / "c.kml"), 500u);
+  EXPECT_GT(fs::file_size(dir / "c.gpx"), 500u);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, BadRouteLineIsNamed) {
+  const auto dir = temp_dir("bad");
+  std::ofstream(dir / "bad.rddf") << "1,34.1,-117.1,10,5\n2,34.2,-117.1,10\n";
+  const auto r = run_command(kBin + " route info " + (dir / "bad.rddf").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("bad.rddf:2: expected 5 fields"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, BadConfigValueIsNamedWithKeyAndRange) {
+  const auto dir = temp_dir("cfg");
+  std::ofstream(dir / "c.yaml") << "control:\n  route_follower:\n    pursuit:\n      lookahead_min_m: 0.1\n";
+  const auto r = run_command(kBin + " sim --quiet --config " + (dir / "c.yaml").string() + " --out " + (dir / "o").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("c.yaml:4: 'control.route_follower.pursuit.lookahead_min_m' = 0.1 m is out of range [0.5, 20.0]"),
+            std::string::npos)
+      << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ConfigListsEveryShippedParameter) {
+  const auto r = run_command(kBin + " config --json");
+  ASSERT_EQ(r.exit_code, 0);
+  // Every listed key appears in the shipped file, so the file documents them all.
+  std::ifstream f(sleipnir::testing::project_root() / "config/sleipnir.yaml");
+  const std::string shipped((std::istreambuf_iterator<char>(f)), {});
+  std::istringstream lines(r.output);
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    const std::string key = j["key"];
+    const std::string leaf = key.substr(key.rfind('.') + 1);
+    EXPECT_NE(shipped.find(" " + leaf + ": "), std::string::npos) << key;
+    ++n;
+  }
+  EXPECT_GT(n, 20);
+}
+
+}  // namespace
