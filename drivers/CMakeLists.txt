@@ -1,1 +1,1 @@
-sleipnir_add_library(drivers DEPENDS sleipnir::core PkgConfig::LIBSERIAL)
+sleipnir_add_library(drivers DEPENDS sleipnir::core PkgConfig::LIBSERIAL sleipnir_geographiclib util)
