@@ -1,0 +1,207 @@
+// Navcom NCT: framing, block decoding and the host's data request, against navcom.log and gpsd.
+
+#include "sleipnir/drivers/navcom.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "gpsd_oracle.hpp"
+#include "test_data.hpp"
+
+namespace sleipnir::drivers {
+namespace {
+
+TEST(NavcomCapture, SixPvtEpochsMatchGpsdPositionsWithTheTrueUtc) {
+  SLEIPNIR_REQUIRE_SHARED_DATA(log, "gps/gpsd/navcom.log");
+  const auto capture = read_gpsd_capture(log.string());
+  EXPECT_EQ(capture.header_bytes, 247u);
+  EXPECT_EQ(capture.bytes.size(), 6380u);
+  GpsDecoder decoder;  // auto-detect
+  std::vector<GpsFix> fixes;
+  decoder.push(capture.bytes, fixes);
+  decoder.flush(fixes);
+  EXPECT_EQ(decoder.protocol(), GpsProtocol::kNavcom);
+  const auto& st = decoder.navcom().stats();
+  // 77 frames, all good (README); the capture ends inside a 78th, a seventh PVT.
+  EXPECT_EQ(st.frames, 77u);
+  EXPECT_EQ(st.bad_checksum, 0u);
+  EXPECT_EQ(st.truncated, 1u);
+  EXPECT_EQ(st.acks, 3u);
+  ASSERT_EQ(decoder.navcom().acknowledged().size(), 3u);
+  EXPECT_EQ(decoder.navcom().acknowledged()[0], nct::kDataRequest);
+
+  const auto expected = testing::gpsd_epochs(log.string() + ".chk");
+  ASSERT_EQ(expected.size(), 6u);
+  ASSERT_EQ(fixes.size(), 6u);
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    const auto& e = expected[i];
+    const GpsFix& f = fixes[i];
+    SCOPED_TRACE(e["time"].get<std::string>());
+    EXPECT_EQ(static_cast<int>(f.mode), e["mode"].get<int>());
+    EXPECT_EQ(gpsd_status(f.quality), e["status"].get<int>());  // DGPS
+    EXPECT_NEAR(*f.latitude_deg, e["lat"].get<double>(), 1e-6);
+    EXPECT_NEAR(*f.longitude_deg, e["lon"].get<double>(), 1e-6);
+    EXPECT_NEAR(*f.altitude_hae_m, e["altHAE"].get<double>(), 0.01);
+    EXPECT_NEAR(*f.altitude_msl_m, e["altMSL"].get<double>(), 0.01);
+    // GPS week 1410, TOW 123624 s + i is 10:20:24 GPS = 10:20:10 UTC (GPS - UTC = 14 s in 2007);
+    // gpsd assumed 18 leap seconds and wrote 4 s earlier.
+    ASSERT_TRUE(f.time_utc_s.has_value());
+    EXPECT_EQ(iso8601_utc(*f.time_utc_s), "2007-01-15T10:20:" + std::to_string(10 + i) + ".000Z");
+    const auto gpsd_time = e["time"].get<std::string>();
+    EXPECT_EQ(std::stoi(gpsd_time.substr(17, 2)) + 4, 10 + static_cast<int>(i));
+    // Velocity at gpsd's 0.1 m/s scale, where gpsd gives the components.
+    if (e.contains("velN")) {
+      EXPECT_NEAR(*f.velocity_north_mps, e["velN"].get<double>(), 1e-9);
+    }
+    if (e.contains("velE")) {
+      EXPECT_NEAR(*f.velocity_east_mps, e["velE"].get<double>(), 1e-9);
+    }
+    EXPECT_NEAR(*f.hdop, 1.0, 1e-9);
+    EXPECT_NEAR(*f.pdop, 2.0, 1e-9);
+  }
+  // Channel status: 12 channel records, 9 used (gpsd's SKY uSat), identification strings.
+  ASSERT_TRUE(decoder.navcom().channel_status().has_value());
+  EXPECT_EQ(decoder.navcom().channel_status()->channels, 12);
+  EXPECT_EQ(decoder.navcom().channel_status()->satellites_used, 9);
+  EXPECT_EQ(fixes[1].satellites_used, 9);
+  ASSERT_TRUE(decoder.navcom().identification().has_value());
+  EXPECT_EQ(decoder.navcom().identification()->engine_config, 0x08);
+  const auto& strings = decoder.navcom().identification()->strings;
+  EXPECT_NE(std::find(strings.begin(), strings.end(), "DAT 060302.1151"), strings.end());
+}
+
+TEST(NavcomCapture, UntrimmedHistoryCaptureGives22Epochs) {
+  SLEIPNIR_REQUIRE_SHARED_DATA(log, "gps/gpsd/history-7c78d5fdc/navcom.log");
+  const auto capture = read_gpsd_capture(log.string());
+  NavcomDecoder decoder;
+  std::vector<GpsFix> fixes;
+  decoder.push(capture.bytes, fixes);
+  decoder.flush(fixes);
+  EXPECT_EQ(fixes.size(), 22u);
+  EXPECT_EQ(decoder.stats().bad_checksum, 0u);
+  // 2015's expected output: positions only (its times and velocities are wrong, README).
+  const auto expected = testing::gpsd_epochs(log.string() + ".chk");
+  ASSERT_EQ(expected.size(), fixes.size());
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    EXPECT_NEAR(*fixes[i].latitude_deg, expected[i]["lat"].get<double>(), 1e-6);
+    EXPECT_NEAR(*fixes[i].longitude_deg, expected[i]["lon"].get<double>(), 1e-6);
+  }
+  EXPECT_EQ(iso8601_utc(*fixes.back().time_utc_s), "2007-01-15T10:20:31.000Z");
+}
+
+TEST(NctFramer, ResynchronisesAfterGarbageFalseStartsAndBadFrames) {
+  const std::vector<std::uint8_t> payload = {1, 2, 3, 4, 5};
+  const auto good = encode_nct_frame(0x42, payload);
+  std::vector<std::uint8_t> bad_ck(good), bad_end(good);
+  bad_ck.rbegin()[1] = static_cast<std::uint8_t>(bad_ck.rbegin()[1] ^ 0xFF);
+  bad_end.rbegin()[0] = 0x04;
+  std::vector<std::uint8_t> stream = {0x00, 0x02, 0x99, 0x02, 0x99, 0x66};  // garbage and two false starts
+  stream.insert(stream.end(), bad_ck.begin(), bad_ck.end());
+  stream.insert(stream.end(), good.begin(), good.end());
+  stream.insert(stream.end(), bad_end.begin(), bad_end.end());
+  stream.insert(stream.end(), good.begin(), good.end());
+  NavcomOptions opts;
+  NctFramer framer(opts);
+  std::vector<NctFrame> frames;
+  // Byte by byte: a frame split over reads must come out the same.
+  for (const std::uint8_t b : stream) framer.push(std::span(&b, 1), frames);
+  framer.flush();
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0].id, 0x42);
+  EXPECT_EQ(frames[0].payload, payload);
+  EXPECT_EQ(frames[0].offset, 6u + bad_ck.size());
+  EXPECT_EQ(framer.stats().bad_checksum, 1u);
+  EXPECT_EQ(framer.stats().bad_end, 1u);
+  // The false start "02 99 02 99 66 ..." reads a length from the next frame's bytes: a bad length.
+  EXPECT_GE(framer.stats().garbage_bytes, 3u);
+  EXPECT_EQ(framer.stats().truncated, 0u);
+}
+
+TEST(NctFramer, RejectsLengthBelowFourAndCountsAFrameCutByTheEnd) {
+  std::vector<std::uint8_t> stream = {0x02, 0x99, 0x66, 0x42, 0x03, 0x00, 0x00, 0x03};
+  const auto good = encode_nct_frame(0x42, std::vector<std::uint8_t>{9});
+  stream.insert(stream.end(), good.begin(), good.end() - 3);
+  NctFramer framer;
+  std::vector<NctFrame> frames;
+  framer.push(stream, frames);
+  framer.flush();
+  EXPECT_TRUE(frames.empty());
+  EXPECT_EQ(framer.stats().bad_length, 1u);
+  EXPECT_EQ(framer.stats().truncated, 1u);
+  ASSERT_FALSE(framer.problems().empty());
+  EXPECT_EQ(framer.problems()[0].offset, 0u);
+  EXPECT_NE(framer.problems()[0].reason.find("length 3"), std::string::npos);
+}
+
+TEST(NavcomPvt, EncodeDecodeRoundTripKeepsSubMillimetrePositions) {
+  NavcomPvt p;
+  p.gps_week = 2300;
+  p.time_of_week_ms = 345678900;
+  p.latitude_deg = -33.8567844123;
+  p.longitude_deg = 151.2152967456;
+  p.navigation_mode = 0xC1;
+  p.ellipsoid_height_m = 58.123;
+  p.msl_altitude_m = 35.5;
+  p.velocity_north_mps = -3.2;
+  p.velocity_east_mps = 4.5;
+  p.velocity_up_mps = 0.1;
+  p.hdop = 0.9;
+  p.pdop = 1.6;
+  const auto q = decode_pvt(encode_pvt(p));
+  ASSERT_TRUE(q.has_value());
+  EXPECT_EQ(q->gps_week, 2300);
+  EXPECT_EQ(q->time_of_week_ms, 345678900u);
+  // 2^-15 arc-second is 0.94 mm of latitude.
+  EXPECT_NEAR(q->latitude_deg, p.latitude_deg, 1.0 / 32768 / 3600);
+  EXPECT_NEAR(q->longitude_deg, p.longitude_deg, 1.0 / 32768 / 3600);
+  EXPECT_NEAR(q->ellipsoid_height_m, 58.123, 1.0 / 1024);
+  EXPECT_NEAR(q->velocity_east_mps, 4.5, 1e-9);
+  EXPECT_TRUE(q->valid() && q->three_d() && q->differential());
+  EXPECT_FALSE(q->gdop.has_value());  // 255 = undefined
+  EXPECT_NEAR(*q->hdop, 0.9, 1e-9);
+  const GpsFix f = pvt_to_fix(*q);
+  EXPECT_NEAR(*f.speed_mps, std::hypot(3.2, 4.5), 1e-9);
+  EXPECT_NEAR(*f.track_deg, 180.0 - std::atan2(4.5, 3.2) * 180.0 / M_PI, 1e-9);
+  EXPECT_EQ(f.mode, FixMode::k3D);
+  EXPECT_EQ(f.quality, FixQuality::kDgps);
+}
+
+TEST(NavcomPvt, ValidBitIsBitSevenNotGpsdsNegation) {
+  NavcomPvt p;
+  p.navigation_mode = 0x80;  // valid, 2D, not differential: gpsd's (-mode & 0x80) calls it invalid
+  EXPECT_EQ(pvt_to_fix(*decode_pvt(encode_pvt(p))).mode, FixMode::k2D);
+  p.navigation_mode = 0x40;  // 3D bit but not valid
+  EXPECT_EQ(pvt_to_fix(*decode_pvt(encode_pvt(p))).mode, FixMode::kNoFix);
+  EXPECT_FALSE(decode_pvt(std::vector<std::uint8_t>(40, 0)).has_value());
+}
+
+TEST(NavcomCommands, DataRequestFrameLayout) {
+  const auto f = nct_data_request(nct::kPvt, 0.0);
+  ASSERT_EQ(f.size(), 18u);
+  EXPECT_EQ(f[0], 0x02);
+  EXPECT_EQ(f[1], 0x99);
+  EXPECT_EQ(f[2], 0x66);
+  EXPECT_EQ(f[3], 0x20);
+  EXPECT_EQ(f[4] | (f[5] << 8), 14);
+  EXPECT_EQ(f[8], 0xB1);
+  EXPECT_EQ(f[10] | (f[11] << 8), 0x4000);  // on every new solution
+  EXPECT_EQ(f.back(), 0x03);
+  const auto g = nct_data_request(nct::kIdentification, 600.0);  // gpsd: every 10 min = 0x1770
+  EXPECT_EQ(g[10] | (g[11] << 8), 0x1770);
+  // The start-up sequence frames cleanly (the decoder reads host frames too).
+  NavcomOptions opts;
+  opts.output_interval_s = 0.1;
+  NctFramer framer;
+  std::vector<NctFrame> frames;
+  framer.push(navcom_startup_commands(opts), frames);
+  ASSERT_EQ(frames.size(), 3u);
+  EXPECT_EQ(frames[0].payload[2], nct::kPvt);
+  EXPECT_EQ(frames[0].payload[4], 1);  // 0.1 s
+  EXPECT_EQ(frames[1].payload[2], nct::kChannelStatus);
+  EXPECT_EQ(frames[2].payload[2], nct::kIdentification);
+  EXPECT_EQ(frames[2].payload[4] | (frames[2].payload[5] << 8), 0);  // once
+}
+
+}  // namespace
+}  // namespace sleipnir::drivers
