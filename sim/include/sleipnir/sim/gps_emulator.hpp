@@ -1,0 +1,122 @@
+#pragma once
+// The simulator's GPS receiver: it turns the simulated truth into the bytes a real receiver
+// would send, NCT 0xB1 PVT frames (Navcom) or NMEA GGA + RMC + VTG, at 5 to 20 Hz, with
+// configurable noise and faults (dropped epochs, no-fix spells, corrupted bytes). The stack reads
+// those bytes through its ordinary driver, so the simulator exercises the same decoding path
+// as the vehicle. Call step() once per simulation step and push what it returns into the
+// stream the driver reads (a MemoryStream in lock-step, a PseudoTerminal in real time).
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "sleipnir/core/params.hpp"
+#include "sleipnir/drivers/navcom.hpp"
+#include "sleipnir/navigation/corridor.hpp"
+
+namespace sleipnir::sim {
+
+struct GpsEmulatorOptions {
+  std::string protocol = "navcom";        // navcom | nmea
+  double rate_hz = 10.0;                   // epochs per second
+  double position_noise_m = 0.0;           // 1-sigma horizontal noise per axis
+  double height_noise_m = 0.0;             // 1-sigma vertical noise
+  double velocity_noise_mps = 0.0;         // 1-sigma per velocity component
+  double dropout_probability = 0.0;        // an epoch is not sent at all
+  double no_fix_probability_per_s = 0.0;   // rate at which no-fix spells begin
+  double no_fix_duration_s = 2.0;          // length of a spell
+  double corrupt_byte_probability = 0.0;   // each byte sent has one bit flipped with this probability
+  double start_utc_s = 1750000000.0;       // UTC (Unix seconds) at simulation time 0: 2025-06-15T15:06:40Z
+  double geoid_separation_m = -30.0;       // ellipsoid height minus MSL altitude at the site
+  double hdop = 0.9;
+  int satellites = 10;
+  bool differential = true;                // DGPS (NCT mode bits 0-1, NMEA GGA quality 2)
+  int seed = 1;
+  drivers::NavcomOptions navcom;           // the NCT velocity scale, as the decoder uses it
+
+  static const core::ParamTable<GpsEmulatorOptions>& params() {
+    using O = GpsEmulatorOptions;
+    static const auto t =
+        core::ParamTable<O>()
+            .add("protocol", &O::protocol, "what the emulated receiver speaks", {"navcom", "nmea"})
+            .add("rate_hz", &O::rate_hz, "Hz", 5.0, 20.0, "epochs per second")
+            .add("position_noise_m", &O::position_noise_m, "m", 0.0, 100.0, "1-sigma horizontal noise per axis")
+            .add("height_noise_m", &O::height_noise_m, "m", 0.0, 100.0, "1-sigma vertical noise")
+            .add("velocity_noise_mps", &O::velocity_noise_mps, "m/s", 0.0, 10.0, "1-sigma noise per velocity component")
+            .add("dropout_probability", &O::dropout_probability, "", 0.0, 1.0, "probability an epoch is not sent")
+            .add("no_fix_probability_per_s", &O::no_fix_probability_per_s, "1/s", 0.0, 10.0,
+                 "rate at which no-fix spells begin")
+            .add("no_fix_duration_s", &O::no_fix_duration_s, "s", 0.0, 600.0, "length of a no-fix spell")
+            .add("corrupt_byte_probability", &O::corrupt_byte_probability, "", 0.0, 1.0,
+                 "probability that a byte sent has one bit flipped")
+            .add("start_utc_s", &O::start_utc_s, "s", 315964800.0, 4102444800.0, "UTC (Unix seconds) at simulation time 0")
+            .add("geoid_separation_m", &O::geoid_separation_m, "m", -120.0, 120.0, "ellipsoid height minus MSL altitude")
+            .add("hdop", &O::hdop, "", 0.5, 50.0, "horizontal dilution of precision reported")
+            .add("satellites", &O::satellites, "", 0, 64, "satellites used, reported")
+            .add("differential", &O::differential, "report a DGPS solution")
+            .add("seed", &O::seed, "", 0, 2147483647, "random seed for noise and faults")
+            .nest("navcom", &O::navcom);
+    return t;
+  }
+};
+
+/// The simulated truth at one instant, in the route's ENU frame.
+struct GpsTruth {
+  double east_m = 0.0, north_m = 0.0, up_m = 0.0;  // antenna position relative to the ENU origin
+  double velocity_east_mps = 0.0, velocity_north_mps = 0.0, velocity_up_mps = 0.0;
+};
+
+struct GpsEmulatorCounters {
+  std::uint64_t epochs = 0;           // epochs due
+  std::uint64_t sent = 0;             // epochs encoded and sent
+  std::uint64_t dropped = 0;          // dropouts
+  std::uint64_t no_fix = 0;           // epochs sent as "no fix"
+  std::uint64_t corrupted_bytes = 0;
+  std::uint64_t acks = 0;             // host commands acknowledged
+};
+
+class GpsEmulator {
+ public:
+  /// `origin` is the ENU origin (the route's first waypoint); throws core::InputError for bad options.
+  GpsEmulator(const navigation::GeodeticPoint& origin, GpsEmulatorOptions options = {});
+  ~GpsEmulator();
+  GpsEmulator(GpsEmulator&&) noexcept;
+  GpsEmulator& operator=(GpsEmulator&&) noexcept;
+
+  /// The bytes the receiver sends up to simulation time `t_s`: one epoch for each multiple of
+  /// 1/rate_hz passed since the last call (the truth is moved back to each epoch's time by its
+  /// velocity), plus acknowledgements of host commands. Often empty.
+  std::vector<std::uint8_t> step(double t_s, const GpsTruth& truth);
+  /// Bytes the host (the driver) wrote: NCT data requests are acknowledged (0x06) and a request
+  /// for 0xB1 with a rate sets the output interval. NMEA receivers ignore them.
+  void receive_from_host(std::span<const std::uint8_t> bytes);
+  /// Forces a no-fix spell over [from_s, to_s) of simulation time (scenario scripting).
+  void force_no_fix(double from_s, double to_s);
+
+  /// The UTC time (Unix seconds) of an epoch at simulation time t_s.
+  double utc_at(double t_s) const { return options_.start_utc_s + t_s; }
+  const GpsEmulatorCounters& counters() const { return counters_; }
+  const GpsEmulatorOptions& options() const { return options_; }
+
+  /// One epoch's bytes without noise or faults (for tests and benchmarks).
+  std::vector<std::uint8_t> encode_epoch(double t_s, const GpsTruth& truth, bool fix_valid) const;
+
+ private:
+  struct Geo;
+  std::unique_ptr<Geo> geo_;
+  GpsEmulatorOptions options_;
+  double interval_s_;
+  double schedule_base_s_ = 0.0;  // epoch k of the current rate is at base + k * interval
+  std::int64_t next_epoch_ = 0;
+  double no_fix_until_s_ = -1.0;
+  std::vector<std::pair<double, double>> forced_no_fix_;
+  std::mt19937 rng_;
+  GpsEmulatorCounters counters_;
+  drivers::NctFramer host_framer_;
+  std::vector<std::uint8_t> pending_;
+};
+
+}  // namespace sleipnir::sim
