@@ -1,5 +1,10 @@
 #include "config_registry.hpp"
 
+#include "sleipnir/drivers/gps_decoder.hpp"
+#include "sleipnir/drivers/serial_port.hpp"
+#include "sleipnir/navigation/gps_localization.hpp"
+#include "sleipnir/sim/gps_emulator.hpp"
+
 namespace sleipnir::apps {
 
 namespace {
@@ -13,6 +18,10 @@ void append(std::vector<core::ParamInfo>& out, const std::string& section) {
 std::vector<core::ParamInfo> all_parameters() {
   std::vector<core::ParamInfo> out;
   // Sections of config/*.yaml, in the order a person reads them. Add a line per options struct.
+  append<drivers::GpsDecoderOptions>(out, "gps.decoder");
+  append<drivers::SerialPortOptions>(out, "gps.serial");
+  append<navigation::GpsLocalizationOptions>(out, "navigation.gps_localization");
+  append<sim::GpsEmulatorOptions>(out, "sim.gps_emulator");
   return out;
 }
 

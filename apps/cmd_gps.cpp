@@ -1,0 +1,133 @@
+// `sleipnir gps decode FILE` and `sleipnir gps listen --device ... --baud ...`: one JSON line per
+// epoch in gpsd's TPV vocabulary, then one SUMMARY line.
+
+#include <atomic>
+#include <csignal>
+#include <iostream>
+
+#include "commands.hpp"
+#include "sleipnir/core/clock.hpp"
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/core/params.hpp"
+#include "sleipnir/drivers/gps_decoder.hpp"
+#include "sleipnir/drivers/gpsd_capture.hpp"
+#include "sleipnir/drivers/serial_port.hpp"
+
+namespace sleipnir::apps {
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void on_interrupt(int) { g_stop = true; }
+
+void print_problems(const drivers::GpsDecodeSummary& s, const std::string& source) {
+  for (const auto& p : s.problems) std::cerr << source << ":byte " << p.offset << ": " << p.reason << "\n";
+}
+
+struct GpsCommandArgs {
+  std::string file;
+  std::string config;
+  std::string protocol;
+  std::string device;
+  int baud = 0;
+  double duration_s = 0.0;
+  bool problems = false;
+  bool no_configure = false;
+};
+
+/// Defaults, then the config file's sections, then what the command line says.
+void load_options(const GpsCommandArgs& a, drivers::GpsDecoderOptions& dec, drivers::SerialPortOptions* serial) {
+  if (!a.config.empty()) {
+    const auto cfg = core::ConfigFile::load(a.config);
+    dec = cfg.section<drivers::GpsDecoderOptions>("gps.decoder");
+    if (serial) *serial = cfg.section<drivers::SerialPortOptions>("gps.serial");
+  }
+  if (!a.protocol.empty()) dec.protocol = a.protocol;
+  if (serial && !a.device.empty()) serial->device = a.device;
+  if (serial && a.baud != 0) serial->baud = a.baud;
+}
+}  // namespace
+
+void register_gps(CLI::App& app) {
+  auto* gps = app.add_subcommand("gps", "GPS receiver tools (NMEA 0183, Navcom NCT): decode a capture, listen to a port");
+  gps->require_subcommand(1);
+  static GpsCommandArgs args;
+  const auto protocols = CLI::IsMember({"auto", "nmea", "navcom"});
+
+  auto* decode = gps->add_subcommand("decode", "Decode a capture (gpsd .log or raw receiver bytes) to TPV JSON lines");
+  decode->add_option("FILE", args.file, "capture file")->required();
+  decode->add_option("--protocol", args.protocol, "auto (default), nmea or navcom")->check(protocols);
+  decode->add_option("--config", args.config, "YAML file with gps.decoder settings (config/gps.yaml)");
+  decode->add_flag("--problems", args.problems, "list refused sentences/frames on stderr (source:byte N: reason)");
+  decode->callback([] {
+    drivers::GpsDecoderOptions options;
+    load_options(args, options, nullptr);
+    const auto capture = drivers::read_gpsd_capture(args.file);
+    drivers::GpsDecoder decoder(options);
+    if (capture.date) {  // gpsd's "Date:" header: the date for epochs before the first RMC/ZDA
+      decoder.nmea().set_assumed_date(std::stoi(capture.date->substr(0, 4)), std::stoi(capture.date->substr(5, 2)),
+                                      std::stoi(capture.date->substr(8, 2)));
+    }
+    std::vector<drivers::GpsFix> fixes;
+    decoder.push(capture.bytes, fixes);
+    decoder.flush(fixes);
+    for (const auto& f : fixes) std::cout << drivers::tpv_json(f) << "\n";
+    const auto summary = decoder.summary();
+    std::cout << drivers::summary_json(summary) << std::endl;
+    if (args.problems) print_problems(summary, args.file);
+    if (summary.units == 0) {
+      throw core::InputError(args.file, "", "no NMEA sentence or NCT frame found in " + std::to_string(capture.bytes.size()) +
+                                                " bytes after the header");
+    }
+  });
+
+  auto* listen = gps->add_subcommand("listen", "Read a receiver on a serial port and print TPV JSON lines live");
+  listen->add_option("--device", args.device, "serial device (default from --config, else /dev/ttyUSB0)");
+  listen->add_option("--baud", args.baud, "4800, 9600, 19200, 38400, 57600 or 115200 (default 57600)");
+  listen->add_option("--protocol", args.protocol, "auto (default), nmea or navcom")->check(protocols);
+  listen->add_option("--config", args.config, "YAML file with gps.decoder and gps.serial settings");
+  listen->add_option("--duration", args.duration_s, "stop after this many seconds (default: until Ctrl-C)");
+  listen->add_flag("--no-configure", args.no_configure, "do not send the Navcom data requests at start-up");
+  listen->add_flag("--problems", args.problems, "list refused sentences/frames on stderr at the end");
+  listen->callback([] {
+    drivers::GpsDecoderOptions options;
+    drivers::SerialPortOptions serial;
+    load_options(args, options, &serial);
+    drivers::SerialPortStream port(serial);
+    drivers::GpsDecoder decoder(options);
+    const core::SteadyClock clock;
+    std::signal(SIGINT, on_interrupt);
+    std::signal(SIGTERM, on_interrupt);
+    bool configured = args.no_configure;
+    auto configure = [&] {
+      // Navcom: ask for PVT and channel status at the configured interval, identification once.
+      const auto cmds = drivers::navcom_startup_commands(options.navcom);
+      if (port.write(cmds).status != drivers::StreamStatus::kOk) {
+        std::cerr << serial.device << ": could not send the data requests: " << port.last_error() << "\n";
+      }
+      configured = true;
+    };
+    if (!configured && decoder.protocol() == drivers::GpsProtocol::kNavcom) configure();
+    std::vector<std::uint8_t> buf(4096);
+    std::vector<drivers::GpsFix> fixes;
+    while (!g_stop && (args.duration_s <= 0.0 || clock.now_s() < args.duration_s)) {
+      const auto r = port.read(buf, 0.2);
+      if (r.status == drivers::StreamStatus::kError) {
+        std::cerr << serial.device << ": read failed: " << port.last_error() << "\n";
+        exit_code = 1;
+        break;
+      }
+      if (r.status == drivers::StreamStatus::kEnd) break;
+      decoder.push(std::span(buf.data(), r.bytes), fixes);
+      if (!configured && decoder.protocol() == drivers::GpsProtocol::kNavcom) configure();
+      for (const auto& f : fixes) std::cout << drivers::tpv_json(f) << std::endl;
+      fixes.clear();
+    }
+    decoder.flush(fixes);
+    for (const auto& f : fixes) std::cout << drivers::tpv_json(f) << "\n";
+    const auto summary = decoder.summary();
+    std::cout << drivers::summary_json(summary) << std::endl;
+    if (args.problems) print_problems(summary, serial.device);
+  });
+}
+
+}  // namespace sleipnir::apps
