@@ -1,6 +1,10 @@
 #include "config_registry.hpp"
 
 #include "stack_config.hpp"
+#include "sleipnir/drivers/gps_decoder.hpp"
+#include "sleipnir/drivers/serial_port.hpp"
+#include "sleipnir/navigation/gps_localization.hpp"
+#include "sleipnir/sim/gps_emulator.hpp"
 
 namespace sleipnir::apps {
 
@@ -19,6 +23,10 @@ std::vector<core::ParamInfo> all_parameters() {
   append<control::RouteFollowerOptions>(out, "control.route_follower");
   append<sim::VehicleModelOptions>(out, "sim.vehicle");
   append<sim::RouteTrialOptions>(out, "sim.trial");
+  append<drivers::GpsDecoderOptions>(out, "gps.decoder");
+  append<drivers::SerialPortOptions>(out, "gps.serial");
+  append<navigation::GpsLocalizationOptions>(out, "navigation.gps_localization");
+  append<sim::GpsEmulatorOptions>(out, "sim.gps_emulator");
   return out;
 }
 

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   sleipnir::apps::register_route(app);
   sleipnir::apps::register_sim(app);
   sleipnir::apps::register_config(app);
+  sleipnir::apps::register_gps(app);
 
   try {
     app.parse(argc, argv);
