@@ -1,0 +1,79 @@
+#include "slcan_serial.hpp"
+
+#include <poll.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace sleipnir::drivers {
+
+namespace {
+LibSerial::BaudRate to_baud(int baud) {
+  using B = LibSerial::BaudRate;
+  struct Rate { int bps; B code; };
+  static const Rate rates[] = {{9600, B::BAUD_9600},     {19200, B::BAUD_19200},   {38400, B::BAUD_38400},
+                               {57600, B::BAUD_57600},   {115200, B::BAUD_115200}, {230400, B::BAUD_230400},
+                               {460800, B::BAUD_460800}, {921600, B::BAUD_921600}};
+  for (const auto& r : rates) {
+    if (baud <= r.bps) return r.code;
+  }
+  return B::BAUD_921600;
+}
+}  // namespace
+
+SlcanSerialPort::SlcanSerialPort(const std::string& device, int baud) {
+  try {
+    port_.Open(device);
+    port_.SetBaudRate(to_baud(baud));
+    port_.SetCharacterSize(LibSerial::CharacterSize::CHAR_SIZE_8);
+    port_.SetParity(LibSerial::Parity::PARITY_NONE);
+    port_.SetStopBits(LibSerial::StopBits::STOP_BITS_1);
+    port_.SetFlowControl(LibSerial::FlowControl::FLOW_CONTROL_NONE);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(device + ": cannot open serial port: " + e.what() +
+                             (errno ? std::string(" (") + std::strerror(errno) + ")" : ""));
+  }
+}
+
+SlcanSerialPort::~SlcanSerialPort() {
+  try {
+    if (port_.IsOpen()) port_.Close();
+  } catch (const std::exception&) {
+    // closing a vanished device: nothing left to do
+  }
+}
+
+bool SlcanSerialPort::write(std::string_view bytes) {
+  try {
+    port_.Write(std::string(bytes));
+    port_.DrainWriteBuffer();
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+int SlcanSerialPort::read_some(std::string& out, double timeout_s) {
+  try {
+    pollfd p{port_.GetFileDescriptor(), POLLIN, 0};
+    const int ms = timeout_s <= 0.0 ? 0 : int(std::ceil(timeout_s * 1000.0));
+    const int r = ::poll(&p, 1, ms);
+    if (r < 0) return errno == EINTR ? 0 : -1;
+    if (r == 0) return 0;
+    if (p.revents & (POLLERR | POLLNVAL)) return -1;
+    const int n = port_.GetNumberOfBytesAvailable();
+    if (n <= 0) return (p.revents & POLLHUP) ? -1 : 0;
+    LibSerial::DataBuffer buf;
+    port_.Read(buf, std::size_t(n), 100);
+    out.append(buf.begin(), buf.end());
+    return int(buf.size());
+  } catch (const LibSerial::ReadTimeout&) {
+    return 0;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+}  // namespace sleipnir::drivers

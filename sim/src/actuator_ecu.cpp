@@ -1,0 +1,205 @@
+#include "sleipnir/sim/actuator_ecu.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sleipnir::sim {
+
+using drivers::EcuMode;
+using drivers::EstopState;
+
+const core::ParamTable<ActuatorEcuOptions>& ActuatorEcuOptions::params() {
+  using O = ActuatorEcuOptions;
+  static const auto t =
+      core::ParamTable<O>()
+          .add("command_timeout_s", &O::command_timeout_s, "s", 0.01, 5.0, "a steering/throttle/brake command older than this is stale")
+          .add("heartbeat_timeout_s", &O::heartbeat_timeout_s, "s", 0.01, 5.0, "longest gap between the computer's heartbeats")
+          .add("estop_timeout_s", &O::estop_timeout_s, "s", 0.05, 10.0, "longest gap between e-stop receiver reports")
+          .add("feedback_period_s", &O::feedback_period_s, "s", 0.001, 1.0, "ActuatorFeedback and WheelSpeed period")
+          .add("fault_brake", &O::fault_brake, "fraction", 0.0, 1.0, "brake applied on a fault or DISABLE")
+          .add("hold_brake", &O::hold_brake, "fraction", 0.0, 1.0, "brake held in standby and PAUSE")
+          .add("steering_limit_rad", &O::steering_limit_rad, "rad", 0.05, 1.0, "mechanical steering stop")
+          .add("steering_time_constant_s", &O::steering_time_constant_s, "s", 0.001, 2.0, "steering actuator time constant")
+          .add("steering_rate_max_radps", &O::steering_rate_max_radps, "rad/s", 0.01, 20.0, "steering actuator speed limit")
+          .add("throttle_time_constant_s", &O::throttle_time_constant_s, "s", 0.001, 2.0, "throttle servo time constant")
+          .add("throttle_rate_max_per_s", &O::throttle_rate_max_per_s, "1/s", 0.01, 100.0, "throttle servo speed limit, travel per second")
+          .add("brake_time_constant_s", &O::brake_time_constant_s, "s", 0.001, 2.0, "brake actuator time constant")
+          .add("brake_rate_max_per_s", &O::brake_rate_max_per_s, "1/s", 0.01, 100.0, "brake actuator speed limit, force fraction per second");
+  return t;
+}
+
+double first_order_rate_limited(double position, double target, double dt_s, double tau_s, double max_rate_per_s) {
+  if (dt_s <= 0.0) return position;
+  const double exact = target + (position - target) * std::exp(-dt_s / tau_s);
+  const double max_step = max_rate_per_s * dt_s;
+  return position + std::clamp(exact - position, -max_step, max_step);
+}
+
+ActuatorEcu::ActuatorEcu(const drivers::AtvProtocol& protocol, drivers::CanBus& bus, ActuatorEcuOptions options)
+    : protocol_(protocol), bus_(bus), options_(options), encoder_(protocol) {
+  ActuatorEcuOptions::params().validate(options_, "ActuatorEcuOptions");
+  measured_.brake = options_.hold_brake;  // powered up holding the vehicle
+}
+
+void ActuatorEcu::step(double now_s) {
+  drivers::CanFrame f;
+  while (bus_.receive(f, 0.0) == drivers::CanStatus::ok) handle(f, now_s);
+  check_deadlines(now_s);
+  update_mode(now_s);
+  move_actuators(now_s);
+  send_feedback(now_s);
+}
+
+void ActuatorEcu::handle(const drivers::CanFrame& f, double now_s) {
+  const drivers::AtvDecoded d = protocol_.decode(f);
+  if (d.status == drivers::AtvStatus::unknown_message) return;
+  const std::size_t kind = d.message.index();
+  // Only commands are checked; the ECU's own feedback and wheel speed are not for it.
+  drivers::RollingCounterCheck* counter = nullptr;
+  if (std::holds_alternative<drivers::SteeringCommand>(d.message)) counter = &steering_counter_;
+  if (std::holds_alternative<drivers::ThrottleCommand>(d.message)) counter = &throttle_counter_;
+  if (std::holds_alternative<drivers::BrakeCommand>(d.message)) counter = &brake_counter_;
+  if (std::holds_alternative<drivers::Heartbeat>(d.message)) counter = &heartbeat_counter_;
+  const bool is_estop = std::holds_alternative<drivers::EstopStatus>(d.message);
+  if (!counter && !is_estop) return;
+  (void)kind;
+
+  if (d.status == drivers::AtvStatus::wrong_length || d.status == drivers::AtvStatus::bad_checksum) {
+    if (!is_estop) faults_.checksum = true;
+    return;
+  }
+  if (is_estop) {
+    if (d.status != drivers::AtvStatus::ok) return;  // an e-stop value we cannot read changes nothing
+    estop_ = std::get<drivers::EstopStatus>(d.message).state;
+    estop_heard_ = true;
+    estop_rx_s_ = now_s;
+    return;
+  }
+  if (d.counter && !counter->accept(*d.counter)) {
+    faults_.counter = true;
+    return;
+  }
+  if (d.status == drivers::AtvStatus::out_of_range) {
+    faults_.command_range = true;
+    return;
+  }
+  if (const auto* s = std::get_if<drivers::SteeringCommand>(&d.message)) {
+    steering_target_rad_ = s->angle_rad;
+    steering_rx_s_ = now_s;
+  } else if (const auto* t = std::get_if<drivers::ThrottleCommand>(&d.message)) {
+    throttle_target_ = t->throttle;
+    throttle_rx_s_ = now_s;
+  } else if (const auto* b = std::get_if<drivers::BrakeCommand>(&d.message)) {
+    brake_target_ = b->brake;
+    brake_rx_s_ = now_s;
+  } else if (const auto* h = std::get_if<drivers::Heartbeat>(&d.message)) {
+    heartbeat_rx_s_ = now_s;
+    autonomy_request_ = h->autonomy_request;
+    fault_reset_ = h->fault_reset;
+  }
+}
+
+bool ActuatorEcu::inputs_fresh(double now_s) const {
+  auto fresh = [&](const std::optional<double>& t, double timeout) { return t && now_s - *t <= timeout; };
+  return fresh(steering_rx_s_, options_.command_timeout_s) && fresh(throttle_rx_s_, options_.command_timeout_s) &&
+         fresh(brake_rx_s_, options_.command_timeout_s) && fresh(heartbeat_rx_s_, options_.heartbeat_timeout_s) &&
+         fresh(estop_rx_s_, options_.estop_timeout_s);
+}
+
+void ActuatorEcu::check_deadlines(double now_s) {
+  if (estop_heard_ && estop_rx_s_ && now_s - *estop_rx_s_ > options_.estop_timeout_s) {
+    faults_.estop_timeout = true;
+    estop_ = EstopState::pause;
+  }
+  if (active_since_s_) {
+    // A command not seen since driving began is as old as the drive.
+    auto age = [&](const std::optional<double>& t) { return now_s - std::max(t.value_or(*active_since_s_), *active_since_s_); };
+    const double oldest = std::max({age(steering_rx_s_), age(throttle_rx_s_), age(brake_rx_s_)});
+    if (oldest > options_.command_timeout_s) faults_.command_timeout = true;
+    if (age(heartbeat_rx_s_) > options_.heartbeat_timeout_s) faults_.heartbeat_timeout = true;
+  }
+  if (fault_reset_ && faults_.any() && inputs_fresh(now_s) && estop_ == EstopState::run) {
+    faults_ = drivers::EcuFaults{};
+    steering_counter_.reset();
+    throttle_counter_.reset();
+    brake_counter_.reset();
+    heartbeat_counter_.reset();
+  }
+  fault_reset_ = false;
+}
+
+void ActuatorEcu::update_mode(double now_s) {
+  if (estop_heard_ && estop_ == EstopState::disable) disabled_ = true;
+  EcuMode next;
+  if (disabled_) {
+    next = EcuMode::disabled;
+  } else if (faults_.any()) {
+    next = EcuMode::fault;
+  } else if (estop_ != EstopState::run) {
+    next = EcuMode::paused;
+  } else if (!autonomy_request_) {
+    next = EcuMode::standby;
+  } else {
+    next = EcuMode::active;
+  }
+  if (next == EcuMode::active && mode_ != EcuMode::active) active_since_s_ = now_s;
+  if (next == EcuMode::standby || next == EcuMode::paused) active_since_s_.reset();  // no deadlines while not driving
+  const bool stopping = next == EcuMode::fault || next == EcuMode::paused || next == EcuMode::disabled;
+  if (stopping && !stop_since_s_) stop_since_s_ = now_s;
+  if (!stopping) stop_since_s_.reset();
+  mode_ = next;
+}
+
+void ActuatorEcu::move_actuators(double now_s) {
+  const double dt = last_step_s_ ? now_s - *last_step_s_ : 0.0;
+  last_step_s_ = now_s;
+  double steer = measured_.steering_angle_rad, throttle = 0.0, brake = options_.hold_brake;
+  switch (mode_) {
+    case EcuMode::active:
+      steer = std::clamp(steering_target_rad_, -options_.steering_limit_rad, options_.steering_limit_rad);
+      throttle = throttle_target_;
+      brake = brake_target_;
+      break;
+    case EcuMode::fault:
+    case EcuMode::disabled:
+      brake = options_.fault_brake;
+      break;
+    case EcuMode::paused:
+    case EcuMode::standby:
+      brake = options_.hold_brake;
+      break;
+  }
+  if (override_) {  // the person drives; the actuators let go
+    steer = measured_.steering_angle_rad;
+    throttle = 0.0;
+    brake = 0.0;
+  }
+  measured_.steering_angle_rad = first_order_rate_limited(measured_.steering_angle_rad, steer, dt,
+                                                          options_.steering_time_constant_s, options_.steering_rate_max_radps);
+  measured_.throttle = first_order_rate_limited(measured_.throttle, throttle, dt, options_.throttle_time_constant_s,
+                                                options_.throttle_rate_max_per_s);
+  measured_.brake =
+      first_order_rate_limited(measured_.brake, brake, dt, options_.brake_time_constant_s, options_.brake_rate_max_per_s);
+}
+
+void ActuatorEcu::send_feedback(double now_s) {
+  if (!next_feedback_s_) next_feedback_s_ = now_s;
+  if (now_s + 1e-9 < *next_feedback_s_) return;
+  *next_feedback_s_ += options_.feedback_period_s;
+  if (*next_feedback_s_ <= now_s) *next_feedback_s_ = now_s + options_.feedback_period_s;  // fell behind: no burst
+
+  drivers::ActuatorFeedback fb;
+  fb.steering_angle_rad = measured_.steering_angle_rad;
+  fb.throttle = std::clamp(measured_.throttle, 0.0, 1.0);
+  fb.brake = std::clamp(measured_.brake, 0.0, 1.0);
+  fb.faults = faults_;
+  fb.driver_override = override_;
+  fb.mode = mode_;
+  drivers::CanFrame f;
+  if (encoder_.encode(fb, f)) bus_.send(f);
+  drivers::WheelSpeed w = wheels_;
+  for (double* v : {&w.front_left_mps, &w.front_right_mps, &w.rear_left_mps, &w.rear_right_mps}) *v = std::clamp(*v, -30.0, 30.0);
+  if (encoder_.encode(w, f)) bus_.send(f);
+}
+
+}  // namespace sleipnir::sim
