@@ -106,8 +106,13 @@ bool ActuatorEcu::inputs_fresh(double now_s) const {
          fresh(estop_rx_s_, options_.estop_timeout_s);
 }
 
+namespace {
+// "Older than the timeout", with a nanosecond's allowance for the rounding of sums of steps.
+bool past(double age_s, double timeout_s) { return age_s > timeout_s + 1e-9; }
+}  // namespace
+
 void ActuatorEcu::check_deadlines(double now_s) {
-  if (estop_heard_ && estop_rx_s_ && now_s - *estop_rx_s_ > options_.estop_timeout_s) {
+  if (estop_heard_ && estop_rx_s_ && past(now_s - *estop_rx_s_, options_.estop_timeout_s)) {
     faults_.estop_timeout = true;
     estop_ = EstopState::pause;
   }
@@ -115,8 +120,8 @@ void ActuatorEcu::check_deadlines(double now_s) {
     // A command not seen since driving began is as old as the drive.
     auto age = [&](const std::optional<double>& t) { return now_s - std::max(t.value_or(*active_since_s_), *active_since_s_); };
     const double oldest = std::max({age(steering_rx_s_), age(throttle_rx_s_), age(brake_rx_s_)});
-    if (oldest > options_.command_timeout_s) faults_.command_timeout = true;
-    if (age(heartbeat_rx_s_) > options_.heartbeat_timeout_s) faults_.heartbeat_timeout = true;
+    if (past(oldest, options_.command_timeout_s)) faults_.command_timeout = true;
+    if (past(age(heartbeat_rx_s_), options_.heartbeat_timeout_s)) faults_.heartbeat_timeout = true;
   }
   if (fault_reset_ && faults_.any() && inputs_fresh(now_s) && estop_ == EstopState::run) {
     faults_ = drivers::EcuFaults{};
