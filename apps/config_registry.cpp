@@ -1,5 +1,8 @@
 #include "config_registry.hpp"
 
+#include "sleipnir/drivers/can_options.hpp"
+#include "sleipnir/sim/actuator_ecu.hpp"
+
 namespace sleipnir::apps {
 
 namespace {
@@ -13,6 +16,8 @@ void append(std::vector<core::ParamInfo>& out, const std::string& section) {
 std::vector<core::ParamInfo> all_parameters() {
   std::vector<core::ParamInfo> out;
   // Sections of config/*.yaml, in the order a person reads them. Add a line per options struct.
+  append<drivers::CanOptions>(out, "can");
+  append<sim::ActuatorEcuOptions>(out, "sim.actuator_ecu");
   return out;
 }
 

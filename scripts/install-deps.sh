@@ -14,6 +14,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # independent peers the tests compare against (CAN logs, python-can, OpenCV from Python)
   can-utils python3 python3-can python3-numpy python3-opencv python3-serial
+  # Node.js runs candied, the second DBC reader (npm packages: scripts/install-node-deps.sh)
+  nodejs
   # fuzzing (libFuzzer with sanitizers)
   clang libclang-rt-14-dev
 )
@@ -29,10 +31,12 @@ done
 
 if [ "${#missing[@]}" -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
-  exit 0
+else
+  echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$sudo apt-get update -qq
-$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# npm packages the tests compare against (candied, a second DBC reader), from their lock files
+"$(dirname "$0")/install-node-deps.sh"

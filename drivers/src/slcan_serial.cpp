@@ -1,6 +1,7 @@
 #include "slcan_serial.hpp"
 
 #include <poll.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
@@ -24,6 +25,9 @@ LibSerial::BaudRate to_baud(int baud) {
 }  // namespace
 
 SlcanSerialPort::SlcanSerialPort(const std::string& device, int baud) {
+  if (::access(device.c_str(), R_OK | W_OK) != 0) {
+    throw std::runtime_error(device + ": cannot open serial port: " + std::strerror(errno));
+  }
   try {
     port_.Open(device);
     port_.SetBaudRate(to_baud(baud));
@@ -32,8 +36,7 @@ SlcanSerialPort::SlcanSerialPort(const std::string& device, int baud) {
     port_.SetStopBits(LibSerial::StopBits::STOP_BITS_1);
     port_.SetFlowControl(LibSerial::FlowControl::FLOW_CONTROL_NONE);
   } catch (const std::exception& e) {
-    throw std::runtime_error(device + ": cannot open serial port: " + e.what() +
-                             (errno ? std::string(" (") + std::strerror(errno) + ")" : ""));
+    throw std::runtime_error(device + ": cannot open serial port: " + e.what());
   }
 }
 

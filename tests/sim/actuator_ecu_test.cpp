@@ -6,6 +6,8 @@
 #include <functional>
 #include <memory>
 
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/drivers/can_options.hpp"
 #include "sleipnir/drivers/memory_can_bus.hpp"
 #include "test_data.hpp"
 
@@ -333,6 +335,28 @@ TEST(FirstOrderRateLimited, ApproachesTheTargetWithinItsRateLimit) {
   EXPECT_DOUBLE_EQ(first_order_rate_limited(0.0, 1.0, 0.01, 0.05, 6.0), 0.06) << "rate limited";
   EXPECT_NEAR(first_order_rate_limited(0.0, 0.01, 0.05, 0.05, 6.0), 0.01 * (1 - std::exp(-1.0)), 1e-12) << "first order";
   EXPECT_DOUBLE_EQ(first_order_rate_limited(0.4, 1.0, 0.0, 0.05, 6.0), 0.4);
+}
+
+}  // namespace
+}  // namespace sleipnir::sim
+
+namespace sleipnir::sim {
+namespace {
+
+TEST(ActuatorEcuOptions, TheShippedConfigurationLoadsAndMatchesTheDefaults) {
+  const auto cfg = core::ConfigFile::load((testing::project_root() / "config/atv.yaml").string());
+  const auto o = cfg.section<ActuatorEcuOptions>("sim.actuator_ecu");
+  EXPECT_EQ(ActuatorEcuOptions::params().to_json(o), ActuatorEcuOptions::params().to_json(ActuatorEcuOptions{}));
+  EXPECT_EQ(cfg.section<drivers::CanOptions>("can").bus, "slcan:/dev/ttyACM0@500000");
+}
+
+TEST(ActuatorEcuOptions, RefusesAnOutOfRangeTimeoutWithFileAndLine) {
+  try {
+    core::ConfigFile::parse("sim:\n  actuator_ecu:\n    command_timeout_s: 0\n", "atv.yaml").section<ActuatorEcuOptions>("sim.actuator_ecu");
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "atv.yaml:3: 'sim.actuator_ecu.command_timeout_s' = 0.0 s is out of range [0.01, 5.0]");
+  }
 }
 
 }  // namespace

@@ -1,0 +1,24 @@
+#pragma once
+// The CAN side of the configuration (config/atv.yaml, section `can`): which bus, which DBC.
+
+#include <string>
+
+#include "sleipnir/core/params.hpp"
+
+namespace sleipnir::drivers {
+
+struct CanOptions {
+  std::string bus = "slcan:/dev/ttyACM0@500000";  // socketcan:IFACE or slcan:DEVICE@BITRATE
+  std::string dbc = "config/atv.dbc";              // the protocol's single source of truth
+  std::string log_interface = "can0";              // interface name written in candump logs
+
+  static const core::ParamTable<CanOptions>& params() {
+    static const auto t = core::ParamTable<CanOptions>()
+                              .add("bus", &CanOptions::bus, "the vehicle's CAN bus: socketcan:IFACE or slcan:DEVICE@BITRATE")
+                              .add("dbc", &CanOptions::dbc, "DBC file defining the ATV protocol, relative to the project")
+                              .add("log_interface", &CanOptions::log_interface, "interface name written in candump logs");
+    return t;
+  }
+};
+
+}  // namespace sleipnir::drivers
