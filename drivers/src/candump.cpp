@@ -76,6 +76,14 @@ bool parse_candump_line(std::string_view line, CandumpRecord& out, std::string& 
     return false;
   }
   if (id_digits == 8 && (id & kErrFlag)) {
+    if (id & ~(kErrFlag | kCanExtendedIdMax)) {
+      error = at(id_start, "error frame id has bits beyond CAN_ERR_FLAG and the 29-bit class mask");
+      return false;
+    }
+    if (p < line.size() && (line[p] == 'R' || line[p] == 'r')) {
+      error = at(p, "an error frame carries data, not a remote request");
+      return false;
+    }
     f.error = true;
     f.id = id & kCanExtendedIdMax;
   } else if (id_digits == 8) {

@@ -54,6 +54,9 @@ TEST(Candump, RefusesMalformedLinesSayingWhere) {
       {"(1.0) can0 123#000102030405060708", "character 32: more than 8 data bytes"},
       {"(1.0) can0 123##1DEAD", "character 16: CAN FD frames ('##') are not supported on this classic CAN bus"},
       {"(1.0) can0 123#00 junk", "character 19: unexpected text after the frame"},
+      // found by fuzz/candump_fuzz.cpp: bits 30/31 and a remote flag on an error frame
+      {"(1.5) can0 F18F0A50#R3", "character 12: error frame id has bits beyond CAN_ERR_FLAG and the 29-bit class mask"},
+      {"(1.5) can0 20000004#R3", "character 21: an error frame carries data, not a remote request"},
   };
   for (const auto& c : cases) {
     CandumpRecord r;
