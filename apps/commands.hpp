@@ -12,5 +12,6 @@ void register_route(CLI::App& app);
 void register_sim(CLI::App& app);
 void register_config(CLI::App& app);
 void register_gps(CLI::App& app);
+void register_can(CLI::App& app);
 
 }  // namespace sleipnir::apps

@@ -5,6 +5,8 @@
 #include "sleipnir/drivers/serial_port.hpp"
 #include "sleipnir/navigation/gps_localization.hpp"
 #include "sleipnir/sim/gps_emulator.hpp"
+#include "sleipnir/drivers/can_options.hpp"
+#include "sleipnir/sim/actuator_ecu.hpp"
 
 namespace sleipnir::apps {
 
@@ -27,6 +29,8 @@ std::vector<core::ParamInfo> all_parameters() {
   append<drivers::SerialPortOptions>(out, "gps.serial");
   append<navigation::GpsLocalizationOptions>(out, "navigation.gps_localization");
   append<sim::GpsEmulatorOptions>(out, "sim.gps_emulator");
+  append<drivers::CanOptions>(out, "can");
+  append<sim::ActuatorEcuOptions>(out, "sim.actuator_ecu");
   return out;
 }
 

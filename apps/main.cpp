@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   sleipnir::apps::register_sim(app);
   sleipnir::apps::register_config(app);
   sleipnir::apps::register_gps(app);
+  sleipnir::apps::register_can(app);
 
   try {
     app.parse(argc, argv);
