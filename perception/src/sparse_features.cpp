@@ -1,0 +1,117 @@
+#include "sleipnir/perception/sparse_features.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sleipnir::perception {
+
+const char* to_string(FeatureType t) {
+  switch (t) {
+    case FeatureType::none: return "none";
+    case FeatureType::plus_l: return "+L";
+    case FeatureType::minus_l: return "-L";
+    case FeatureType::plus_p: return "+P";
+    case FeatureType::minus_p: return "-P";
+    case FeatureType::plus_c: return "+C";
+    case FeatureType::minus_c: return "-C";
+  }
+  return "?";
+}
+
+int polarity(FeatureType t) {
+  switch (t) {
+    case FeatureType::plus_l:
+    case FeatureType::plus_p:
+    case FeatureType::plus_c: return 1;
+    case FeatureType::minus_l:
+    case FeatureType::minus_p:
+    case FeatureType::minus_c: return -1;
+    case FeatureType::none: return 0;
+  }
+  return 0;
+}
+
+const core::ParamTable<FeatureOptions>& FeatureOptions::params() {
+  static const auto t = core::ParamTable<FeatureOptions>()
+      .add("diameter_px", &FeatureOptions::diameter_px, "px", 5, 101, "receptive field diameter D (paper: 21)")
+      .add("spacing_px", &FeatureOptions::spacing_px, "px", 1, 101, "distance between field centres along a grid row")
+      .add("grid", &FeatureOptions::grid, "tiling of the fields", {"hexagonal", "rectangular"})
+      .add("min_contrast", &FeatureOptions::min_contrast, "grey levels", 0.0, 255.0, "edges weaker than this are no feature")
+      .add("two_d_ratio", &FeatureOptions::two_d_ratio, "", 0.0, 1.0,
+           "a field is C (both orientations) when its weaker contrast is at least this share of the stronger")
+      .add("max_offset_share", &FeatureOptions::max_offset_share, "", 0.1, 2.0,
+           "an edge counts in a field only within this share of the spacing from the centre (avoids double lines)");
+  return t;
+}
+
+FieldGrid FieldGrid::tile(int width_px, int height_px, int reach_px, int spacing_px, bool hexagonal) {
+  FieldGrid g;
+  g.hexagonal = hexagonal;
+  g.spacing_x_px = std::max(1, spacing_px);
+  g.spacing_y_px = hexagonal ? std::max(1, int(std::lround(spacing_px * std::sqrt(3.0) / 2.0))) : g.spacing_x_px;
+  g.origin_x_px = reach_px;
+  g.origin_y_px = reach_px;
+  const int span_x = width_px - 2 * reach_px - 1 - (hexagonal ? g.spacing_x_px / 2 : 0);
+  const int span_y = height_px - 2 * reach_px - 1;
+  g.cols = span_x < 0 ? 0 : span_x / g.spacing_x_px + 1;
+  g.rows = span_y < 0 ? 0 : span_y / g.spacing_y_px + 1;
+  return g;
+}
+
+FieldFeature classify_field(const EdgeEstimate& normal, const EdgeEstimate& along, double min_contrast,
+                            double two_d_ratio, double max_offset_px) {
+  FieldFeature f;
+  const bool l = normal.valid && std::fabs(normal.offset_px) <= max_offset_px && std::fabs(normal.contrast) >= min_contrast;
+  const bool p = along.valid && std::fabs(along.offset_px) <= max_offset_px && std::fabs(along.contrast) >= min_contrast;
+  const float cl = l ? std::clamp(normal.contrast, -255.0f, 255.0f) : 0.0f;
+  const float cp = p ? std::clamp(along.contrast, -255.0f, 255.0f) : 0.0f;
+  if (l) f.offset_x_px = normal.offset_px;
+  if (p) f.offset_y_px = along.offset_px;
+  f.contrast_l = cl;
+  f.contrast_p = cp;
+  if (l && p) {
+    const double weak = std::min(std::fabs(cl), std::fabs(cp)), strong = std::max(std::fabs(cl), std::fabs(cp));
+    if (weak >= two_d_ratio * strong) {
+      f.type = cl > 0 ? FeatureType::plus_c : FeatureType::minus_c;
+      return f;
+    }
+    if (std::fabs(cl) >= std::fabs(cp)) {
+      f.type = cl > 0 ? FeatureType::plus_l : FeatureType::minus_l;
+      f.contrast_p = 0.0f;
+      f.offset_y_px = 0.0f;
+    } else {
+      f.type = cp > 0 ? FeatureType::plus_p : FeatureType::minus_p;
+      f.contrast_l = 0.0f;
+      f.offset_x_px = 0.0f;
+    }
+    return f;
+  }
+  if (l) f.type = cl > 0 ? FeatureType::plus_l : FeatureType::minus_l;
+  if (p) f.type = cp > 0 ? FeatureType::plus_p : FeatureType::minus_p;
+  return f;
+}
+
+FieldGrid feature_grid(int width_px, int height_px, const ReceptiveFieldBank& bank, const FeatureOptions& options) {
+  return FieldGrid::tile(width_px, height_px, bank.reach_px(), options.spacing_px, options.grid != "rectangular");
+}
+
+void detect_features(const cv::Mat& image, const ReceptiveFieldBank& bank, const FeatureOptions& options,
+                     FeatureMap& out, int row_begin, int row_end) {
+  if (out.grid.size() == 0 || out.fields.size() != std::size_t(out.grid.size())) {
+    out.grid = feature_grid(image.cols, image.rows, bank, options);
+    out.fields.assign(std::size_t(out.grid.size()), FieldFeature{});
+  }
+  const FieldGrid& g = out.grid;
+  if (row_end < 0 || row_end > g.rows) row_end = g.rows;
+  const double max_offset = std::min(options.max_offset_share * g.spacing_x_px, bank.table().trusted_offset_px());
+  for (int r = row_begin; r < row_end; ++r) {
+    const int cy = g.centre_y(r);
+    for (int c = 0; c < g.cols; ++c) {
+      const FilterResponse resp = bank.respond(image, g.centre_x(r, c), cy);
+      out.fields[std::size_t(g.index(r, c))] = classify_field(bank.edge_normal(resp), bank.edge_along(resp),
+                                                              options.min_contrast, options.two_d_ratio, max_offset);
+    }
+  }
+}
+
+}  // namespace sleipnir::perception
