@@ -11,5 +11,7 @@ extern int exit_code;
 void register_route(CLI::App& app);
 void register_sim(CLI::App& app);
 void register_config(CLI::App& app);
+void register_stereo(CLI::App& app);
+void register_calibrate(CLI::App& stereo);  // `sleipnir stereo calibrate`, in cmd_stereo_calibrate.cpp
 
 }  // namespace sleipnir::apps

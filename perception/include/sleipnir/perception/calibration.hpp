@@ -1,0 +1,62 @@
+#pragma once
+// Stereo calibration of a two-camera rig from chessboard pairs (OpenCV's calibrateCamera and
+// stereoCalibrate), and rectification so that epipolar lines become image rows.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "sleipnir/perception/camera.hpp"
+#include "sleipnir/perception/stereo_geometry.hpp"
+
+namespace sleipnir::perception {
+
+struct ChessboardOptions {
+  int inner_cols = 9;       // inner corners along a row
+  int inner_rows = 6;
+  double square_m = 0.025;  // side of a square
+};
+
+/// A calibrated and rectified rig.
+struct StereoRig {
+  PinholeCamera left, right;
+  cv::Matx33d rotation = cv::Matx33d::eye();  // right camera's orientation relative to the left (x_r = R x_l + T)
+  cv::Vec3d translation_m{0, 0, 0};
+  cv::Mat rect_left, rect_right, proj_left, proj_right;  // stereoRectify's R1, R2, P1, P2
+  RectifiedStereo rectified;
+
+  /// Writes an OpenCV YAML rig file (`rig: two_cameras`, left_/right_ camera blocks, R, T).
+  void save(const std::string& path) const;
+  /// Reads a rig file and computes the rectification. Throws core::InputError naming file and key.
+  static StereoRig load(const std::string& path);
+  /// Computes the rectification (R1, R2, P1, P2 and `rectified`) from the calibration.
+  void rectify();
+};
+
+/// What calibrate_stereo measured.
+struct CalibrationReport {
+  int pairs_found = 0;         // pairs where the board was found in both images
+  std::vector<std::string> skipped;  // images where it was not
+  double left_rms_px = 0.0;    // single-camera reprojection RMS
+  double right_rms_px = 0.0;
+  double stereo_rms_px = 0.0;  // stereoCalibrate's RMS over both views
+};
+
+/// Calibrates a rig from (left, right) image paths. Throws core::InputError naming an unreadable
+/// image, or when fewer than 3 pairs show the whole board.
+StereoRig calibrate_stereo(const std::vector<std::pair<std::string, std::string>>& pairs, const ChessboardOptions& board,
+                           CalibrationReport& report);
+
+/// Remaps raw images of the rig to the rectified pair.
+class Rectifier {
+ public:
+  explicit Rectifier(const StereoRig& rig);
+  void apply(const cv::Mat& left, const cv::Mat& right, cv::Mat& left_out, cv::Mat& right_out) const;
+
+ private:
+  cv::Mat lx_, ly_, rx_, ry_;
+};
+
+}  // namespace sleipnir::perception

@@ -1,0 +1,175 @@
+#include "sleipnir/perception/sparse_refinement.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace sleipnir::perception {
+
+const core::ParamTable<RefinementOptions>& RefinementOptions::params() {
+  static const auto t = core::ParamTable<RefinementOptions>()
+      .add("enabled", &RefinementOptions::enabled, "refine each isolated match along the epipolar line (past the paper)")
+      .add("radius_px", &RefinementOptions::radius_px, "px", 0, 64, "search +- this about the isolated disparity; 0 = the grid spacing")
+      .add("half_width_px", &RefinementOptions::half_width_px, "px", 1, 15, "correlation window half width")
+      .add("half_height_px", &RefinementOptions::half_height_px, "px", 0, 15, "correlation window half height")
+      .add("min_correlation", &RefinementOptions::min_correlation, "", -1.0, 1.0, "weaker correlation peaks are dropped")
+      .add("left_right_tolerance_px", &RefinementOptions::left_right_tolerance_px, "px", 0.0, 8.0,
+           "the search back from the other view must land this close")
+      .add("edge_subpixel", &RefinementOptions::edge_subpixel, "re-measure L/C edges with fields centred on them")
+      .add("side_windows", &RefinementOptions::side_windows, "also match windows either side of the edge; at a depth step keep the nearer side")
+      .add("side_windows_reject", &RefinementOptions::side_windows_reject, "drop a match whose side windows disagree")
+      .add("side_shift_px", &RefinementOptions::side_shift_px, "px", 0, 10, "at a depth step the point moves this far onto the nearer side");
+  return t;
+}
+
+float window_correlation(const cv::Mat& a, int ax, int ay, const cv::Mat& b, int bx, int by, int hw, int hh) {
+  double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+  const int n = (2 * hw + 1) * (2 * hh + 1);
+  for (int j = -hh; j <= hh; ++j) {
+    const float* pa = a.ptr<float>(ay + j) + ax - hw;
+    const float* pb = b.ptr<float>(by + j) + bx - hw;
+    float ra = 0, rb = 0, raa = 0, rbb = 0, rab = 0;
+    for (int i = 0; i <= 2 * hw; ++i) {
+      ra += pa[i];
+      rb += pb[i];
+      raa += pa[i] * pa[i];
+      rbb += pb[i] * pb[i];
+      rab += pa[i] * pb[i];
+    }
+    sa += ra;
+    sb += rb;
+    saa += raa;
+    sbb += rbb;
+    sab += rab;
+  }
+  const double va = saa - sa * sa / n, vb = sbb - sb * sb / n;
+  if (va <= 1e-6 * n || vb <= 1e-6 * n) return 0.0f;
+  return float((sab - sa * sb / n) / std::sqrt(va * vb));
+}
+
+namespace {
+
+struct WindowPeak {
+  RefineStatus status = RefineStatus::outside;
+  float disparity_px = 0.0f;
+  float correlation = 0.0f;
+};
+
+// Searches [lo, hi] for the window centred at (x + offset, y), checks the peak and checks back
+// from the other view with the same window.
+WindowPeak search_window(const cv::Mat& left, const cv::Mat& right, int x, int y, int offset, float initial_px,
+                         double max_disparity_px, int radius_px, const RefinementOptions& o) {
+  WindowPeak out;
+  const int hw = o.half_width_px, hh = o.half_height_px;
+  const int wx = x + offset;
+  if (y - hh < 0 || y + hh >= left.rows || wx - hw < 0 || wx + hw >= left.cols) return out;
+  const int dmax_image = wx - hw;  // the right window must stay inside the image
+  const int lo = std::max(0, int(std::floor(initial_px)) - radius_px);
+  const int hi = std::min({int(std::ceil(initial_px)) + radius_px, int(max_disparity_px), dmax_image});
+  constexpr int kMax = 2 * 64 + 3;
+  if (hi - lo < 2 || hi - lo + 1 > kMax) return out;
+  std::array<float, kMax> c{};
+  int best = lo;
+  for (int d = lo; d <= hi; ++d) {
+    c[std::size_t(d - lo)] = window_correlation(left, wx, y, right, wx - d, y, hw, hh);
+    if (c[std::size_t(d - lo)] > c[std::size_t(best - lo)]) best = d;
+  }
+  out.correlation = c[std::size_t(best - lo)];
+  if (out.correlation < o.min_correlation) {
+    out.status = RefineStatus::weak;
+    return out;
+  }
+  if ((best == lo && lo > 0) || (best == hi && hi < int(max_disparity_px) && hi < dmax_image)) {
+    out.status = RefineStatus::at_search_edge;
+    return out;
+  }
+  // Check back: from the right view's window, the best left window must be the one we started from.
+  const int xr = wx - best;
+  int back = best;
+  float back_c = -2.0f;
+  for (int d = std::max(0, best - radius_px); d <= best + radius_px; ++d) {
+    if (xr + d + hw >= left.cols) break;
+    const float v = window_correlation(right, xr, y, left, xr + d, y, hw, hh);
+    if (v > back_c) {
+      back_c = v;
+      back = d;
+    }
+  }
+  if (std::abs(back - best) > o.left_right_tolerance_px) {
+    out.status = RefineStatus::inconsistent;
+    return out;
+  }
+  float d = float(best);
+  if (best > lo && best < hi) {
+    const float cm = c[std::size_t(best - 1 - lo)], c0 = c[std::size_t(best - lo)], cp = c[std::size_t(best + 1 - lo)];
+    const float den = cm - 2.0f * c0 + cp;
+    if (den < 0.0f) d += std::clamp(0.5f * (cm - cp) / den, -0.5f, 0.5f);
+  }
+  out.disparity_px = d;
+  out.status = RefineStatus::ok;
+  return out;
+}
+
+}  // namespace
+
+RefinedDisparity refine_disparity(const cv::Mat& left, const cv::Mat& right, int x, int y, float initial_px,
+                                  float edge_x_px, double max_disparity_px, int radius_px,
+                                  const RefinementOptions& o, const ReceptiveFieldBank* bank) {
+  RefinedDisparity out;
+  const WindowPeak centre = search_window(left, right, x, y, 0, initial_px, max_disparity_px, radius_px, o);
+  out.status = centre.status;
+  out.correlation = centre.correlation;
+  out.disparity_px = centre.disparity_px;
+  if (o.side_windows) {
+    // An edge is the boundary of two half planes; at a depth step they have different
+    // disparities. Windows on either side of the edge measure each; where they disagree the edge
+    // belongs to the nearer (occluding) side, and the point moves onto that side.
+    const int off = o.half_width_px + 1;
+    const WindowPeak a = search_window(left, right, x, y, -off, initial_px, max_disparity_px, radius_px, o);
+    const WindowPeak b = search_window(left, right, x, y, +off, initial_px, max_disparity_px, radius_px, o);
+    const bool aok = a.status == RefineStatus::ok, bok = b.status == RefineStatus::ok;
+    const bool agree = (!aok || std::fabs(a.disparity_px - centre.disparity_px) <= 1.0f) &&
+                       (!bok || std::fabs(b.disparity_px - centre.disparity_px) <= 1.0f);
+    if (o.side_windows_reject) {
+      if (!agree || !(aok || bok)) {
+        out.status = RefineStatus::inconsistent;
+        return out;
+      }
+      // Only one side carries the centre's disparity: the point belongs to that side.
+      if (aok != bok) out.x_shift_px = aok ? -o.side_shift_px : o.side_shift_px;
+    }
+    if (!(centre.status == RefineStatus::ok && agree)) {
+      const WindowPeak* pick = nullptr;
+      if (aok && bok) pick = a.disparity_px >= b.disparity_px ? &a : &b;
+      else if (aok) pick = &a;
+      else if (bok) pick = &b;
+      if (!pick) return out;
+      out.status = RefineStatus::ok;
+      out.disparity_px = pick->disparity_px;
+      out.correlation = pick->correlation;
+      out.x_shift_px = pick == &a ? -o.side_shift_px : o.side_shift_px;
+      return out;  // off the edge: no edge re-measurement
+    }
+  }
+  if (out.status != RefineStatus::ok) return out;
+  float d = out.disparity_px;
+  // Edges: the field centred on the left edge and the one centred where it lands in the right view.
+  if (o.edge_subpixel && bank && std::isfinite(edge_x_px)) {
+    const int reach = bank->reach_px();
+    const int lx = int(std::lround(edge_x_px)), rx = int(std::lround(edge_x_px - d));
+    if (y - reach >= 0 && y + reach < left.rows && lx - reach >= 0 && lx + reach < left.cols && rx - reach >= 0 &&
+        rx + reach < right.cols) {
+      const EdgeEstimate el = bank->edge_normal(bank->respond(left, lx, y));
+      const EdgeEstimate er = bank->edge_normal(bank->respond(right, rx, y));
+      if (el.valid && er.valid && std::fabs(el.offset_px) < 1.0f && std::fabs(er.offset_px) < 1.0f &&
+          (el.contrast > 0) == (er.contrast > 0)) {
+        const float de = (float(lx) + el.offset_px) - (float(rx) + er.offset_px);
+        if (std::fabs(de - d) <= 0.5f) d = de;
+      }
+    }
+  }
+  out.disparity_px = d;
+  return out;
+}
+
+}  // namespace sleipnir::perception

@@ -1,0 +1,227 @@
+#include "sleipnir/perception/sparse_stereo.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include <opencv2/imgproc.hpp>
+
+#include "sleipnir/core/error.hpp"
+
+namespace sleipnir::perception {
+
+const core::ParamTable<SparseStereoOptions>& SparseStereoOptions::params() {
+  static const auto t = core::ParamTable<SparseStereoOptions>()
+      .nest("features", &SparseStereoOptions::features)
+      .nest("matching", &SparseStereoOptions::matching)
+      .nest("refinement", &SparseStereoOptions::refinement)
+      .nest("polylines", &SparseStereoOptions::polylines)
+      .add("build_polylines", &SparseStereoOptions::build_polylines, "grow, match and fill polylines (II.C-II.E)")
+      .add("keep_rough", &SparseStereoOptions::keep_rough, "keep matches whose disparity is only the window's shift")
+      .add("threads", &SparseStereoOptions::threads, "", 1, 64, "bands of the grid matched in parallel")
+      .add("raster", &SparseStereoOptions::raster, "what the disparity image holds", {"points", "polylines"})
+      .add("raster_radius_px", &SparseStereoOptions::raster_radius_px, "px", 0, 20, "each point fills a (2 r + 1)^2 square");
+  return t;
+}
+
+SparseStereoOptions SparseStereoOptions::paper() { return SparseStereoOptions{}; }
+
+SparseStereoOptions SparseStereoOptions::accurate() {
+  SparseStereoOptions o;
+  o.features.diameter_px = 9;
+  o.features.spacing_px = 3;
+  o.features.min_contrast = 6.0;
+  o.refinement.enabled = true;
+  o.refinement.radius_px = 3;
+  o.refinement.min_correlation = 0.9;
+  o.refinement.edge_subpixel = false;  // on natural images the correlation peak is the better estimate
+  o.refinement.side_windows = true;
+  o.refinement.side_windows_reject = true;
+  return o;
+}
+
+void parallel_bands(int n, int threads, const std::function<void(int, int)>& fn) {
+  threads = std::clamp(threads, 1, std::max(1, n));
+  if (threads == 1) {
+    fn(0, n);
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(fn, n * t / threads, n * (t + 1) / threads);
+  fn(0, n / threads);
+  for (auto& th : pool) th.join();
+}
+
+namespace {
+const SparseStereoOptions& validated(const SparseStereoOptions& o) {
+  SparseStereoOptions::params().validate(o, "sparse stereo options");
+  return o;
+}
+
+cv::Mat to_grey_float(const cv::Mat& in, const char* which) {
+  if (in.empty()) throw core::InputError("sparse stereo", which, "empty image");
+  cv::Mat grey;
+  if (in.channels() == 3) cv::cvtColor(in, grey, cv::COLOR_BGR2GRAY);
+  else if (in.channels() == 4) cv::cvtColor(in, grey, cv::COLOR_BGRA2GRAY);
+  else grey = in;
+  cv::Mat f;
+  grey.convertTo(f, CV_32F);
+  return f;
+}
+}  // namespace
+
+SparseStereo::SparseStereo(SparseStereoOptions options)
+    : options_(validated(options)),
+      bank_(options_.features.diameter_px),
+      fine_bank_(std::min(options_.features.diameter_px, 9) | 1) {}
+
+SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& right_in, const RectifiedStereo& geometry,
+                                         SparseStereoStats* stats) const {
+  if (left_in.size() != right_in.size()) {
+    throw core::InputError("sparse stereo", "right", "size " + std::to_string(right_in.cols) + "x" +
+                                                         std::to_string(right_in.rows) + " differs from the left's " +
+                                                         std::to_string(left_in.cols) + "x" + std::to_string(left_in.rows));
+  }
+  const cv::Mat left = to_grey_float(left_in, "left"), right = to_grey_float(right_in, "right");
+  const SparseStereoOptions& o = options_;
+  SparseStereoResult res;
+  res.geometry = geometry;
+  const FieldGrid grid = feature_grid(left.cols, left.rows, bank_, o.features);
+  for (FeatureMap* fm : {&res.left_features, &res.right_features}) {
+    fm->grid = grid;
+    fm->fields.assign(std::size_t(grid.size()), FieldFeature{});
+  }
+  // II.A and the two one-way searches of II.B, by bands of grid rows.
+  parallel_bands(grid.rows, o.threads, [&](int r0, int r1) {
+    detect_features(left, bank_, o.features, res.left_features, r0, r1);
+    detect_features(right, bank_, o.features, res.right_features, r0, r1);
+  });
+  res.isolated.left.resize(std::size_t(grid.size()));
+  res.isolated.right.resize(std::size_t(grid.size()));
+  parallel_bands(grid.rows, o.threads, [&](int r0, int r1) {
+    search_one_way(res.left_features, res.right_features, -1, o.matching, res.isolated.left, r0, r1);
+    search_one_way(res.right_features, res.left_features, +1, o.matching, res.isolated.right, r0, r1);
+  });
+  resolve_matches(res.left_features, res.right_features, res.isolated);
+
+  // Candidates: every isolated match of the reference view (rough ones only when asked for or refined).
+  std::vector<SparseMatch> candidates;
+  for (int i = 0; i < grid.size(); ++i) {
+    const FieldMatch& m = res.isolated.left[std::size_t(i)];
+    if (!m.matched) continue;
+    if (m.partner < 0 && !o.keep_rough && !o.refinement.enabled) continue;
+    const int r = i / grid.cols, c = i % grid.cols;
+    SparseMatch s;
+    s.field = i;
+    s.partner_field = m.partner;
+    s.type = res.left_features.fields[std::size_t(i)].type;
+    s.x_px = res.left_features.edge_x(r, c);
+    s.y_px = float(grid.centre_y(r));
+    s.disparity_px = m.disparity_px;
+    s.confidence = m.mutual ? 0.9f : (m.partner >= 0 ? 0.6f : 0.3f);
+    candidates.push_back(s);
+  }
+  std::vector<RefineStatus> status(candidates.size(), RefineStatus::ok);
+  if (o.refinement.enabled) {
+    const int radius = o.refinement.radius_px > 0 ? o.refinement.radius_px : grid.spacing_x_px;
+    parallel_bands(int(candidates.size()), o.threads, [&](int b, int e) {
+      for (int k = b; k < e; ++k) {
+        SparseMatch& s = candidates[std::size_t(k)];
+        const RefinedDisparity rd =
+            refine_disparity(left, right, int(std::lround(s.x_px)), int(s.y_px), s.disparity_px, s.x_px,
+                             o.matching.max_disparity_px, radius, o.refinement, &fine_bank_);
+        status[std::size_t(k)] = rd.status;
+        s.disparity_px = rd.disparity_px;
+        s.x_px += float(rd.x_shift_px);
+        s.confidence = std::clamp(rd.correlation, 0.0f, 1.0f);
+      }
+    });
+  }
+  SparseStereoStats st;
+  for (const auto& f : res.left_features.fields) {
+    st.features_left += f.type != FeatureType::none;
+    st.stereo_features_left += has_stereo_component(f.type);
+  }
+  st.isolated_matches = int(candidates.size());
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    st.mutual += res.isolated.left[std::size_t(candidates[k].field)].mutual;
+    switch (status[k]) {
+      case RefineStatus::ok: res.matches.push_back(candidates[k]); break;
+      case RefineStatus::weak: ++st.weak; break;
+      case RefineStatus::inconsistent: ++st.inconsistent; break;
+      case RefineStatus::at_search_edge: ++st.at_search_edge; break;
+      case RefineStatus::outside: break;
+    }
+  }
+  st.refined = o.refinement.enabled ? int(res.matches.size()) : 0;
+  if (geometry.fx_px > 0.0 && geometry.baseline_m > 0.0)
+    for (auto& s : res.matches) s.point_m = geometry.point_m(s.x_px, s.y_px, s.disparity_px);
+
+  if (o.build_polylines) {
+    const float nan = DisparityImage::unknown();
+    std::vector<float> left_d(std::size_t(grid.size()), nan), right_d(std::size_t(grid.size()), nan);
+    std::vector<int> left_partner(std::size_t(grid.size()), -1);
+    for (const auto& s : res.matches) {
+      left_d[std::size_t(s.field)] = s.disparity_px;
+      if (s.partner_field >= 0) {
+        left_partner[std::size_t(s.field)] = s.partner_field;
+        right_d[std::size_t(s.partner_field)] = s.disparity_px;
+      }
+    }
+    for (int j = 0; j < grid.size(); ++j) {
+      const FieldMatch& m = res.isolated.right[std::size_t(j)];
+      if (std::isnan(right_d[std::size_t(j)]) && m.matched && m.partner < 0 && o.keep_rough)
+        right_d[std::size_t(j)] = m.disparity_px;
+    }
+    res.polylines = grow_polylines(res.left_features, left_d, o.polylines);
+    res.right_polylines = grow_polylines(res.right_features, right_d, o.polylines);
+    match_polylines(res.polylines, res.right_polylines, left_partner, grid.size(), o.polylines);
+    for (auto& p : res.polylines) fill_disparities(p);
+    for (auto& p : res.right_polylines) fill_disparities(p);
+    if (geometry.fx_px > 0.0 && geometry.baseline_m > 0.0)
+      res.polylines_m = polylines_to_metres(res.polylines, geometry, o.polylines.simplify_tolerance_m);
+  }
+  if (stats) *stats = st;
+  return res;
+}
+
+DisparityImage SparseStereo::rasterize(const SparseStereoResult& result, int width_px, int height_px, double t_s) const {
+  DisparityImage out;
+  out.disparity = cv::Mat(height_px, width_px, CV_32FC1, cv::Scalar(DisparityImage::unknown()));
+  out.confidence = cv::Mat(height_px, width_px, CV_32FC1, cv::Scalar(0.0f));
+  out.geometry = result.geometry;
+  out.t_s = t_s;
+  const int rad = options_.raster_radius_px;
+  const auto put = [&](float x, float y, float d, float conf) {
+    const int cx = int(std::lround(x)), cy = int(std::lround(y));
+    for (int v = cy - rad; v <= cy + rad; ++v) {
+      if (v < 0 || v >= height_px) continue;
+      for (int u = cx - rad; u <= cx + rad; ++u) {
+        if (u < 0 || u >= width_px) continue;
+        float& c = out.confidence.at<float>(v, u);
+        if (conf < c) continue;
+        c = conf;
+        out.disparity.at<float>(v, u) = d;
+      }
+    }
+  };
+  if (options_.raster == "polylines") {
+    for (const auto& p : result.polylines) {
+      for (std::size_t k = 0; k + 1 < p.vertices.size(); ++k) {
+        const auto& a = p.vertices[k];
+        const auto& b = p.vertices[k + 1];
+        if (!std::isfinite(a.disparity_px) || !std::isfinite(b.disparity_px)) continue;
+        const int steps = std::max(1, int(std::ceil(std::max(std::fabs(b.x_px - a.x_px), std::fabs(b.y_px - a.y_px)))));
+        for (int s = 0; s <= steps; ++s) {
+          const float t = float(s) / float(steps);
+          put(a.x_px + t * (b.x_px - a.x_px), a.y_px + t * (b.y_px - a.y_px),
+              a.disparity_px + t * (b.disparity_px - a.disparity_px), 0.5f);
+        }
+      }
+    }
+  }
+  for (const auto& s : result.matches) put(s.x_px, s.y_px, s.disparity_px, std::max(s.confidence, 0.51f));
+  return out;
+}
+
+}  // namespace sleipnir::perception
