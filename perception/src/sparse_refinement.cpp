@@ -16,6 +16,7 @@ const core::ParamTable<RefinementOptions>& RefinementOptions::params() {
       .add("left_right_tolerance_px", &RefinementOptions::left_right_tolerance_px, "px", 0.0, 8.0,
            "the search back from the other view must land this close")
       .add("edge_subpixel", &RefinementOptions::edge_subpixel, "re-measure L/C edges with fields centred on them")
+      .add("subpixel", &RefinementOptions::subpixel, "subpixel step: parabola through the correlation peak, or gradient (Gauss-Newton on the windows)", {"parabola", "gradient"})
       .add("side_windows", &RefinementOptions::side_windows, "also match windows either side of the edge; at a depth step keep the nearer side")
       .add("side_windows_reject", &RefinementOptions::side_windows_reject, "drop a match whose side windows disagree")
       .add("side_shift_px", &RefinementOptions::side_shift_px, "px", 0, 10, "at a depth step the point moves this far onto the nearer side");
@@ -49,6 +50,62 @@ float window_correlation(const cv::Mat& a, int ax, int ay, const cv::Mat& b, int
 
 namespace {
 
+// A window with (almost) no texture says nothing about disparity.
+bool window_is_flat(const cv::Mat& img, int x, int y, int hw, int hh) {
+  float lo = 1e9f, hi = -1e9f;
+  for (int j = -hh; j <= hh; ++j) {
+    const float* p = img.ptr<float>(y + j) + x - hw;
+    for (int i = 0; i <= 2 * hw; ++i) {
+      lo = std::min(lo, p[i]);
+      hi = std::max(hi, p[i]);
+    }
+  }
+  return hi - lo < 4.0f;
+}
+
+// Gauss-Newton on the zero-mean squared difference of the left window and the right view
+// resampled (linearly) at x - d: removes the parabola's pull towards whole pixels.
+float gradient_subpixel(const cv::Mat& left, const cv::Mat& right, int x, int y, float d, int hw, int hh) {
+  const int n = (2 * hw + 1) * (2 * hh + 1);
+  float l_mean = 0.0f;
+  for (int j = -hh; j <= hh; ++j) {
+    const float* p = left.ptr<float>(y + j);
+    for (int i = -hw; i <= hw; ++i) l_mean += p[x + i];
+  }
+  l_mean /= float(n);
+  const float d0 = d;
+  for (int iter = 0; iter < 4; ++iter) {
+    const float xs = float(x) - d;
+    const int x0 = int(std::floor(xs));
+    const float t = xs - float(x0);
+    if (x0 - hw - 1 < 0 || x0 + hw + 2 >= right.cols) return d0;
+    float r_mean = 0.0f;
+    for (int j = -hh; j <= hh; ++j) {
+      const float* q = right.ptr<float>(y + j);
+      for (int i = -hw; i <= hw; ++i) r_mean += q[x0 + i] + t * (q[x0 + i + 1] - q[x0 + i]);
+    }
+    r_mean /= float(n);
+    double num = 0.0, den = 0.0;
+    for (int j = -hh; j <= hh; ++j) {
+      const float* p = left.ptr<float>(y + j);
+      const float* q = right.ptr<float>(y + j);
+      for (int i = -hw; i <= hw; ++i) {
+        const float rv = q[x0 + i] + t * (q[x0 + i + 1] - q[x0 + i]);
+        const float g = q[x0 + i + 1] - q[x0 + i];  // dR/dx on this interval
+        const float res = (p[x + i] - l_mean) - (rv - r_mean);
+        num += double(res) * g;
+        den += double(g) * g;
+      }
+    }
+    if (den <= 1e-6) return d0;
+    const float step = float(std::clamp(-num / den, -0.5, 0.5));  // res(d + s) ~ res + g s
+    d += step;
+    if (std::fabs(d - d0) > 1.0f) return d0;
+    if (std::fabs(step) < 1e-3f) break;
+  }
+  return d;
+}
+
 struct WindowPeak {
   RefineStatus status = RefineStatus::outside;
   float disparity_px = 0.0f;
@@ -68,6 +125,10 @@ WindowPeak search_window(const cv::Mat& left, const cv::Mat& right, int x, int y
   const int hi = std::min({int(std::ceil(initial_px)) + radius_px, int(max_disparity_px), dmax_image});
   constexpr int kMax = 2 * 64 + 3;
   if (hi - lo < 2 || hi - lo + 1 > kMax) return out;
+  if (window_is_flat(left, wx, y, hw, hh)) {
+    out.status = RefineStatus::flat;
+    return out;
+  }
   std::array<float, kMax> c{};
   int best = lo;
   for (int d = lo; d <= hi; ++d) {
@@ -105,6 +166,7 @@ WindowPeak search_window(const cv::Mat& left, const cv::Mat& right, int x, int y
     const float den = cm - 2.0f * c0 + cp;
     if (den < 0.0f) d += std::clamp(0.5f * (cm - cp) / den, -0.5f, 0.5f);
   }
+  if (o.subpixel == "gradient") d = gradient_subpixel(left, right, wx, y, d, hw, hh);
   out.disparity_px = d;
   out.status = RefineStatus::ok;
   return out;
@@ -131,12 +193,16 @@ RefinedDisparity refine_disparity(const cv::Mat& left, const cv::Mat& right, int
     const bool agree = (!aok || std::fabs(a.disparity_px - centre.disparity_px) <= 1.0f) &&
                        (!bok || std::fabs(b.disparity_px - centre.disparity_px) <= 1.0f);
     if (o.side_windows_reject) {
-      if (!agree || !(aok || bok)) {
+      const bool aflat = a.status == RefineStatus::flat, bflat = b.status == RefineStatus::flat;
+      // Reject where the sides disagree, or where neither side matches though one has texture.
+      if (!agree || (!aok && !bok && !aflat && !bflat)) {
         out.status = RefineStatus::inconsistent;
         return out;
       }
-      // Only one side carries the centre's disparity: the point belongs to that side.
-      if (aok != bok) out.x_shift_px = aok ? -o.side_shift_px : o.side_shift_px;
+      // Only one side carries the centre's disparity and the other has texture that does not: the
+      // other is half occluded, and the point belongs to the matching side.
+      if (aok && !bok && !bflat) out.x_shift_px = -o.side_shift_px;
+      if (bok && !aok && !aflat) out.x_shift_px = o.side_shift_px;
     }
     if (!(centre.status == RefineStatus::ok && agree)) {
       const WindowPeak* pick = nullptr;

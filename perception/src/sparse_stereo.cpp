@@ -54,7 +54,16 @@ void parallel_bands(int n, int threads, const std::function<void(int, int)>& fn)
 
 namespace {
 const SparseStereoOptions& validated(const SparseStereoOptions& o) {
-  SparseStereoOptions::params().validate(o, "sparse stereo options");
+  const std::string src = "sparse stereo options";
+  SparseStereoOptions::params().validate(o, src);
+  FeatureOptions::params().validate(o.features, src, "features");
+  IsolatedStereoOptions::params().validate(o.matching, src, "matching");
+  RefinementOptions::params().validate(o.refinement, src, "refinement");
+  PolylineOptions::params().validate(o.polylines, src, "polylines");
+  if (o.features.grid != "hexagonal" && o.features.grid != "rectangular")
+    throw core::InputError(src, "features.grid", "'" + o.features.grid + "' is not one of: hexagonal, rectangular");
+  if (o.raster != "points" && o.raster != "polylines")
+    throw core::InputError(src, "raster", "'" + o.raster + "' is not one of: points, polylines");
   return o;
 }
 
@@ -147,6 +156,7 @@ SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& 
     st.mutual += res.isolated.left[std::size_t(candidates[k].field)].mutual;
     switch (status[k]) {
       case RefineStatus::ok: res.matches.push_back(candidates[k]); break;
+      case RefineStatus::flat:
       case RefineStatus::weak: ++st.weak; break;
       case RefineStatus::inconsistent: ++st.inconsistent; break;
       case RefineStatus::at_search_edge: ++st.at_search_edge; break;

@@ -15,7 +15,7 @@ namespace {
 // A step edge rendered by supersampling each pixel (256 samples across the edge), quantised to
 // 8 bits as a camera would: `lo` left of / above the edge, `hi` beyond it.
 cv::Mat step_image(int size, double edge_px, double lo, double hi, bool vertical_edge) {
-  std::vector<std::uint8_t> profile(std::size_t(size));
+  std::vector<std::uint8_t> profile(static_cast<std::size_t>(size));
   for (int a = 0; a < size; ++a) {
     int bright = 0;
     for (int k = 0; k < 256; ++k) bright += (a - 0.5 + (k + 0.5) / 256.0) > edge_px;

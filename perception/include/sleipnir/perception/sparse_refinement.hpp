@@ -5,6 +5,8 @@
 // through the peak for the subpixel part, a check back from the other view, and, for L and C
 // fields, the edge positions re-measured by receptive fields centred on the edge in both views.
 
+#include <string>
+
 #include "sleipnir/core/params.hpp"
 #include "sleipnir/perception/receptive_field.hpp"
 
@@ -20,6 +22,7 @@ struct RefinementOptions {
   double min_correlation = 0.8;    // weaker peaks are dropped
   double left_right_tolerance_px = 1.0;  // the search back from the other view must land this close
   bool edge_subpixel = true;       // re-measure the edges with fields centred on them
+  std::string subpixel = "gradient";  // parabola through the correlation peak, or gradient (Gauss-Newton)
   bool side_windows = true;        // also match windows on either side of the edge (depth steps)
   bool side_windows_reject = false;  // drop the match where the sides disagree, instead of keeping the nearer
   int side_shift_px = 2;           // at a depth step the point moves this far onto the nearer side
@@ -28,7 +31,7 @@ struct RefinementOptions {
 };
 
 /// Status of one refinement (a hot-loop result, no exceptions).
-enum class RefineStatus { ok, outside, weak, at_search_edge, inconsistent };
+enum class RefineStatus { ok, outside, flat, weak, at_search_edge, inconsistent };
 
 struct RefinedDisparity {
   RefineStatus status = RefineStatus::outside;

@@ -1,0 +1,181 @@
+#include "sleipnir/perception/sparse_stereo.hpp"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/perception/stereo_metrics.hpp"
+#include "test_data.hpp"
+
+namespace sleipnir::perception {
+namespace {
+
+// A textured scene of anti-aliased vertical stripes (random widths and grey levels, a new
+// sequence every 12 rows), sampled exactly at x - shift: a subpixel-shifted view.
+cv::Mat stripes(int w, int h, double shift_px, unsigned seed, double min_width = 3.0, double max_width = 11.0) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> width(min_width, max_width), grey(30.0, 220.0);
+  cv::Mat img(h, w, CV_8UC1);
+  for (int band = 0; band * 12 < h; ++band) {
+    std::vector<double> edges{-20.0};
+    std::vector<double> level{grey(rng)};
+    while (edges.back() < w + 40) {
+      edges.push_back(edges.back() + width(rng));
+      level.push_back(grey(rng));
+    }
+    for (int x = 0; x < w; ++x) {
+      // Area-sample pixel [x - 0.5, x + 0.5] of the scene moved right by `shift`.
+      const double a = x - 0.5 - shift_px, b = x + 0.5 - shift_px;
+      double v = 0.0;
+      for (std::size_t k = 0; k + 1 < edges.size(); ++k) {
+        const double lo = std::max(a, edges[k]), hi = std::min(b, edges[k + 1]);
+        if (hi > lo) v += (hi - lo) * level[k + 1];
+      }
+      for (int y = band * 12; y < std::min(h, band * 12 + 12); ++y) img.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(v);
+    }
+  }
+  return img;
+}
+
+// The subpixel goal: disparity error at most 0.1 px RMS on synthetic shifted pairs.
+TEST(SparseStereo, SubpixelDisparityOnShiftedPairs) {
+  SparseStereoOptions o = SparseStereoOptions::accurate();
+  o.matching.max_disparity_px = 24;
+  const SparseStereo matcher(o);
+  double sq = 0.0;
+  int n = 0;
+  for (double d : {3.25, 5.5, 7.8, 10.1, 13.65}) {
+    const cv::Mat left = stripes(200, 96, 0.0, 7), right = stripes(200, 96, -d, 7);
+    const auto res = matcher.compute(left, right, RectifiedStereo{});
+    ASSERT_GT(res.matches.size(), 100u) << "d = " << d;
+    int gross = 0;
+    for (const auto& m : res.matches) {
+      if (m.x_px < d + 8) continue;  // its match lies beyond the right view's border
+      const double e = m.disparity_px - d;
+      if (std::fabs(e) > 1.0) {
+        ++gross;
+        continue;
+      }
+      sq += e * e;
+      ++n;
+    }
+    EXPECT_LT(gross, int(res.matches.size()) / 50) << "d = " << d;
+  }
+  const double rms = std::sqrt(sq / n);
+  EXPECT_LT(rms, 0.1);
+  RecordProperty("rms_px", std::to_string(rms));
+}
+
+TEST(SparseStereo, PaperConfigurationFindsTheShiftOnAStripedPair) {
+  SparseStereoOptions o = SparseStereoOptions::paper();
+  o.matching.max_disparity_px = 40;
+  const SparseStereo matcher(o);
+  // Edges far apart, as the half-plane model of a 21 px field assumes.
+  const cv::Mat left = stripes(320, 160, 0.0, 3, 24.0, 60.0), right = stripes(320, 160, -17.3, 3, 24.0, 60.0);
+  const auto res = matcher.compute(left, right, RectifiedStereo{});
+  ASSERT_GT(res.matches.size(), 20u);
+  int close = 0;
+  for (const auto& m : res.matches) close += std::fabs(m.disparity_px - 17.3) < 1.0;
+  EXPECT_GT(close, int(res.matches.size()) / 2) << "most edge-based disparities within 1 px";
+}
+
+TEST(SparseStereo, ThreadsGiveTheSameResult) {
+  SparseStereoOptions o = SparseStereoOptions::accurate();
+  o.matching.max_disparity_px = 24;
+  const cv::Mat left = stripes(240, 120, 0.0, 5), right = stripes(240, 120, -9.4, 5);
+  const auto one = SparseStereo(o).compute(left, right, RectifiedStereo{});
+  o.threads = 3;
+  const auto three = SparseStereo(o).compute(left, right, RectifiedStereo{});
+  ASSERT_EQ(one.matches.size(), three.matches.size());
+  for (std::size_t k = 0; k < one.matches.size(); ++k) {
+    EXPECT_EQ(one.matches[k].field, three.matches[k].field);
+    EXPECT_FLOAT_EQ(one.matches[k].disparity_px, three.matches[k].disparity_px);
+  }
+}
+
+TEST(SparseStereo, RasterisedDisparityHoldsThePointsAndNaNElsewhere) {
+  SparseStereoOptions o = SparseStereoOptions::accurate();
+  o.matching.max_disparity_px = 24;
+  const SparseStereo matcher(o);
+  const cv::Mat left = stripes(200, 96, 0.0, 9), right = stripes(200, 96, -6.0, 9);
+  RectifiedStereo g;
+  g.fx_px = 500;
+  g.fy_px = 500;
+  g.cx_px = 100;
+  g.cy_px = 48;
+  g.baseline_m = 0.3;
+  const auto res = matcher.compute(left, right, g);
+  const DisparityImage di = matcher.rasterize(res, left.cols, left.rows, 12.5);
+  EXPECT_EQ(di.disparity.type(), CV_32FC1);
+  EXPECT_DOUBLE_EQ(di.t_s, 12.5);
+  int known = 0;
+  for (int y = 0; y < di.disparity.rows; ++y)
+    for (int x = 0; x < di.disparity.cols; ++x) known += std::isfinite(di.disparity.at<float>(y, x));
+  EXPECT_GT(known, 50);
+  EXPECT_LT(known, left.rows * left.cols / 4) << "sparse: most pixels stay NaN";
+  // 3-D: Z = f B / d for every match.
+  for (const auto& m : res.matches) EXPECT_NEAR(m.point_m.z(), 500 * 0.3 / m.disparity_px, 1e-6);
+}
+
+TEST(SparseStereo, RefusesMismatchedSizesAndBadOptions) {
+  const SparseStereoOptions defaults = SparseStereoOptions::paper();
+  const SparseStereo matcher(defaults);
+  EXPECT_THROW(matcher.compute(cv::Mat(100, 100, CV_8UC1), cv::Mat(100, 90, CV_8UC1), RectifiedStereo{}), core::InputError);
+  SparseStereoOptions bad;
+  bad.features.diameter_px = 3;
+  try {
+    SparseStereo s(bad);
+    FAIL() << "expected an error";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("diameter_px"), std::string::npos) << e.what();
+  }
+}
+
+struct SharedPair {
+  const char* name;
+  double scale;
+  int max_disparity;
+  bool mask;
+  double bad1_floor;  // just above what the accurate preset achieves (OpenCV SGBM's rate is the goal)
+  int min_points;
+};
+
+class SharedPairs : public ::testing::TestWithParam<SharedPair> {};
+
+// Accuracy floors on the published ground truth: bad > 1 px over the matched points (nonocc
+// mask where there is one). SGBM's pixel rates (stereo/REFERENCE.md): tsukuba 3.3 %, venus 0.8 %,
+// teddy 6.8 %, KITTI 20.8 %.
+TEST_P(SharedPairs, AccurateMatchesMeetTheirFloors) {
+  const SharedPair c = GetParam();
+  const std::string dir = std::string("stereo/") + c.name + "/";
+  SLEIPNIR_REQUIRE_SHARED_DATA(left_path, dir + "left.png");
+  const auto right_path = testing::shared_data(dir + "right.png");
+  const auto gt_path = testing::shared_data(dir + "disp_gt.png");
+  const cv::Mat left = cv::imread(left_path.string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat right = cv::imread(right_path.string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat gt = load_ground_truth(gt_path.string(), c.scale);
+  const cv::Mat mask = c.mask ? load_mask(testing::shared_data(dir + "nonocc.png").string(), left.size()) : cv::Mat();
+  SparseStereoOptions o = SparseStereoOptions::accurate();
+  o.matching.max_disparity_px = c.max_disparity;
+  o.build_polylines = false;
+  const auto res = SparseStereo(o).compute(left, right, RectifiedStereo{});
+  std::vector<cv::Point3f> pts;
+  for (const auto& m : res.matches) pts.emplace_back(m.x_px, m.y_px, m.disparity_px);
+  const DisparityErrors e = evaluate_points(pts, gt, mask);
+  EXPECT_GE(int(res.matches.size()), c.min_points);
+  EXPECT_LE(e.bad1, c.bad1_floor) << c.name << ": bad>1 " << e.bad1 << " over " << e.scored << " points";
+  EXPECT_LE(e.median_abs_err_px, 0.5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Middlebury_KITTI, SharedPairs,
+                         ::testing::Values(SharedPair{"tsukuba", 16, 16, true, 0.028, 2200},
+                                           SharedPair{"venus", 8, 20, true, 0.007, 2700},
+                                           SharedPair{"teddy", 4, 60, true, 0.052, 3000},
+                                           SharedPair{"kitti2015_000000", 256, 128, false, 0.14, 4500}),
+                         [](const auto& p) { return std::string(p.param.name).substr(0, 7); });
+
+}  // namespace
+}  // namespace sleipnir::perception
