@@ -1,5 +1,6 @@
 #include "config_registry.hpp"
 
+#include "sleipnir/perception/sparse_stereo.hpp"
 #include "stack_config.hpp"
 
 namespace sleipnir::apps {
@@ -19,6 +20,7 @@ std::vector<core::ParamInfo> all_parameters() {
   append<control::RouteFollowerOptions>(out, "control.route_follower");
   append<sim::VehicleModelOptions>(out, "sim.vehicle");
   append<sim::RouteTrialOptions>(out, "sim.trial");
+  append<perception::SparseStereoOptions>(out, "perception.sparse_stereo");
   return out;
 }
 

@@ -179,3 +179,30 @@ INSTANTIATE_TEST_SUITE_P(Middlebury_KITTI, SharedPairs,
 
 }  // namespace
 }  // namespace sleipnir::perception
+
+namespace sleipnir::perception {
+namespace {
+
+TEST(SparseStereoConfig, ShippedFileIsTheAccuratePreset) {
+  const auto cfg = core::ConfigFile::load((testing::project_root() / "config" / "stereo.yaml").string());
+  const auto o = cfg.section<SparseStereoOptions>("perception.sparse_stereo");
+  auto shipped = SparseStereoOptions::params().to_json(o);
+  auto preset = SparseStereoOptions::params().to_json(SparseStereoOptions::accurate());
+  shipped["matching"].erase("max_disparity_px");  // the command sets it from --max-disparity
+  preset["matching"].erase("max_disparity_px");
+  EXPECT_EQ(shipped, preset) << shipped.dump(1);
+}
+
+TEST(SparseStereoConfig, BadValueNamesFileLineAndKey) {
+  try {
+    core::ConfigFile::parse("perception:\n  sparse_stereo:\n    features:\n      diameter_px: 2\n", "stereo.yaml")
+        .section<SparseStereoOptions>("perception.sparse_stereo");
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("stereo.yaml:4: 'perception.sparse_stereo.features.diameter_px' = 2", 0), 0u)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace sleipnir::perception
