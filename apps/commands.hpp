@@ -13,5 +13,7 @@ void register_sim(CLI::App& app);
 void register_config(CLI::App& app);
 void register_gps(CLI::App& app);
 void register_can(CLI::App& app);
+void register_stereo(CLI::App& app);
+void register_calibrate(CLI::App& stereo);  // `sleipnir stereo calibrate`, in cmd_stereo_calibrate.cpp
 
 }  // namespace sleipnir::apps

@@ -1,5 +1,6 @@
 #include "config_registry.hpp"
 
+#include "sleipnir/perception/sparse_stereo.hpp"
 #include "stack_config.hpp"
 #include "sleipnir/drivers/gps_decoder.hpp"
 #include "sleipnir/drivers/serial_port.hpp"
@@ -31,6 +32,7 @@ std::vector<core::ParamInfo> all_parameters() {
   append<sim::GpsEmulatorOptions>(out, "sim.gps_emulator");
   append<drivers::CanOptions>(out, "can");
   append<sim::ActuatorEcuOptions>(out, "sim.actuator_ecu");
+  append<perception::SparseStereoOptions>(out, "perception.sparse_stereo");
   return out;
 }
 

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   sleipnir::apps::register_config(app);
   sleipnir::apps::register_gps(app);
   sleipnir::apps::register_can(app);
+  sleipnir::apps::register_stereo(app);
 
   try {
     app.parse(argc, argv);
