@@ -1,0 +1,91 @@
+#pragma once
+// Cutting surfaces of the contour-map method (Marti, section 4; Chauvin, Marti and Konolige 1997):
+// surfaces in 3-D relative to the vehicle's ground plane are projected back into the range image
+// offline, for one camera calibration and mounting, as per-pixel disparity thresholds. At run time a
+// pixel is classified by comparing its disparity with the tables (contour_map.hpp): no 3-D
+// conversion in the hot loop.
+//
+// Every pixel's viewing ray is a line; along it, a point's height above the ground and its horizontal
+// distance from the camera are linear in depth z = f B / d. So "above the plane at height h" is one
+// disparity interval per pixel, and "nearer than range R" one disparity threshold.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "sleipnir/core/params.hpp"
+#include "sleipnir/perception/stereo_geometry.hpp"
+
+namespace sleipnir::perception {
+
+struct CuttingSurfaceOptions {
+  double obstacle_height_m = 0.25;     // points higher than this above the ground are obstacles
+  double overhead_clearance_m = 2.0;   // points higher than this are overhead: the vehicle passes under
+  double range_band_m = 2.0;           // width of each range band of the quantised range image
+  int range_band_count = 8;            // number of range bands (the last one is open-ended)
+
+  static const core::ParamTable<CuttingSurfaceOptions>& params();
+};
+
+/// Rotation taking camera-frame vectors (x right, y down, z forward) into the body frame
+/// (x forward, y left, z up) for `mount` (yaw about z, then pitch down about y, then roll about x).
+Eigen::Matrix3d body_from_camera_rotation(const CameraMount& mount);
+
+/// A point in the reference camera frame expressed in the body frame (the direct 3-D computation
+/// the tables replace; used to build and to check them).
+Eigen::Vector3d camera_to_body(const Eigen::Vector3d& p_camera_m, const CameraMount& mount);
+
+/// The disparities (px) for which a pixel's point lies above a horizontal plane: lo < d < hi.
+/// `ray_up` is the body-frame z component of the pixel's ray per unit depth, `camera_height_m` the
+/// camera's height, `focal_baseline` f * B (px m).
+struct DisparityInterval {
+  float lo = 0.0f, hi = 0.0f;
+  bool contains(float d) const { return d > lo && d < hi; }
+};
+DisparityInterval above_plane_interval(double ray_up, double camera_height_m, double plane_height_m,
+                                       double focal_baseline);
+
+/// The per-pixel tables for one rig and mounting.
+class CuttingSurfaceTables {
+ public:
+  CuttingSurfaceTables() = default;
+  CuttingSurfaceTables(const RectifiedStereo& geometry, const CameraMount& mount, const CuttingSurfaceOptions& options);
+
+  /// True when the tables were built for this calibration and mounting (else rebuild them).
+  bool built_for(const RectifiedStereo& geometry, const CameraMount& mount) const;
+
+  const RectifiedStereo& geometry() const { return geometry_; }
+  const CameraMount& mount() const { return mount_; }
+  const CuttingSurfaceOptions& options() const { return options_; }
+  int width() const { return geometry_.width_px; }
+  int height() const { return geometry_.height_px; }
+
+  /// Obstacle surface: CV_32FC2 (lo, hi) per pixel: above obstacle_height_m iff lo < d < hi.
+  const cv::Mat& obstacle_interval() const { return obstacle_; }
+  /// Overhead surface: above overhead_clearance_m iff lo < d < hi.
+  const cv::Mat& overhead_interval() const { return overhead_; }
+  /// Range band boundaries: CV_32FC1 per boundary k (k = 1 .. count-1 at k * range_band_m):
+  /// the point is nearer than that range iff d > threshold.
+  const std::vector<cv::Mat>& range_thresholds() const { return range_; }
+
+  /// Body-frame azimuth (rad, left positive) of image column u, through the principal row:
+  /// the polar sector of that column.
+  double column_azimuth_rad(int u) const { return column_azimuth_rad_[std::size_t(u)]; }
+  const std::vector<double>& column_azimuths_rad() const { return column_azimuth_rad_; }
+  /// Body-frame ground position (x forward, y left, m) of pixel (u, v) at disparity d: for obstacle
+  /// cells only (the obstacle grid), not for classification.
+  Eigen::Vector2d ground_point_m(int u, int v, float disparity_px) const;
+
+ private:
+  RectifiedStereo geometry_;
+  CameraMount mount_;
+  CuttingSurfaceOptions options_;
+  cv::Mat obstacle_, overhead_;
+  std::vector<cv::Mat> range_;
+  cv::Mat ray_xy_;  // CV_32FC2 body-frame (x, y) of each pixel's ray per unit depth
+  std::vector<double> column_azimuth_rad_;
+};
+
+}  // namespace sleipnir::perception

@@ -1,0 +1,103 @@
+#include "sleipnir/perception/contour_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace sleipnir::perception {
+
+namespace {
+ContourStatus check(const DisparityImage& img, const CuttingSurfaceTables& t) {
+  if (img.disparity.type() != CV_32FC1) return ContourStatus::kNotFloat;
+  if (img.disparity.cols != t.width() || img.disparity.rows != t.height()) return ContourStatus::kSizeMismatch;
+  return ContourStatus::kOk;
+}
+}  // namespace
+
+ContourStatus classify_contours(const DisparityImage& img, const CuttingSurfaceTables& tables, ContourMap& out) {
+  if (const auto s = check(img, tables); s != ContourStatus::kOk) return s;
+  const int w = tables.width(), h = tables.height();
+  out.classes.create(h, w, CV_8UC1);
+  out.column_weight.assign(std::size_t(w), 0.0f);
+  out.column_max_disparity_px.assign(std::size_t(w), 0.0f);
+  out.column_max_row.assign(std::size_t(w), -1);
+  out.obstacle_cells = 0;
+  out.t_s = img.t_s;
+  float* weight = out.column_weight.data();
+  float* nearest = out.column_max_disparity_px.data();
+  int* nearest_row = out.column_max_row.data();
+  int cells = 0;
+  for (int v = 0; v < h; ++v) {
+    const float* d = img.disparity.ptr<float>(v);
+    const cv::Vec2f* ob = tables.obstacle_interval().ptr<cv::Vec2f>(v);
+    const cv::Vec2f* ov = tables.overhead_interval().ptr<cv::Vec2f>(v);
+    std::uint8_t* c = out.classes.ptr<std::uint8_t>(v);
+    for (int u = 0; u < w; ++u) {
+      const float dv = d[u];
+      // NaN fails every comparison, so unknown pixels fall through to kUnknown.
+      const bool known = dv > 0.0f;
+      const bool above_obstacle = dv > ob[u][0] && dv < ob[u][1];
+      const bool above_overhead = dv > ov[u][0] && dv < ov[u][1];
+      const bool obstacle = above_obstacle && !above_overhead;
+      c[u] = !known ? std::uint8_t(ContourClass::kUnknown)
+                    : above_overhead ? std::uint8_t(ContourClass::kOverhead)
+                                     : obstacle ? std::uint8_t(ContourClass::kObstacle)
+                                                : std::uint8_t(ContourClass::kGround);
+      if (obstacle) {
+        weight[u] += dv;
+        ++cells;
+        if (dv > nearest[u]) {
+          nearest[u] = dv;
+          nearest_row[u] = v;
+        }
+      }
+    }
+  }
+  out.obstacle_cells = cells;
+  return ContourStatus::kOk;
+}
+
+ContourStatus quantise_range(const DisparityImage& img, const CuttingSurfaceTables& tables, cv::Mat& bands) {
+  if (const auto s = check(img, tables); s != ContourStatus::kOk) return s;
+  const int w = tables.width(), h = tables.height();
+  const auto& thr = tables.range_thresholds();
+  const int nb = int(thr.size());
+  bands.create(h, w, CV_8UC1);
+  for (int v = 0; v < h; ++v) {
+    const float* d = img.disparity.ptr<float>(v);
+    std::uint8_t* b = bands.ptr<std::uint8_t>(v);
+    for (int u = 0; u < w; ++u) {
+      if (!(d[u] > 0.0f)) {
+        b[u] = 255;
+        continue;
+      }
+      int k = 0;  // count of boundaries the point is beyond
+      while (k < nb && !(d[u] > thr[std::size_t(k)].ptr<float>(v)[u])) ++k;
+      b[u] = std::uint8_t(k);
+    }
+  }
+  return ContourStatus::kOk;
+}
+
+cv::Mat render_contour_map(const ContourMap& map, const cv::Mat& range_bands, int band_count) {
+  cv::Mat scaled(range_bands.size(), CV_8UC1);
+  for (int v = 0; v < range_bands.rows; ++v)
+    for (int u = 0; u < range_bands.cols; ++u) {
+      const int b = range_bands.at<std::uint8_t>(v, u);
+      scaled.at<std::uint8_t>(v, u) = b == 255 ? 0 : std::uint8_t(255 - 200 * b / std::max(1, band_count - 1));
+    }
+  cv::Mat out;
+  cv::applyColorMap(scaled, out, cv::COLORMAP_SUMMER);  // near bands bright, as the paper's green range image
+  for (int v = 0; v < out.rows; ++v)
+    for (int u = 0; u < out.cols; ++u) {
+      const auto c = ContourClass(map.classes.at<std::uint8_t>(v, u));
+      auto& px = out.at<cv::Vec3b>(v, u);
+      if (c == ContourClass::kUnknown) px = {0, 0, 0};
+      if (c == ContourClass::kObstacle) px = {0, 0, 255};
+      if (c == ContourClass::kOverhead) px = {255, 80, 0};
+    }
+  return out;
+}
+
+}  // namespace sleipnir::perception

@@ -1,0 +1,109 @@
+#include "sleipnir/perception/cutting_surface.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace sleipnir::perception {
+
+namespace {
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+Eigen::Vector3d camera_ray(const RectifiedStereo& g, double u, double v) {
+  return {(u - g.cx_px) / g.fx_px, (v - g.cy_px) / g.fy_px, 1.0};
+}
+}  // namespace
+
+const core::ParamTable<CuttingSurfaceOptions>& CuttingSurfaceOptions::params() {
+  using O = CuttingSurfaceOptions;
+  static const auto t =
+      core::ParamTable<O>()
+          .add("obstacle_height_m", &O::obstacle_height_m, "m", 0.02, 3.0,
+               "cutting surface above the ground: points higher than this are obstacles")
+          .add("overhead_clearance_m", &O::overhead_clearance_m, "m", 0.1, 20.0,
+               "cutting surface too high to hit: points above it are passed underneath")
+          .add("range_band_m", &O::range_band_m, "m", 0.1, 100.0, "width of each band of the quantised range image")
+          .add("range_band_count", &O::range_band_count, "", 1, 32, "number of range bands (the last is open-ended)");
+  return t;
+}
+
+Eigen::Matrix3d body_from_camera_rotation(const CameraMount& mount) {
+  Eigen::Matrix3d axes;  // camera x right -> body -y, camera y down -> body -z, camera z forward -> body x
+  axes << 0, 0, 1,
+         -1, 0, 0,
+          0, -1, 0;
+  const Eigen::Matrix3d r = (Eigen::AngleAxisd(mount.yaw_rad, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(mount.pitch_rad, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(mount.roll_rad, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  return r * axes;
+}
+
+Eigen::Vector3d camera_to_body(const Eigen::Vector3d& p_camera_m, const CameraMount& mount) {
+  return body_from_camera_rotation(mount) * p_camera_m + Eigen::Vector3d(mount.x_m, mount.y_m, mount.height_m);
+}
+
+DisparityInterval above_plane_interval(double ray_up, double camera_height_m, double plane_height_m,
+                                       double focal_baseline) {
+  // Height along the ray: camera_height + ray_up * z, with z = focal_baseline / d.
+  const double dh = plane_height_m - camera_height_m;
+  if (ray_up < 0.0) {  // looking down: higher points are nearer (larger disparity)
+    if (dh >= 0.0) return {kInf, kInf};
+    return {float(-ray_up * focal_baseline / -dh), kInf};
+  }
+  if (ray_up > 0.0) {  // looking up: higher points are farther (smaller disparity)
+    if (dh < 0.0) return {0.0f, kInf};
+    if (dh == 0.0) return {0.0f, kInf};
+    return {0.0f, float(ray_up * focal_baseline / dh)};
+  }
+  return dh < 0.0 ? DisparityInterval{0.0f, kInf} : DisparityInterval{kInf, kInf};
+}
+
+CuttingSurfaceTables::CuttingSurfaceTables(const RectifiedStereo& geometry, const CameraMount& mount,
+                                           const CuttingSurfaceOptions& options)
+    : geometry_(geometry), mount_(mount), options_(options) {
+  const int w = geometry.width_px, h = geometry.height_px;
+  const double fb = geometry.fx_px * geometry.baseline_m;
+  const Eigen::Matrix3d rot = body_from_camera_rotation(mount);
+  obstacle_.create(h, w, CV_32FC2);
+  overhead_.create(h, w, CV_32FC2);
+  ray_xy_.create(h, w, CV_32FC2);
+  range_.assign(std::size_t(std::max(0, options.range_band_count - 1)), cv::Mat());
+  for (auto& m : range_) m.create(h, w, CV_32F);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const Eigen::Vector3d b = rot * camera_ray(geometry, u, v);
+      const auto ob = above_plane_interval(b.z(), mount.height_m, options.obstacle_height_m, fb);
+      const auto ov = above_plane_interval(b.z(), mount.height_m, options.overhead_clearance_m, fb);
+      obstacle_.at<cv::Vec2f>(v, u) = {ob.lo, ob.hi};
+      overhead_.at<cv::Vec2f>(v, u) = {ov.lo, ov.hi};
+      ray_xy_.at<cv::Vec2f>(v, u) = {float(b.x()), float(b.y())};
+      const double horizontal = std::hypot(b.x(), b.y());  // horizontal distance per unit depth
+      for (std::size_t k = 0; k < range_.size(); ++k) {
+        const double range_m = double(k + 1) * options.range_band_m;
+        range_[k].at<float>(v, u) = float(fb * horizontal / range_m);
+      }
+    }
+  }
+  column_azimuth_rad_.resize(std::size_t(w));
+  for (int u = 0; u < w; ++u) {
+    const Eigen::Vector3d b = rot * camera_ray(geometry, u, geometry.cy_px);
+    column_azimuth_rad_[std::size_t(u)] = std::atan2(b.y(), b.x());
+  }
+}
+
+bool CuttingSurfaceTables::built_for(const RectifiedStereo& g, const CameraMount& m) const {
+  const auto& a = geometry_;
+  const auto& b = mount_;
+  return a.width_px == g.width_px && a.height_px == g.height_px && a.fx_px == g.fx_px && a.fy_px == g.fy_px &&
+         a.cx_px == g.cx_px && a.cy_px == g.cy_px && a.baseline_m == g.baseline_m && b.x_m == m.x_m &&
+         b.y_m == m.y_m && b.height_m == m.height_m && b.pitch_rad == m.pitch_rad && b.yaw_rad == m.yaw_rad &&
+         b.roll_rad == m.roll_rad;
+}
+
+Eigen::Vector2d CuttingSurfaceTables::ground_point_m(int u, int v, float disparity_px) const {
+  const double z = geometry_.depth_m(disparity_px);
+  const cv::Vec2f r = ray_xy_.at<cv::Vec2f>(v, u);
+  return {mount_.x_m + z * r[0], mount_.y_m + z * r[1]};
+}
+
+}  // namespace sleipnir::perception
