@@ -1,0 +1,22 @@
+#pragma once
+// The polar histogram straight from a range image (Marti, section 5): each image column is a polar
+// sector of the camera's view; each obstacle contour cell adds its disparity to its column
+// (ContourMap::column_weight), so nearer obstacles count more. One PolarObstacle per column that
+// holds obstacle cells, at the column's azimuth and the range of its nearest obstacle cell; the
+// sectors outside the camera's field of view are unknown.
+
+#include <vector>
+
+#include "sleipnir/navigation/polar_histogram.hpp"
+#include "sleipnir/perception/contour_map.hpp"
+
+namespace sleipnir::navigation {
+
+/// Column obstacles in the body frame (direction = azimuth, left positive), magnitude in px.
+void image_polar_obstacles(const perception::ContourMap& map, const perception::CuttingSurfaceTables& tables,
+                           std::vector<PolarObstacle>& out);
+
+/// Marks the sectors between the leftmost and the rightmost column's azimuth known, the rest unknown.
+void mark_field_of_view(const perception::CuttingSurfaceTables& tables, PolarHistogram& histogram);
+
+}  // namespace sleipnir::navigation

@@ -1,0 +1,54 @@
+#pragma once
+// The fallback when VFH finds no way inside the corridor: a car-like path (Dubins or Reeds-Shepp
+// curves with the ATV's turning radius) planned in the local obstacle grid within the corridor by an
+// asymptotically optimal planner under a time budget (OMPL: RRT*, Karaman and Frazzoli 2011; BIT*,
+// Gammell, Srinivasa and Barfoot 2015). States are valid when they are inside the corridor and at
+// least clearance_m from every occupied cell (a distance transform of the rasterised window).
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sleipnir/core/params.hpp"
+#include "sleipnir/navigation/localization.hpp"
+
+namespace sleipnir::navigation {
+
+struct OmplPlannerOptions {
+  std::string state_space = "dubins";  // "dubins" (forward only) or "reeds_shepp" (may reverse)
+  std::string planner = "rrtstar";     // "rrtstar" or "bitstar"
+  double time_budget_s = 0.1;          // planning time
+  double turning_radius_m = 3.0;       // the ATV's minimum turning radius
+  double planning_radius_m = 16.0;     // half-side of the square window around the vehicle
+  double goal_tolerance_m = 1.5;       // a path ends within this distance of the goal point
+  double clearance_m = 1.2;            // vehicle half-width + safety margin
+  double raster_cell_m = 0.25;         // resolution of the validity raster
+  double path_step_m = 0.5;            // spacing of the returned path's poses
+
+  static const core::ParamTable<OmplPlannerOptions>& params();
+};
+
+struct PathPose {
+  double east_m = 0.0, north_m = 0.0, yaw_rad = 0.0;
+};
+
+enum class PlanStatus { kSolved, kNoSolution, kStartInvalid, kGoalInvalid };
+const char* to_string(PlanStatus s);
+
+struct LocalPlan {
+  PlanStatus status = PlanStatus::kNoSolution;
+  std::vector<PathPose> path;  // start to goal, path_step_m apart
+  double length_m = 0.0;
+  std::string reason;          // why there is no plan, for the operator
+};
+
+/// Plans from `start` to within goal_tolerance_m of `goal` (ENU) around `obstacles` (occupied cell
+/// centres, ENU) while staying where `inside` holds (the corridor). Returns a status; never throws
+/// for an unsolvable problem.
+LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal_enu_m,
+                          const std::vector<Eigen::Vector2d>& obstacles,
+                          const std::function<bool(const Eigen::Vector2d&)>& inside, const OmplPlannerOptions& options);
+
+}  // namespace sleipnir::navigation

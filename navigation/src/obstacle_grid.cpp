@@ -1,0 +1,162 @@
+#include "sleipnir/navigation/obstacle_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace sleipnir::navigation {
+
+const core::ParamTable<ObstacleGridOptions>& ObstacleGridOptions::params() {
+  using O = ObstacleGridOptions;
+  static const auto t =
+      core::ParamTable<O>()
+          .add("cell_m", &O::cell_m, "m", 0.05, 2.0, "grid cell side")
+          .add("size_m", &O::size_m, "m", 5.0, 500.0, "side of the square the grid covers around the vehicle")
+          .add("decay_time_s", &O::decay_time_s, "s", 0.1, 600.0, "certainty falls by 1/e every this many seconds")
+          .add("hit_increment", &O::hit_increment, "", 0.0, 1.0, "certainty added to a cell holding obstacle cells in a frame")
+          .add("miss_decrement", &O::miss_decrement, "", 0.0, 1.0, "certainty removed from a cell seen as ground in a frame")
+          .add("ground_stride_px", &O::ground_stride_px, "px", 1, 64, "ground pixels are sampled every this many pixels")
+          .add("max_range_m", &O::max_range_m, "m", 1.0, 200.0, "obstacle cells farther than this are not entered")
+          .add("active_radius_m", &O::active_radius_m, "m", 1.0, 100.0, "cells within this distance make the polar histogram")
+          .add("min_certainty", &O::min_certainty, "", 0.0, 1.0, "cells below this certainty are not obstacles");
+  return t;
+}
+
+double cell_magnitude(double certainty, double distance_m, double active_radius_m) {
+  return certainty * certainty * std::max(0.0, 1.0 + active_radius_m - distance_m);
+}
+
+ObstacleGrid::ObstacleGrid(ObstacleGridOptions options) : options_(std::move(options)) {
+  n_ = std::max(4, int(std::ceil(options_.size_m / options_.cell_m)));
+  cells_.assign(std::size_t(n_) * std::size_t(n_), Cell{});
+}
+
+std::int64_t ObstacleGrid::key_of(std::int64_t i, std::int64_t j) const {
+  return (i << 32) ^ (j & 0xffffffffLL);
+}
+
+std::int64_t ObstacleGrid::index_of(double c) const { return std::int64_t(std::floor(c / options_.cell_m)); }
+
+ObstacleGrid::Cell& ObstacleGrid::cell(std::int64_t i, std::int64_t j) {
+  const std::int64_t a = ((i % n_) + n_) % n_, b = ((j % n_) + n_) % n_;
+  Cell& c = cells_[std::size_t(a * n_ + b)];
+  const std::int64_t k = key_of(i, j);
+  if (c.key != k) c = Cell{k, 0.0f};
+  return c;
+}
+
+const ObstacleGrid::Cell* ObstacleGrid::find(std::int64_t i, std::int64_t j) const {
+  const std::int64_t a = ((i % n_) + n_) % n_, b = ((j % n_) + n_) % n_;
+  const Cell& c = cells_[std::size_t(a * n_ + b)];
+  return c.key == key_of(i, j) ? &c : nullptr;
+}
+
+ObstacleGrid::Cell* ObstacleGrid::find(std::int64_t i, std::int64_t j) {
+  return const_cast<Cell*>(std::as_const(*this).find(i, j));
+}
+
+void ObstacleGrid::decay_to(double t_s) {
+  if (!started_) {
+    started_ = true;
+    t_s_ = t_s;
+    return;
+  }
+  if (t_s <= t_s_) return;
+  const float f = float(std::exp(-(t_s - t_s_) / options_.decay_time_s));
+  for (auto& c : cells_) c.certainty *= f;
+  t_s_ = t_s;
+}
+
+void ObstacleGrid::add_contour_map(const perception::DisparityImage& disparity, const perception::ContourMap& map,
+                                   const perception::CuttingSurfaceTables& tables, const Pose2D& pose) {
+  decay_to(map.t_s);
+  if (map.classes.size() != disparity.disparity.size() || disparity.disparity.type() != CV_32FC1 ||
+      map.classes.cols != tables.width() || map.classes.rows != tables.height()) {
+    return;  // not from these tables: nothing to enter
+  }
+  const double cy = std::cos(pose.yaw_rad), sy = std::sin(pose.yaw_rad);
+  const double max_r2 = options_.max_range_m * options_.max_range_m;
+  auto cell_of = [&](int u, int v, float d, std::int64_t& i, std::int64_t& j) {
+    const Eigen::Vector2d b = tables.ground_point_m(u, v, d);
+    if (b.squaredNorm() > max_r2) return false;
+    i = index_of(pose.east_m + cy * b.x() - sy * b.y());
+    j = index_of(pose.north_m + sy * b.x() + cy * b.y());
+    return true;
+  };
+  using perception::ContourClass;
+  scratch_hits_.clear();
+  for (int v = 0; v < map.classes.rows; ++v) {
+    const std::uint8_t* c = map.classes.ptr<std::uint8_t>(v);
+    const float* d = disparity.disparity.ptr<float>(v);
+    for (int u = 0; u < map.classes.cols; ++u) {
+      if (c[u] != std::uint8_t(ContourClass::kObstacle)) continue;
+      std::int64_t i, j;
+      if (cell_of(u, v, d[u], i, j)) scratch_hits_.push_back(key_of(i, j));
+    }
+  }
+  std::sort(scratch_hits_.begin(), scratch_hits_.end());
+  scratch_hits_.erase(std::unique(scratch_hits_.begin(), scratch_hits_.end()), scratch_hits_.end());
+  for (const std::int64_t k : scratch_hits_) {
+    const std::int64_t i = k >> 32, j = std::int64_t(std::int32_t(k & 0xffffffffLL));
+    Cell& cl = cell(i, j);
+    cl.certainty = std::min(1.0f, cl.certainty + float(options_.hit_increment));
+  }
+  // Ground seen this frame clears cells that were not hit.
+  const int stride = options_.ground_stride_px;
+  for (int v = 0; v < map.classes.rows; v += stride) {
+    const std::uint8_t* c = map.classes.ptr<std::uint8_t>(v);
+    const float* d = disparity.disparity.ptr<float>(v);
+    for (int u = 0; u < map.classes.cols; u += stride) {
+      if (c[u] != std::uint8_t(ContourClass::kGround)) continue;
+      std::int64_t i, j;
+      if (!cell_of(u, v, d[u], i, j)) continue;
+      if (std::binary_search(scratch_hits_.begin(), scratch_hits_.end(), key_of(i, j))) continue;
+      if (Cell* cl = find(i, j)) {
+        cl->certainty = std::max(0.0f, cl->certainty - float(options_.miss_decrement));
+      }
+    }
+  }
+}
+
+void ObstacleGrid::mark(const Eigen::Vector2d& p, double certainty) {
+  Cell& c = cell(index_of(p.x()), index_of(p.y()));
+  c.certainty = std::max(c.certainty, float(std::clamp(certainty, 0.0, 1.0)));
+}
+
+double ObstacleGrid::certainty(const Eigen::Vector2d& p) const {
+  const Cell* c = find(index_of(p.x()), index_of(p.y()));
+  return c ? c->certainty : 0.0;
+}
+
+std::vector<PolarObstacle> ObstacleGrid::polar_obstacles(const Eigen::Vector2d& centre, double radius_m) const {
+  std::vector<PolarObstacle> out;
+  const std::int64_t ci = index_of(centre.x()), cj = index_of(centre.y());
+  const std::int64_t span = std::int64_t(std::ceil(radius_m / options_.cell_m));
+  for (std::int64_t i = ci - span; i <= ci + span; ++i)
+    for (std::int64_t j = cj - span; j <= cj + span; ++j) {
+      const Cell* c = find(i, j);
+      if (!c || c->certainty < options_.min_certainty) continue;
+      const double dx = (double(i) + 0.5) * options_.cell_m - centre.x();
+      const double dy = (double(j) + 0.5) * options_.cell_m - centre.y();
+      const double d = std::hypot(dx, dy);
+      if (d > radius_m) continue;
+      out.push_back({std::atan2(dy, dx), d, cell_magnitude(c->certainty, d, radius_m)});
+    }
+  return out;
+}
+
+std::vector<Eigen::Vector2d> ObstacleGrid::occupied_cells(const Eigen::Vector2d& centre, double radius_m) const {
+  std::vector<Eigen::Vector2d> out;
+  const std::int64_t ci = index_of(centre.x()), cj = index_of(centre.y());
+  const std::int64_t span = std::int64_t(std::ceil(radius_m / options_.cell_m));
+  for (std::int64_t i = ci - span; i <= ci + span; ++i)
+    for (std::int64_t j = cj - span; j <= cj + span; ++j) {
+      const Cell* c = find(i, j);
+      if (!c || c->certainty < options_.min_certainty) continue;
+      const Eigen::Vector2d p((double(i) + 0.5) * options_.cell_m, (double(j) + 0.5) * options_.cell_m);
+      if ((p - centre).norm() <= radius_m) out.push_back(p);
+    }
+  return out;
+}
+
+}  // namespace sleipnir::navigation

@@ -1,0 +1,175 @@
+#include "sleipnir/navigation/ompl_planner.hpp"
+
+#include <cmath>
+#include <memory>
+
+#include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/DubinsStateSpace.h>
+#include <ompl/base/spaces/ReedsSheppStateSpace.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/util/Console.h>
+#include <opencv2/imgproc.hpp>
+
+namespace sleipnir::navigation {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+const core::ParamTable<OmplPlannerOptions>& OmplPlannerOptions::params() {
+  using O = OmplPlannerOptions;
+  static const auto t =
+      core::ParamTable<O>()
+          .add("state_space", &O::state_space, "car-like curves: dubins (forward only) or reeds_shepp (may reverse)",
+               {"dubins", "reeds_shepp"})
+          .add("planner", &O::planner, "asymptotically optimal planner", {"rrtstar", "bitstar"})
+          .add("time_budget_s", &O::time_budget_s, "s", 0.005, 10.0, "planning time per call")
+          .add("turning_radius_m", &O::turning_radius_m, "m", 0.5, 50.0, "minimum turning radius of the curves")
+          .add("planning_radius_m", &O::planning_radius_m, "m", 2.0, 100.0, "half-side of the planning window around the vehicle")
+          .add("goal_tolerance_m", &O::goal_tolerance_m, "m", 0.1, 20.0, "a path ends within this distance of the goal")
+          .add("clearance_m", &O::clearance_m, "m", 0.0, 10.0, "least distance from the path to an occupied cell")
+          .add("raster_cell_m", &O::raster_cell_m, "m", 0.05, 2.0, "resolution of the validity raster")
+          .add("path_step_m", &O::path_step_m, "m", 0.05, 5.0, "spacing of the returned path's poses");
+  return t;
+}
+
+const char* to_string(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kSolved: return "solved";
+    case PlanStatus::kNoSolution: return "no_solution";
+    case PlanStatus::kStartInvalid: return "start_invalid";
+    case PlanStatus::kGoalInvalid: return "goal_invalid";
+  }
+  return "?";
+}
+
+namespace {
+
+// Validity raster: distance (m) from each window cell to the nearest occupied or out-of-corridor cell.
+struct ClearanceRaster {
+  double x0 = 0, y0 = 0, cell = 0.25;
+  cv::Mat distance_m;  // CV_32F
+  float at(double x, double y) const {
+    const int i = int(std::floor((x - x0) / cell)), j = int(std::floor((y - y0) / cell));
+    if (i < 0 || j < 0 || i >= distance_m.cols || j >= distance_m.rows) return -1.0f;
+    return distance_m.at<float>(j, i);
+  }
+};
+
+ClearanceRaster rasterise(const Pose2D& start, const std::vector<Eigen::Vector2d>& obstacles,
+                          const std::function<bool(const Eigen::Vector2d&)>& inside, const OmplPlannerOptions& o) {
+  ClearanceRaster r;
+  r.cell = o.raster_cell_m;
+  r.x0 = start.east_m - o.planning_radius_m;
+  r.y0 = start.north_m - o.planning_radius_m;
+  const int n = int(std::ceil(2.0 * o.planning_radius_m / r.cell));
+  cv::Mat free(n, n, CV_8U, cv::Scalar(255));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d p(r.x0 + (i + 0.5) * r.cell, r.y0 + (j + 0.5) * r.cell);
+      if (inside && !inside(p)) free.at<unsigned char>(j, i) = 0;
+    }
+  for (const auto& p : obstacles) {
+    const int i = int(std::floor((p.x() - r.x0) / r.cell)), j = int(std::floor((p.y() - r.y0) / r.cell));
+    if (i >= 0 && j >= 0 && i < n && j < n) free.at<unsigned char>(j, i) = 0;
+  }
+  cv::Mat dist;
+  cv::distanceTransform(free, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  r.distance_m = dist * r.cell;
+  return r;
+}
+
+class PointGoal : public ob::GoalSampleableRegion {
+ public:
+  PointGoal(const ob::SpaceInformationPtr& si, double x, double y, double tolerance)
+      : ob::GoalSampleableRegion(si), x_(x), y_(y) {
+    setThreshold(tolerance);
+  }
+  double distanceGoal(const ob::State* s) const override {
+    const auto* se = s->as<ob::SE2StateSpace::StateType>();
+    return std::hypot(se->getX() - x_, se->getY() - y_);
+  }
+  void sampleGoal(ob::State* s) const override {
+    auto* se = s->as<ob::SE2StateSpace::StateType>();
+    se->setXY(x_, y_);
+    se->setYaw(rng_.uniformReal(-M_PI, M_PI));
+  }
+  unsigned int maxSampleCount() const override { return 1000000u; }
+
+ private:
+  double x_, y_;
+  mutable ompl::RNG rng_;
+};
+
+}  // namespace
+
+LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
+                          const std::vector<Eigen::Vector2d>& obstacles,
+                          const std::function<bool(const Eigen::Vector2d&)>& inside, const OmplPlannerOptions& o) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);  // status values, not console output
+  LocalPlan plan;
+  const ClearanceRaster raster = rasterise(start, obstacles, inside, o);
+  const auto clear = [&](double x, double y) { return raster.at(x, y) >= float(o.clearance_m); };
+  if (!clear(start.east_m, start.north_m)) {
+    plan.status = PlanStatus::kStartInvalid;
+    plan.reason = "vehicle is within " + std::to_string(o.clearance_m) + " m of an obstacle or the corridor edge";
+    return plan;
+  }
+  if (!clear(goal.x(), goal.y())) {
+    plan.status = PlanStatus::kGoalInvalid;
+    plan.reason = "goal point is blocked, outside the corridor or outside the planning window";
+    return plan;
+  }
+
+  std::shared_ptr<ob::SE2StateSpace> space;
+  if (o.state_space == "reeds_shepp") {
+    space = std::make_shared<ob::ReedsSheppStateSpace>(o.turning_radius_m);
+  } else {
+    space = std::make_shared<ob::DubinsStateSpace>(o.turning_radius_m);
+  }
+  ob::RealVectorBounds bounds(2);
+  bounds.setLow(0, raster.x0);
+  bounds.setHigh(0, raster.x0 + 2.0 * o.planning_radius_m);
+  bounds.setLow(1, raster.y0);
+  bounds.setHigh(1, raster.y0 + 2.0 * o.planning_radius_m);
+  space->setBounds(bounds);
+
+  og::SimpleSetup ss(space);
+  const auto si = ss.getSpaceInformation();
+  ss.setStateValidityChecker([&](const ob::State* s) {
+    const auto* se = s->as<ob::SE2StateSpace::StateType>();
+    return clear(se->getX(), se->getY());
+  });
+  si->setStateValidityCheckingResolution(0.5 * o.raster_cell_m / space->getMaximumExtent());
+  ob::ScopedState<ob::SE2StateSpace> s0(space);
+  s0->setXY(start.east_m, start.north_m);
+  s0->setYaw(start.yaw_rad);
+  ss.setStartState(s0);
+  ss.setGoal(std::make_shared<PointGoal>(si, goal.x(), goal.y(), o.goal_tolerance_m));
+  ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+  if (o.planner == "bitstar") {
+    ss.setPlanner(std::make_shared<og::BITstar>(si));
+  } else {
+    ss.setPlanner(std::make_shared<og::RRTstar>(si));
+  }
+  const ob::PlannerStatus status = ss.solve(o.time_budget_s);
+  if (status != ob::PlannerStatus::EXACT_SOLUTION || !ss.haveExactSolutionPath()) {
+    plan.status = PlanStatus::kNoSolution;
+    plan.reason = "no path to the goal inside the corridor within " + std::to_string(int(o.time_budget_s * 1000)) +
+                  " ms (" + status.asString() + ")";
+    return plan;
+  }
+  og::PathGeometric path = ss.getSolutionPath();
+  plan.length_m = path.length();
+  path.interpolate(std::max(2u, unsigned(std::ceil(plan.length_m / o.path_step_m)) + 1u));
+  for (const ob::State* s : path.getStates()) {
+    const auto* se = s->as<ob::SE2StateSpace::StateType>();
+    plan.path.push_back({se->getX(), se->getY(), se->getYaw()});
+  }
+  plan.status = PlanStatus::kSolved;
+  return plan;
+}
+
+}  // namespace sleipnir::navigation
