@@ -20,6 +20,8 @@ const core::ParamTable<HeadingSelectorOptions>& HeadingSelectorOptions::params()
                "back from the OMPL path to VFH when VFH's direction is this close to the target")
           .add("corridor_sample_m", &O::corridor_sample_m, "m", 0.1, 5.0,
                "spacing of the corridor-boundary samples entered into the histogram as obstacles")
+          .add("corridor_margin_m", &O::corridor_margin_m, "m", 0.0, 5.0,
+               "corridor-boundary samples are enlarged by the vehicle's half-width plus this")
           .add("path_lookahead_m", &O::path_lookahead_m, "m", 0.5, 20.0, "carrot distance along the OMPL path")
           .add("path_max_offset_m", &O::path_max_offset_m, "m", 0.2, 20.0, "replan when farther than this from the path")
           .nest("histogram", &O::vfh)
@@ -94,13 +96,14 @@ SteeringDecision HeadingSelector::step(const Pose2D& pose, const CorridorView& c
     // Corridor boundaries enter the histogram as obstacles.
     const double s = options_.corridor_sample_m;
     const double magnitude = 2.0 * options_.vfh.threshold_high;
+    const double enlargement = options_.vfh.vehicle_half_width_m + options_.corridor_margin_m;
     const int n = int(std::ceil(radius / s));
     for (int i = -n; i <= n; ++i)
       for (int j = -n; j <= n; ++j) {
         const Eigen::Vector2d off(i * s, j * s);
         const double dist = off.norm();
         if (dist > radius || dist == 0.0) continue;
-        if (!corridor.inside(p + off)) obstacles_.push_back({std::atan2(off.y(), off.x()), dist, magnitude});
+        if (!corridor.inside(p + off)) obstacles_.push_back({std::atan2(off.y(), off.x()), dist, magnitude, enlargement});
       }
   } else if (have_boundary) {
     notes = "outside the corridor, boundaries ignored while steering back; ";

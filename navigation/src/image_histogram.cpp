@@ -4,6 +4,23 @@
 
 namespace sleipnir::navigation {
 
+const core::ParamTable<ImageVfhOptions>& ImageVfhOptions::params() {
+  using O = ImageVfhOptions;
+  static const auto t =
+      core::ParamTable<O>()
+          .add("sectors", &O::sectors, "", 36, 4320, "polar sectors over 360 degrees for a single image")
+          .add("threshold_low_px", &O::threshold_low_px, "px", 0.0, 1e9, "hysteresis: a sector below this summed disparity is free")
+          .add("threshold_high_px", &O::threshold_high_px, "px", 0.0, 1e9, "hysteresis: a sector above this summed disparity is blocked");
+  return t;
+}
+
+VfhOptions ImageVfhOptions::apply(VfhOptions base) const {
+  base.sectors = sectors;
+  base.threshold_low = threshold_low_px;
+  base.threshold_high = threshold_high_px;
+  return base;
+}
+
 void image_polar_obstacles(const perception::ContourMap& map, const perception::CuttingSurfaceTables& tables,
                            std::vector<PolarObstacle>& out) {
   out.clear();

@@ -27,8 +27,13 @@ int PolarHistogram::sector_distance(int a, int b) const {
   return std::min(d, n - d);
 }
 
+double PolarHistogram::enlarged_half_angle_rad(const PolarObstacle& o, double enlargement_m) {
+  const double r = o.enlargement_m >= 0.0 ? o.enlargement_m : enlargement_m;
+  return o.distance_m > r ? std::asin(r / o.distance_m) : 0.5 * std::numbers::pi;
+}
+
 void PolarHistogram::add_enlarged(const PolarObstacle& o, double enlargement_m) {
-  const double half = o.distance_m > enlargement_m ? std::asin(enlargement_m / o.distance_m) : 0.5 * std::numbers::pi;
+  const double half = enlarged_half_angle_rad(o, enlargement_m);
   const int n = sectors();
   const int centre = sector_of(o.direction_rad);
   const int span = int(std::floor(half / width_rad_ + 0.5));

@@ -66,8 +66,9 @@ TurnLimits turning_limits(const std::vector<PolarObstacle>& obstacles, double he
   lim.left_rad = std::numbers::pi;
   // Centres of the right and left turning circles relative to the vehicle.
   const double rx = r * std::sin(heading), ry = -r * std::cos(heading);
-  const double reach2 = (r + r_enl) * (r + r_enl);
   for (const auto& o : obstacles) {
+    const double e = o.enlargement_m >= 0.0 ? o.enlargement_m : r_enl;
+    const double reach2 = (r + e) * (r + e);
     const double px = o.distance_m * std::cos(o.direction_rad), py = o.distance_m * std::sin(o.direction_rad);
     const double rel = core::wrap_angle_rad(o.direction_rad - heading);
     if (rel <= 0.0) {
@@ -183,7 +184,7 @@ VfhResult VfhPlus::step(const std::vector<PolarObstacle>& obstacles, PolarHistog
   r.valley_width_rad = r.valley.width * h.sector_width_rad();
   r.obstacle_distance_m = std::numeric_limits<double>::infinity();
   for (const auto& o : obstacles) {
-    const double half = o.distance_m > r_enl ? std::asin(r_enl / o.distance_m) : 0.5 * std::numbers::pi;
+    const double half = PolarHistogram::enlarged_half_angle_rad(o, r_enl);
     const int span = int(std::floor(half / h.sector_width_rad() + 0.5));
     if (h.sector_distance(h.sector_of(o.direction_rad), r.sector) <= span) {
       r.obstacle_distance_m = std::min(r.obstacle_distance_m, o.distance_m);

@@ -33,6 +33,7 @@ struct HeadingSelectorOptions {
   double blocked_deviation_rad = 1.0;     // VFH's best direction farther than this from the target: blocked
   double vfh_return_deviation_rad = 0.35; // back from the OMPL path to VFH when its direction is this close to the target
   double corridor_sample_m = 0.5;         // spacing of the corridor-boundary samples entered as obstacles
+  double corridor_margin_m = 0.2;         // boundary samples are enlarged by the half-width plus this
   double path_lookahead_m = 3.0;          // carrot distance along the OMPL path
   double path_max_offset_m = 2.5;         // replan when the vehicle is farther than this from the path
 

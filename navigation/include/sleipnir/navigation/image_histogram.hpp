@@ -7,10 +7,24 @@
 
 #include <vector>
 
+#include "sleipnir/core/params.hpp"
 #include "sleipnir/navigation/polar_histogram.hpp"
+#include "sleipnir/navigation/vfh.hpp"
 #include "sleipnir/perception/contour_map.hpp"
 
 namespace sleipnir::navigation {
+
+/// The VFH+ settings for a single image's column histogram: finer sectors (the paper's 0.5 degree)
+/// and thresholds in summed disparity (px), the unit of the column weights.
+struct ImageVfhOptions {
+  int sectors = 720;                 // 0.5 degree sectors
+  double threshold_low_px = 400.0;   // hysteresis: free below this summed disparity
+  double threshold_high_px = 1000.0; // hysteresis: blocked above this
+
+  static const core::ParamTable<ImageVfhOptions>& params();
+  /// `base` (vehicle size, turning, cost weights) with this histogram's sectors and thresholds.
+  VfhOptions apply(VfhOptions base) const;
+};
 
 /// Column obstacles in the body frame (direction = azimuth, left positive), magnitude in px.
 void image_polar_obstacles(const perception::ContourMap& map, const perception::CuttingSurfaceTables& tables,

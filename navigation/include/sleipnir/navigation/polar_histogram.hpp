@@ -8,11 +8,13 @@
 namespace sleipnir::navigation {
 
 /// An obstacle seen from the vehicle: direction (rad, the histogram's frame), distance from the
-/// vehicle's reference point (m) and magnitude (the sector value it adds).
+/// vehicle's reference point (m), magnitude (the sector value it adds) and its own enlargement
+/// radius (m; negative: the VFH's half-width plus safety margin).
 struct PolarObstacle {
   double direction_rad = 0.0;
   double distance_m = 0.0;
   double magnitude = 0.0;
+  double enlargement_m = -1.0;
 };
 
 class PolarHistogram {
@@ -28,9 +30,12 @@ class PolarHistogram {
   /// Sector distance between a and b, the shorter way round.
   int sector_distance(int a, int b) const;
 
-  /// VFH+ enlargement: adds `o.magnitude` to every sector within +-asin((r_enlarge) / distance) of
-  /// its direction (a half circle when the vehicle is inside the enlarged disc).
+  /// VFH+ enlargement: adds `o.magnitude` to every sector within +-asin(r / distance) of its
+  /// direction, r = o.enlargement_m or else `enlargement_m` (a half circle when the vehicle is
+  /// inside the enlarged disc).
   void add_enlarged(const PolarObstacle& o, double enlargement_m);
+  /// The half-width (rad) of the sectors an obstacle covers.
+  static double enlarged_half_angle_rad(const PolarObstacle& o, double enlargement_m);
   void clear();
 
   double value(int sector) const { return values_[std::size_t(sector)]; }
