@@ -1,5 +1,10 @@
 #include "config_registry.hpp"
 
+#include "sleipnir/navigation/heading_selector.hpp"
+#include "sleipnir/navigation/image_histogram.hpp"
+#include "sleipnir/perception/cutting_surface.hpp"
+#include "sleipnir/perception/dense_stereo.hpp"
+
 namespace sleipnir::apps {
 
 namespace {
@@ -13,6 +18,10 @@ void append(std::vector<core::ParamInfo>& out, const std::string& section) {
 std::vector<core::ParamInfo> all_parameters() {
   std::vector<core::ParamInfo> out;
   // Sections of config/*.yaml, in the order a person reads them. Add a line per options struct.
+  append<perception::DenseStereoOptions>(out, "dense_stereo");
+  append<perception::CuttingSurfaceOptions>(out, "contour");
+  append<navigation::ImageVfhOptions>(out, "vfh_image");
+  append<navigation::HeadingSelectorOptions>(out, "vfh");
   return out;
 }
 

@@ -1,0 +1,239 @@
+// `sleipnir vfh`: one range image to a heading and a speed (Marti, sections 4 and 5): the contour
+// map against the rig's cutting-surface tables, the polar histogram straight from the image columns,
+// VFH+ valleys, the chosen direction and speed; a picture like the paper's Fig. 9(c).
+
+#include <cmath>
+#include <iostream>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "commands.hpp"
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/core/params.hpp"
+#include "sleipnir/core/paths.hpp"
+#include "sleipnir/core/units.hpp"
+#include "sleipnir/navigation/heading_selector.hpp"
+#include "sleipnir/navigation/image_histogram.hpp"
+#include "sleipnir/navigation/vfh.hpp"
+#include "sleipnir/navigation/vfh_speed.hpp"
+#include "sleipnir/perception/contour_map.hpp"
+#include "sleipnir/perception/contour_rig.hpp"
+#include "sleipnir/perception/contour_scene.hpp"
+#include "sleipnir/perception/cutting_surface.hpp"
+
+namespace sleipnir::apps {
+
+namespace {
+
+struct VfhArgs {
+  std::string disparity_path, rig_path = "config/vfh_rig.yaml", config_path, viz_path, synthetic;
+  double disparity_scale = 0.0;
+  double target_deg = 0.0;
+  double speed_mps = 2.0;
+  double speed_limit_mps = 6.0;
+  bool json = false;
+};
+
+// Reads a disparity PNG (16-bit: value / scale, KITTI's 256 by default; 8-bit: value / scale, 1 by
+// default; 0 = unknown) or a float image (px as is).
+cv::Mat read_disparity(const std::string& path, double scale, int width, int height) {
+  const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
+  if (raw.empty()) throw core::InputError(path, "", "cannot read a disparity image");
+  if (raw.cols != width || raw.rows != height) {
+    throw core::InputError(path, "", fmt::format("image is {}x{} but the rig is {}x{}", raw.cols, raw.rows, width, height));
+  }
+  cv::Mat d;
+  if (raw.depth() == CV_32F) {
+    d = raw.clone();
+  } else if (raw.depth() == CV_16U || raw.depth() == CV_8U) {
+    const double s = scale > 0.0 ? scale : (raw.depth() == CV_16U ? 256.0 : 1.0);
+    raw.convertTo(d, CV_32F, 1.0 / s);
+    d.setTo(perception::DisparityImage::unknown(), raw == 0);
+  } else {
+    throw core::InputError(path, "", "expected an 8-bit, 16-bit or float single-channel image");
+  }
+  return d;
+}
+
+perception::ContourScene synthetic_scene(const std::string& name) {
+  perception::ContourScene s;
+  if (name == "can") {
+    s.cans.push_back({8.0, 0.8, 0.3, 1.0});
+  } else if (name == "gap") {
+    s.cans.push_back({8.0, 2.55, 0.3, 1.0});
+    s.cans.push_back({8.0, -2.55, 0.3, 1.0});
+    s.boxes.push_back({14.0, 14.5, -30.0, -3.5, 0.0, 1.5});
+    s.boxes.push_back({14.0, 14.5, 3.0, 30.0, 0.0, 1.5});
+  } else if (name == "wall") {
+    s.boxes.push_back({6.0, 6.4, -40.0, 40.0, 0.0, 1.5});
+  } else if (name != "open") {
+    throw core::InputError("--synthetic", "", "unknown scene '" + name + "'; known: open, can, gap, wall");
+  }
+  return s;
+}
+
+// Fig. 9(c): contour, obstacles, polar histogram with the chosen direction and speed.
+cv::Mat figure(const perception::ContourMap& map, const cv::Mat& bands, int band_count,
+               const perception::CuttingSurfaceTables& tables, const navigation::PolarHistogram& h,
+               const navigation::VfhResult& r, const navigation::VfhOptions& vo, double speed_mps, double max_speed_mps) {
+  const int w = tables.width(), ht = tables.height();
+  const cv::Mat contour = perception::render_contour_map(map, bands, band_count);
+  cv::Mat obstacles(ht, w, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int v = 0; v < ht; ++v)
+    for (int u = 0; u < w; ++u)
+      if (map.classes.at<std::uint8_t>(v, u) == std::uint8_t(perception::ContourClass::kObstacle))
+        obstacles.at<cv::Vec3b>(v, u) = {255, 255, 255};
+  cv::Mat hist(ht, w, CV_8UC3, cv::Scalar(30, 30, 30));
+  // Logarithmic value axis: the thresholds and the peaks both stay readable.
+  double peak = 10.0 * vo.threshold_high;
+  for (double v : h.values()) peak = std::max(peak, v);
+  const double top = std::log10(1.0 + peak);
+  auto y_of = [&](double value) {
+    return int(ht - 1 - std::min(1.0, std::log10(1.0 + std::max(0.0, value)) / top) * (ht - 40));
+  };
+  for (int u = 0; u < w; ++u) {
+    const int k = h.sector_of(tables.column_azimuth_rad(u));
+    const bool blocked = r.masked.empty() ? true : r.masked[std::size_t(k)] != 0;
+    const cv::Scalar colour = blocked ? cv::Scalar(60, 60, 200) : cv::Scalar(60, 180, 60);
+    cv::line(hist, {u, ht - 1}, {u, y_of(h.value(k))}, colour);
+  }
+  cv::line(hist, {0, y_of(vo.threshold_high)}, {w - 1, y_of(vo.threshold_high)}, cv::Scalar(0, 200, 255));
+  cv::line(hist, {0, y_of(vo.threshold_low)}, {w - 1, y_of(vo.threshold_low)}, cv::Scalar(0, 120, 160));
+  if (r.found) {
+    // The chosen direction as a vertical line at its image column; the speed as a horizontal line.
+    int best_u = 0;
+    double best = 1e9;
+    for (int u = 0; u < w; ++u) {
+      const double e = std::abs(core::wrap_angle_rad(tables.column_azimuth_rad(u) - r.direction_rad));
+      if (e < best) {
+        best = e;
+        best_u = u;
+      }
+    }
+    cv::line(hist, {best_u, 0}, {best_u, ht - 1}, cv::Scalar(255, 255, 255), 2);
+  }
+  const int speed_y = int(ht - 1 - std::clamp(speed_mps / max_speed_mps, 0.0, 1.0) * (ht - 20));
+  cv::line(hist, {0, speed_y}, {w - 1, speed_y}, cv::Scalar(255, 255, 0), 2);
+  cv::Mat out;
+  cv::hconcat(std::vector<cv::Mat>{contour, obstacles, hist}, out);
+  const auto label = [&](const std::string& s, int x) {
+    cv::putText(out, s, {x + 8, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  };
+  label("contour (range bands, obstacles red)", 0);
+  label("obstacle contour", w);
+  label(r.found ? fmt::format("polar histogram: heading {:+.1f} deg, {:.1f} m/s", core::rad_to_deg(r.direction_rad), speed_mps)
+                : std::string("polar histogram: no valley, stop"),
+        2 * w);
+  return out;
+}
+
+}  // namespace
+
+void register_vfh(CLI::App& app) {
+  auto* cmd = app.add_subcommand("vfh", "One range image to a heading and speed: contour map, polar histogram, VFH+ valleys");
+  static VfhArgs a;
+  cmd->add_option("--disparity", a.disparity_path, "Disparity image (16-bit PNG value/256, 8-bit value/1, or float; 0 = unknown)");
+  cmd->add_option("--synthetic", a.synthetic, "Instead of --disparity, a ray-cast scene: open, can, gap, wall");
+  cmd->add_option("--rig", a.rig_path, "Rig YAML (section rig: stereo + mount)")->capture_default_str();
+  cmd->add_option("--config", a.config_path, "YAML with sections vfh, vfh_image, contour (defaults otherwise)");
+  cmd->add_option("--disparity-scale", a.disparity_scale, "Divide stored values by this (default 256 for 16-bit, 1 for 8-bit)");
+  cmd->add_option("--target-deg", a.target_deg, "Target direction, degrees left of straight ahead")->capture_default_str();
+  cmd->add_option("--speed", a.speed_mps, "Current speed, m/s (turning-radius mask)")->capture_default_str();
+  cmd->add_option("--speed-limit", a.speed_limit_mps, "Speed profile's limit, m/s")->capture_default_str();
+  cmd->add_flag("--json", a.json, "One JSON object");
+  cmd->add_option("--viz", a.viz_path, "Write a picture like the paper's Fig. 9(c) (PNG)");
+  cmd->callback([] {
+    if (a.disparity_path.empty() == a.synthetic.empty()) {
+      throw core::InputError("vfh", "", "give exactly one of --disparity or --synthetic");
+    }
+    const auto rig = perception::load_contour_rig(core::resolve_project_file(a.rig_path).string());
+    const core::ConfigFile cfg = a.config_path.empty() ? core::ConfigFile() : core::ConfigFile::load(a.config_path);
+    const auto selector_opts = cfg.section<navigation::HeadingSelectorOptions>("vfh");
+    const auto image_opts = cfg.section<navigation::ImageVfhOptions>("vfh_image");
+    const auto contour_opts = cfg.section<perception::CuttingSurfaceOptions>("contour");
+    const navigation::VfhOptions vo = image_opts.apply(selector_opts.vfh);
+    vo.validate(a.config_path.empty() ? "vfh" : a.config_path);
+
+    perception::DisparityImage img;
+    if (!a.synthetic.empty()) {
+      img = perception::render_scene_disparity(synthetic_scene(a.synthetic), rig.stereo, rig.mount);
+    } else {
+      img.disparity = read_disparity(a.disparity_path, a.disparity_scale, rig.stereo.width_px, rig.stereo.height_px);
+      img.geometry = rig.stereo;
+    }
+    const perception::CuttingSurfaceTables tables(rig.stereo, rig.mount, contour_opts);
+    perception::ContourMap map;
+    perception::classify_contours(img, tables, map);
+    cv::Mat bands;
+    perception::quantise_range(img, tables, bands);
+    std::vector<navigation::PolarObstacle> obstacles;
+    navigation::image_polar_obstacles(map, tables, obstacles);
+    navigation::PolarHistogram h(vo.sectors);
+    navigation::mark_field_of_view(tables, h);
+    navigation::VfhPlus vfh(vo);
+    const double target = core::deg_to_rad(a.target_deg);
+    const auto r = vfh.step(obstacles, h, target, 0.0, a.speed_mps);
+
+    const auto& so = selector_opts.speed;
+    double speed = 0.0;
+    std::string limit = "no valley";
+    if (r.found) {
+      const double profile = std::min(a.speed_limit_mps, so.max_speed_mps);
+      const double clear = std::min(navigation::speed_for_obstacle_distance(r.obstacle_distance_m, so),
+                                    navigation::speed_for_valley(r.valley_width_rad, vo.wide_valley_rad, so));
+      const double turn = navigation::speed_for_turn(r.direction_rad, so);
+      speed = std::max(0.0, std::min({profile, clear, turn}));
+      limit = speed == profile ? "speed profile" : speed == clear ? "clearance" : "turn";
+    }
+
+    if (a.json) {
+      nlohmann::json j;
+      j["source"] = a.synthetic.empty() ? a.disparity_path : "synthetic:" + a.synthetic;
+      j["width_px"] = tables.width();
+      j["height_px"] = tables.height();
+      j["obstacle_cells"] = map.obstacle_cells;
+      j["mode"] = r.found ? "vfh" : "stop";
+      j["heading_deg"] = r.found ? nlohmann::json(core::rad_to_deg(r.direction_rad)) : nlohmann::json(nullptr);
+      j["speed_mps"] = speed;
+      j["speed_limited_by"] = limit;
+      j["obstacle_distance_m"] = std::isfinite(r.obstacle_distance_m) ? nlohmann::json(r.obstacle_distance_m) : nlohmann::json(nullptr);
+      j["valleys"] = nlohmann::json::array();
+      for (const auto& v : r.valleys) {
+        j["valleys"].push_back({{"right_deg", core::rad_to_deg(core::wrap_angle_rad(h.direction_of(v.start)))},
+                                {"left_deg", core::rad_to_deg(core::wrap_angle_rad(h.direction_of(v.end(h.sectors()))))},
+                                {"width_deg", core::rad_to_deg(v.width * h.sector_width_rad())}});
+      }
+      j["histogram"] = nlohmann::json::array();
+      for (int k = 0; k < h.sectors(); ++k) {
+        if (!h.known(k)) continue;
+        j["histogram"].push_back({{"azimuth_deg", core::rad_to_deg(core::wrap_angle_rad(h.direction_of(k)))},
+                                  {"value_px", h.value(k)},
+                                  {"blocked", r.masked[std::size_t(k)] != 0}});
+      }
+      std::cout << j.dump() << "\n";
+    } else {
+      std::cout << fmt::format("range image: {}x{} px, {} obstacle cells\n", tables.width(), tables.height(), map.obstacle_cells);
+      for (const auto& v : r.valleys) {
+        std::cout << fmt::format("valley: {:+.1f} to {:+.1f} deg ({:.1f} deg wide)\n",
+                                 core::rad_to_deg(core::wrap_angle_rad(h.direction_of(v.start))),
+                                 core::rad_to_deg(core::wrap_angle_rad(h.direction_of(v.end(h.sectors())))),
+                                 core::rad_to_deg(v.width * h.sector_width_rad()));
+      }
+      if (r.found) {
+        std::cout << fmt::format("heading: {:+.1f} deg (left positive)\nspeed: {:.2f} m/s (set by {})\n",
+                                 core::rad_to_deg(r.direction_rad), speed, limit);
+      } else {
+        std::cout << "heading: none, no valley in the polar histogram\nspeed: 0.00 m/s (stop)\n";
+      }
+    }
+    if (!a.viz_path.empty()) {
+      const cv::Mat pic = figure(map, bands, contour_opts.range_band_count, tables, h, r, vo, speed, so.max_speed_mps);
+      if (!cv::imwrite(a.viz_path, pic)) throw core::InputError(a.viz_path, "", "cannot write the picture");
+    }
+    exit_code = r.found ? 0 : 3;
+  });
+}
+
+}  // namespace sleipnir::apps

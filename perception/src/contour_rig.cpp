@@ -1,0 +1,57 @@
+#include "sleipnir/perception/contour_rig.hpp"
+
+#include <fstream>
+#include <sstream>
+
+namespace sleipnir::perception {
+
+const core::ParamTable<RigStereoParams>& RigStereoParams::params() {
+  using O = RigStereoParams;
+  static const auto t = core::ParamTable<O>()
+                            .add("width_px", &O::width_px, "px", 0, 100000, "rectified image width")
+                            .add("height_px", &O::height_px, "px", 0, 100000, "rectified image height")
+                            .add("fx_px", &O::fx_px, "px", 0.0, 1e6, "focal length along rows")
+                            .add("fy_px", &O::fy_px, "px", 0.0, 1e6, "focal length along columns")
+                            .add("cx_px", &O::cx_px, "px", -1e5, 1e5, "principal point column")
+                            .add("cy_px", &O::cy_px, "px", -1e5, 1e5, "principal point row")
+                            .add("baseline_m", &O::baseline_m, "m", 0.0, 100.0, "right camera's offset along +x");
+  return t;
+}
+
+const core::ParamTable<RigMountParams>& RigMountParams::params() {
+  using O = RigMountParams;
+  static const auto t = core::ParamTable<O>()
+                            .add("x_m", &O::x_m, "m", -20.0, 20.0, "camera forward of the rear-axle origin")
+                            .add("y_m", &O::y_m, "m", -20.0, 20.0, "camera left of the origin")
+                            .add("height_m", &O::height_m, "m", 0.0, 20.0, "camera height above the ground")
+                            .add("pitch_rad", &O::pitch_rad, "rad", -1.5, 1.5, "optical axis below the horizon")
+                            .add("yaw_rad", &O::yaw_rad, "rad", -3.2, 3.2, "optical axis left of body x")
+                            .add("roll_rad", &O::roll_rad, "rad", -1.5, 1.5, "roll about the optical axis");
+  return t;
+}
+
+const core::ParamTable<ContourRig>& ContourRig::params() {
+  static const auto t = core::ParamTable<ContourRig>().nest("stereo", &ContourRig::stereo).nest("mount", &ContourRig::mount);
+  return t;
+}
+
+ContourRig parse_contour_rig(const std::string& yaml_text, const std::string& source) {
+  const auto file = core::ConfigFile::parse(yaml_text, source);
+  if (!file.root()["rig"]) throw core::InputError(source, "", "no 'rig' section (stereo and mount)");
+  const auto rig = file.section<ContourRig>("rig");
+  const auto& s = rig.stereo;
+  if (s.width_px <= 0 || s.height_px <= 0 || s.fx_px <= 0.0 || s.fy_px <= 0.0 || s.baseline_m <= 0.0) {
+    throw core::InputError(source, "rig.stereo", "width_px, height_px, fx_px, fy_px and baseline_m must all be positive");
+  }
+  return rig;
+}
+
+ContourRig load_contour_rig(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw core::InputError(path, "", "cannot open rig file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_contour_rig(ss.str(), path);
+}
+
+}  // namespace sleipnir::perception
