@@ -8,6 +8,10 @@
 #include "sleipnir/sim/gps_emulator.hpp"
 #include "sleipnir/drivers/can_options.hpp"
 #include "sleipnir/sim/actuator_ecu.hpp"
+#include "sleipnir/navigation/heading_selector.hpp"
+#include "sleipnir/navigation/image_histogram.hpp"
+#include "sleipnir/perception/cutting_surface.hpp"
+#include "sleipnir/perception/dense_stereo.hpp"
 
 namespace sleipnir::apps {
 
@@ -33,6 +37,10 @@ std::vector<core::ParamInfo> all_parameters() {
   append<drivers::CanOptions>(out, "can");
   append<sim::ActuatorEcuOptions>(out, "sim.actuator_ecu");
   append<perception::SparseStereoOptions>(out, "perception.sparse_stereo");
+  append<perception::DenseStereoOptions>(out, "dense_stereo");
+  append<perception::CuttingSurfaceOptions>(out, "contour");
+  append<navigation::ImageVfhOptions>(out, "vfh_image");
+  append<navigation::HeadingSelectorOptions>(out, "vfh");
   return out;
 }
 

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   sleipnir::apps::register_gps(app);
   sleipnir::apps::register_can(app);
   sleipnir::apps::register_stereo(app);
+  sleipnir::apps::register_vfh(app);
 
   try {
     app.parse(argc, argv);
