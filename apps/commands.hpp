@@ -11,5 +11,6 @@ extern int exit_code;
 void register_route(CLI::App& app);
 void register_sim(CLI::App& app);
 void register_config(CLI::App& app);
+void register_render(CLI::App& app);
 
 }  // namespace sleipnir::apps

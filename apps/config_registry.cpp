@@ -1,5 +1,8 @@
 #include "config_registry.hpp"
 
+#include "sleipnir/sim/stereo_renderer.hpp"
+#include "sleipnir/sim/world.hpp"
+
 namespace sleipnir::apps {
 
 namespace {
@@ -13,6 +16,8 @@ void append(std::vector<core::ParamInfo>& out, const std::string& section) {
 std::vector<core::ParamInfo> all_parameters() {
   std::vector<core::ParamInfo> out;
   // Sections of config/*.yaml, in the order a person reads them. Add a line per options struct.
+  append<sim::StereoCameraOptions>(out, "sim.camera");
+  append<sim::WorldOptions>(out, "sim.world");
   return out;
 }
 

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "sleipnir 0.1.0");
 
   sleipnir::apps::register_config(app);
+  sleipnir::apps::register_render(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,146 @@
+#pragma once
+// The simulated world the renderer looks at: terrain, obstacles standing on it, and the sun.
+//
+// Frames and units: ENU metres (x east, y north, z up; origin where the scenario puts it), yaw
+// counter-clockwise from east. The terrain is a height field z(x, y): a plane with an optional
+// constant grade plus optional gentle undulation, textured at several scales (millimetre grit to
+// metre-sized patches) so that a stereo matcher has detail from 2 m to 40 m. Obstacles are
+// solids on the ground (trash cans, rocks, boxes, posts), each with the ENU position of its
+// footprint centre, a footprint radius and a height, so a trial can check collisions and
+// clearance without knowing the shapes. The sun is a directional light: Lambertian shading, a
+// sky-light ambient term, and cast shadows of obstacles onto the ground and onto each other.
+//
+// Everything that depends only on the scene (textures, ground shadow maps) is computed once when
+// the World is built; a World is immutable and may be shared by threads.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sleipnir/core/params.hpp"
+
+namespace sleipnir::sim {
+
+enum class ObstacleKind { kTrashCan, kRock, kBox, kPost };
+
+/// The word a scene file uses for `kind` ("trash_can", "rock", "box", "post").
+std::string to_string(ObstacleKind kind);
+
+/// One obstacle standing on the ground.
+struct Obstacle {
+  ObstacleKind kind = ObstacleKind::kTrashCan;
+  double east_m = 0.0;    // footprint centre, ENU
+  double north_m = 0.0;
+  double radius_m = 0.3;  // footprint (plan-view) radius that bounds the solid: collisions, clearance
+  double height_m = 1.0;  // top above the ground at the footprint centre
+  double yaw_rad = 0.0;   // boxes: direction of the length side, CCW from east
+  double length_m = 0.0;  // boxes: side lengths (radius_m is their half diagonal)
+  double width_m = 0.0;
+  double albedo = 0.12;   // diffuse reflectance of the body (the can's lid is lighter)
+};
+
+/// A trash can as DARPA's site visit used: 0.6 m across, 1 m tall, a dark body and a lighter lid.
+Obstacle trash_can(double east_m, double north_m);
+/// A half-buried rock: an ellipsoid cap `radius_m` across in plan and `height_m` tall.
+Obstacle rock(double east_m, double north_m, double radius_m = 0.4, double height_m = 0.35);
+/// A cardboard-like box; `yaw_rad` is the direction of its length side.
+Obstacle box(double east_m, double north_m, double length_m = 0.8, double width_m = 0.6, double height_m = 0.6,
+             double yaw_rad = 0.0);
+/// A thin post (a fence post or a pole).
+Obstacle post(double east_m, double north_m, double radius_m = 0.05, double height_m = 1.5);
+
+/// The ground: z(x, y) = z0 + grade_east * x + grade_north * y + undulation(x, y).
+struct TerrainOptions {
+  double base_height_m = 0.0;
+  double grade_east = 0.0;   // dz/dx, m per m
+  double grade_north = 0.0;  // dz/dy, m per m
+  double undulation_m = 0.0;             // amplitude of the rolling hills (0 = flat plane)
+  double undulation_wavelength_m = 40.0;
+  double albedo = 0.30;            // mean diffuse reflectance of the dirt
+  double texture_contrast = 0.3;   // relative albedo variation of the texture (std)
+  int texture_seed = 7;
+
+  static const core::ParamTable<TerrainOptions>& params();
+};
+
+struct WorldOptions {
+  TerrainOptions terrain;
+  double sun_azimuth_rad = 2.4;     // direction towards the sun in plan, CCW from east
+  double sun_elevation_rad = 0.75;  // above the horizon
+  double ambient = 0.3;             // sky light on any surface, relative to the direct sun at normal incidence
+  double sky_radiance = 0.55;       // the sky's brightness on the same scale (a white surface in full sun = 1 + ambient)
+  double visibility_m = 400.0;      // rays travelling further see the sky (no disparity)
+
+  static const core::ParamTable<WorldOptions>& params();
+};
+
+/// A vehicle pose in ENU. `settle` fills the height, pitch and roll from the terrain.
+struct VehiclePose {
+  double east_m = 0.0;   // body origin (on the ground below the rear axle centre)
+  double north_m = 0.0;
+  double yaw_rad = 0.0;  // body x, CCW from east
+  double up_m = 0.0;     // ground height at the origin
+  double pitch_rad = 0.0;  // positive nose down (rotation about body +y)
+  double roll_rad = 0.0;   // positive left side up (rotation about body +x)
+};
+
+/// What a ray sees: the radiance it carries back and where it stopped.
+struct RaySample {
+  float radiance = 0.0f;  // relative: white, facing the sun, lit = 1 + ambient
+  float t = 0.0f;         // ray parameter of the hit (infinity for the sky)
+  int obstacle = kSky;    // index into World::obstacles(), kGround or kSky
+
+  static constexpr int kGround = -1;
+  static constexpr int kSky = -2;
+};
+
+class World {
+ public:
+  explicit World(WorldOptions options = {}, std::vector<Obstacle> obstacles = {});
+  ~World();
+  World(World&&) noexcept;
+  World& operator=(World&&) noexcept;
+
+  const WorldOptions& options() const;
+  const std::vector<Obstacle>& obstacles() const;
+
+  double ground_height_m(double east_m, double north_m) const;
+  /// Unit upward normal of the ground.
+  Eigen::Vector3d ground_normal(double east_m, double north_m) const;
+  /// Unit vector towards the sun.
+  Eigen::Vector3d sun_direction() const;
+  /// Height of an obstacle's base (ground at its footprint centre).
+  double base_height_m(int obstacle) const;
+
+  /// The pose with height, pitch and roll from the ground under the wheels (wheelbase and track in m).
+  VehiclePose settle(double east_m, double north_m, double yaw_rad, double wheelbase_m = 1.2,
+                     double track_m = 1.0) const;
+
+  /// Fraction of direct sunlight reaching the ground at (east, north): 0 in an obstacle's shadow.
+  double ground_sunlight(double east_m, double north_m) const;
+
+  /// Horizontal distance from (east, north) to the nearest obstacle footprint (negative inside);
+  /// `nearest` receives its index (-1 when there are none, distance = +inf).
+  double clearance_m(double east_m, double north_m, int* nearest = nullptr) const;
+
+  /// Traces the ray origin + t * dir (dir need not be unit) and shades what it hits. Only the
+  /// obstacles listed in `candidates` are tested for the primary hit (all of them when null);
+  /// `footprint_per_t` is the pixel's size in metres per unit t, for texture filtering.
+  /// Never throws; a hot-loop call.
+  RaySample trace(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double footprint_per_t,
+                  const int* candidates = nullptr, int candidate_count = 0) const;
+
+  /// Ray parameter of the first obstacle hit (obstacle index in `hit`), or infinity.
+  double intersect_obstacles(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, int* hit = nullptr) const;
+  /// Ray parameter of the first ground hit before visibility, or infinity.
+  double intersect_ground(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sleipnir::sim

@@ -1,0 +1,313 @@
+#include "sleipnir/sim/stereo_renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <thread>
+
+#include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
+
+#include "mip_texture.hpp"
+#include "sleipnir/core/error.hpp"
+
+namespace sleipnir::sim {
+
+namespace {
+
+constexpr int kTile = 16;  // obstacle culling tiles, pixels
+constexpr double kNear_m = 0.05;
+
+Eigen::Matrix3d rotation_zyx(double yaw, double pitch, double roll) {
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+// Standard normal deviate from a 64-bit hash: the sum of four 16-bit uniforms (Irwin-Hall), rescaled.
+inline float gaussian_from_hash(std::uint64_t h) {
+  const float s = float(h & 0xFFFF) + float((h >> 16) & 0xFFFF) + float((h >> 32) & 0xFFFF) + float(h >> 48);
+  return (s * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
+}
+
+}  // namespace
+
+const core::ParamTable<MountOptions>& MountOptions::params() {
+  static const auto t =
+      core::ParamTable<MountOptions>()
+          .add("x_m", &MountOptions::x_m, "m", -5.0, 5.0, "reference camera forward of the body origin (rear axle)")
+          .add("y_m", &MountOptions::y_m, "m", -3.0, 3.0, "reference camera left of the body origin")
+          .add("height_m", &MountOptions::height_m, "m", 0.1, 5.0, "reference camera above the ground")
+          .add("pitch_rad", &MountOptions::pitch_rad, "rad", -1.0, 1.0, "optical axis below the horizon (positive looks down)")
+          .add("yaw_rad", &MountOptions::yaw_rad, "rad", -3.2, 3.2, "optical axis left of body x")
+          .add("roll_rad", &MountOptions::roll_rad, "rad", -1.0, 1.0, "rotation about the optical axis");
+  return t;
+}
+
+const core::ParamTable<StereoCameraOptions>& StereoCameraOptions::params() {
+  static const auto t =
+      core::ParamTable<StereoCameraOptions>()
+          .add("layout", &StereoCameraOptions::layout, "mirror_box: one frame, upper/lower views; pair: two cameras",
+               {"mirror_box", "pair"})
+          .add("width_px", &StereoCameraOptions::width_px, "px", 16, 8192, "sensor frame width (each camera for a pair)")
+          .add("height_px", &StereoCameraOptions::height_px, "px", 16, 8192,
+               "sensor frame height (even for the mirror box; each camera for a pair)")
+          .add("focal_px", &StereoCameraOptions::focal_px, "px", 10.0, 20000.0, "focal length of each (virtual) view")
+          .add("baseline_m", &StereoCameraOptions::baseline_m, "m", 0.01, 5.0,
+               "distance between the two (virtual) cameras' centres")
+          .nest("mount", &StereoCameraOptions::mount)
+          .add("exposure_ev", &StereoCameraOptions::exposure_ev, "EV", -8.0, 8.0,
+               "exposure in stops relative to lit ground at exposure_target_dn")
+          .add("exposure_target_dn", &StereoCameraOptions::exposure_target_dn, "DN", 1.0, 255.0,
+               "grey level of sunlit ground of mean albedo at 0 EV")
+          .add("read_noise_dn", &StereoCameraOptions::read_noise_dn, "DN", 0.0, 50.0, "Gaussian read noise (std)")
+          .add("full_well_e", &StereoCameraOptions::full_well_e, "e-", 0.0, 1e7,
+               "electrons at full scale, for photon shot noise (0 = none)")
+          .add("seed", &StereoCameraOptions::seed, "", 0, 2147483647, "sensor noise seed")
+          .add("threads", &StereoCameraOptions::threads, "", 1, 256, "render threads");
+  return t;
+}
+
+struct StereoRenderer::View {
+  Eigen::Vector3d origin;
+  Eigen::Matrix3d enu_from_camera;  // columns: camera x (right), y (down), z (forward) in ENU
+  int w = 0, h = 0;
+  double f = 0, cx = 0, cy = 0;
+};
+
+StereoRenderer::StereoRenderer(StereoCameraOptions options) : opt_(std::move(options)) {
+  StereoCameraOptions::params().validate(opt_, "camera");
+  MountOptions::params().validate(opt_.mount, "camera", "mount");
+  if (opt_.layout != "mirror_box" && opt_.layout != "pair") {
+    throw core::InputError("camera", "", "'layout' = '" + opt_.layout + "' is not one of: mirror_box, pair");
+  }
+  mirror_ = opt_.layout == "mirror_box";
+  if (mirror_ && opt_.height_px % 2 != 0) {
+    throw core::InputError("camera", "", "'height_px' = " + std::to_string(opt_.height_px) +
+                                             " must be even for the mirror box (two halves)");
+  }
+  view_w_ = opt_.width_px;
+  view_h_ = mirror_ ? opt_.height_px / 2 : opt_.height_px;
+}
+
+perception::RectifiedStereo StereoRenderer::geometry() const {
+  perception::RectifiedStereo g;
+  const double cx = 0.5 * (view_w_ - 1), cy = 0.5 * (view_h_ - 1);
+  g.fx_px = g.fy_px = opt_.focal_px;
+  g.baseline_m = opt_.baseline_m;
+  if (mirror_) {  // transposed upper view: rows of the rectified image are columns of the view
+    g.width_px = view_h_;
+    g.height_px = view_w_;
+    g.cx_px = cy;
+    g.cy_px = cx;
+  } else {
+    g.width_px = view_w_;
+    g.height_px = view_h_;
+    g.cx_px = cx;
+    g.cy_px = cy;
+  }
+  return g;
+}
+
+void StereoRenderer::render_view(const World& world, const View& view, cv::Mat& image, cv::Mat* depth, cv::Mat* labels,
+                                 std::uint64_t noise_key) const {
+  image.create(view.h, view.w, CV_8UC1);
+  if (depth) depth->create(view.h, view.w, CV_32FC1);
+  if (labels) labels->create(view.h, view.w, CV_32SC1);
+
+  // Cull obstacles per tile: project each one's bounding box; tiles keep the indices they may see.
+  const int tiles_x = (view.w + kTile - 1) / kTile, tiles_y = (view.h + kTile - 1) / kTile;
+  std::vector<std::vector<int>> tile_lists(std::size_t(tiles_x) * tiles_y);
+  const Eigen::Matrix3d camera_from_enu = view.enu_from_camera.transpose();
+  const auto& obstacles = world.obstacles();
+  for (int i = 0; i < int(obstacles.size()); ++i) {
+    const Obstacle& ob = obstacles[i];
+    const double z0 = world.base_height_m(i) - 0.15, z1 = world.base_height_m(i) + ob.height_m + 0.01;
+    double u0 = 1e30, u1 = -1e30, v0 = 1e30, v1 = -1e30;
+    int behind = 0;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d p(ob.east_m + ((c & 1) ? 1 : -1) * (ob.radius_m + 0.01),
+                              ob.north_m + ((c & 2) ? 1 : -1) * (ob.radius_m + 0.01), (c & 4) ? z1 : z0);
+      const Eigen::Vector3d q = camera_from_enu * (p - view.origin);
+      if (q.z() < kNear_m) {
+        ++behind;
+        continue;
+      }
+      const double u = view.f * q.x() / q.z() + view.cx, v = view.f * q.y() / q.z() + view.cy;
+      u0 = std::min(u0, u);
+      u1 = std::max(u1, u);
+      v0 = std::min(v0, v);
+      v1 = std::max(v1, v);
+    }
+    if (behind == 8) continue;
+    if (behind > 0) {  // straddles the camera plane: every tile may see it
+      u0 = v0 = -1e30;
+      u1 = v1 = 1e30;
+    }
+    const int tx0 = std::max(0, int(std::floor((u0 - 2) / kTile))), tx1 = std::min(tiles_x - 1, int(std::floor((u1 + 2) / kTile)));
+    const int ty0 = std::max(0, int(std::floor((v0 - 2) / kTile))), ty1 = std::min(tiles_y - 1, int(std::floor((v1 + 2) / kTile)));
+    for (int ty = ty0; ty <= ty1; ++ty) {
+      for (int tx = tx0; tx <= tx1; ++tx) tile_lists[std::size_t(ty) * tiles_x + tx].push_back(i);
+    }
+  }
+
+  // Exposure: sunlit flat ground of mean albedo maps to the target grey level.
+  const WorldOptions& wo = world.options();
+  const double lit_ground = wo.terrain.albedo * (wo.ambient + std::max(std::sin(wo.sun_elevation_rad), 0.0));
+  const float gain = float(opt_.exposure_target_dn * std::exp2(opt_.exposure_ev) / std::max(lit_ground, 1e-3));
+  const float read2 = float(opt_.read_noise_dn * opt_.read_noise_dn);
+  const float shot = opt_.full_well_e > 0.0 ? float(255.0 / opt_.full_well_e) : 0.0f;
+  const bool noisy = read2 > 0.0f || shot > 0.0f;
+
+  const Eigen::Vector3d step = view.enu_from_camera.col(0) / view.f;
+  auto rows = [&](int r0, int r1) {
+    for (int v = r0; v < r1; ++v) {
+      const Eigen::Vector3d row0 = view.enu_from_camera.col(2) + view.enu_from_camera.col(1) * ((v - view.cy) / view.f) -
+                                   step * view.cx;
+      std::uint8_t* out = image.ptr<std::uint8_t>(v);
+      float* zrow = depth ? depth->ptr<float>(v) : nullptr;
+      int* lrow = labels ? labels->ptr<int>(v) : nullptr;
+      const std::vector<int>* tile_row = &tile_lists[std::size_t(v / kTile) * tiles_x];
+      for (int u = 0; u < view.w; ++u) {
+        const Eigen::Vector3d d = row0 + step * double(u);  // camera z component 1: t is depth Z
+        const std::vector<int>& cand = tile_row[u / kTile];
+        const double fp = d.norm() / view.f;
+        const RaySample s = world.trace(view.origin, d, fp, cand.data(), int(cand.size()));
+        float dn = gain * s.radiance;
+        if (noisy) {
+          const std::uint64_t h = detail::mix64(noise_key + std::uint64_t(v) * std::uint64_t(view.w) + std::uint64_t(u));
+          dn += std::sqrt(read2 + shot * std::max(dn, 0.0f)) * gaussian_from_hash(h);
+        }
+        out[u] = std::uint8_t(std::clamp(dn + 0.5f, 0.0f, 255.0f));
+        if (zrow) zrow[u] = s.t;
+        if (lrow) lrow[u] = s.obstacle;
+      }
+    }
+  };
+
+  const int threads = std::min(opt_.threads, view.h);
+  if (threads <= 1) {
+    rows(0, view.h);
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (int k = 0; k < threads; ++k) {
+    const int r0 = view.h * k / threads, r1 = view.h * (k + 1) / threads;
+    pool.emplace_back(rows, r0, r1);
+  }
+  for (auto& th : pool) th.join();
+}
+
+StereoFrame StereoRenderer::render(const World& world, const VehiclePose& pose_in, double t_s,
+                                   std::uint64_t frame_index, bool settle) const {
+  StereoFrame out;
+  out.frame_index = frame_index;
+  out.pose = settle ? world.settle(pose_in.east_m, pose_in.north_m, pose_in.yaw_rad) : pose_in;
+  const VehiclePose& pose = out.pose;
+
+  const Eigen::Matrix3d enu_from_body = rotation_zyx(pose.yaw_rad, pose.pitch_rad, pose.roll_rad);
+  const auto& m = opt_.mount;
+  const Eigen::Matrix3d body_from_mount = rotation_zyx(m.yaw_rad, m.pitch_rad, m.roll_rad);
+  Eigen::Matrix3d mount_from_camera;  // camera x right, y down, z forward in a body-aligned mount
+  mount_from_camera << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+
+  View ref;
+  ref.enu_from_camera = enu_from_body * body_from_mount * mount_from_camera;
+  ref.origin = Eigen::Vector3d(pose.east_m, pose.north_m, pose.up_m) + enu_from_body * Eigen::Vector3d(m.x_m, m.y_m, m.height_m);
+  ref.w = view_w_;
+  ref.h = view_h_;
+  ref.f = opt_.focal_px;
+  ref.cx = 0.5 * (view_w_ - 1);
+  ref.cy = 0.5 * (view_h_ - 1);
+  View other = ref;
+  // Pair: the right camera is along +x (right). Mirror box: the lower virtual camera along +y (down).
+  other.origin = ref.origin + opt_.baseline_m * ref.enu_from_camera.col(mirror_ ? 1 : 0);
+
+  const std::uint64_t key = detail::mix64(detail::mix64(std::uint64_t(opt_.seed)) ^ (frame_index * 0x9E3779B97F4A7C15ull));
+  cv::Mat ref_img, other_img, depth, labels;
+  render_view(world, ref, ref_img, &depth, &labels, key);
+  render_view(world, other, other_img, nullptr, nullptr, key ^ 0xD1B54A32D192ED03ull);
+
+  // Disparity from the true depth: d = f * B / Z, NaN for the sky.
+  cv::Mat disparity(depth.size(), CV_32FC1);
+  const float fb = float(opt_.focal_px * opt_.baseline_m);
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* z = depth.ptr<float>(v);
+    float* d = disparity.ptr<float>(v);
+    for (int u = 0; u < depth.cols; ++u) d[u] = std::isfinite(z[u]) ? fb / z[u] : perception::DisparityImage::unknown();
+  }
+
+  if (mirror_) {
+    out.frame.create(opt_.height_px, opt_.width_px, CV_8UC1);
+    cv::Mat top = out.frame.rowRange(0, view_h_), bottom = out.frame.rowRange(view_h_, 2 * view_h_);
+    cv::flip(ref_img, top, 1);
+    cv::flip(other_img, bottom, -1);
+    cv::transpose(ref_img, out.left);
+    cv::transpose(other_img, out.right);
+    cv::transpose(disparity, out.truth.disparity);
+    cv::transpose(labels, out.labels);
+    cv::Mat depth_t;
+    cv::transpose(depth, depth_t);
+    depth = depth_t;
+  } else {
+    out.left = ref_img;
+    out.right = other_img;
+    out.truth.disparity = disparity;
+    out.labels = labels;
+  }
+  out.truth.geometry = geometry();
+  out.truth.t_s = t_s;
+
+  // Each obstacle's box in the reference view, from the labels.
+  const int n = int(world.obstacles().size());
+  std::vector<int> u0(n, INT32_MAX), u1(n, -1), v0(n, INT32_MAX), v1(n, -1);
+  std::vector<std::vector<float>> depths(n);
+  for (int v = 0; v < out.labels.rows; ++v) {
+    const int* l = out.labels.ptr<int>(v);
+    const float* z = depth.ptr<float>(v);
+    for (int u = 0; u < out.labels.cols; ++u) {
+      const int i = l[u];
+      if (i < 0) continue;
+      u0[i] = std::min(u0[i], u);
+      u1[i] = std::max(u1[i], u);
+      v0[i] = std::min(v0[i], v);
+      v1[i] = std::max(v1[i], v);
+      depths[i].push_back(z[u]);
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    if (depths[i].empty()) continue;
+    ObstacleImageBox b;
+    b.obstacle = i;
+    b.box_px = cv::Rect(u0[i], v0[i], u1[i] - u0[i] + 1, v1[i] - v0[i] + 1);
+    b.visible_px = int(depths[i].size());
+    const auto& ob = world.obstacles()[i];
+    b.range_m = std::hypot(ob.east_m - ref.origin.x(), ob.north_m - ref.origin.y());
+    auto mid = depths[i].begin() + depths[i].size() / 2;
+    std::nth_element(depths[i].begin(), mid, depths[i].end());
+    b.median_depth_m = *mid;
+    out.boxes.push_back(b);
+  }
+  return out;
+}
+
+cv::Mat colorize_disparity(const cv::Mat& disparity, double max_disparity_px) {
+  CV_Assert(disparity.type() == CV_32FC1);
+  cv::Mat scaled(disparity.size(), CV_8UC1), nan_mask(disparity.size(), CV_8UC1);
+  for (int v = 0; v < disparity.rows; ++v) {
+    const float* d = disparity.ptr<float>(v);
+    auto* s = scaled.ptr<std::uint8_t>(v);
+    auto* k = nan_mask.ptr<std::uint8_t>(v);
+    for (int u = 0; u < disparity.cols; ++u) {
+      k[u] = std::isnan(d[u]) ? 255 : 0;
+      s[u] = std::isnan(d[u]) ? 0 : std::uint8_t(std::clamp(255.0 * d[u] / max_disparity_px, 0.0, 255.0));
+    }
+  }
+  cv::Mat color;
+  cv::applyColorMap(scaled, color, cv::COLORMAP_JET);
+  color.setTo(cv::Scalar(0, 0, 0), nan_mask);
+  return color;
+}
+
+}  // namespace sleipnir::sim

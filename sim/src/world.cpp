@@ -1,0 +1,577 @@
+#include "sleipnir/sim/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "mip_texture.hpp"
+#include "sleipnir/core/error.hpp"
+
+namespace sleipnir::sim {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kSunk_m = 0.1;  // solids reach this far below their base so they never float on a grade
+
+// Trash can proportions (DARPA site visit: about 0.6 m across and 1 m tall).
+constexpr double kCanBodyRadiusFraction = 0.93;  // body radius / lid radius
+constexpr double kCanLidHeight_m = 0.08;
+constexpr double kCanLidAlbedo = 0.38;
+constexpr double kCanRibPitch_m = 0.16;  // horizontal ribs moulded into the body
+
+struct Hit {
+  double t = kInf;
+  Eigen::Vector3d normal{0, 0, 1};
+  double albedo = 0.0;
+  double u_m = 0.0, v_m = 0.0;  // surface coordinates for the texture
+};
+
+// Entry of the ray into the vertical cylinder |xy - c| <= r, z in [z0, z1] (side or top cap).
+bool hit_cylinder(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double cx, double cy, double r, double z0,
+                  double z1, double t_max, double& t_out, Eigen::Vector3d& n_out) {
+  const double px = o.x() - cx, py = o.y() - cy;
+  const double a = d.x() * d.x() + d.y() * d.y();
+  const double c = px * px + py * py - r * r;
+  double t_enter = 0.0, t_exit = kInf;
+  if (a > 1e-18) {
+    const double b = px * d.x() + py * d.y();
+    const double disc = b * b - a * c;
+    if (disc < 0.0) return false;
+    const double s = std::sqrt(disc);
+    t_enter = (-b - s) / a;
+    t_exit = (-b + s) / a;
+  } else if (c > 0.0) {
+    return false;
+  }
+  if (t_exit <= 1e-9) return false;
+  const double z_enter = o.z() + t_enter * d.z();
+  if (t_enter > 1e-9 && z_enter >= z0 && z_enter <= z1) {
+    if (t_enter >= t_max) return false;
+    t_out = t_enter;
+    n_out = {(px + t_enter * d.x()) / r, (py + t_enter * d.y()) / r, 0.0};
+    return true;
+  }
+  // Through the top cap, coming down from above.
+  if (d.z() < 0.0 && o.z() > z1) {
+    const double tc = (z1 - o.z()) / d.z();
+    if (tc >= std::max(t_enter, 0.0) && tc <= t_exit && tc < t_max) {
+      t_out = tc;
+      n_out = {0.0, 0.0, 1.0};
+      return true;
+    }
+  }
+  return false;
+}
+
+// Gentle rolling hills, |u| <= 1, and its gradient.
+struct Undulation {
+  double k = 0.0;
+  double value(double x, double y) const {
+    return 0.6 * std::sin(k * x + 1.3) * std::sin(0.8 * k * y + 0.4) + 0.4 * std::sin(1.7 * k * (0.6 * x + 0.8 * y) + 2.1);
+  }
+  Eigen::Vector2d gradient(double x, double y) const {
+    const double a = k * x + 1.3, b = 0.8 * k * y + 0.4, c = 1.7 * k * (0.6 * x + 0.8 * y) + 2.1;
+    const double gc = 0.4 * std::cos(c) * 1.7 * k;
+    return {0.6 * k * std::cos(a) * std::sin(b) + 0.6 * gc, 0.6 * 0.8 * k * std::sin(a) * std::cos(b) + 0.8 * gc};
+  }
+};
+
+struct ShadowMap {
+  double e0 = 0, n0 = 0, inv_cell = 1;
+  int w = 0, h = 0;
+  std::vector<float> lit;  // fraction of the sun's disc visible, per cell centre
+
+  bool contains(double e, double n) const {
+    const double u = (e - e0) * inv_cell, v = (n - n0) * inv_cell;
+    return u >= 0.0 && v >= 0.0 && u < w - 1 && v < h - 1;
+  }
+  float sample(double e, double n) const {
+    const double u = (e - e0) * inv_cell, v = (n - n0) * inv_cell;
+    const int iu = int(u), iv = int(v);
+    const float fu = float(u - iu), fv = float(v - iv);
+    const float* p = &lit[std::size_t(iv) * w + iu];
+    const float a = p[0] + fu * (p[1] - p[0]);
+    const float b = p[w] + fu * (p[w + 1] - p[w]);
+    return a + fv * (b - a);
+  }
+};
+
+}  // namespace
+
+std::string to_string(ObstacleKind kind) {
+  switch (kind) {
+    case ObstacleKind::kTrashCan: return "trash_can";
+    case ObstacleKind::kRock: return "rock";
+    case ObstacleKind::kBox: return "box";
+    case ObstacleKind::kPost: return "post";
+  }
+  return "unknown";
+}
+
+Obstacle trash_can(double east_m, double north_m) {
+  Obstacle o;
+  o.kind = ObstacleKind::kTrashCan;
+  o.east_m = east_m;
+  o.north_m = north_m;
+  o.radius_m = 0.30;
+  o.height_m = 1.0;
+  o.albedo = 0.10;
+  return o;
+}
+
+Obstacle rock(double east_m, double north_m, double radius_m, double height_m) {
+  Obstacle o;
+  o.kind = ObstacleKind::kRock;
+  o.east_m = east_m;
+  o.north_m = north_m;
+  o.radius_m = radius_m;
+  o.height_m = height_m;
+  o.albedo = 0.22;
+  return o;
+}
+
+Obstacle box(double east_m, double north_m, double length_m, double width_m, double height_m, double yaw_rad) {
+  Obstacle o;
+  o.kind = ObstacleKind::kBox;
+  o.east_m = east_m;
+  o.north_m = north_m;
+  o.length_m = length_m;
+  o.width_m = width_m;
+  o.radius_m = 0.5 * std::hypot(length_m, width_m);
+  o.height_m = height_m;
+  o.yaw_rad = yaw_rad;
+  o.albedo = 0.45;
+  return o;
+}
+
+Obstacle post(double east_m, double north_m, double radius_m, double height_m) {
+  Obstacle o;
+  o.kind = ObstacleKind::kPost;
+  o.east_m = east_m;
+  o.north_m = north_m;
+  o.radius_m = radius_m;
+  o.height_m = height_m;
+  o.albedo = 0.28;
+  return o;
+}
+
+const core::ParamTable<TerrainOptions>& TerrainOptions::params() {
+  static const auto t =
+      core::ParamTable<TerrainOptions>()
+          .add("base_height_m", &TerrainOptions::base_height_m, "m", -1000.0, 9000.0, "ground height at the ENU origin")
+          .add("grade_east", &TerrainOptions::grade_east, "m/m", -0.3, 0.3, "constant slope dz/dx of the ground")
+          .add("grade_north", &TerrainOptions::grade_north, "m/m", -0.3, 0.3, "constant slope dz/dy of the ground")
+          .add("undulation_m", &TerrainOptions::undulation_m, "m", 0.0, 2.0, "amplitude of gentle rolling hills (0 = plane)")
+          .add("undulation_wavelength_m", &TerrainOptions::undulation_wavelength_m, "m", 5.0, 1000.0,
+               "horizontal scale of the rolling hills")
+          .add("albedo", &TerrainOptions::albedo, "", 0.02, 0.95, "mean diffuse reflectance of the ground")
+          .add("texture_contrast", &TerrainOptions::texture_contrast, "", 0.0, 1.5,
+               "standard deviation of log-albedo of the ground texture (all scales together)")
+          .add("texture_seed", &TerrainOptions::texture_seed, "", 0, 1000000, "seed of the ground texture");
+  return t;
+}
+
+const core::ParamTable<WorldOptions>& WorldOptions::params() {
+  static const auto t =
+      core::ParamTable<WorldOptions>()
+          .nest("terrain", &WorldOptions::terrain)
+          .add("sun_azimuth_rad", &WorldOptions::sun_azimuth_rad, "rad", -2.0 * std::numbers::pi, 2.0 * std::numbers::pi,
+               "direction towards the sun in plan, CCW from east")
+          .add("sun_elevation_rad", &WorldOptions::sun_elevation_rad, "rad", 0.0, std::numbers::pi / 2,
+               "sun above the horizon; low sun casts long shadows")
+          .add("ambient", &WorldOptions::ambient, "", 0.0, 2.0, "sky light relative to direct sun at normal incidence")
+          .add("sky_radiance", &WorldOptions::sky_radiance, "", 0.0, 5.0, "brightness of the sky (white in full sun = 1 + ambient)")
+          .add("visibility_m", &WorldOptions::visibility_m, "m", 10.0, 10000.0, "rays beyond this see the sky (no disparity)");
+  return t;
+}
+
+struct World::Impl {
+  WorldOptions opt;
+  std::vector<Obstacle> obstacles;
+  std::vector<double> base_z;
+  Eigen::Vector3d sun{0, 0, 1};
+  Undulation undulation;
+  detail::MipTexture detail_tex, medium_tex, large_tex;
+  std::vector<ShadowMap> shadows;
+
+  double height(double x, double y) const {
+    const auto& t = opt.terrain;
+    double z = t.base_height_m + t.grade_east * x + t.grade_north * y;
+    if (t.undulation_m > 0.0) z += t.undulation_m * undulation.value(x, y);
+    return z;
+  }
+
+  Eigen::Vector3d normal(double x, double y) const {
+    const auto& t = opt.terrain;
+    Eigen::Vector2d g(t.grade_east, t.grade_north);
+    if (t.undulation_m > 0.0) g += t.undulation_m * undulation.gradient(x, y);
+    return Eigen::Vector3d(-g.x(), -g.y(), 1.0).normalized();
+  }
+
+  double ground_t(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const {
+    const auto& tr = opt.terrain;
+    const double t_vis = opt.visibility_m / d.norm();
+    // Height of the ray above the graded plane: a + b t.
+    const double a = o.z() - tr.base_height_m - tr.grade_east * o.x() - tr.grade_north * o.y();
+    const double b = d.z() - tr.grade_east * d.x() - tr.grade_north * d.y();
+    const double amp = tr.undulation_m;
+    if (amp <= 0.0) {
+      if (b >= 0.0 || a <= 0.0) return kInf;
+      const double t = -a / b;
+      return t < t_vis ? t : kInf;
+    }
+    // Rolling hills lie within +-amp of the plane: march between those bounds, then refine.
+    if (b >= 0.0 && a >= amp) return kInf;
+    const double t_lo = b < 0.0 ? std::max(0.0, (a - amp) / -b) : 0.0;
+    const double t_hi = b < 0.0 ? std::min(t_vis, (a + amp) / -b) : t_vis;
+    if (t_lo >= t_hi) return kInf;
+    auto above = [&](double t) { return a + b * t - amp * undulation.value(o.x() + t * d.x(), o.y() + t * d.y()); };
+    constexpr int kSteps = 24;
+    double t0 = t_lo, s0 = above(t0);
+    if (s0 <= 0.0) return t0 > 0.0 ? t0 : kInf;
+    const double dt = (t_hi - t_lo) / kSteps;
+    for (int i = 1; i <= kSteps; ++i) {
+      const double t1 = t_lo + dt * i;
+      const double s1 = above(t1);
+      if (s1 <= 0.0) {
+        double lo = t0, hi = t1, slo = s0, shi = s1;
+        for (int k = 0; k < 6; ++k) {  // regula falsi, safeguarded by bisection
+          double tm = lo + (hi - lo) * slo / (slo - shi);
+          if (!(tm > lo && tm < hi)) tm = 0.5 * (lo + hi);
+          const double sm = above(tm);
+          if (sm > 0.0) {
+            lo = tm;
+            slo = sm;
+          } else {
+            hi = tm;
+            shi = sm;
+          }
+        }
+        return hi;
+      }
+      t0 = t1;
+      s0 = s1;
+    }
+    return kInf;
+  }
+
+  // Primary intersection with one obstacle, nearer than t_max; shading inputs in `hit`.
+  bool obstacle_hit(int i, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, Hit& hit) const {
+    const Obstacle& ob = obstacles[i];
+    const double z0 = base_z[i] - kSunk_m;
+    const double top = base_z[i] + ob.height_m;
+    double t = kInf;
+    Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+    switch (ob.kind) {
+      case ObstacleKind::kTrashCan: {
+        const double lid_r = ob.radius_m, body_r = ob.radius_m * kCanBodyRadiusFraction;
+        const double lid_z = top - kCanLidHeight_m;
+        bool lid = false;
+        if (hit_cylinder(o, d, ob.east_m, ob.north_m, body_r, z0, lid_z, t_max, t, n)) t_max = t;
+        Eigen::Vector3d nl = Eigen::Vector3d::UnitZ();
+        double tl;
+        if (hit_cylinder(o, d, ob.east_m, ob.north_m, lid_r, lid_z, top, t_max, tl, nl)) {
+          t = tl;
+          n = nl;
+          lid = true;
+        }
+        if (!(t < kInf)) return false;
+        const Eigen::Vector3d p = o + t * d;
+        const double zl = p.z() - base_z[i];
+        hit.u_m = std::atan2(p.y() - ob.north_m, p.x() - ob.east_m) * ob.radius_m + 17.0 * i;
+        hit.v_m = zl;
+        if (lid) {
+          hit.albedo = kCanLidAlbedo;
+        } else {
+          const double rib = std::sin(2.0 * std::numbers::pi * zl / kCanRibPitch_m);
+          hit.albedo = ob.albedo * (1.0 + 0.35 * rib * rib * rib);
+        }
+        break;
+      }
+      case ObstacleKind::kPost: {
+        if (!hit_cylinder(o, d, ob.east_m, ob.north_m, ob.radius_m, z0, top, t_max, t, n)) return false;
+        const Eigen::Vector3d p = o + t * d;
+        hit.u_m = std::atan2(p.y() - ob.north_m, p.x() - ob.east_m) * ob.radius_m + 17.0 * i;
+        hit.v_m = p.z();
+        hit.albedo = ob.albedo;
+        break;
+      }
+      case ObstacleKind::kBox: {
+        // Slab test in the box's own frame (x along its length).
+        const double c = std::cos(ob.yaw_rad), s = std::sin(ob.yaw_rad);
+        const double px = o.x() - ob.east_m, py = o.y() - ob.north_m;
+        const double lo[3] = {c * px + s * py, -s * px + c * py, o.z()};
+        const double ld[3] = {c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()};
+        const double bmin[3] = {-0.5 * ob.length_m, -0.5 * ob.width_m, z0};
+        const double bmax[3] = {0.5 * ob.length_m, 0.5 * ob.width_m, top};
+        double t_in = 0.0, t_out = t_max;
+        int axis = -1;
+        double sign = 0.0;
+        for (int k = 0; k < 3; ++k) {
+          if (std::abs(ld[k]) < 1e-15) {
+            if (lo[k] < bmin[k] || lo[k] > bmax[k]) return false;
+            continue;
+          }
+          double ta = (bmin[k] - lo[k]) / ld[k], tb = (bmax[k] - lo[k]) / ld[k];
+          double sg = -1.0;
+          if (ta > tb) {
+            std::swap(ta, tb);
+            sg = 1.0;
+          }
+          if (ta > t_in) {
+            t_in = ta;
+            axis = k;
+            sign = sg;
+          }
+          t_out = std::min(t_out, tb);
+          if (t_in > t_out) return false;
+        }
+        if (axis < 0 || !(t_in < t_max)) return false;
+        t = t_in;
+        Eigen::Vector3d nl = Eigen::Vector3d::Zero();
+        nl[axis] = sign;
+        n = {c * nl.x() - s * nl.y(), s * nl.x() + c * nl.y(), nl.z()};
+        const double hx = lo[0] + t * ld[0], hy = lo[1] + t * ld[1], hz = lo[2] + t * ld[2];
+        hit.u_m = (axis == 0 ? hy : hx) + 17.0 * i;
+        hit.v_m = axis == 2 ? hy : hz;
+        hit.albedo = ob.albedo;
+        break;
+      }
+      case ObstacleKind::kRock: {
+        // Ellipsoid (r, r, h) centred at the base: the part above ground is the rock.
+        const double r = ob.radius_m, h = ob.height_m;
+        const Eigen::Vector3d p((o.x() - ob.east_m) / r, (o.y() - ob.north_m) / r, (o.z() - base_z[i]) / h);
+        const Eigen::Vector3d q(d.x() / r, d.y() / r, d.z() / h);
+        const double a = q.squaredNorm(), b = p.dot(q), cc = p.squaredNorm() - 1.0;
+        const double disc = b * b - a * cc;
+        if (disc < 0.0) return false;
+        t = (-b - std::sqrt(disc)) / a;
+        if (t <= 1e-9 || t >= t_max) return false;
+        const Eigen::Vector3d e = p + t * q;
+        n = Eigen::Vector3d(e.x() / r, e.y() / r, e.z() / h).normalized();
+        const Eigen::Vector3d w = o + t * d;
+        hit.u_m = w.x() + 0.7 * w.z() + 17.0 * i;
+        hit.v_m = w.y() - 0.7 * w.z();
+        hit.albedo = ob.albedo;
+        break;
+      }
+    }
+    hit.t = t;
+    hit.normal = n;
+    return true;
+  }
+
+  double obstacles_t(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, int* which) const {
+    double best = t_max;
+    int best_i = -1;
+    Hit h;
+    for (int i = 0; i < int(obstacles.size()); ++i) {
+      if (obstacle_hit(i, o, d, best, h)) {
+        best = h.t;
+        best_i = i;
+      }
+    }
+    if (which) *which = best_i;
+    return best_i >= 0 ? best : kInf;
+  }
+
+  float sunlight_on_ground(double e, double n) const {
+    float lit = 1.0f;
+    for (const auto& m : shadows) {
+      if (m.contains(e, n)) lit *= m.sample(e, n);
+    }
+    return lit;
+  }
+
+  void build_shadow_maps() {
+    shadows.assign(obstacles.size(), {});
+    const double elev = opt.sun_elevation_rad;
+    if (elev < 0.02) return;  // sun on the horizon: no direct light anywhere
+    const Eigen::Vector2d away = -Eigen::Vector2d(sun.x(), sun.y()).normalized();
+    const double max_grade = std::hypot(opt.terrain.grade_east, opt.terrain.grade_north) +
+                             opt.terrain.undulation_m * undulation.k * 1.7;
+    for (int i = 0; i < int(obstacles.size()); ++i) {
+      const Obstacle& ob = obstacles[i];
+      const double slope = std::max(std::tan(elev) - max_grade, 0.05);
+      const double length = std::min(ob.height_m / slope + ob.radius_m, 60.0);
+      const Eigen::Vector2d c(ob.east_m, ob.north_m);
+      const Eigen::Vector2d far = c + away * length;
+      const double pad = ob.radius_m + 0.05;
+      const double e0 = std::min(c.x(), far.x()) - pad, e1 = std::max(c.x(), far.x()) + pad;
+      const double n0 = std::min(c.y(), far.y()) - pad, n1 = std::max(c.y(), far.y()) + pad;
+      const double cell = std::max({0.02, (e1 - e0) / 1500.0, (n1 - n0) / 1500.0});
+      ShadowMap& m = shadows[i];
+      m.e0 = e0;
+      m.n0 = n0;
+      m.inv_cell = 1.0 / cell;
+      m.w = int(std::ceil((e1 - e0) / cell)) + 2;
+      m.h = int(std::ceil((n1 - n0) / cell)) + 2;
+      m.lit.assign(std::size_t(m.w) * m.h, 1.0f);
+      Hit h;
+      for (int y = 0; y < m.h; ++y) {
+        for (int x = 0; x < m.w; ++x) {
+          int blocked = 0;
+          for (int s = 0; s < 4; ++s) {  // 2 x 2 samples per cell: antialiased shadow edges
+            const double e = e0 + (x + 0.25 + 0.5 * (s & 1) - 0.5) * cell;
+            const double nn = n0 + (y + 0.25 + 0.5 * (s >> 1) - 0.5) * cell;
+            const Eigen::Vector3d p(e, nn, height(e, nn) + 1e-4);
+            blocked += obstacle_hit(i, p, sun, kInf, h) ? 1 : 0;
+          }
+          m.lit[std::size_t(y) * m.w + x] = 1.0f - 0.25f * float(blocked);
+        }
+      }
+    }
+  }
+
+  float sky(const Eigen::Vector3d& d) const {
+    const double up = std::max(0.0, d.z() / d.norm());
+    return float(opt.sky_radiance * (1.0 - 0.35 * up));
+  }
+};
+
+World::World(WorldOptions options, std::vector<Obstacle> obstacles) : impl_(std::make_unique<Impl>()) {
+  WorldOptions::params().validate(options, "world");
+  TerrainOptions::params().validate(options.terrain, "world", "terrain");
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    const Obstacle& o = obstacles[i];
+    const bool finite = std::isfinite(o.east_m) && std::isfinite(o.north_m) && std::isfinite(o.yaw_rad);
+    if (!finite || !(o.radius_m > 0.0) || !(o.height_m > 0.0) || !(o.albedo >= 0.0 && o.albedo <= 1.0) ||
+        (o.kind == ObstacleKind::kBox && !(o.length_m > 0.0 && o.width_m > 0.0))) {
+      throw core::InputError("world", "obstacle " + std::to_string(i),
+                             to_string(o.kind) + " needs finite position, radius_m > 0, height_m > 0, albedo in [0, 1]" +
+                                 (o.kind == ObstacleKind::kBox ? ", length_m > 0 and width_m > 0" : ""));
+    }
+  }
+  Impl& m = *impl_;
+  m.opt = options;
+  m.obstacles = std::move(obstacles);
+  m.undulation.k = 2.0 * std::numbers::pi / options.terrain.undulation_wavelength_m;
+  const double ce = std::cos(options.sun_elevation_rad);
+  m.sun = {ce * std::cos(options.sun_azimuth_rad), ce * std::sin(options.sun_azimuth_rad),
+           std::sin(options.sun_elevation_rad)};
+  for (const auto& o : m.obstacles) m.base_z.push_back(m.height(o.east_m, o.north_m));
+  const auto seed = std::uint64_t(options.terrain.texture_seed);
+  // Three bands: grit (4 mm - 25 cm), dirt patches (4 cm - 10 m), large patches (1 m - 64 m).
+  m.detail_tex = detail::MipTexture(256, 0.004, 1, 64, 0.3, seed * 3 + 1);
+  m.medium_tex = detail::MipTexture(1024, 0.02, 2, 512, 0.45, seed * 3 + 2);
+  m.large_tex = detail::MipTexture(256, 0.5, 2, 128, 0.5, seed * 3 + 3);
+  m.build_shadow_maps();
+}
+
+World::~World() = default;
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+
+const WorldOptions& World::options() const { return impl_->opt; }
+const std::vector<Obstacle>& World::obstacles() const { return impl_->obstacles; }
+double World::ground_height_m(double east_m, double north_m) const { return impl_->height(east_m, north_m); }
+Eigen::Vector3d World::ground_normal(double east_m, double north_m) const { return impl_->normal(east_m, north_m); }
+Eigen::Vector3d World::sun_direction() const { return impl_->sun; }
+double World::base_height_m(int obstacle) const { return impl_->base_z.at(std::size_t(obstacle)); }
+double World::ground_sunlight(double east_m, double north_m) const { return impl_->sunlight_on_ground(east_m, north_m); }
+
+VehiclePose World::settle(double east_m, double north_m, double yaw_rad, double wheelbase_m, double track_m) const {
+  VehiclePose p;
+  p.east_m = east_m;
+  p.north_m = north_m;
+  p.yaw_rad = yaw_rad;
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  // Rear axle at the origin, front axle a wheelbase ahead; wheels half a track to each side.
+  const double z_rear = impl_->height(east_m, north_m);
+  const double z_front = impl_->height(east_m + wheelbase_m * c, north_m + wheelbase_m * s);
+  const double mid_e = east_m + 0.5 * wheelbase_m * c, mid_n = north_m + 0.5 * wheelbase_m * s;
+  const double z_left = impl_->height(mid_e - 0.5 * track_m * s, mid_n + 0.5 * track_m * c);
+  const double z_right = impl_->height(mid_e + 0.5 * track_m * s, mid_n - 0.5 * track_m * c);
+  p.up_m = z_rear;
+  p.pitch_rad = std::atan2(z_rear - z_front, wheelbase_m);
+  p.roll_rad = std::atan2(z_left - z_right, track_m);
+  return p;
+}
+
+double World::clearance_m(double east_m, double north_m, int* nearest) const {
+  double best = kInf;
+  int best_i = -1;
+  for (int i = 0; i < int(impl_->obstacles.size()); ++i) {
+    const Obstacle& o = impl_->obstacles[i];
+    const double d = std::hypot(east_m - o.east_m, north_m - o.north_m) - o.radius_m;
+    if (d < best) {
+      best = d;
+      best_i = i;
+    }
+  }
+  if (nearest) *nearest = best_i;
+  return best;
+}
+
+double World::intersect_obstacles(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, int* hit) const {
+  return impl_->obstacles_t(origin, dir, kInf, hit);
+}
+
+double World::intersect_ground(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const {
+  return impl_->ground_t(origin, dir);
+}
+
+RaySample World::trace(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double footprint_per_t,
+                       const int* candidates, int candidate_count) const {
+  const Impl& m = *impl_;
+  RaySample out;
+  const double t_ground = m.ground_t(o, d);
+  double t_best = t_ground;
+  int which = -1;
+  Hit hit, h;
+  const int count = candidates ? candidate_count : int(m.obstacles.size());
+  for (int k = 0; k < count; ++k) {
+    const int i = candidates ? candidates[k] : k;
+    if (m.obstacle_hit(i, o, d, t_best, h)) {
+      t_best = h.t;
+      which = i;
+      hit = h;
+    }
+  }
+  if (!(t_best < kInf)) {
+    out.radiance = m.sky(d);
+    out.t = std::numeric_limits<float>::infinity();
+    out.obstacle = RaySample::kSky;
+    return out;
+  }
+  const Eigen::Vector3d p = o + t_best * d;
+  const double inv_len = 1.0 / d.norm();
+  double albedo, lit;
+  Eigen::Vector3d n;
+  if (which < 0) {
+    n = m.normal(p.x(), p.y());
+    const double cos_inc = std::max(std::abs(n.dot(d)) * inv_len, 0.02);
+    // Between the footprint's two axes: sharp across, a little soft along the view (less aliasing).
+    const double fp = t_best * footprint_per_t / std::pow(cos_inc, 0.7);
+    // Each band in its own rotated frame, so that no lattice direction lines up with the view.
+    const double x = p.x(), y = p.y();
+    const double tex = 0.55 * m.detail_tex.sample(0.80 * x - 0.60 * y, 0.60 * x + 0.80 * y, fp) +
+                       0.65 * m.medium_tex.sample(0.96 * x + 0.28 * y, -0.28 * x + 0.96 * y, fp) +
+                       0.5 * m.large_tex.sample(0.5 * x - 0.866 * y, 0.866 * x + 0.5 * y, fp);
+    const double c = m.opt.terrain.texture_contrast;
+    albedo = m.opt.terrain.albedo * std::exp(c * tex - 0.5 * c * c);
+    lit = m.sunlight_on_ground(p.x(), p.y());
+    out.obstacle = RaySample::kGround;
+  } else {
+    n = hit.normal;
+    const double cos_inc = std::max(std::abs(n.dot(d)) * inv_len, 0.05);
+    const double fp = t_best * footprint_per_t / std::sqrt(cos_inc);
+    albedo = hit.albedo * std::exp(0.3 * m.medium_tex.sample(hit.u_m, hit.v_m, fp) - 0.045);
+    lit = 1.0;
+    if (n.dot(m.sun) > 0.0) {
+      const Eigen::Vector3d q = p + 1e-4 * n;
+      for (int i = 0; i < int(m.obstacles.size()) && lit > 0.0; ++i) {
+        if (m.obstacle_hit(i, q, m.sun, kInf, h)) lit = 0.0;
+      }
+    }
+    out.obstacle = which;
+  }
+  const double direct = std::max(0.0, n.dot(m.sun)) * lit;
+  out.radiance = float(albedo * (m.opt.ambient + direct));
+  out.t = float(t_best);
+  return out;
+}
+
+}  // namespace sleipnir::sim

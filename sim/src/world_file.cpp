@@ -1,0 +1,101 @@
+#include "sleipnir/sim/world_file.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include "sleipnir/core/error.hpp"
+
+namespace sleipnir::sim {
+
+namespace {
+
+// One entry of `obstacles`; zero sizes mean "the kind's default".
+struct ObstacleEntry {
+  std::string kind = "trash_can";
+  double east_m = 0.0, north_m = 0.0;
+  double radius_m = 0.0, height_m = 0.0, length_m = 0.0, width_m = 0.0, yaw_rad = 0.0;
+  double albedo = 0.0;
+
+  static const core::ParamTable<ObstacleEntry>& params() {
+    static const auto t =
+        core::ParamTable<ObstacleEntry>()
+            .add("kind", &ObstacleEntry::kind, "what the obstacle is", {"trash_can", "rock", "box", "post"})
+            .add("east_m", &ObstacleEntry::east_m, "m", -1e6, 1e6, "footprint centre, ENU east")
+            .add("north_m", &ObstacleEntry::north_m, "m", -1e6, 1e6, "footprint centre, ENU north")
+            .add("radius_m", &ObstacleEntry::radius_m, "m", 0.0, 20.0, "footprint radius (rock, post; 0 = default)")
+            .add("height_m", &ObstacleEntry::height_m, "m", 0.0, 20.0, "height (rock, box, post; 0 = default)")
+            .add("length_m", &ObstacleEntry::length_m, "m", 0.0, 40.0, "box length (0 = default)")
+            .add("width_m", &ObstacleEntry::width_m, "m", 0.0, 40.0, "box width (0 = default)")
+            .add("yaw_rad", &ObstacleEntry::yaw_rad, "rad", -7.0, 7.0, "box orientation, CCW from east")
+            .add("albedo", &ObstacleEntry::albedo, "", 0.0, 1.0, "diffuse reflectance (0 = default)");
+    return t;
+  }
+
+  Obstacle make() const {
+    auto pick = [](double v, double fallback) { return v > 0.0 ? v : fallback; };
+    Obstacle o;
+    if (kind == "trash_can") {
+      o = trash_can(east_m, north_m);
+    } else if (kind == "rock") {
+      o = rock(east_m, north_m, pick(radius_m, 0.4), pick(height_m, 0.35));
+    } else if (kind == "box") {
+      o = box(east_m, north_m, pick(length_m, 0.8), pick(width_m, 0.6), pick(height_m, 0.6), yaw_rad);
+    } else {
+      o = post(east_m, north_m, pick(radius_m, 0.05), pick(height_m, 1.5));
+    }
+    if (albedo > 0.0) o.albedo = albedo;
+    return o;
+  }
+};
+
+std::string line_of(const YAML::Node& n) {
+  const auto m = n.Mark();
+  return m.line >= 0 ? std::to_string(m.line + 1) : std::string();
+}
+
+}  // namespace
+
+World parse_world(const std::string& yaml_text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw core::InputError(source, std::to_string(e.mark.line + 1), "YAML syntax: " + e.msg);
+  }
+  WorldOptions options;
+  std::vector<Obstacle> obstacles;
+  if (root && !root.IsNull()) {
+    if (!root.IsMap()) throw core::InputError(source, line_of(root), "a scene is a map with 'world' and 'obstacles'");
+    for (const auto& kv : root) {
+      const std::string key = kv.first.as<std::string>();
+      if (key == "world") {
+        WorldOptions::params().apply(kv.second, options, source, "world");
+      } else if (key == "obstacles") {
+        if (!kv.second.IsSequence()) throw core::InputError(source, line_of(kv.second), "'obstacles' must be a list");
+        int index = 0;
+        for (const auto& item : kv.second) {
+          ObstacleEntry e;
+          ObstacleEntry::params().apply(item, e, source, "obstacles[" + std::to_string(index++) + "]");
+          obstacles.push_back(e.make());
+        }
+      } else {
+        throw core::InputError(source, line_of(kv.first), "unknown key '" + key + "'; known: world, obstacles");
+      }
+    }
+  }
+  try {
+    return World(options, std::move(obstacles));
+  } catch (const core::InputError& e) {
+    throw core::InputError(source, e.position(), e.reason());
+  }
+}
+
+World load_world(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw core::InputError(path, "", "cannot open scene file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_world(ss.str(), path);
+}
+
+}  // namespace sleipnir::sim
