@@ -35,6 +35,7 @@ void add_value_noise(std::vector<float>& out, int size, int cell, float amplitud
 MipTexture::MipTexture(int size, double texel_m, int finest_cell, int coarsest_cell, double exponent,
                        std::uint64_t seed)
     : size0_(size), inv_texel_m_(1.0 / texel_m) {
+  if (!(texel_m > 0.0)) throw std::invalid_argument("MipTexture: texel_m must be positive");
   if (size < 2 || (size & (size - 1)) != 0) throw std::invalid_argument("MipTexture: size must be a power of two");
   std::vector<float> base(std::size_t(size) * size, 0.0f);
   int octave = 0;
@@ -64,7 +65,8 @@ MipTexture::MipTexture(int size, double texel_m, int finest_cell, int coarsest_c
     }
     levels_.push_back(std::move(coarse));
   }
-  top_lod_ = double(levels_.size() - 1);
+  top_lod_ = float(levels_.size() - 1);
+  log2_texel_m_ = fast_log2(float(texel_m));
 }
 
 }  // namespace sleipnir::sim::detail

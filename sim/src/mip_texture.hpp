@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace sleipnir::sim::detail {
@@ -17,13 +18,26 @@ class MipTexture {
   /// normalised to unit standard deviation.
   MipTexture(int size, double texel_m, int finest_cell, int coarsest_cell, double exponent, std::uint64_t seed);
 
-  /// The texture at (x, y) metres, filtered over a square footprint of `footprint_m`; 0 beyond the pyramid.
-  float sample(double x_m, double y_m, double footprint_m) const {
-    const double lod = std::log2(footprint_m * inv_texel_m_ + 1e-12);
+  /// log2 of a footprint in metres, for sample(): a piecewise-linear approximation (continuous and
+  /// monotonic, within 0.09 of std::log2), so one pixel pays for one and the bands share it.
+  static float fast_log2(float x) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    const float exponent = float(int((bits >> 23) & 0xFF) - 127);
+    bits = (bits & 0x007FFFFFu) | 0x3F800000u;  // mantissa in [1, 2)
+    float mantissa;
+    std::memcpy(&mantissa, &bits, sizeof mantissa);
+    return exponent + (mantissa - 1.0f);
+  }
+
+  /// The texture at (x, y) metres, filtered over a square footprint whose log2 (metres) is
+  /// `log2_footprint_m`; 0 (the mean) beyond the top of the pyramid.
+  [[gnu::always_inline]] float sample(double x_m, double y_m, float log2_footprint_m) const {
+    const float lod = log2_footprint_m - log2_texel_m_;
     if (lod >= top_lod_) return 0.0f;
-    if (lod <= 0.0) return bilinear(0, x_m * inv_texel_m_, y_m * inv_texel_m_);
+    if (lod <= 0.0f) return bilinear(0, x_m * inv_texel_m_, y_m * inv_texel_m_);
     const int l0 = int(lod);
-    const float f = float(lod - l0);
+    const float f = lod - float(l0);
     const double s0 = inv_texel_m_ / double(1 << l0);
     const float a = bilinear(l0, x_m * s0, y_m * s0);
     const float b = bilinear(l0 + 1, x_m * s0 * 0.5, y_m * s0 * 0.5);
@@ -31,14 +45,16 @@ class MipTexture {
   }
 
  private:
-  float bilinear(int level, double u, double v) const {
+  [[gnu::always_inline]] float bilinear(int level, double u, double v) const {
     const int size = size0_ >> level;
-    const int mask = size - 1;
-    const double fu = std::floor(u), fv = std::floor(v);
-    const float wu = float(u - fu), wv = float(v - fv);
+    const std::int64_t mask = size - 1;
+    std::int64_t iu = std::int64_t(u), iv = std::int64_t(v);  // truncation; fixed up to floor below
+    iu -= (double(iu) > u) ? 1 : 0;
+    iv -= (double(iv) > v) ? 1 : 0;
+    const float wu = float(u - double(iu)), wv = float(v - double(iv));
     // Wrap with a mask: the tile is periodic (two's complement keeps negatives right).
-    const int u0 = int(std::int64_t(fu) & mask), v0 = int(std::int64_t(fv) & mask);
-    const int u1 = (u0 + 1) & mask, v1 = (v0 + 1) & mask;
+    const int u0 = int(iu & mask), v0 = int(iv & mask);
+    const int u1 = int((u0 + 1) & mask), v1 = int((v0 + 1) & mask);
     const float* p = levels_[level].data();
     const float t0 = p[v0 * size + u0] + wu * (p[v0 * size + u1] - p[v0 * size + u0]);
     const float t1 = p[v1 * size + u0] + wu * (p[v1 * size + u1] - p[v1 * size + u0]);
@@ -47,7 +63,8 @@ class MipTexture {
 
   int size0_ = 1;
   double inv_texel_m_ = 1.0;
-  double top_lod_ = 0.0;
+  float log2_texel_m_ = 0.0f;
+  float top_lod_ = 0.0f;
   std::vector<std::vector<float>> levels_;
 };
 

@@ -160,7 +160,9 @@ void StereoRenderer::render_view(const World& world, const View& view, cv::Mat& 
   const float shot = opt_.full_well_e > 0.0 ? float(255.0 / opt_.full_well_e) : 0.0f;
   const bool noisy = read2 > 0.0f || shot > 0.0f;
 
+  const TextureFilter filter = mirror_ ? TextureFilter::kAlongView : TextureFilter::kBalanced;
   const Eigen::Vector3d step = view.enu_from_camera.col(0) / view.f;
+  const double pixel_angle = 1.0 / view.f;
   auto rows = [&](int r0, int r1) {
     for (int v = r0; v < r1; ++v) {
       const Eigen::Vector3d row0 = view.enu_from_camera.col(2) + view.enu_from_camera.col(1) * ((v - view.cy) / view.f) -
@@ -172,8 +174,7 @@ void StereoRenderer::render_view(const World& world, const View& view, cv::Mat& 
       for (int u = 0; u < view.w; ++u) {
         const Eigen::Vector3d d = row0 + step * double(u);  // camera z component 1: t is depth Z
         const std::vector<int>& cand = tile_row[u / kTile];
-        const double fp = d.norm() / view.f;
-        const RaySample s = world.trace(view.origin, d, fp, cand.data(), int(cand.size()));
+        const RaySample s = world.trace(view.origin, d, pixel_angle, cand.data(), int(cand.size()), filter);
         float dn = gain * s.radiance;
         if (noisy) {
           const std::uint64_t h = detail::mix64(noise_key + std::uint64_t(v) * std::uint64_t(view.w) + std::uint64_t(u));

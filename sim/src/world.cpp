@@ -71,6 +71,8 @@ struct Undulation {
   double value(double x, double y) const {
     return 0.6 * std::sin(k * x + 1.3) * std::sin(0.8 * k * y + 0.4) + 0.4 * std::sin(1.7 * k * (0.6 * x + 0.8 * y) + 2.1);
   }
+  // An upper bound of |gradient|: each term's amplitude times its wavenumber.
+  double gradient_bound() const { return 1.44 * k; }
   Eigen::Vector2d gradient(double x, double y) const {
     const double a = k * x + 1.3, b = 0.8 * k * y + 0.4, c = 1.7 * k * (0.6 * x + 0.8 * y) + 2.1;
     const double gc = 0.4 * std::cos(c) * 1.7 * k;
@@ -191,7 +193,10 @@ struct World::Impl {
   WorldOptions opt;
   std::vector<Obstacle> obstacles;
   std::vector<double> base_z;
+  std::vector<double> cos_yaw, sin_yaw;
   Eigen::Vector3d sun{0, 0, 1};
+  Eigen::Vector3d plane_normal{0, 0, 1};
+  std::vector<std::vector<int>> shadow_casters;  // per obstacle: the obstacles whose shadow may fall on it
   Undulation undulation;
   detail::MipTexture detail_tex, medium_tex, large_tex;
   std::vector<ShadowMap> shadows;
@@ -205,6 +210,7 @@ struct World::Impl {
 
   Eigen::Vector3d normal(double x, double y) const {
     const auto& t = opt.terrain;
+    if (t.undulation_m <= 0.0) return plane_normal;
     Eigen::Vector2d g(t.grade_east, t.grade_north);
     if (t.undulation_m > 0.0) g += t.undulation_m * undulation.gradient(x, y);
     return Eigen::Vector3d(-g.x(), -g.y(), 1.0).normalized();
@@ -222,31 +228,39 @@ struct World::Impl {
       const double t = -a / b;
       return t < t_vis ? t : kInf;
     }
-    // Rolling hills lie within +-amp of the plane: march between those bounds, then refine.
+    // Rolling hills lie within +-amp of the plane: march between those bounds with steps that
+    // cannot pass through the surface (the height above it falls at most at `rate` per unit t),
+    // then refine the bracketed crossing (Illinois regula falsi).
     if (b >= 0.0 && a >= amp) return kInf;
     const double t_lo = b < 0.0 ? std::max(0.0, (a - amp) / -b) : 0.0;
     const double t_hi = b < 0.0 ? std::min(t_vis, (a + amp) / -b) : t_vis;
     if (t_lo >= t_hi) return kInf;
     auto above = [&](double t) { return a + b * t - amp * undulation.value(o.x() + t * d.x(), o.y() + t * d.y()); };
-    constexpr int kSteps = 24;
+    const double dxy = std::hypot(d.x(), d.y());
+    const double rate = std::max(-b, 0.0) + amp * undulation.gradient_bound() * dxy;
+    const double min_step = tr.undulation_wavelength_m / 64.0 / std::max(dxy, 1e-9);
     double t0 = t_lo, s0 = above(t0);
     if (s0 <= 0.0) return t0 > 0.0 ? t0 : kInf;
-    const double dt = (t_hi - t_lo) / kSteps;
-    for (int i = 1; i <= kSteps; ++i) {
-      const double t1 = t_lo + dt * i;
+    for (int i = 0; i < 1024 && t0 < t_hi; ++i) {
+      const double t1 = std::min(t0 + std::max(s0 / rate, min_step), t_hi);
       const double s1 = above(t1);
       if (s1 <= 0.0) {
         double lo = t0, hi = t1, slo = s0, shi = s1;
-        for (int k = 0; k < 6; ++k) {  // regula falsi, safeguarded by bisection
-          double tm = lo + (hi - lo) * slo / (slo - shi);
-          if (!(tm > lo && tm < hi)) tm = 0.5 * (lo + hi);
+        int side = 0;
+        for (int k = 0; k < 30 && hi - lo > 1e-7 * hi; ++k) {
+          const double tm = lo + (hi - lo) * slo / (slo - shi);
           const double sm = above(tm);
+          if (std::abs(sm) < 1e-6) return tm;
           if (sm > 0.0) {
             lo = tm;
             slo = sm;
+            if (side == 1) shi *= 0.5;
+            side = 1;
           } else {
             hi = tm;
             shi = sm;
+            if (side == -1) slo *= 0.5;
+            side = -1;
           }
         }
         return hi;
@@ -300,7 +314,7 @@ struct World::Impl {
       }
       case ObstacleKind::kBox: {
         // Slab test in the box's own frame (x along its length).
-        const double c = std::cos(ob.yaw_rad), s = std::sin(ob.yaw_rad);
+        const double c = cos_yaw[i], s = sin_yaw[i];
         const double px = o.x() - ob.east_m, py = o.y() - ob.north_m;
         const double lo[3] = {c * px + s * py, -s * px + c * py, o.z()};
         const double ld[3] = {c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()};
@@ -448,16 +462,40 @@ World::World(WorldOptions options, std::vector<Obstacle> obstacles) : impl_(std:
   m.opt = options;
   m.obstacles = std::move(obstacles);
   m.undulation.k = 2.0 * std::numbers::pi / options.terrain.undulation_wavelength_m;
+  m.plane_normal = Eigen::Vector3d(-options.terrain.grade_east, -options.terrain.grade_north, 1.0).normalized();
   const double ce = std::cos(options.sun_elevation_rad);
   m.sun = {ce * std::cos(options.sun_azimuth_rad), ce * std::sin(options.sun_azimuth_rad),
            std::sin(options.sun_elevation_rad)};
-  for (const auto& o : m.obstacles) m.base_z.push_back(m.height(o.east_m, o.north_m));
+  for (const auto& o : m.obstacles) {
+    m.base_z.push_back(m.height(o.east_m, o.north_m));
+    m.cos_yaw.push_back(std::cos(o.yaw_rad));
+    m.sin_yaw.push_back(std::sin(o.yaw_rad));
+  }
   const auto seed = std::uint64_t(options.terrain.texture_seed);
   // Three bands: grit (4 mm - 25 cm), dirt patches (4 cm - 10 m), large patches (1 m - 64 m).
   m.detail_tex = detail::MipTexture(256, 0.004, 1, 64, 0.3, seed * 3 + 1);
   m.medium_tex = detail::MipTexture(1024, 0.02, 2, 512, 0.45, seed * 3 + 2);
   m.large_tex = detail::MipTexture(256, 0.5, 2, 128, 0.5, seed * 3 + 3);
   m.build_shadow_maps();
+  // Which obstacles may shade which: a caster's shadow region overlaps the receiver's footprint.
+  // A can shades itself (the lid overhangs the body); the other solids are convex.
+  m.shadow_casters.resize(m.obstacles.size());
+  for (int r = 0; r < int(m.obstacles.size()); ++r) {
+    const Obstacle& rec = m.obstacles[r];
+    for (int c = 0; c < int(m.obstacles.size()); ++c) {
+      if (c == r) {
+        if (rec.kind == ObstacleKind::kTrashCan) m.shadow_casters[r].push_back(c);
+        continue;
+      }
+      const ShadowMap& sm = m.shadows[c];
+      if (sm.w == 0) continue;
+      const double e1 = sm.e0 + sm.w / sm.inv_cell, n1 = sm.n0 + sm.h / sm.inv_cell;
+      if (rec.east_m + rec.radius_m >= sm.e0 && rec.east_m - rec.radius_m <= e1 && rec.north_m + rec.radius_m >= sm.n0 &&
+          rec.north_m - rec.radius_m <= n1) {
+        m.shadow_casters[r].push_back(c);
+      }
+    }
+  }
 }
 
 World::~World() = default;
@@ -513,17 +551,18 @@ double World::intersect_ground(const Eigen::Vector3d& origin, const Eigen::Vecto
   return impl_->ground_t(origin, dir);
 }
 
-RaySample World::trace(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double footprint_per_t,
-                       const int* candidates, int candidate_count) const {
+RaySample World::trace(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double pixel_angle_rad,
+                       const int* candidates, int candidate_count, TextureFilter filter) const {
   const Impl& m = *impl_;
   RaySample out;
   const double t_ground = m.ground_t(o, d);
   double t_best = t_ground;
   int which = -1;
   Hit hit, h;
-  const int count = candidates ? candidate_count : int(m.obstacles.size());
+  const bool all = candidate_count < 0;
+  const int count = all ? int(m.obstacles.size()) : candidate_count;
   for (int k = 0; k < count; ++k) {
-    const int i = candidates ? candidates[k] : k;
+    const int i = all ? k : candidates[k];
     if (m.obstacle_hit(i, o, d, t_best, h)) {
       t_best = h.t;
       which = i;
@@ -537,33 +576,39 @@ RaySample World::trace(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doubl
     return out;
   }
   const Eigen::Vector3d p = o + t_best * d;
-  const double inv_len = 1.0 / d.norm();
+  const double len = d.norm(), inv_len = 1.0 / len;
+  const double footprint_per_t = len * pixel_angle_rad;
   double albedo, lit;
   Eigen::Vector3d n;
   if (which < 0) {
     n = m.normal(p.x(), p.y());
     const double cos_inc = std::max(std::abs(n.dot(d)) * inv_len, 0.02);
-    // Between the footprint's two axes: sharp across, a little soft along the view (less aliasing).
-    const double fp = t_best * footprint_per_t / std::pow(cos_inc, 0.7);
+    // The footprint's long axis runs along the view; see TextureFilter.
+    const double fp = t_best * footprint_per_t / (filter == TextureFilter::kAlongView ? cos_inc : std::sqrt(cos_inc));
+    const float lf = detail::MipTexture::fast_log2(float(fp));
     // Each band in its own rotated frame, so that no lattice direction lines up with the view.
     const double x = p.x(), y = p.y();
-    const double tex = 0.55 * m.detail_tex.sample(0.80 * x - 0.60 * y, 0.60 * x + 0.80 * y, fp) +
-                       0.65 * m.medium_tex.sample(0.96 * x + 0.28 * y, -0.28 * x + 0.96 * y, fp) +
-                       0.5 * m.large_tex.sample(0.5 * x - 0.866 * y, 0.866 * x + 0.5 * y, fp);
-    const double c = m.opt.terrain.texture_contrast;
-    albedo = m.opt.terrain.albedo * std::exp(c * tex - 0.5 * c * c);
+    const float tex = 0.55f * m.detail_tex.sample(0.80 * x - 0.60 * y, 0.60 * x + 0.80 * y, lf) +
+                      0.65f * m.medium_tex.sample(0.96 * x + 0.28 * y, -0.28 * x + 0.96 * y, lf) +
+                      0.5f * m.large_tex.sample(0.5 * x - 0.866 * y, 0.866 * x + 0.5 * y, lf);
+    const float c = float(m.opt.terrain.texture_contrast);
+    albedo = m.opt.terrain.albedo * double(std::exp(c * tex - 0.5f * c * c));
     lit = m.sunlight_on_ground(p.x(), p.y());
     out.obstacle = RaySample::kGround;
   } else {
     n = hit.normal;
     const double cos_inc = std::max(std::abs(n.dot(d)) * inv_len, 0.05);
-    const double fp = t_best * footprint_per_t / std::sqrt(cos_inc);
-    albedo = hit.albedo * std::exp(0.3 * m.medium_tex.sample(hit.u_m, hit.v_m, fp) - 0.045);
+    const double fp = t_best * footprint_per_t / (filter == TextureFilter::kAlongView ? cos_inc : std::sqrt(cos_inc));
+    const float lf = detail::MipTexture::fast_log2(float(fp));
+    albedo = hit.albedo * double(std::exp(0.3f * m.medium_tex.sample(hit.u_m, hit.v_m, lf) - 0.045f));
     lit = 1.0;
     if (n.dot(m.sun) > 0.0) {
       const Eigen::Vector3d q = p + 1e-4 * n;
-      for (int i = 0; i < int(m.obstacles.size()) && lit > 0.0; ++i) {
-        if (m.obstacle_hit(i, q, m.sun, kInf, h)) lit = 0.0;
+      for (const int i : m.shadow_casters[which]) {
+        if (m.obstacle_hit(i, q, m.sun, kInf, h)) {
+          lit = 0.0;
+          break;
+        }
       }
     }
     out.obstacle = which;

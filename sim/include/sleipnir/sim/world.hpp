@@ -97,6 +97,13 @@ struct RaySample {
   static constexpr int kSky = -2;
 };
 
+/// How the texture is filtered over a pixel's footprint, which on the ground is long along the
+/// view and short across it. kAlongView filters at the long axis: no aliasing along image columns,
+/// which a vertical-baseline (mirror box) matcher needs, at the price of blur across. kBalanced
+/// filters at the geometric mean of the axes: sharper across (what a horizontal pair matches on),
+/// a little aliasing along the view, the same in both cameras of a level pair.
+enum class TextureFilter { kBalanced, kAlongView };
+
 class World {
  public:
   explicit World(WorldOptions options = {}, std::vector<Obstacle> obstacles = {});
@@ -127,11 +134,12 @@ class World {
   double clearance_m(double east_m, double north_m, int* nearest = nullptr) const;
 
   /// Traces the ray origin + t * dir (dir need not be unit) and shades what it hits. Only the
-  /// obstacles listed in `candidates` are tested for the primary hit (all of them when null);
-  /// `footprint_per_t` is the pixel's size in metres per unit t, for texture filtering.
+  /// obstacles listed in `candidates` are tested for the primary hit (all of them when the count is negative);
+  /// `pixel_angle_rad` is the pixel's angular size (1 / focal length in px), for texture filtering.
   /// Never throws; a hot-loop call.
-  RaySample trace(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double footprint_per_t,
-                  const int* candidates = nullptr, int candidate_count = 0) const;
+  RaySample trace(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double pixel_angle_rad,
+                  const int* candidates = nullptr, int candidate_count = -1,
+                  TextureFilter filter = TextureFilter::kBalanced) const;
 
   /// Ray parameter of the first obstacle hit (obstacle index in `hit`), or infinity.
   double intersect_obstacles(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, int* hit = nullptr) const;

@@ -1,0 +1,76 @@
+// Stereo renderer speed: the paper's 1280 x 1024 mirror-box frame (goal: at most 50 ms on one
+// core) and lower resolutions for quick trials, on the site-visit-like scene (two cans, a rock, a
+// box, a post, sun shadows). OpenCV's StereoBM on the same frame's rectified pair is the peer in
+// the same run, to make the figures comparable across machines.
+
+#include <numbers>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/calib3d.hpp>
+
+#include "sleipnir/sim/stereo_renderer.hpp"
+
+namespace {
+
+using namespace sleipnir;
+
+sim::World scene(double undulation_m) {
+  sim::WorldOptions w;
+  w.terrain.undulation_m = undulation_m;
+  return sim::World(w, {sim::trash_can(7.5, 0.9), sim::trash_can(16.5, -1.6), sim::rock(5.5, -2.2),
+                        sim::box(11.0, 3.2, 0.8, 0.6, 0.6, 0.4), sim::post(22.0, 2.5)});
+}
+
+sim::StereoCameraOptions camera(const std::string& layout, int width, int height, int threads) {
+  sim::StereoCameraOptions o;
+  o.layout = layout;
+  o.width_px = width;
+  o.height_px = height;
+  o.focal_px = 1100.0 * width / 1280.0;
+  o.threads = threads;
+  return o;
+}
+
+void render(benchmark::State& state, const std::string& layout, double undulation_m) {
+  const sim::World world = scene(undulation_m);
+  const int w = int(state.range(0)), h = int(state.range(1)), threads = int(state.range(2));
+  const sim::StereoRenderer r(camera(layout, w, h, threads));
+  std::uint64_t frame = 0;
+  for (auto _ : state) {
+    auto f = r.render(world, {}, 0.0, frame++);
+    benchmark::DoNotOptimize(f.frame.data);
+  }
+  state.counters["Mpx_per_s"] = benchmark::Counter(double(w) * h * (layout == "pair" ? 2 : 1),
+                                                   benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
+}
+
+void BM_MirrorBoxFrame(benchmark::State& state) { render(state, "mirror_box", 0.0); }
+void BM_MirrorBoxFrameRollingHills(benchmark::State& state) { render(state, "mirror_box", 0.3); }
+void BM_PairFrame(benchmark::State& state) { render(state, "pair", 0.0); }
+
+// Peer: OpenCV block matching (one thread) on the rectified pair of the same mirror-box frame.
+void BM_OpenCvStereoBmOnTheFrame(benchmark::State& state) {
+  const sim::World world = scene(0.0);
+  const sim::StereoRenderer r(camera("mirror_box", int(state.range(0)), int(state.range(1)), 1));
+  const auto f = r.render(world, {});
+  cv::setNumThreads(1);
+  auto bm = cv::StereoBM::create(112, 15);
+  cv::Mat disparity;
+  for (auto _ : state) {
+    bm->compute(f.left, f.right, disparity);
+    benchmark::DoNotOptimize(disparity.data);
+  }
+}
+
+void BM_WorldBuild(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(scene(0.0).obstacles().data());
+}
+
+}  // namespace
+
+BENCHMARK(BM_MirrorBoxFrame)->Args({1280, 1024, 1})->Args({640, 512, 1})->Args({320, 256, 1})->Args({1280, 1024, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MirrorBoxFrameRollingHills)->Args({1280, 1024, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PairFrame)->Args({640, 480, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OpenCvStereoBmOnTheFrame)->Args({1280, 1024})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WorldBuild)->Unit(benchmark::kMillisecond);

@@ -1,0 +1,141 @@
+#include "sleipnir/sim/world.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "sleipnir/sim/stereo_renderer.hpp"
+#include "sleipnir/sim/world_file.hpp"
+
+namespace sleipnir::sim {
+namespace {
+
+TEST(World, TrashCanHasTheSiteVisitSize) {
+  const Obstacle can = trash_can(3.0, 4.0);
+  EXPECT_EQ(can.kind, ObstacleKind::kTrashCan);
+  EXPECT_DOUBLE_EQ(2.0 * can.radius_m, 0.6);
+  EXPECT_DOUBLE_EQ(can.height_m, 1.0);
+  EXPECT_NEAR(box(0, 0, 0.8, 0.6, 0.5).radius_m, 0.5, 1e-12);  // half diagonal
+}
+
+TEST(World, ClearanceIsDistanceToTheNearestFootprint) {
+  const World world({}, {trash_can(10.0, 0.0), post(0.0, 5.0, 0.1)});
+  int nearest = -2;
+  EXPECT_NEAR(world.clearance_m(10.0, 2.0, &nearest), 1.7, 1e-12);
+  EXPECT_EQ(nearest, 0);
+  EXPECT_NEAR(world.clearance_m(0.0, 4.0, &nearest), 0.9, 1e-12);
+  EXPECT_EQ(nearest, 1);
+  EXPECT_LT(world.clearance_m(10.1, 0.0), 0.0);  // inside the can
+  EXPECT_TRUE(std::isinf(World().clearance_m(0.0, 0.0, &nearest)));
+  EXPECT_EQ(nearest, -1);
+}
+
+TEST(World, GradedGroundTiltsTheVehicle) {
+  WorldOptions o;
+  o.terrain.grade_east = 0.1;
+  o.terrain.grade_north = -0.05;
+  const World world(o);
+  EXPECT_NEAR(world.ground_height_m(10.0, 20.0), 1.0 - 1.0, 1e-12);
+  const VehiclePose east = world.settle(5.0, 0.0, 0.0);
+  EXPECT_NEAR(east.up_m, 0.5, 1e-12);
+  EXPECT_NEAR(east.pitch_rad, -std::atan(0.1), 1e-9);  // uphill: nose up is negative pitch
+  EXPECT_NEAR(east.roll_rad, std::atan(-0.05), 1e-9);  // left (north) side lower
+  const VehiclePose north = world.settle(0.0, 0.0, std::numbers::pi / 2);
+  EXPECT_NEAR(north.pitch_rad, std::atan(0.05), 1e-9);
+  EXPECT_NEAR(north.roll_rad, -std::atan(0.1), 1e-9);  // left (west) side lower
+}
+
+TEST(World, RaysLandOnRollingHills) {
+  // Every ground pixel's true depth puts the point on the terrain surface (the ray marcher and the
+  // disparity agree with the height field), and a can stands on the ground at its footprint.
+  WorldOptions o;
+  o.terrain.undulation_m = 0.4;
+  o.terrain.undulation_wavelength_m = 25.0;
+  o.terrain.grade_north = 0.03;
+  const World world(o, {trash_can(1.0, 9.0)});
+  StereoCameraOptions cam;
+  cam.layout = "pair";
+  cam.width_px = 96;
+  cam.height_px = 72;
+  cam.focal_px = 90.0;
+  cam.read_noise_dn = 0.0;
+  cam.full_well_e = 0.0;
+  VehiclePose pose;
+  pose.north_m = 2.0;
+  pose.yaw_rad = std::numbers::pi / 2;
+  const StereoRenderer r(cam);
+  const StereoFrame f = r.render(world, pose);
+  const auto g = r.geometry();
+  // Camera pose, as the renderer builds it.
+  const auto& p = f.pose;
+  const double cy = std::cos(p.yaw_rad), sy = std::sin(p.yaw_rad);
+  Eigen::Matrix3d rz, ry, rx, cam_axes;
+  rz << cy, -sy, 0, sy, cy, 0, 0, 0, 1;
+  ry << std::cos(p.pitch_rad), 0, std::sin(p.pitch_rad), 0, 1, 0, -std::sin(p.pitch_rad), 0, std::cos(p.pitch_rad);
+  rx << 1, 0, 0, 0, std::cos(p.roll_rad), -std::sin(p.roll_rad), 0, std::sin(p.roll_rad), std::cos(p.roll_rad);
+  const double cp = std::cos(cam.mount.pitch_rad), sp = std::sin(cam.mount.pitch_rad);
+  Eigen::Matrix3d mount_pitch;
+  mount_pitch << cp, 0, sp, 0, 1, 0, -sp, 0, cp;
+  cam_axes << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  const Eigen::Matrix3d body = rz * ry * rx;
+  const Eigen::Matrix3d enu_from_cam = body * mount_pitch * cam_axes;
+  const Eigen::Vector3d origin =
+      Eigen::Vector3d(p.east_m, p.north_m, p.up_m) + body * Eigen::Vector3d(cam.mount.x_m, cam.mount.y_m, cam.mount.height_m);
+  int ground = 0;
+  double worst = 0.0;
+  for (int v = 0; v < g.height_px; ++v) {
+    for (int u = 0; u < g.width_px; ++u) {
+      if (f.labels.at<int>(v, u) != RaySample::kGround) continue;
+      const Eigen::Vector3d q = origin + enu_from_cam * g.point_m(u, v, f.truth.disparity.at<float>(v, u));
+      worst = std::max(worst, std::abs(q.z() - world.ground_height_m(q.x(), q.y())));
+      ++ground;
+    }
+  }
+  EXPECT_GT(ground, 2000);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_NEAR(world.base_height_m(0), world.ground_height_m(1.0, 9.0), 1e-12);
+}
+
+TEST(World, SceneFileBuildsTheWorld) {
+  const World w = parse_world(R"(world:
+  sun_elevation_rad: 0.4
+  terrain: {grade_east: 0.02}
+obstacles:
+  - {kind: trash_can, east_m: 12.0, north_m: 1.0}
+  - {kind: rock, east_m: 8.0, north_m: -2.0, radius_m: 0.5}
+  - {kind: box, east_m: 15.0, north_m: 3.0, length_m: 1.2, width_m: 0.5}
+  - {kind: post, east_m: 20.0, north_m: -1.0, height_m: 2.0}
+)",
+                              "scene.yaml");
+  EXPECT_DOUBLE_EQ(w.options().sun_elevation_rad, 0.4);
+  EXPECT_DOUBLE_EQ(w.options().terrain.grade_east, 0.02);
+  ASSERT_EQ(w.obstacles().size(), 4u);
+  EXPECT_EQ(w.obstacles()[0].kind, ObstacleKind::kTrashCan);
+  EXPECT_DOUBLE_EQ(w.obstacles()[1].radius_m, 0.5);
+  EXPECT_DOUBLE_EQ(w.obstacles()[1].height_m, 0.35);  // the rock's default
+  EXPECT_NEAR(w.obstacles()[2].radius_m, 0.5 * std::hypot(1.2, 0.5), 1e-12);
+  EXPECT_DOUBLE_EQ(w.obstacles()[3].height_m, 2.0);
+}
+
+TEST(World, SceneFileErrorsNameTheFileLineAndKey) {
+  auto error_of = [](const std::string& text) {
+    try {
+      parse_world(text, "scene.yaml");
+    } catch (const core::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error_of("obstacles:\n  - {kind: tree, east_m: 1}\n"),
+            "scene.yaml:2: 'obstacles[0].kind' = 'tree' is not one of: trash_can, rock, box, post");
+  EXPECT_NE(error_of("obstacles:\n  - {kind: rock}\n  - {kind: rock, radius_m: -1}\n").find("scene.yaml:3:"),
+            std::string::npos);
+  EXPECT_NE(error_of("world:\n  sun_elevation_rad: 3\n").find("'world.sun_elevation_rad' = 3.0 rad is out of range"),
+            std::string::npos);
+  EXPECT_NE(error_of("trees: []\n").find("scene.yaml:1: unknown key 'trees'"), std::string::npos);
+  EXPECT_NE(error_of("obstacles: [\n").find("scene.yaml:"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sleipnir::sim
