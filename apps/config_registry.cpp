@@ -12,6 +12,8 @@
 #include "sleipnir/navigation/image_histogram.hpp"
 #include "sleipnir/perception/cutting_surface.hpp"
 #include "sleipnir/perception/dense_stereo.hpp"
+#include "sleipnir/sim/stereo_renderer.hpp"
+#include "sleipnir/sim/world.hpp"
 
 namespace sleipnir::apps {
 
@@ -41,6 +43,8 @@ std::vector<core::ParamInfo> all_parameters() {
   append<perception::CuttingSurfaceOptions>(out, "contour");
   append<navigation::ImageVfhOptions>(out, "vfh_image");
   append<navigation::HeadingSelectorOptions>(out, "vfh");
+  append<sim::StereoCameraOptions>(out, "sim.camera");
+  append<sim::WorldOptions>(out, "sim.world");
   return out;
 }
 

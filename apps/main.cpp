@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   sleipnir::apps::register_can(app);
   sleipnir::apps::register_stereo(app);
   sleipnir::apps::register_vfh(app);
+  sleipnir::apps::register_render(app);
 
   try {
     app.parse(argc, argv);
