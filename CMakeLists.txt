@@ -34,6 +34,12 @@ include(cmake/SleipnirLibrary.cmake)
 
 add_compile_definitions(SLEIPNIR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+if(SLEIPNIR_BUILD_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # Coverage and sanitizers in every library the fuzz targets (fuzz/*_fuzz.cpp) reach.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(drivers)
 add_subdirectory(perception)
