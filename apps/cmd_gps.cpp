@@ -10,6 +10,7 @@
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/core/params.hpp"
 #include "sleipnir/drivers/gps_decoder.hpp"
+#include "sleipnir/drivers/gps_receiver.hpp"
 #include "sleipnir/drivers/gpsd_capture.hpp"
 #include "sleipnir/drivers/serial_port.hpp"
 
@@ -93,38 +94,27 @@ void register_gps(CLI::App& app) {
     drivers::SerialPortOptions serial;
     load_options(args, options, &serial);
     drivers::SerialPortStream port(serial);
-    drivers::GpsDecoder decoder(options);
     const core::SteadyClock clock;
+    // Configures a Navcom (PVT, channel status, identification) once it is recognised.
+    drivers::GpsReceiver receiver(port, clock, options, !args.no_configure);
     std::signal(SIGINT, on_interrupt);
     std::signal(SIGTERM, on_interrupt);
-    bool configured = args.no_configure;
-    auto configure = [&] {
-      // Navcom: ask for PVT and channel status at the configured interval, identification once.
-      const auto cmds = drivers::navcom_startup_commands(options.navcom);
-      if (port.write(cmds).status != drivers::StreamStatus::kOk) {
-        std::cerr << serial.device << ": could not send the data requests: " << port.last_error() << "\n";
-      }
-      configured = true;
-    };
-    if (!configured && decoder.protocol() == drivers::GpsProtocol::kNavcom) configure();
-    std::vector<std::uint8_t> buf(4096);
-    std::vector<drivers::GpsFix> fixes;
+    std::vector<drivers::ReceivedFix> fixes;
+    drivers::StreamStatus status = drivers::StreamStatus::kOk;
     while (!g_stop && (args.duration_s <= 0.0 || clock.now_s() < args.duration_s)) {
-      const auto r = port.read(buf, 0.2);
-      if (r.status == drivers::StreamStatus::kError) {
+      status = receiver.poll(0.2, fixes);
+      for (const auto& f : fixes) std::cout << drivers::tpv_json(f.fix) << std::endl;
+      fixes.clear();
+      if (status == drivers::StreamStatus::kError) {
         std::cerr << serial.device << ": read failed: " << port.last_error() << "\n";
         exit_code = 1;
         break;
       }
-      if (r.status == drivers::StreamStatus::kEnd) break;
-      decoder.push(std::span(buf.data(), r.bytes), fixes);
-      if (!configured && decoder.protocol() == drivers::GpsProtocol::kNavcom) configure();
-      for (const auto& f : fixes) std::cout << drivers::tpv_json(f) << std::endl;
-      fixes.clear();
+      if (status == drivers::StreamStatus::kEnd) break;
     }
-    decoder.flush(fixes);
-    for (const auto& f : fixes) std::cout << drivers::tpv_json(f) << "\n";
-    const auto summary = decoder.summary();
+    if (status != drivers::StreamStatus::kEnd) receiver.flush(fixes);
+    for (const auto& f : fixes) std::cout << drivers::tpv_json(f.fix) << "\n";
+    const auto summary = receiver.summary();
     std::cout << drivers::summary_json(summary) << std::endl;
     if (args.problems) print_problems(summary, serial.device);
   });
