@@ -205,7 +205,7 @@ void NmeaDecoder::on_sentence(std::string_view s, NmeaFrameStatus status, std::u
   }
   if (status == NmeaFrameStatus::kTruncated) {
     ++stats_.truncated;
-    problem(offset, "truncated sentence (no checksum before the line ended): '" + std::string(s.substr(0, 24)) + "'");
+    problem(offset, "truncated sentence (no *hh checksum before it ended or the next $ began): '" + std::string(s.substr(0, 24)) + "'");
     return;
   }
   if (s.find('*') == std::string_view::npos) ++stats_.missing_checksum_accepted;

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "sleipnir/drivers/gpsd_capture.hpp"
 #include "sleipnir/drivers/navcom.hpp"
@@ -70,6 +72,20 @@ TEST(GpsCommand, DecodeCorruptNmeaCountsAndProblems) {
   // Problems name the file and the byte offset.
   EXPECT_NE(out.text.find(log.string() + ":byte "), std::string::npos);
   EXPECT_NE(out.text.find("bad checksum"), std::string::npos);
+}
+
+TEST(GpsCommand, DecodeDrawsTheTrack) {
+  SLEIPNIR_REQUIRE_SHARED_DATA(log, "gps/gpsd/haicom-305N.log");
+  const std::string png = ::testing::TempDir() + "/gps_track.png";
+  std::remove(png.c_str());
+  ASSERT_EQ(run("gps decode --png " + png + " " + log.string()).rc, 0);
+  const cv::Mat img = cv::imread(png);
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.cols, 800);
+  // Fix markers are drawn in green: some pixels must be (40, 160, 40).
+  cv::Mat green;
+  cv::inRange(img, cv::Scalar(30, 150, 30), cv::Scalar(50, 170, 50), green);
+  EXPECT_GT(cv::countNonZero(green), 200);
 }
 
 TEST(GpsCommand, WrongProtocolFindsNothingAndSaysSo) {

@@ -2,12 +2,15 @@
 
 #include "sleipnir/drivers/gps_decoder.hpp"
 
+#include <filesystem>
 #include <random>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/drivers/gpsd_capture.hpp"
+#include "test_data.hpp"
 
 namespace sleipnir::drivers {
 namespace {
@@ -117,6 +120,35 @@ TEST(TpvJson, GpsdVocabulary) {
   EXPECT_EQ(k["class"], "SUMMARY");
   EXPECT_EQ(k["sentences"], 86);
   EXPECT_EQ(k["bad_checksum"], 35);
+}
+
+}  // namespace
+}  // namespace sleipnir::drivers
+
+namespace sleipnir::drivers {
+namespace {
+
+TEST(GpsdCaptures, EveryCaptureReplaysAndIsDetectedAsItsProtocol) {
+  SLEIPNIR_REQUIRE_SHARED_DATA(dir, "gps/gpsd");
+  int captures = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
+    if (entry.path().extension() != ".log") continue;
+    ++captures;
+    SCOPED_TRACE(entry.path().string());
+    const auto capture = read_gpsd_capture(entry.path().string());
+    EXPECT_FALSE(capture.comments.empty());  // every gpsd capture opens with its header
+    // Replayed through the file stream in small reads, as a serial port would deliver it.
+    ReplayStream stream(capture.bytes, entry.path().string(), 64);
+    GpsDecoder decoder;
+    std::size_t fixes = 0;
+    const auto summary = decode_stream(stream, decoder, [&](const GpsFix&) { ++fixes; });
+    EXPECT_EQ(summary.bytes, capture.bytes.size());
+    const bool navcom = entry.path().filename() == "navcom.log";
+    EXPECT_EQ(summary.protocol, navcom ? GpsProtocol::kNavcom : GpsProtocol::kNmea);
+    EXPECT_GT(summary.epochs, 0u);
+    EXPECT_EQ(fixes, navcom ? summary.epochs : fixes);
+  }
+  EXPECT_EQ(captures, 14);  // 13 captures + the untrimmed Navcom one
 }
 
 }  // namespace
