@@ -203,16 +203,18 @@ AtvDecoded AtvProtocol::decode(const CanFrame& f) const {
     return d;
   }
   const std::span<const std::uint8_t> data(f.data.data(), std::size_t(m->length));
+  std::array<double, 64> physical{};
+  dbc_.decode(f, std::span<double>(physical));
   d.status = AtvStatus::ok;
   Fields fields{};
   for (std::size_t k = 0; k < field_count(index); ++k) {
     const auto& s = m->signals[std::size_t(l.signal[k])];
-    fields[k] = s.decode(data);
+    fields[k] = physical[std::size_t(l.signal[k])];
     const double slack = std::abs(s.factor) * 0.5;
     if (s.has_range() && (fields[k] < s.min - slack || fields[k] > s.max + slack)) d.status = AtvStatus::out_of_range;
   }
   d.message = message_from(index, fields);
-  if (l.counter >= 0) d.counter = std::uint8_t(m->signals[std::size_t(l.counter)].extract_raw(data));
+  if (l.counter >= 0) d.counter = std::uint8_t(std::llround(physical[std::size_t(l.counter)]));
   if (l.checksum_byte >= 0 && data[std::size_t(l.checksum_byte)] != atv_checksum(f.id, f.extended, data, l.checksum_byte)) {
     d.status = AtvStatus::bad_checksum;
   }

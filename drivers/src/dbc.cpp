@@ -45,20 +45,36 @@ std::string number_text(double v) {
 
 }  // namespace
 
-std::int64_t DbcSignal::extract_raw(std::span<const std::uint8_t> data) const {
-  std::uint64_t raw = 0;
-  if (order == ByteOrder::little_endian && start_bit % 8 == 0 && length % 8 == 0 &&
-      std::size_t(start_bit / 8 + length / 8) <= data.size()) {
-    for (int b = length / 8 - 1; b >= 0; --b) raw = (raw << 8) | data[std::size_t(start_bit / 8 + b)];
-  } else {
-    for (int i = length - 1; i >= 0; --i) {
-      const int p = bit_position(*this, i);
-      const std::uint64_t bit = std::size_t(p / 8) < data.size() ? (data[std::size_t(p / 8)] >> (p % 8)) & 1u : 0u;
-      raw = (raw << 1) | bit;
+namespace {
+/// The payload as one 64-bit word, little-endian and big-endian (missing bytes read as zero).
+struct PayloadWords {
+  std::uint64_t le = 0, be = 0;
+  explicit PayloadWords(std::span<const std::uint8_t> data) {
+    const std::size_t n = data.size() < 8 ? data.size() : 8;
+    for (std::size_t i = 0; i < n; ++i) {
+      le |= std::uint64_t(data[i]) << (8 * i);
+      be |= std::uint64_t(data[i]) << (8 * (7 - i));
     }
   }
-  if (is_signed && length < 64 && (raw >> (length - 1)) & 1u) raw |= ~std::uint64_t(0) << length;
+};
+
+std::int64_t raw_from_words(const DbcSignal& s, const PayloadWords& w) {
+  const std::uint64_t mask = s.length >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << s.length) - 1;
+  std::uint64_t raw = 0;
+  if (s.order == ByteOrder::little_endian) {
+    raw = s.start_bit + s.length <= 64 ? (w.le >> s.start_bit) & mask : 0;
+  } else {
+    // Motorola: the MSB's position counted from the word's top bit (byte 0 bit 7 is 0).
+    const int msb = (s.start_bit / 8) * 8 + (7 - s.start_bit % 8);
+    raw = msb + s.length <= 64 ? (w.be >> (64 - msb - s.length)) & mask : 0;
+  }
+  if (s.is_signed && s.length < 64 && (raw >> (s.length - 1)) & 1u) raw |= ~std::uint64_t(0) << s.length;
   return std::int64_t(raw);
+}
+}  // namespace
+
+std::int64_t DbcSignal::extract_raw(std::span<const std::uint8_t> data) const {
+  return raw_from_words(*this, PayloadWords(data));
 }
 
 void DbcSignal::insert_raw(std::span<std::uint8_t> data, std::int64_t raw) const {
@@ -190,20 +206,26 @@ DbcStatus Dbc::encode(const DbcMessage& m, std::span<const double> physical, Can
 
 DbcStatus Dbc::decode(const CanFrame& f, std::vector<double>& physical) const {
   const DbcMessage* m = find(f.id, f.extended);
+  physical.resize(m ? m->signals.size() : 0);
+  return decode(f, std::span<double>(physical));
+}
+
+DbcStatus Dbc::decode(const CanFrame& f, std::span<double> physical) const {
+  const DbcMessage* m = find(f.id, f.extended);
   if (!m || f.error || f.remote) return DbcStatus{DbcCode::unknown_message, nullptr, nullptr, 0.0};
   if (f.dlc < m->length) return DbcStatus{DbcCode::wrong_length, m, nullptr, double(f.dlc)};
-  physical.resize(m->signals.size());
-  const std::span<const std::uint8_t> data(f.data.data(), f.dlc);
+  if (physical.size() < m->signals.size()) return DbcStatus{DbcCode::unknown_signal, m, nullptr, double(physical.size())};
+  const PayloadWords words(std::span<const std::uint8_t>(f.data.data(), f.dlc));
   std::optional<std::int64_t> mux;
   for (const auto& s : m->signals) {
-    if (s.is_multiplexor) mux = s.extract_raw(data);
+    if (s.is_multiplexor) mux = raw_from_words(s, words);
   }
   for (std::size_t i = 0; i < m->signals.size(); ++i) {
     const auto& s = m->signals[i];
     if (s.multiplex_value && (!mux || *mux != *s.multiplex_value)) {
       physical[i] = std::numeric_limits<double>::quiet_NaN();
     } else {
-      physical[i] = s.decode(data);
+      physical[i] = double(raw_from_words(s, words)) * s.factor + s.offset;
     }
   }
   return DbcStatus{DbcCode::ok, m, nullptr, 0.0};

@@ -116,6 +116,9 @@ class Dbc {
   /// Decodes every signal of `f` into `physical` (resized to the signal count). Multiplexed
   /// signals whose multiplexor does not select them decode as NaN.
   DbcStatus decode(const CanFrame& f, std::vector<double>& physical) const;
+  /// As above into a caller's buffer of at least the message's signal count (no allocation);
+  /// a buffer too small is refused as unknown_signal.
+  DbcStatus decode(const CanFrame& f, std::span<double> physical) const;
 
  private:
   std::string source_;
