@@ -55,3 +55,22 @@ sim:
     time_limit_s: 0.0  # s, [0.0, 1000000.0]: trial time limit; 0 = three times the profile's time plus 60 s
     start_lateral_offset_m: 0.0  # m, [-50.0, 50.0]: start this far left of waypoint 1
     start_heading_error_rad: 0.0  # rad, [-3.2, 3.2]: start heading minus the first segment's
+  actuator_ecu:  # the emulated actuator ECU on the simulated CAN bus (protocol: config/atv.dbc)
+    command_timeout_s: 0.2  # s, [0.01, 5.0]: a steering/throttle/brake command older than this is stale
+    heartbeat_timeout_s: 0.2  # s, [0.01, 5.0]: longest gap between the computer's heartbeats
+    estop_timeout_s: 0.5  # s, [0.05, 10.0]: longest gap between e-stop receiver reports
+    feedback_period_s: 0.02  # s, [0.001, 1.0]: ActuatorFeedback and WheelSpeed period
+    fault_brake: 1.0  # fraction, [0.0, 1.0]: brake applied on a fault or DISABLE
+    hold_brake: 0.6  # fraction, [0.0, 1.0]: brake held in standby and PAUSE
+    steering_limit_rad: 0.6  # rad, [0.05, 1.0]: mechanical steering stop
+    steering_time_constant_s: 0.08  # s, [0.001, 2.0]: steering actuator time constant
+    steering_rate_max_radps: 1.2  # rad/s, [0.01, 20.0]: steering actuator speed limit
+    throttle_time_constant_s: 0.05  # s, [0.001, 2.0]: throttle servo time constant
+    throttle_rate_max_per_s: 4.0  # 1/s, [0.01, 100.0]: throttle servo speed limit, travel per second
+    brake_time_constant_s: 0.05  # s, [0.001, 2.0]: brake actuator time constant
+    brake_rate_max_per_s: 6.0  # 1/s, [0.01, 100.0]: brake actuator speed limit, force fraction per second
+
+can:  # the vehicle CAN bus; the wire format is config/atv.dbc
+  bus: slcan:/dev/ttyACM0@500000  # the vehicle's CAN bus: socketcan:IFACE or slcan:DEVICE@BITRATE
+  dbc: config/atv.dbc  # DBC file defining the ATV protocol, relative to the project
+  log_interface: can0  # interface name written in candump logs

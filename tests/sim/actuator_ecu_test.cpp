@@ -344,7 +344,7 @@ namespace sleipnir::sim {
 namespace {
 
 TEST(ActuatorEcuOptions, TheShippedConfigurationLoadsAndMatchesTheDefaults) {
-  const auto cfg = core::ConfigFile::load((testing::project_root() / "config/atv.yaml").string());
+  const auto cfg = core::ConfigFile::load((testing::project_root() / "config/sleipnir.yaml").string());
   const auto o = cfg.section<ActuatorEcuOptions>("sim.actuator_ecu");
   EXPECT_EQ(ActuatorEcuOptions::params().to_json(o), ActuatorEcuOptions::params().to_json(ActuatorEcuOptions{}));
   EXPECT_EQ(cfg.section<drivers::CanOptions>("can").bus, "slcan:/dev/ttyACM0@500000");

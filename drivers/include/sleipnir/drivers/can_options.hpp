@@ -1,5 +1,5 @@
 #pragma once
-// The CAN side of the configuration (config/atv.yaml, section `can`): which bus, which DBC.
+// The CAN side of the configuration (config/sleipnir.yaml, section `can`): which bus, which DBC.
 
 #include <string>
 
