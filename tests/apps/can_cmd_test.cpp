@@ -142,3 +142,30 @@ TEST(CanPlay, SendsALogOntoAnSlcanBusInOrderAndAtItsPace) {
 
 }  // namespace
 }  // namespace sleipnir
+
+namespace sleipnir {
+namespace {
+
+TEST(CanDrill, WritesThePictureTheLogAndASummary) {
+  testing::TempDir dir;
+  const auto r = testing::run_process(sleipnir_cmd() + " can drill --json --out " + dir.file("d") + " 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  ASSERT_EQ(j["events"].size(), 9u);
+  EXPECT_EQ(j["events"][0]["event"], "steering command stops");
+  EXPECT_NEAR(j["events"][0]["detect_s"].get<double>(), 0.181, 1e-6);
+  EXPECT_TRUE(std::filesystem::file_size(dir.file("d/drill.png")) > 10000);
+  // The drill's log decodes with no integrity failures except the one corrupt frame it injects.
+  const auto dec = testing::run_process(sleipnir_cmd() + " can decode " + dir.file("d/drill.log") + " 2>/dev/null");
+  ASSERT_EQ(dec.exit_code, 0);
+  int bad = 0, lines = 0;
+  for (const auto& l : json_lines(dec.output)) {
+    ++lines;
+    if (l.value("integrity", "ok") != "ok") ++bad;
+  }
+  EXPECT_EQ(bad, 1);
+  EXPECT_EQ(lines, j["frames"].get<int>());
+}
+
+}  // namespace
+}  // namespace sleipnir
