@@ -29,14 +29,18 @@ for p in "${packages[@]}"; do
   fi
 done
 
+# npm packages the tests compare against (candied, a second DBC reader), from their lock files
+"$(dirname "$0")/install-node-deps.sh"
+
 if [ "${#missing[@]}" -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
-else
-  echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
-  export DEBIAN_FRONTEND=noninteractive
-  $sudo apt-get update -qq
-  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  exit 0
 fi
 
-# npm packages the tests compare against (candied, a second DBC reader), from their lock files
+echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+
+# again, now that apt may have brought Node.js
 "$(dirname "$0")/install-node-deps.sh"

@@ -53,7 +53,6 @@ void ActuatorEcu::step(double now_s) {
 void ActuatorEcu::handle(const drivers::CanFrame& f, double now_s) {
   const drivers::AtvDecoded d = protocol_.decode(f);
   if (d.status == drivers::AtvStatus::unknown_message) return;
-  const std::size_t kind = d.message.index();
   // Only commands are checked; the ECU's own feedback and wheel speed are not for it.
   drivers::RollingCounterCheck* counter = nullptr;
   if (std::holds_alternative<drivers::SteeringCommand>(d.message)) counter = &steering_counter_;
@@ -62,7 +61,6 @@ void ActuatorEcu::handle(const drivers::CanFrame& f, double now_s) {
   if (std::holds_alternative<drivers::Heartbeat>(d.message)) counter = &heartbeat_counter_;
   const bool is_estop = std::holds_alternative<drivers::EstopStatus>(d.message);
   if (!counter && !is_estop) return;
-  (void)kind;
 
   if (d.status == drivers::AtvStatus::wrong_length || d.status == drivers::AtvStatus::bad_checksum) {
     if (!is_estop) faults_.checksum = true;
