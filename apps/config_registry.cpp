@@ -45,6 +45,8 @@ std::vector<core::ParamInfo> all_parameters() {
   append<navigation::HeadingSelectorOptions>(out, "vfh");
   append<sim::StereoCameraOptions>(out, "sim.camera");
   append<sim::WorldOptions>(out, "sim.world");
+  append<drivers::CanOptions>(out, "can");
+  append<sim::ActuatorEcuOptions>(out, "sim.actuator_ecu");
   return out;
 }
 
