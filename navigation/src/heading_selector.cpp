@@ -41,7 +41,9 @@ const char* to_string(SteeringMode m) {
 }
 
 HeadingSelector::HeadingSelector(HeadingSelectorOptions options)
-    : options_(std::move(options)), grid_(options_.grid), vfh_(options_.vfh), histogram_(options_.vfh.sectors) {}
+    : options_(std::move(options)), grid_(options_.grid), vfh_(options_.vfh), histogram_(options_.vfh.sectors) {
+  options_.planner.validate("vfh.planner");
+}
 
 void HeadingSelector::observe(const perception::DisparityImage& disparity, const perception::ContourMap& map,
                               const perception::CuttingSurfaceTables& tables, const Pose2D& pose) {
@@ -80,6 +82,20 @@ bool HeadingSelector::path_blocked(const Pose2D& pose) const {
     }
   }
   return false;
+}
+
+bool HeadingSelector::line_of_sight(const Pose2D& pose, const Eigen::Vector2d& target) const {
+  const Eigen::Vector2d p(pose.east_m, pose.north_m);
+  const double length = (target - p).norm();
+  const double clearance = options_.planner.clearance_m;
+  const auto cells = grid_.occupied_cells(p, length + clearance);
+  const int n = std::max(1, int(std::ceil(length / options_.grid.cell_m)));
+  for (int i = 0; i <= n; ++i) {
+    const Eigen::Vector2d q = p + (target - p) * (double(i) / n);
+    for (const auto& c : cells)
+      if ((q - c).squaredNorm() < clearance * clearance) return false;
+  }
+  return true;
 }
 
 SteeringDecision HeadingSelector::step(const Pose2D& pose, const CorridorView& corridor, double profile_speed_mps) {
@@ -121,7 +137,7 @@ SteeringDecision HeadingSelector::step(const Pose2D& pose, const CorridorView& c
     double offset = 0.0;
     path_heading(pose, offset);
     const double to_end = std::hypot(path_.back().east_m - p.x(), path_.back().north_m - p.y());
-    if (vfh_ok && deviation <= options_.vfh_return_deviation_rad) {
+    if (vfh_ok && deviation <= options_.vfh_return_deviation_rad && line_of_sight(pose, corridor.target_enu_m)) {
       notes += "way clear, back to VFH; ";
       mode_ = SteeringMode::kVfh;
     } else if (to_end < options_.planner.goal_tolerance_m) {

@@ -31,8 +31,19 @@ const core::ParamTable<OmplPlannerOptions>& OmplPlannerOptions::params() {
           .add("goal_tolerance_m", &O::goal_tolerance_m, "m", 0.1, 20.0, "a path ends within this distance of the goal")
           .add("clearance_m", &O::clearance_m, "m", 0.0, 10.0, "least distance from the path to an occupied cell")
           .add("raster_cell_m", &O::raster_cell_m, "m", 0.05, 2.0, "resolution of the validity raster")
+          .add("max_edge_m", &O::max_edge_m, "m", 0.5, 200.0,
+               "RRT*'s longest tree edge (long edges find a narrow gap sooner in a 100 ms budget)")
           .add("path_step_m", &O::path_step_m, "m", 0.05, 5.0, "spacing of the returned path's poses");
   return t;
+}
+
+void OmplPlannerOptions::validate(const std::string& source) const {
+  params().validate(*this, source);
+  if (planner == "bitstar" && state_space == "dubins") {
+    throw core::InputError(source, "planner",
+                           "bitstar with the dubins state space trips an assertion in OMPL 1.5 (Debian 12); "
+                           "use rrtstar, or bitstar with reeds_shepp");
+  }
 }
 
 const char* to_string(PlanStatus s) {
@@ -110,6 +121,10 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
                           const std::function<bool(const Eigen::Vector2d&)>& inside, const OmplPlannerOptions& o) {
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);  // status values, not console output
   LocalPlan plan;
+  if (o.planner == "bitstar" && o.state_space == "dubins") {
+    plan.reason = "bitstar with dubins is refused (see OmplPlannerOptions::validate)";
+    return plan;
+  }
   const ClearanceRaster raster = rasterise(start, obstacles, inside, o);
   const auto clear = [&](double x, double y) { return raster.at(x, y) >= float(o.clearance_m); };
   if (!clear(start.east_m, start.north_m)) {
@@ -150,9 +165,13 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
   ss.setGoal(std::make_shared<PointGoal>(si, goal.x(), goal.y(), o.goal_tolerance_m));
   ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
   if (o.planner == "bitstar") {
+    // BIT* on OMPL 1.5's Dubins space can trip that space's numerical assertion (an abort);
+    // validate() refuses the combination.
     ss.setPlanner(std::make_shared<og::BITstar>(si));
   } else {
-    ss.setPlanner(std::make_shared<og::RRTstar>(si));
+    auto rrt = std::make_shared<og::RRTstar>(si);
+    rrt->setRange(o.max_edge_m);
+    ss.setPlanner(rrt);
   }
   const ob::PlannerStatus status = ss.solve(o.time_budget_s);
   if (status != ob::PlannerStatus::EXACT_SOLUTION || !ss.haveExactSolutionPath()) {

@@ -15,6 +15,49 @@ ContourStatus check(const DisparityImage& img, const CuttingSurfaceTables& t) {
 }
 }  // namespace
 
+namespace {
+// The hot loop, specialised on the two surfaces' orientations (see CuttingSurfaceTable).
+template <bool kObstacleGreater, bool kOverheadGreater>
+int classify_rows(const DisparityImage& img, const CuttingSurfaceTables& tables, ContourMap& out) {
+  const int w = tables.width(), h = tables.height();
+  // __restrict: the byte stores of the class image must not be taken to alias the float rows.
+  float* __restrict weight = out.column_weight.data();
+  float* __restrict nearest = out.column_max_disparity_px.data();
+  int* __restrict nearest_row = out.column_max_row.data();
+  out.row_scratch.resize(std::size_t(w));
+  float* __restrict ob = out.row_scratch.data();
+  int cells = 0;
+  for (int v = 0; v < h; ++v) {
+    const float* __restrict d = img.disparity.ptr<float>(v);
+    const float* __restrict tob = tables.obstacle_surface().threshold_px.ptr<float>(v);
+    const float* __restrict tov = tables.overhead_surface().threshold_px.ptr<float>(v);
+    std::uint8_t* __restrict c = out.classes.ptr<std::uint8_t>(v);
+    // Pass 1, branch-free so that the compiler vectorises it: classes, the row's obstacle
+    // disparities (0 elsewhere) and the column sums.
+    for (int u = 0; u < w; ++u) {
+      const float dv = d[u];
+      // NaN fails every comparison, so unknown pixels fall through to kUnknown.
+      const int known = dv > 0.0f;
+      const int above_obstacle = known & int(kObstacleGreater ? dv > tob[u] : dv < tob[u]);
+      const int above_overhead = known & int(kOverheadGreater ? dv > tov[u] : dv < tov[u]);
+      c[u] = std::uint8_t(known + above_obstacle + above_overhead);
+      const float o = (above_obstacle & (above_overhead ^ 1)) ? dv : 0.0f;
+      ob[u] = o;
+      weight[u] += o;
+    }
+    // Pass 2: the nearest obstacle cell per column (rarely taken branch).
+    for (int u = 0; u < w; ++u) {
+      if (ob[u] > nearest[u]) {
+        nearest[u] = ob[u];
+        nearest_row[u] = v;
+      }
+      cells += ob[u] > 0.0f;
+    }
+  }
+  return cells;
+}
+}  // namespace
+
 ContourStatus classify_contours(const DisparityImage& img, const CuttingSurfaceTables& tables, ContourMap& out) {
   if (const auto s = check(img, tables); s != ContourStatus::kOk) return s;
   const int w = tables.width(), h = tables.height();
@@ -22,39 +65,10 @@ ContourStatus classify_contours(const DisparityImage& img, const CuttingSurfaceT
   out.column_weight.assign(std::size_t(w), 0.0f);
   out.column_max_disparity_px.assign(std::size_t(w), 0.0f);
   out.column_max_row.assign(std::size_t(w), -1);
-  out.obstacle_cells = 0;
   out.t_s = img.t_s;
-  float* weight = out.column_weight.data();
-  float* nearest = out.column_max_disparity_px.data();
-  int* nearest_row = out.column_max_row.data();
-  int cells = 0;
-  for (int v = 0; v < h; ++v) {
-    const float* d = img.disparity.ptr<float>(v);
-    const cv::Vec2f* ob = tables.obstacle_interval().ptr<cv::Vec2f>(v);
-    const cv::Vec2f* ov = tables.overhead_interval().ptr<cv::Vec2f>(v);
-    std::uint8_t* c = out.classes.ptr<std::uint8_t>(v);
-    for (int u = 0; u < w; ++u) {
-      const float dv = d[u];
-      // NaN fails every comparison, so unknown pixels fall through to kUnknown.
-      const bool known = dv > 0.0f;
-      const bool above_obstacle = dv > ob[u][0] && dv < ob[u][1];
-      const bool above_overhead = dv > ov[u][0] && dv < ov[u][1];
-      const bool obstacle = above_obstacle && !above_overhead;
-      c[u] = !known ? std::uint8_t(ContourClass::kUnknown)
-                    : above_overhead ? std::uint8_t(ContourClass::kOverhead)
-                                     : obstacle ? std::uint8_t(ContourClass::kObstacle)
-                                                : std::uint8_t(ContourClass::kGround);
-      if (obstacle) {
-        weight[u] += dv;
-        ++cells;
-        if (dv > nearest[u]) {
-          nearest[u] = dv;
-          nearest_row[u] = v;
-        }
-      }
-    }
-  }
-  out.obstacle_cells = cells;
+  const bool ob = tables.obstacle_surface().above_when_greater, ov = tables.overhead_surface().above_when_greater;
+  out.obstacle_cells = ob ? (ov ? classify_rows<true, true>(img, tables, out) : classify_rows<true, false>(img, tables, out))
+                          : (ov ? classify_rows<false, true>(img, tables, out) : classify_rows<false, false>(img, tables, out));
   return ContourStatus::kOk;
 }
 

@@ -64,8 +64,15 @@ CuttingSurfaceTables::CuttingSurfaceTables(const RectifiedStereo& geometry, cons
   const int w = geometry.width_px, h = geometry.height_px;
   const double fb = geometry.fx_px * geometry.baseline_m;
   const Eigen::Matrix3d rot = body_from_camera_rotation(mount);
-  obstacle_.create(h, w, CV_32FC2);
-  overhead_.create(h, w, CV_32FC2);
+  obstacle_.threshold_px.create(h, w, CV_32F);
+  overhead_.threshold_px.create(h, w, CV_32F);
+  obstacle_.above_when_greater = options.obstacle_height_m < mount.height_m;
+  overhead_.above_when_greater = options.overhead_clearance_m < mount.height_m;
+  // The interval's one finite end (see CuttingSurfaceTable); "never above" becomes 0 for d < t.
+  const auto threshold = [](const DisparityInterval& i, bool greater) {
+    if (greater) return i.lo;
+    return std::isinf(i.lo) ? 0.0f : i.hi;
+  };
   ray_xy_.create(h, w, CV_32FC2);
   range_.assign(std::size_t(std::max(0, options.range_band_count - 1)), cv::Mat());
   for (auto& m : range_) m.create(h, w, CV_32F);
@@ -74,8 +81,8 @@ CuttingSurfaceTables::CuttingSurfaceTables(const RectifiedStereo& geometry, cons
       const Eigen::Vector3d b = rot * camera_ray(geometry, u, v);
       const auto ob = above_plane_interval(b.z(), mount.height_m, options.obstacle_height_m, fb);
       const auto ov = above_plane_interval(b.z(), mount.height_m, options.overhead_clearance_m, fb);
-      obstacle_.at<cv::Vec2f>(v, u) = {ob.lo, ob.hi};
-      overhead_.at<cv::Vec2f>(v, u) = {ov.lo, ov.hi};
+      obstacle_.threshold_px.at<float>(v, u) = threshold(ob, obstacle_.above_when_greater);
+      overhead_.threshold_px.at<float>(v, u) = threshold(ov, overhead_.above_when_greater);
       ray_xy_.at<cv::Vec2f>(v, u) = {float(b.x()), float(b.y())};
       const double horizontal = std::hypot(b.x(), b.y());  // horizontal distance per unit depth
       for (std::size_t k = 0; k < range_.size(); ++k) {

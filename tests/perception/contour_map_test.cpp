@@ -41,8 +41,9 @@ TEST(CuttingSurface, TablesAgreeWithDirect3D) {
   std::uniform_int_distribution<int> uu(0, g.width_px - 1), vv(0, g.height_px - 1);
   std::uniform_real_distribution<double> dd(0.3, 80.0);
   CuttingSurfaceOptions opt;
+  // Mountings below, between and above the two surfaces (2.4 m: both planes below the camera).
   for (const CameraMount& m : {CameraMount{}, CameraMount{1.2, 0.1, 1.1, -0.05, 0.2, 0.03},
-                               CameraMount{0.5, -0.2, 2.2, 0.35, -0.1, -0.04}}) {
+                               CameraMount{0.5, -0.2, 2.4, 0.35, -0.1, -0.04}}) {
     const CuttingSurfaceTables t(g, m, opt);
     int checked = 0, obstacles = 0, overheads = 0;
     for (int i = 0; i < 20000; ++i) {
@@ -53,10 +54,12 @@ TEST(CuttingSurface, TablesAgreeWithDirect3D) {
       if (std::abs(height - opt.obstacle_height_m) < 1e-3 || std::abs(height - opt.overhead_clearance_m) < 1e-3) {
         continue;  // too close to a surface for float tables to be exact
       }
-      const auto ob = t.obstacle_interval().at<cv::Vec2f>(v, u);
-      const auto ov = t.overhead_interval().at<cv::Vec2f>(v, u);
-      EXPECT_EQ(d > ob[0] && d < ob[1], height > opt.obstacle_height_m) << u << "," << v << " d=" << d;
-      EXPECT_EQ(d > ov[0] && d < ov[1], height > opt.overhead_clearance_m) << u << "," << v << " d=" << d;
+      EXPECT_EQ(t.obstacle_surface().above(u, v, d), height > opt.obstacle_height_m) << u << "," << v << " d=" << d;
+      EXPECT_EQ(t.overhead_surface().above(u, v, d), height > opt.overhead_clearance_m) << u << "," << v << " d=" << d;
+      // The general interval form agrees with the one-threshold table.
+      const Eigen::Vector3d ray = body_from_camera_rotation(m) * g.point_m(u, v, 1.0) / g.depth_m(1.0);
+      const auto iv = above_plane_interval(ray.z(), m.height_m, opt.obstacle_height_m, g.fx_px * g.baseline_m);
+      EXPECT_EQ(iv.contains(d), height > opt.obstacle_height_m);
       obstacles += height > opt.obstacle_height_m && height < opt.overhead_clearance_m;
       overheads += height > opt.overhead_clearance_m;
       // Range band boundaries: horizontal distance from the camera.
@@ -90,7 +93,7 @@ TEST(CuttingSurface, RebuiltWhenMountingChanges) {
   EXPECT_FALSE(t.built_for(g2, m));
   // A different mounting gives different thresholds for the same pixel.
   const CuttingSurfaceTables t2(g, tilted, {});
-  EXPECT_NE(t.obstacle_interval().at<cv::Vec2f>(40, 32)[0], t2.obstacle_interval().at<cv::Vec2f>(40, 32)[0]);
+  EXPECT_NE(t.obstacle_surface().threshold_px.at<float>(40, 32), t2.obstacle_surface().threshold_px.at<float>(40, 32));
 }
 
 TEST(ContourMap, ClassifiesGroundCanAndOverhang) {

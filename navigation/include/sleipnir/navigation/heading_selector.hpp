@@ -31,10 +31,11 @@ struct HeadingSelectorOptions {
   VfhSpeedOptions speed;
   OmplPlannerOptions planner;
   double blocked_deviation_rad = 1.0;     // VFH's best direction farther than this from the target: blocked
-  double vfh_return_deviation_rad = 0.35; // back from the OMPL path to VFH when its direction is this close to the target
+  double vfh_return_deviation_rad = 0.35; // back from the OMPL path to VFH when its direction is this close to the
+                                          // target and the straight line to the target is clear
   double corridor_sample_m = 0.5;         // spacing of the corridor-boundary samples entered as obstacles
   double corridor_margin_m = 0.2;         // boundary samples are enlarged by the half-width plus this
-  double path_lookahead_m = 3.0;          // carrot distance along the OMPL path
+  double path_lookahead_m = 1.5;          // carrot distance along the OMPL path (short: cuts no corners)
   double path_max_offset_m = 2.5;         // replan when the vehicle is farther than this from the path
 
   static const core::ParamTable<HeadingSelectorOptions>& params();
@@ -82,6 +83,8 @@ class HeadingSelector {
 
  private:
   bool path_blocked(const Pose2D& pose) const;
+  /// No occupied cell within the planner's clearance of the straight line to the target.
+  bool line_of_sight(const Pose2D& pose, const Eigen::Vector2d& target) const;
   double path_heading(const Pose2D& pose, double& offset_m) const;
 
   HeadingSelectorOptions options_;

@@ -23,11 +23,14 @@ struct OmplPlannerOptions {
   double turning_radius_m = 3.0;       // the ATV's minimum turning radius
   double planning_radius_m = 16.0;     // half-side of the square window around the vehicle
   double goal_tolerance_m = 1.5;       // a path ends within this distance of the goal point
-  double clearance_m = 1.2;            // vehicle half-width + safety margin
+  double clearance_m = 0.9;            // vehicle half-width + a small margin (the hard constraint; VFH keeps the full safety margin)
   double raster_cell_m = 0.25;         // resolution of the validity raster
+  double max_edge_m = 20.0;            // RRT*'s range: its longest tree edge
   double path_step_m = 0.5;            // spacing of the returned path's poses
 
   static const core::ParamTable<OmplPlannerOptions>& params();
+  /// Throws core::InputError for bitstar with dubins (an OMPL 1.5 assertion aborts on it).
+  void validate(const std::string& source = "planner") const;
 };
 
 struct PathPose {

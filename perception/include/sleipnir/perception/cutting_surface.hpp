@@ -47,6 +47,19 @@ struct DisparityInterval {
 DisparityInterval above_plane_interval(double ray_up, double camera_height_m, double plane_height_m,
                                        double focal_baseline);
 
+/// One horizontal cutting surface projected into the range image: a disparity threshold per pixel.
+/// For a plane below the camera a pixel's point is above it iff d > threshold (the interval's upper
+/// end is always infinite); for a plane at or above the camera iff d < threshold (its lower end is
+/// always 0). One float per pixel keeps the hot loop's memory traffic low.
+struct CuttingSurfaceTable {
+  cv::Mat threshold_px;            // CV_32FC1
+  bool above_when_greater = true;  // the plane is below the camera
+  bool above(int u, int v, float d) const {
+    const float t = threshold_px.ptr<float>(v)[u];
+    return above_when_greater ? d > t : d < t;
+  }
+};
+
 /// The per-pixel tables for one rig and mounting.
 class CuttingSurfaceTables {
  public:
@@ -62,10 +75,10 @@ class CuttingSurfaceTables {
   int width() const { return geometry_.width_px; }
   int height() const { return geometry_.height_px; }
 
-  /// Obstacle surface: CV_32FC2 (lo, hi) per pixel: above obstacle_height_m iff lo < d < hi.
-  const cv::Mat& obstacle_interval() const { return obstacle_; }
-  /// Overhead surface: above overhead_clearance_m iff lo < d < hi.
-  const cv::Mat& overhead_interval() const { return overhead_; }
+  /// Obstacle surface: above obstacle_height_m.
+  const CuttingSurfaceTable& obstacle_surface() const { return obstacle_; }
+  /// Overhead surface: above overhead_clearance_m (passable underneath).
+  const CuttingSurfaceTable& overhead_surface() const { return overhead_; }
   /// Range band boundaries: CV_32FC1 per boundary k (k = 1 .. count-1 at k * range_band_m):
   /// the point is nearer than that range iff d > threshold.
   const std::vector<cv::Mat>& range_thresholds() const { return range_; }
@@ -82,7 +95,7 @@ class CuttingSurfaceTables {
   RectifiedStereo geometry_;
   CameraMount mount_;
   CuttingSurfaceOptions options_;
-  cv::Mat obstacle_, overhead_;
+  CuttingSurfaceTable obstacle_, overhead_;
   std::vector<cv::Mat> range_;
   cv::Mat ray_xy_;  // CV_32FC2 body-frame (x, y) of each pixel's ray per unit depth
   std::vector<double> column_azimuth_rad_;
