@@ -65,7 +65,16 @@ MipTexture::MipTexture(int size, double texel_m, int finest_cell, int coarsest_c
     }
     levels_.push_back(std::move(coarse));
   }
+  // Above the level where the coarsest octave has averaged out, the texture is its mean: stop there.
   top_lod_ = float(levels_.size() - 1);
+  for (std::size_t l = 1; l < levels_.size(); ++l) {
+    double v2 = 0.0;
+    for (float v : levels_[l]) v2 += double(v) * v;
+    if (std::sqrt(v2 / double(levels_[l].size())) < 0.02) {
+      top_lod_ = float(l);
+      break;
+    }
+  }
   log2_texel_m_ = fast_log2(float(texel_m));
 }
 

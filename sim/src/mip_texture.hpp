@@ -31,33 +31,35 @@ class MipTexture {
   }
 
   /// The texture at (x, y) metres, filtered over a square footprint whose log2 (metres) is
-  /// `log2_footprint_m`; 0 (the mean) beyond the top of the pyramid.
+  /// `log2_footprint_m`; 0 (the mean) beyond the level where it has averaged out (std < 2 %).
   [[gnu::always_inline]] float sample(double x_m, double y_m, float log2_footprint_m) const {
     const float lod = log2_footprint_m - log2_texel_m_;
     if (lod >= top_lod_) return 0.0f;
-    if (lod <= 0.0f) return bilinear(0, x_m * inv_texel_m_, y_m * inv_texel_m_);
+    // Texel coordinates in 16.16 fixed point: each level is a shift, floor is an arithmetic shift.
+    const auto u = std::int64_t(x_m * inv_texel_m_ * 65536.0), v = std::int64_t(y_m * inv_texel_m_ * 65536.0);
+    if (lod <= 0.0f) return bilinear(0, u, v);
     const int l0 = int(lod);
     const float f = lod - float(l0);
-    const double s0 = inv_texel_m_ / double(1 << l0);
-    const float a = bilinear(l0, x_m * s0, y_m * s0);
-    const float b = bilinear(l0 + 1, x_m * s0 * 0.5, y_m * s0 * 0.5);
+    const float a = bilinear(l0, u, v);
+    const float b = bilinear(l0 + 1, u, v);
     return a + f * (b - a);
   }
 
  private:
-  [[gnu::always_inline]] float bilinear(int level, double u, double v) const {
+  [[gnu::always_inline]] float bilinear(int level, std::int64_t u_fixed, std::int64_t v_fixed) const {
     const int size = size0_ >> level;
     const std::int64_t mask = size - 1;
-    std::int64_t iu = std::int64_t(u), iv = std::int64_t(v);  // truncation; fixed up to floor below
-    iu -= (double(iu) > u) ? 1 : 0;
-    iv -= (double(iv) > v) ? 1 : 0;
-    const float wu = float(u - double(iu)), wv = float(v - double(iv));
+    const std::int64_t u = u_fixed >> level, v = v_fixed >> level;
+    constexpr float kFraction = 1.0f / 65536.0f;
+    const float wu = float(u & 0xFFFF) * kFraction, wv = float(v & 0xFFFF) * kFraction;
     // Wrap with a mask: the tile is periodic (two's complement keeps negatives right).
-    const int u0 = int(iu & mask), v0 = int(iv & mask);
+    const int u0 = int((u >> 16) & mask), v0 = int((v >> 16) & mask);
     const int u1 = int((u0 + 1) & mask), v1 = int((v0 + 1) & mask);
     const float* p = levels_[level].data();
-    const float t0 = p[v0 * size + u0] + wu * (p[v0 * size + u1] - p[v0 * size + u0]);
-    const float t1 = p[v1 * size + u0] + wu * (p[v1 * size + u1] - p[v1 * size + u0]);
+    const float* r0 = p + v0 * size;
+    const float* r1 = p + v1 * size;
+    const float t0 = r0[u0] + wu * (r0[u1] - r0[u0]);
+    const float t1 = r1[u0] + wu * (r1[u1] - r1[u0]);
     return t0 + wv * (t1 - t0);
   }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <numbers>
 
 #include "mip_texture.hpp"
@@ -79,6 +81,36 @@ struct Undulation {
     return {0.6 * k * std::cos(a) * std::sin(b) + 0.6 * gc, 0.6 * 0.8 * k * std::sin(a) * std::cos(b) + 0.8 * gc};
   }
 };
+
+// The ground's texture in three bands: grit (4 mm - 6 cm), dirt patches (4 cm - 10 m) and large
+// patches (1 m - 64 m). Generating them is most of a World's construction, so worlds with the same
+// seed share them.
+struct GroundTextures {
+  detail::MipTexture detail, medium, large;
+};
+
+std::shared_ptr<const GroundTextures> ground_textures_uncached(std::uint64_t seed) {
+  auto t = std::make_shared<GroundTextures>();
+  t->detail = detail::MipTexture(256, 0.004, 1, 16, 0.3, seed * 3 + 1);
+  t->medium = detail::MipTexture(1024, 0.02, 2, 512, 0.45, seed * 3 + 2);
+  t->large = detail::MipTexture(256, 0.5, 2, 128, 0.5, seed * 3 + 3);
+  return t;
+}
+
+std::shared_ptr<const GroundTextures> ground_textures(std::uint64_t seed) {
+  static std::mutex mutex;
+  static std::map<std::uint64_t, std::shared_ptr<const GroundTextures>> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto& slot = cache[seed];
+  if (!slot) {
+    if (cache.size() > 8) {  // a handful of seeds at a time is plenty
+      cache.clear();
+      return ground_textures_uncached(seed);
+    }
+    slot = ground_textures_uncached(seed);
+  }
+  return slot;
+}
 
 struct ShadowMap {
   double e0 = 0, n0 = 0, inv_cell = 1;
@@ -198,7 +230,8 @@ struct World::Impl {
   Eigen::Vector3d plane_normal{0, 0, 1};
   std::vector<std::vector<int>> shadow_casters;  // per obstacle: the obstacles whose shadow may fall on it
   Undulation undulation;
-  detail::MipTexture detail_tex, medium_tex, large_tex;
+  std::shared_ptr<const GroundTextures> tex;
+  double shade_e0 = 0, shade_e1 = -1, shade_n0 = 0, shade_n1 = -1;  // union of the shadow maps
   std::vector<ShadowMap> shadows;
 
   double height(double x, double y) const {
@@ -393,6 +426,7 @@ struct World::Impl {
 
   float sunlight_on_ground(double e, double n) const {
     float lit = 1.0f;
+    if (e < shade_e0 || e > shade_e1 || n < shade_n0 || n > shade_n1) return lit;
     for (const auto& m : shadows) {
       if (m.contains(e, n)) lit *= m.sample(e, n);
     }
@@ -423,6 +457,11 @@ struct World::Impl {
       m.w = int(std::ceil((e1 - e0) / cell)) + 2;
       m.h = int(std::ceil((n1 - n0) / cell)) + 2;
       m.lit.assign(std::size_t(m.w) * m.h, 1.0f);
+      const bool first = shade_e1 < shade_e0;
+      shade_e0 = first ? e0 : std::min(shade_e0, e0);
+      shade_n0 = first ? n0 : std::min(shade_n0, n0);
+      shade_e1 = first ? e0 + m.w * cell : std::max(shade_e1, e0 + m.w * cell);
+      shade_n1 = first ? n0 + m.h * cell : std::max(shade_n1, n0 + m.h * cell);
       Hit h;
       for (int y = 0; y < m.h; ++y) {
         for (int x = 0; x < m.w; ++x) {
@@ -473,9 +512,7 @@ World::World(WorldOptions options, std::vector<Obstacle> obstacles) : impl_(std:
   }
   const auto seed = std::uint64_t(options.terrain.texture_seed);
   // Three bands: grit (4 mm - 25 cm), dirt patches (4 cm - 10 m), large patches (1 m - 64 m).
-  m.detail_tex = detail::MipTexture(256, 0.004, 1, 64, 0.3, seed * 3 + 1);
-  m.medium_tex = detail::MipTexture(1024, 0.02, 2, 512, 0.45, seed * 3 + 2);
-  m.large_tex = detail::MipTexture(256, 0.5, 2, 128, 0.5, seed * 3 + 3);
+  m.tex = ground_textures(seed);
   m.build_shadow_maps();
   // Which obstacles may shade which: a caster's shadow region overlaps the receiver's footprint.
   // A can shades itself (the lid overhangs the body); the other solids are convex.
@@ -588,9 +625,9 @@ RaySample World::trace(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doubl
     const float lf = detail::MipTexture::fast_log2(float(fp));
     // Each band in its own rotated frame, so that no lattice direction lines up with the view.
     const double x = p.x(), y = p.y();
-    const float tex = 0.55f * m.detail_tex.sample(0.80 * x - 0.60 * y, 0.60 * x + 0.80 * y, lf) +
-                      0.65f * m.medium_tex.sample(0.96 * x + 0.28 * y, -0.28 * x + 0.96 * y, lf) +
-                      0.5f * m.large_tex.sample(0.5 * x - 0.866 * y, 0.866 * x + 0.5 * y, lf);
+    const float tex = 0.55f * m.tex->detail.sample(0.80 * x - 0.60 * y, 0.60 * x + 0.80 * y, lf) +
+                      0.65f * m.tex->medium.sample(0.96 * x + 0.28 * y, -0.28 * x + 0.96 * y, lf) +
+                      0.5f * m.tex->large.sample(0.5 * x - 0.866 * y, 0.866 * x + 0.5 * y, lf);
     const float c = float(m.opt.terrain.texture_contrast);
     albedo = m.opt.terrain.albedo * double(std::exp(c * tex - 0.5f * c * c));
     lit = m.sunlight_on_ground(p.x(), p.y());
@@ -600,7 +637,7 @@ RaySample World::trace(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doubl
     const double cos_inc = std::max(std::abs(n.dot(d)) * inv_len, 0.05);
     const double fp = t_best * footprint_per_t / (filter == TextureFilter::kAlongView ? cos_inc : std::sqrt(cos_inc));
     const float lf = detail::MipTexture::fast_log2(float(fp));
-    albedo = hit.albedo * double(std::exp(0.3f * m.medium_tex.sample(hit.u_m, hit.v_m, lf) - 0.045f));
+    albedo = hit.albedo * double(std::exp(0.3f * m.tex->medium.sample(hit.u_m, hit.v_m, lf) - 0.045f));
     lit = 1.0;
     if (n.dot(m.sun) > 0.0) {
       const Eigen::Vector3d q = p + 1e-4 * n;
