@@ -25,8 +25,8 @@ struct RenderArgs {
 };
 
 // Two cans as in the paper's Table 2 photographs, with a rock, a box and a post beside the way.
-sim::World default_world() {
-  return sim::World({}, {sim::trash_can(7.5, 0.9), sim::trash_can(16.5, -1.6), sim::rock(5.5, -2.2),
+sim::World default_world(const sim::WorldOptions& options) {
+  return sim::World(options, {sim::trash_can(7.5, 0.9), sim::trash_can(16.5, -1.6), sim::rock(5.5, -2.2),
                          sim::box(11.0, 3.2, 0.8, 0.6, 0.6, 0.4), sim::post(22.0, 2.5)});
 }
 
@@ -35,10 +35,12 @@ void write_png(const std::filesystem::path& p, const cv::Mat& m) {
 }
 
 void run(const RenderArgs& a) {
-  sim::StereoCameraOptions cam;
-  if (!a.config.empty()) cam = core::ConfigFile::load(a.config).section<sim::StereoCameraOptions>("sim.camera");
+  const core::ConfigFile config = a.config.empty() ? core::ConfigFile() : core::ConfigFile::load(a.config);
+  sim::StereoCameraOptions cam = config.section<sim::StereoCameraOptions>("sim.camera");
   if (!a.layout.empty()) cam.layout = a.layout;
-  const sim::World world = a.scene.empty() ? default_world() : sim::load_world(a.scene);
+  // A scene file brings its own world options; without one, the configuration's sim.world applies.
+  const sim::World world =
+      a.scene.empty() ? default_world(config.section<sim::WorldOptions>("sim.world")) : sim::load_world(a.scene);
   const sim::StereoRenderer renderer(cam);
   sim::VehiclePose pose;
   pose.east_m = a.east_m;
@@ -101,7 +103,8 @@ void register_render(CLI::App& app) {
   static RenderArgs args;
   cmd->add_option("--scene", args.scene, "scene YAML (world options and obstacles); default: two cans, a rock, a box, a post")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--config", args.config, "configuration YAML with a sim.camera section")->check(CLI::ExistingFile);
+  cmd->add_option("--config", args.config, "configuration YAML with sim.camera (and sim.world without --scene)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--east", args.east_m, "vehicle body origin, ENU east (m)");
   cmd->add_option("--north", args.north_m, "vehicle body origin, ENU north (m)");
   cmd->add_option("--yaw", args.yaw_rad, "vehicle heading, CCW from east (rad)");

@@ -55,12 +55,13 @@ bool hit_cylinder(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double cx,
     n_out = {(px + t_enter * d.x()) / r, (py + t_enter * d.y()) / r, 0.0};
     return true;
   }
-  // Through the top cap, coming down from above.
-  if (d.z() < 0.0 && o.z() > z1) {
-    const double tc = (z1 - o.z()) / d.z();
+  // Through the top cap coming down, or the bottom cap going up (a shadow ray under a can's lid).
+  const bool down = d.z() < 0.0 && o.z() > z1, up = d.z() > 0.0 && o.z() < z0;
+  if (down || up) {
+    const double tc = ((down ? z1 : z0) - o.z()) / d.z();
     if (tc >= std::max(t_enter, 0.0) && tc <= t_exit && tc < t_max) {
       t_out = tc;
-      n_out = {0.0, 0.0, 1.0};
+      n_out = {0.0, 0.0, down ? 1.0 : -1.0};
       return true;
     }
   }

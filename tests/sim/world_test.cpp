@@ -139,3 +139,18 @@ TEST(World, SceneFileErrorsNameTheFileLineAndKey) {
 
 }  // namespace
 }  // namespace sleipnir::sim
+
+namespace sleipnir::sim {
+namespace {
+
+TEST(World, ShippedConfigDocumentsTheDefaults) {
+  // config/sim_render.yaml states every default; it must not drift from the code.
+  const auto config = core::ConfigFile::load(std::string(SLEIPNIR_SOURCE_DIR) + "/config/sim_render.yaml");
+  const auto cam = config.section<StereoCameraOptions>("sim.camera");
+  const auto world = config.section<WorldOptions>("sim.world");
+  EXPECT_EQ(StereoCameraOptions::params().to_json(cam), StereoCameraOptions::params().to_json(StereoCameraOptions{}));
+  EXPECT_EQ(WorldOptions::params().to_json(world), WorldOptions::params().to_json(WorldOptions{}));
+}
+
+}  // namespace
+}  // namespace sleipnir::sim
