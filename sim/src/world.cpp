@@ -30,6 +30,14 @@ struct Hit {
   double u_m = 0.0, v_m = 0.0;  // surface coordinates for the texture
 };
 
+// log2 of the texture footprint (m) of a pixel whose across-view size is `across_m`, on a surface
+// seen at cosine `cos_inc`: the long axis is across / cos, the geometric mean across / sqrt(cos).
+inline float log2_footprint(double across_m, double cos_inc, TextureFilter filter) {
+  const float l_across = detail::MipTexture::fast_log2(float(across_m));
+  const float l_cos = detail::MipTexture::fast_log2(float(cos_inc));
+  return filter == TextureFilter::kAlongView ? l_across - l_cos : l_across - 0.5f * l_cos;
+}
+
 // Entry of the ray into the vertical cylinder |xy - c| <= r, z in [z0, z1] (side or top cap).
 bool hit_cylinder(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double cx, double cy, double r, double z0,
                   double z1, double t_max, double& t_out, Eigen::Vector3d& n_out) {
@@ -622,8 +630,7 @@ RaySample World::trace(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doubl
     n = m.normal(p.x(), p.y());
     const double cos_inc = std::max(std::abs(n.dot(d)) * inv_len, 0.02);
     // The footprint's long axis runs along the view; see TextureFilter.
-    const double fp = t_best * footprint_per_t / (filter == TextureFilter::kAlongView ? cos_inc : std::sqrt(cos_inc));
-    const float lf = detail::MipTexture::fast_log2(float(fp));
+    const float lf = log2_footprint(t_best * footprint_per_t, cos_inc, filter);
     // Each band in its own rotated frame, so that no lattice direction lines up with the view.
     const double x = p.x(), y = p.y();
     const float tex = 0.55f * m.tex->detail.sample(0.80 * x - 0.60 * y, 0.60 * x + 0.80 * y, lf) +
@@ -636,8 +643,7 @@ RaySample World::trace(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doubl
   } else {
     n = hit.normal;
     const double cos_inc = std::max(std::abs(n.dot(d)) * inv_len, 0.05);
-    const double fp = t_best * footprint_per_t / (filter == TextureFilter::kAlongView ? cos_inc : std::sqrt(cos_inc));
-    const float lf = detail::MipTexture::fast_log2(float(fp));
+    const float lf = log2_footprint(t_best * footprint_per_t, cos_inc, filter);
     albedo = hit.albedo * double(std::exp(0.3f * m.tex->medium.sample(hit.u_m, hit.v_m, lf) - 0.045f));
     lit = 1.0;
     if (n.dot(m.sun) > 0.0) {

@@ -1,6 +1,7 @@
 #include "sleipnir/sim/stereo_renderer.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -280,6 +281,28 @@ TEST(StereoRenderer, RejectsBadOptions) {
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("focal_px"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace sleipnir::sim
+
+namespace sleipnir::sim {
+namespace {
+
+TEST(StereoRenderer, NonFinitePoseRendersNothingAndDoesNotThrow) {
+  const World world({}, {trash_can(5.0, 0.0)});
+  const StereoRenderer r(small_camera("mirror_box"));
+  const StereoFrame f = r.render(world, at(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0));
+  EXPECT_TRUE(f.boxes.empty());
+  EXPECT_EQ(cv::countNonZero(f.truth.disparity == f.truth.disparity), 0);  // all NaN
+  EXPECT_EQ(f.frame.rows, 256);
+}
+
+TEST(StereoRenderer, CameraInsideAnObstacleOrBelowGroundDoesNotCrash) {
+  const World world({}, {box(0.0, 0.0, 4.0, 4.0, 3.0)});
+  const StereoRenderer r(small_camera("pair"));
+  const StereoFrame f = r.render(world, at(0.0, 0.0, 0.0));
+  EXPECT_EQ(f.left.rows, 120);
 }
 
 }  // namespace

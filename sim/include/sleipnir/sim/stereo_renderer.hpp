@@ -87,7 +87,8 @@ class StereoRenderer {
   perception::RectifiedStereo geometry() const;
 
   /// Renders the world from `pose` (height, pitch, roll from World::settle when `settle` is true).
-  /// `frame_index` selects the noise; `t_s` stamps the disparity image. Never throws.
+  /// `frame_index` selects the noise; `t_s` stamps the disparity image. Never throws: a non-finite
+  /// pose renders as sky (all-NaN disparity, no boxes).
   StereoFrame render(const World& world, const VehiclePose& pose, double t_s = 0.0, std::uint64_t frame_index = 0,
                      bool settle = true) const;
 
