@@ -458,7 +458,7 @@ struct World::Impl {
       const double pad = ob.radius_m + 0.05;
       const double e0 = std::min(c.x(), far.x()) - pad, e1 = std::max(c.x(), far.x()) + pad;
       const double n0 = std::min(c.y(), far.y()) - pad, n1 = std::max(c.y(), far.y()) + pad;
-      const double cell = std::max({0.02, (e1 - e0) / 1500.0, (n1 - n0) / 1500.0});
+      const double cell = std::max({0.02, (e1 - e0) / 800.0, (n1 - n0) / 800.0});  // bounded work for a low sun
       ShadowMap& m = shadows[i];
       m.e0 = e0;
       m.n0 = n0;
