@@ -21,7 +21,8 @@ RouteFollower::RouteFollower(const navigation::Corridor& corridor, const navigat
                              RouteFollowerOptions o)
     : corridor_(corridor), profile_(profile), o_(o), speed_(o.speed) {}
 
-ActuatorCommand RouteFollower::update(double t_s, const navigation::Localization& localization) {
+ActuatorCommand RouteFollower::update(double t_s, const navigation::Localization& localization,
+                                      const Guidance* guidance) {
   const double dt = last_t_s_ < 0.0 ? 0.0 : std::max(0.0, t_s - last_t_s_);
   last_t_s_ = t_s;
   ActuatorCommand cmd;
@@ -52,10 +53,18 @@ ActuatorCommand RouteFollower::update(double t_s, const navigation::Localization
     const double yaw = corridor_.heading_at_station_rad(corridor_.length_m());
     goal += (goal_station - corridor_.length_m()) * Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
   }
+  if (guidance) {
+    const double l = lookahead_m(o_.pursuit, v);
+    goal = Eigen::Vector2d(pose->east_m, pose->north_m) +
+           l * Eigen::Vector2d(std::cos(guidance->heading_rad), std::sin(guidance->heading_rad));
+  }
   cmd.steering_angle_rad = pursue(o_.pursuit, *pose, goal);
 
   const double preview = std::max(o_.speed_preview_min_m, o_.speed_preview_s * v);
   status_.target_speed_mps = status_.finished ? 0.0 : profile_.speed_at(q.station_m + preview);
+  if (guidance) {
+    status_.target_speed_mps = guidance->stop ? 0.0 : std::min(status_.target_speed_mps, guidance->speed_mps);
+  }
   const auto lon = speed_.update(status_.target_speed_mps, v, dt);
   cmd.throttle = lon.throttle;
   cmd.brake = lon.brake;

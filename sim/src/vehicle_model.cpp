@@ -36,6 +36,17 @@ void VehicleModel::step(const control::ActuatorCommand& cmd, double dt) {
   x_.steering_angle_rad += std::clamp(steer_target - x_.steering_angle_rad, -max_step, max_step);
   x_.throttle = lag(x_.throttle, std::clamp(cmd.throttle, 0.0, 1.0), o_.throttle_time_constant_s, dt);
   x_.brake = lag(x_.brake, std::clamp(cmd.brake, 0.0, 1.0), o_.brake_time_constant_s, dt);
+  integrate(dt);
+}
+
+void VehicleModel::step_applied(double steering_angle_rad, double throttle, double brake, double dt) {
+  x_.steering_angle_rad = std::clamp(steering_angle_rad, -o_.max_steering_angle_rad, o_.max_steering_angle_rad);
+  x_.throttle = std::clamp(throttle, 0.0, 1.0);
+  x_.brake = std::clamp(brake, 0.0, 1.0);
+  integrate(dt);
+}
+
+void VehicleModel::integrate(double dt) {
 
   const double v = x_.speed_mps;
   const double drive = x_.throttle * o_.max_drive_accel_mps2 * std::max(0.0, 1.0 - v / o_.top_speed_mps);

@@ -37,12 +37,23 @@ struct RouteFollowerStatus {
   bool has_pose = false;
 };
 
+/// What obstacle avoidance asks of the follower this cycle (navigation::HeadingSelector's decision):
+/// a heading to hold instead of the centerline, and a cap on the speed; or a controlled stop.
+struct Guidance {
+  double heading_rad = 0.0;  // ENU yaw to steer along
+  double speed_mps = 0.0;    // at most this fast
+  bool stop = false;
+};
+
 class RouteFollower {
  public:
   RouteFollower(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile, RouteFollowerOptions o = {});
 
-  /// One control cycle at time t_s. Without a pose the vehicle brakes to a stop.
-  ActuatorCommand update(double t_s, const navigation::Localization& localization);
+  /// One control cycle at time t_s. Without a pose the vehicle brakes to a stop. With `guidance`,
+  /// pure pursuit aims one lookahead along its heading and the speed is the lower of the profile's
+  /// and its cap; `guidance.stop` brakes to a controlled stop at the speed loop's deceleration.
+  ActuatorCommand update(double t_s, const navigation::Localization& localization,
+                         const Guidance* guidance = nullptr);
 
   const RouteFollowerStatus& status() const { return status_; }
   const RouteFollowerOptions& options() const { return o_; }

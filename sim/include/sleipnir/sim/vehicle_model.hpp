@@ -39,6 +39,8 @@ class VehicleModel {
 
   /// Advances dt seconds with `command` held (commanded values pass through the actuator dynamics).
   void step(const control::ActuatorCommand& command, double dt_s);
+  /// Advances dt seconds with the actuators at the given positions (an emulated ECU moved them).
+  void step_applied(double steering_angle_rad, double throttle, double brake, double dt_s);
 
   const VehicleState& state() const { return x_; }
   void set_state(const VehicleState& s) { x_ = s; }
@@ -48,6 +50,7 @@ class VehicleModel {
   }
 
  private:
+  void integrate(double dt_s);
   VehicleModelOptions o_;
   VehicleState x_;
 };

@@ -1,0 +1,124 @@
+#pragma once
+// The stack on the vehicle, one object: the GPS receiver on its byte stream and the localization
+// filter, the ATV's CAN protocol (commands out with counters and checksums, feedback and wheel
+// speed in as odometry, the e-stop state), stereo perception into the contour map, obstacle
+// avoidance fused with the corridor (VFH+, OMPL when blocked), and the route follower. It sees
+// only bytes, frames and images and the clock it is given, so the vehicle, the simulator and
+// replay run exactly this code (DESIGN.md: the boundary to a world is its wire formats).
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "sleipnir/control/route_follower.hpp"
+#include "sleipnir/core/clock.hpp"
+#include "sleipnir/drivers/atv_protocol.hpp"
+#include "sleipnir/drivers/byte_stream.hpp"
+#include "sleipnir/drivers/can_bus.hpp"
+#include "sleipnir/drivers/gps_receiver.hpp"
+#include "sleipnir/navigation/gps_localization.hpp"
+#include "sleipnir/navigation/heading_selector.hpp"
+#include "sleipnir/perception/contour_map.hpp"
+#include "sleipnir/perception/cutting_surface.hpp"
+#include "sleipnir/perception/dense_stereo.hpp"
+#include "sleipnir/perception/sparse_stereo.hpp"
+
+namespace sleipnir::control {
+
+struct AutopilotOptions {
+  std::string perception = "dense";           // dense | sparse | none (no camera: the corridor only)
+  double heading_unknown_speed_mps = 1.5;     // crawl straight ahead until the GPS track gives a heading
+  double corridor_lookahead_m = 8.0;          // the corridor's target point: this far ahead along the route
+  RouteFollowerOptions follower;
+  navigation::HeadingSelectorOptions avoidance;
+  navigation::GpsLocalizationOptions localization;
+  perception::CuttingSurfaceOptions contour;
+  perception::DenseStereoOptions dense;
+  perception::SparseStereoOptions sparse;
+
+  static const core::ParamTable<AutopilotOptions>& params();
+};
+
+/// The stereo rig as perception sees it. For the mirror box the pair arrives transposed (rows are
+/// the vertical epipolar lines); `transposed` says so, and the contour map then works in the
+/// upright upper view, where the mount is described.
+struct CameraRig {
+  perception::RectifiedStereo geometry;  // of the pair as it arrives
+  perception::CameraMount mount;
+  bool transposed = false;
+};
+
+/// What the autopilot knows after a cycle, for logs, the supervisor and pictures.
+struct AutopilotStatus {
+  std::optional<navigation::Pose2D> pose;
+  navigation::LocalizationStatus localization;
+  RouteFollowerStatus follower;
+  std::optional<navigation::SteeringDecision> decision;  // empty without perception
+  drivers::EstopState estop = drivers::EstopState::pause;
+  std::optional<drivers::ActuatorFeedback> feedback;
+  double wheel_speed_mps = 0.0;
+  std::uint64_t gps_fixes = 0, can_frames_in = 0, can_frames_out = 0, can_errors = 0;
+  bool heading_known = false;
+};
+
+class Autopilot {
+ public:
+  /// Everything passed by reference must outlive the autopilot. `origin` is the route's first
+  /// waypoint (the ENU frame of the corridor).
+  Autopilot(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
+            const drivers::AtvProtocol& protocol, drivers::CanBus& can, drivers::ByteStream& gps,
+            const core::Clock& clock, const CameraRig& rig, AutopilotOptions options = {});
+  ~Autopilot();
+
+  /// A rectified stereo pair captured at t_s: matched, classified into the contour map and entered
+  /// into the obstacle grid at the pose of that time.
+  void on_stereo_pair(const cv::Mat& left, const cv::Mat& right, double t_s);
+  /// A disparity image of the upright reference view (replay, tests), captured at its t_s.
+  void on_disparity(const perception::DisparityImage& disparity);
+
+  /// One control cycle at the clock's time: reads GPS and CAN, decides, sends the commands.
+  ActuatorCommand step();
+
+  const AutopilotStatus& status() const { return status_; }
+  const navigation::GpsLocalization& localization() const { return localization_; }
+  const navigation::HeadingSelector& avoidance() const { return avoidance_; }
+  /// The last frame's upright disparity image and contour map (for pictures).
+  const perception::DisparityImage& last_disparity() const { return last_disparity_; }
+  const perception::ContourMap& last_contour() const { return contour_; }
+  const perception::CuttingSurfaceTables& contour_tables() const { return tables_; }
+  const AutopilotOptions& options() const { return options_; }
+
+ private:
+  void read_gps(double now_s);
+  void read_can(double now_s);
+  void send_commands(const ActuatorCommand& cmd);
+
+  const navigation::Corridor& corridor_;
+  const navigation::SpeedProfile& profile_;
+  const drivers::AtvProtocol& protocol_;
+  drivers::CanBus& can_;
+  const core::Clock& clock_;
+  CameraRig rig_;
+  AutopilotOptions options_;
+
+  drivers::GpsReceiver gps_;
+  navigation::GpsLocalization localization_;
+  RouteFollower follower_;
+  navigation::HeadingSelector avoidance_;
+  drivers::AtvCommandEncoder encoder_;
+  perception::CuttingSurfaceTables tables_;
+  std::unique_ptr<perception::DenseStereoMatcher> dense_;
+  std::unique_ptr<perception::SparseStereo> sparse_;
+  perception::DisparityImage last_disparity_;
+  perception::ContourMap contour_;
+  bool have_frame_ = false;
+  std::vector<drivers::ReceivedFix> fixes_;
+  AutopilotStatus status_;
+};
+
+/// The upright view of a transposed disparity image (the mirror box's), with its geometry.
+perception::DisparityImage untranspose(const perception::DisparityImage& transposed);
+
+}  // namespace sleipnir::control

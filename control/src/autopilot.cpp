@@ -1,0 +1,187 @@
+#include "sleipnir/control/autopilot.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sleipnir/core/units.hpp"
+
+namespace sleipnir::control {
+
+const core::ParamTable<AutopilotOptions>& AutopilotOptions::params() {
+  using O = AutopilotOptions;
+  static const auto t = core::ParamTable<O>()
+      .add("perception", &O::perception, "stereo matcher of the obstacle pipeline", {"dense", "sparse", "none"})
+      .add("heading_unknown_speed_mps", &O::heading_unknown_speed_mps, "m/s", 0.3, 5.0,
+           "crawl speed, straight ahead, until the GPS track gives a heading")
+      .add("corridor_lookahead_m", &O::corridor_lookahead_m, "m", 1.0, 50.0,
+           "the avoidance target: the centerline this far ahead of the vehicle's station")
+      .nest("follower", &O::follower)
+      .nest("avoidance", &O::avoidance)
+      .nest("localization", &O::localization)
+      .nest("contour", &O::contour)
+      .nest("dense", &O::dense)
+      .nest("sparse", &O::sparse);
+  return t;
+}
+
+perception::DisparityImage untranspose(const perception::DisparityImage& t) {
+  perception::DisparityImage up;
+  cv::transpose(t.disparity, up.disparity);
+  if (!t.confidence.empty()) cv::transpose(t.confidence, up.confidence);
+  up.geometry = t.geometry;
+  std::swap(up.geometry.width_px, up.geometry.height_px);
+  std::swap(up.geometry.fx_px, up.geometry.fy_px);
+  std::swap(up.geometry.cx_px, up.geometry.cy_px);
+  up.t_s = t.t_s;
+  return up;
+}
+
+namespace {
+perception::RectifiedStereo upright(const CameraRig& rig) {
+  perception::RectifiedStereo g = rig.geometry;
+  if (rig.transposed) {
+    std::swap(g.width_px, g.height_px);
+    std::swap(g.fx_px, g.fy_px);
+    std::swap(g.cx_px, g.cy_px);
+  }
+  return g;
+}
+}  // namespace
+
+Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
+                     const drivers::AtvProtocol& protocol, drivers::CanBus& can, drivers::ByteStream& gps,
+                     const core::Clock& clock, const CameraRig& rig, AutopilotOptions options)
+    : corridor_(corridor),
+      profile_(profile),
+      protocol_(protocol),
+      can_(can),
+      clock_(clock),
+      rig_(rig),
+      options_(std::move(options)),
+      gps_(gps, clock),
+      localization_(corridor.to_geodetic(Eigen::Vector2d::Zero()), options_.localization),
+      follower_(corridor, profile, options_.follower),
+      avoidance_(options_.avoidance),
+      encoder_(protocol) {
+  if (options_.perception != "none") {
+    tables_ = perception::CuttingSurfaceTables(upright(rig_), rig_.mount, options_.contour);
+  }
+  if (options_.perception == "dense") dense_ = std::make_unique<perception::DenseStereoMatcher>(options_.dense);
+  if (options_.perception == "sparse") sparse_ = std::make_unique<perception::SparseStereo>(options_.sparse);
+}
+
+Autopilot::~Autopilot() = default;
+
+void Autopilot::on_stereo_pair(const cv::Mat& left, const cv::Mat& right, double t_s) {
+  perception::DisparityImage d;
+  if (dense_) {
+    dense_->compute(left, right, rig_.geometry, d);
+  } else if (sparse_) {
+    const auto r = sparse_->compute(left, right, rig_.geometry);
+    d = sparse_->rasterize(r, left.cols, left.rows, t_s);
+    d.geometry = rig_.geometry;
+  } else {
+    return;
+  }
+  d.t_s = t_s;
+  on_disparity(rig_.transposed ? untranspose(d) : d);
+}
+
+void Autopilot::on_disparity(const perception::DisparityImage& disparity) {
+  if (options_.perception == "none") return;
+  last_disparity_ = disparity;
+  if (perception::classify_contours(last_disparity_, tables_, contour_) != perception::ContourStatus::kOk) return;
+  const auto pose = localization_.pose(disparity.t_s);
+  if (!pose) return;
+  avoidance_.observe(last_disparity_, contour_, tables_, *pose);
+  have_frame_ = true;
+}
+
+void Autopilot::read_gps(double now_s) {
+  fixes_.clear();
+  gps_.poll(0.0, fixes_);
+  for (const auto& f : fixes_) {
+    localization_.add_fix(f.fix, f.received_s);
+    ++status_.gps_fixes;
+  }
+  (void)now_s;
+}
+
+void Autopilot::read_can(double now_s) {
+  drivers::CanFrame f;
+  while (can_.receive(f, 0.0) == drivers::CanStatus::ok) {
+    ++status_.can_frames_in;
+    const auto m = protocol_.decode(f);
+    if (m.status != drivers::AtvStatus::ok) {
+      if (m.status != drivers::AtvStatus::unknown_message) ++status_.can_errors;
+      continue;
+    }
+    if (const auto* fb = std::get_if<drivers::ActuatorFeedback>(&m.message)) {
+      status_.feedback = *fb;
+    } else if (const auto* ws = std::get_if<drivers::WheelSpeed>(&m.message)) {
+      status_.wheel_speed_mps = 0.5 * (ws->rear_left_mps + ws->rear_right_mps);
+      const double steer = status_.feedback ? status_.feedback->steering_angle_rad : 0.0;
+      localization_.add_odometry(f.timestamp_s > 0.0 ? f.timestamp_s : now_s, status_.wheel_speed_mps, steer);
+    } else if (const auto* es = std::get_if<drivers::EstopStatus>(&m.message)) {
+      status_.estop = es->state;
+    }
+  }
+}
+
+void Autopilot::send_commands(const ActuatorCommand& cmd) {
+  const drivers::AtvMessage msgs[] = {
+      drivers::SteeringCommand{cmd.steering_angle_rad}, drivers::ThrottleCommand{std::clamp(cmd.throttle, 0.0, 1.0)},
+      drivers::BrakeCommand{std::clamp(cmd.brake, 0.0, 1.0)}, drivers::Heartbeat{true, false}};
+  for (const auto& m : msgs) {
+    drivers::CanFrame f;
+    if (encoder_.encode(m, f) == drivers::DbcStatus::ok && can_.send(f) == drivers::CanStatus::ok) {
+      ++status_.can_frames_out;
+    } else {
+      ++status_.can_errors;
+    }
+  }
+}
+
+ActuatorCommand Autopilot::step() {
+  const double now = clock_.now_s();
+  read_gps(now);
+  read_can(now);
+  status_.pose = localization_.pose(now);
+  status_.localization = localization_.status(now);
+  status_.heading_known = localization_.heading_known();
+
+  ActuatorCommand cmd;
+  if (!status_.pose || status_.localization.health == navigation::LocalizationHealth::kLost) {
+    // No position: a controlled stop (the follower brakes without a pose).
+    navigation::TruthLocalization none;
+    cmd = follower_.update(now, none);
+  } else if (!status_.heading_known) {
+    // Standing still or crawling, the GPS track gives no heading yet: straight ahead, slowly.
+    Guidance g{status_.pose->yaw_rad, options_.heading_unknown_speed_mps, false};
+    navigation::TruthLocalization straight;
+    navigation::Pose2D p = *status_.pose;
+    straight.set(p);
+    cmd = follower_.update(now, straight, &g);
+    cmd.steering_angle_rad = 0.0;
+  } else if (have_frame_) {
+    const auto& fs = follower_.status();
+    navigation::CorridorView view;
+    view.inside = [this](const Eigen::Vector2d& p) { return corridor_.contains(p); };
+    const auto q = corridor_.query_near_station({status_.pose->east_m, status_.pose->north_m}, fs.station_m - 10.0,
+                                                fs.station_m + 30.0);
+    view.target_enu_m = corridor_.point_at_station(q.station_m + options_.corridor_lookahead_m);
+    const double profile_speed = profile_.speed_at(q.station_m + 1.0);
+    status_.decision = avoidance_.step(*status_.pose, view, profile_speed);
+    const auto& d = *status_.decision;
+    Guidance g{d.heading_rad, d.speed_mps, d.mode == navigation::SteeringMode::kStop};
+    cmd = follower_.update(now, localization_, &g);
+  } else {
+    cmd = follower_.update(now, localization_);
+  }
+  status_.follower = follower_.status();
+  cmd.t_s = now;
+  send_commands(cmd);
+  return cmd;
+}
+
+}  // namespace sleipnir::control
