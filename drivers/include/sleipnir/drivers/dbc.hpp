@@ -107,9 +107,9 @@ class Dbc {
   const DbcMessage* find(std::uint32_t id, bool extended) const;
   const DbcMessage* find(std::string_view name) const;
 
-  /// Encodes every signal of `m` from `values` (a signal not listed is 0 raw, or its offset's
-  /// raw when 0 is outside its range) into `out`. Refuses a value outside the signal's range or
-  /// its bits, naming the signal.
+  /// Encodes every signal of `m` from `values` (a signal not listed takes the physical value 0,
+  /// or its minimum when 0 is outside its range) into `out`. Refuses a value outside the
+  /// signal's range or its bits, naming the signal.
   static DbcStatus encode(const DbcMessage& m, std::span<const DbcValue> values, CanFrame& out);
   /// As above, with one physical value per signal in the message's order.
   static DbcStatus encode(const DbcMessage& m, std::span<const double> physical, CanFrame& out);
