@@ -231,7 +231,7 @@ int drill(const std::string& out_dir, const std::string& dbc_path, bool json) {
 }  // namespace
 
 void register_can(CLI::App& app) {
-  auto* can = app.add_subcommand("can", "CAN bus tools: record, decode and play candump logs");
+  auto* can = app.add_subcommand("can", "CAN bus tools: record, decode and play candump logs; the actuator ECU fail-safe drill");
   can->require_subcommand(1);
   static drivers::CanOptions defaults;
 
