@@ -60,7 +60,7 @@ struct TerrainOptions {
   double undulation_m = 0.0;             // amplitude of the rolling hills (0 = flat plane)
   double undulation_wavelength_m = 40.0;
   double albedo = 0.30;            // mean diffuse reflectance of the dirt
-  double texture_contrast = 0.3;   // relative albedo variation of the texture (std)
+  double texture_contrast = 0.3;   // standard deviation of log-albedo over all texture bands
   int texture_seed = 7;
 
   static const core::ParamTable<TerrainOptions>& params();
