@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
+#include "stack_config.hpp"
 #include "sleipnir/core/params.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
 #include "sleipnir/sim/world_file.hpp"
@@ -35,7 +36,7 @@ void write_png(const std::filesystem::path& p, const cv::Mat& m) {
 }
 
 void run(const RenderArgs& a) {
-  const core::ConfigFile config = a.config.empty() ? core::ConfigFile() : core::ConfigFile::load(a.config);
+  const core::ConfigFile config = load_config(a.config);
   sim::StereoCameraOptions cam = config.section<sim::StereoCameraOptions>("sim.camera");
   if (!a.layout.empty()) cam.layout = a.layout;
   // A scene file brings its own world options; without one, the configuration's sim.world applies.
@@ -103,7 +104,8 @@ void register_render(CLI::App& app) {
   static RenderArgs args;
   cmd->add_option("--scene", args.scene, "scene YAML (world options and obstacles); default: two cans, a rock, a box, a post")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--config", args.config, "configuration YAML with sim.camera (and sim.world without --scene)")
+  cmd->add_option("--config", args.config,
+                  "configuration file: sim.camera, and sim.world without --scene (default config/sleipnir.yaml)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--east", args.east_m, "vehicle body origin, ENU east (m)");
   cmd->add_option("--north", args.north_m, "vehicle body origin, ENU north (m)");

@@ -1,14 +1,19 @@
-// `sleipnir sim`: closed-loop simulation. With no arguments, the site-visit course on the shipped
-// configuration. Writes a report directory (summary.json, track.png, track.kml, track.csv).
+// `sleipnir sim`: the site-visit trial in closed-loop simulation, the whole stack in the loop.
+// With no arguments: one trial on the shipped course (routes/site_visit.rddf) with two trash cans
+// at seeded random positions, on the shipped configuration. `--trials N --seed S` runs a campaign
+// across the cores and writes report.html. Writes a report directory and prints a summary.
 
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
+#include <thread>
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
@@ -18,6 +23,7 @@
 #include "sleipnir/core/paths.hpp"
 #include "sleipnir/navigation/route_export.hpp"
 #include "sleipnir/navigation/route_section.hpp"
+#include "sleipnir/sim/site_visit_report.hpp"
 #include "sleipnir/sim/track_plot.hpp"
 #include "stack_config.hpp"
 
@@ -31,6 +37,11 @@ struct SimArgs {
   std::string out;
   double from_station_m = 0.0;
   double distance_m = -1.0;
+  int trials = 1;
+  int seed = 1;
+  int cans = -1;           // -1: the configuration's
+  std::string perception;  // "": the configuration's
+  int jobs = 0;            // 0: one per core
   bool json = false;
   bool quiet = false;
 };
@@ -50,16 +61,17 @@ std::string fresh_out_dir() {
 class ProgressBar {
  public:
   explicit ProgressBar(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0) {}
-  void operator()(double fraction, double t_s) {
+  void show(double fraction, const std::string& what) {
     if (quiet_) return;
-    const int pct = int(fraction * 100.0 + 0.5);
+    std::lock_guard lock(mutex_);
+    const int pct = std::clamp(int(fraction * 100.0 + 0.5), 0, 100);
     if (tty_) {
       const int filled = pct * 40 / 100;
-      std::fprintf(stderr, "\r[%s%s] %3d%%  t = %6.1f s", std::string(filled, '#').c_str(),
-                   std::string(40 - filled, ' ').c_str(), pct, t_s);
+      std::fprintf(stderr, "\r[%s%s] %3d%%  %s   ", std::string(filled, '#').c_str(), std::string(40 - filled, ' ').c_str(),
+                   pct, what.c_str());
       if (pct >= 100) std::fprintf(stderr, "\n");
     } else if (pct >= next_) {
-      std::fprintf(stderr, "progress %3d%%  t = %.1f s\n", pct, t_s);
+      std::fprintf(stderr, "progress %3d%%  %s\n", pct, what.c_str());
       next_ = pct / 10 * 10 + 10;
     }
     std::fflush(stderr);
@@ -68,12 +80,50 @@ class ProgressBar {
  private:
   bool quiet_, tty_;
   int next_ = 0;
+  std::mutex mutex_;
 };
 
 void write_text(const std::filesystem::path& p, const std::string& text) {
   std::ofstream out(p, std::ios::binary);
   if (!out) throw core::InputError(p.string(), "", "cannot write file");
   out << text;
+}
+
+void write_single_trial(const std::filesystem::path& out, const navigation::Corridor& corridor,
+                        const navigation::SpeedProfile& profile, const sim::SiteVisitResult& r, bool transposed) {
+  nlohmann::json summary = r.summary.to_json();
+  summary["route"] = corridor.route().source;
+  summary["route_length_m"] = corridor.length_m();
+  summary["planned_time_s"] = profile.time_s();
+  write_text(out / "summary.json", summary.dump(2) + "\n");
+
+  std::vector<sim::TrackSample> track;
+  for (const auto& s : r.track) track.push_back(s.truth);
+  sim::TrackPlotOptions plot;
+  plot.title = fmt::format("{}: {}, {:.1f} m in {:.1f} s, collisions {}, min clearance {:.2f} m, exits {}",
+                           std::filesystem::path(corridor.route().source).filename().string(),
+                           r.summary.succeeded() ? "succeeded" : "FAILED", r.summary.route.distance_m,
+                           r.summary.route.time_s, r.summary.collisions, r.summary.min_clearance_m,
+                           r.summary.route.corridor_exits);
+  for (const auto& o : r.summary.obstacles) plot.obstacles.push_back({{o.east_m, o.north_m}, o.radius_m, to_string(o.kind)});
+  cv::imwrite((out / "track.png").string(), sim::plot_track(corridor, track, plot));
+  sim::write_trial_pictures(out, corridor, r, transposed);
+
+  navigation::TrackLine line{"driven track", {}, "ff0000"};
+  for (const auto& t : track) line.points_enu.emplace_back(t.east_m, t.north_m);
+  write_text(out / "track.kml", navigation::to_kml(corridor, {line}));
+
+  std::string csv =
+      "t_s,east_m,north_m,yaw_rad,speed_mps,steering_angle_rad,station_m,lateral_offset_m,boundary_distance_m,inside,"
+      "est_east_m,est_north_m,est_yaw_rad,clearance_m,mode\n";
+  for (const auto& s : r.track) {
+    const auto& t = s.truth;
+    csv += fmt::format("{:.3f},{:.3f},{:.3f},{:.4f},{:.3f},{:.4f},{:.2f},{:.3f},{:.3f},{},{:.3f},{:.3f},{:.4f},{:.3f},{}\n",
+                       t.t_s, t.east_m, t.north_m, t.yaw_rad, t.speed_mps, t.steering_angle_rad, t.station_m,
+                       t.lateral_offset_m, t.boundary_distance_m, int(t.inside), s.est_east_m, s.est_north_m,
+                       s.est_yaw_rad, std::isfinite(s.clearance_m) ? s.clearance_m : -1.0, s.mode);
+  }
+  write_text(out / "track.csv", csv);
 }
 
 void run_sim(const SimArgs& a) {
@@ -84,67 +134,109 @@ void run_sim(const SimArgs& a) {
       ? navigation::Corridor(navigation::route_section(full, a.from_station_m,
                                                        a.distance_m >= 0.0 ? a.distance_m : full.length_m()))
       : std::move(full);
-  const auto cfg = StackConfig::from(load_config(a.config));
+  auto cfg = StackConfig::from(load_config(a.config));
+  auto options = cfg.site_visit;
+  if (a.cans >= 0) options.obstacles.cans = a.cans;
+  if (!a.perception.empty()) options.autopilot.perception = a.perception;
   const navigation::SpeedProfile profile(corridor, cfg.speed_profile);
+  const bool transposed = options.camera.layout == "mirror_box";
 
   const std::filesystem::path out = a.out.empty() ? fresh_out_dir() : a.out;
   std::filesystem::create_directories(out);
   if (!a.quiet) {
-    std::cerr << fmt::format("sim: {} ({} waypoints, {:.1f} m), report in {}/\n", corridor.route().source,
-                             corridor.route().waypoints.size(), corridor.length_m(), out.string());
+    std::cerr << fmt::format("sim: {} ({} waypoints, {:.1f} m), {} trial(s), {} can(s), perception {}, report in {}/\n",
+                             corridor.route().source, corridor.route().waypoints.size(), corridor.length_m(), a.trials,
+                             options.obstacles.cans, options.autopilot.perception, out.string());
   }
   ProgressBar bar(a.quiet);
-  const auto result = sim::run_route_trial(corridor, profile, cfg.follower, cfg.vehicle, cfg.trial,
-                                           [&](double f, double t) { bar(f, t); });
-  const auto& s = result.summary;
 
-  nlohmann::json summary = s.to_json();
+  if (a.trials == 1) {
+    const auto seed = std::uint32_t(a.seed);
+    const auto cans = sim::place_cans(corridor, options.obstacles, seed);
+    const auto r = sim::run_site_visit(corridor, profile, cans, options, seed, [&](double f, double t) {
+      bar.show(f, fmt::format("t = {:.1f} s", t));
+    });
+    write_single_trial(out, corridor, profile, r, transposed);
+    const auto& s = r.summary;
+    if (a.json) {
+      std::cout << nlohmann::json::parse(std::ifstream(out / "summary.json")).dump() << "\n";
+    } else {
+      std::cout << fmt::format("{} in {:.1f} s: {:.1f} m at {:.2f} m/s mean; max |lateral offset| {:.2f} m; "
+                               "min boundary distance {:.2f} m; corridor exits {}; collisions {}; min clearance {:.2f} m\n",
+                               s.succeeded() ? "succeeded" : "FAILED (" + s.route.stop_reason + ")", s.route.time_s,
+                               s.route.distance_m, s.route.mean_speed_mps, s.route.max_abs_lateral_offset_m,
+                               s.route.min_boundary_distance_m, s.route.corridor_exits, s.collisions, s.min_clearance_m)
+                << fmt::format("report: {}/summary.json, track.png, track.kml, track.csv\n", out.string());
+    }
+    exit_code = s.succeeded() ? 0 : 3;
+    return;
+  }
+
+  // A campaign: trials seed, seed+1, ... across the cores; each writes its pictures when done.
+  const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<sim::SiteVisitSummary> summaries(std::size_t(a.trials));
+  std::atomic<int> next{0}, done{0};
+  std::mutex error_mutex;
+  std::string error;
+  auto worker = [&] {
+    for (int i = next++; i < a.trials; i = next++) {
+      try {
+        const auto seed = std::uint32_t(a.seed + i);
+        const auto cans = sim::place_cans(corridor, options.obstacles, seed);
+        const auto r = sim::run_site_visit(corridor, profile, cans, options, seed);
+        sim::write_trial_pictures(out, corridor, r, transposed);
+        summaries[std::size_t(i)] = r.summary;
+      } catch (const std::exception& e) {
+        std::lock_guard lock(error_mutex);
+        if (error.empty()) error = e.what();
+      }
+      const int d = ++done;
+      bar.show(double(d) / a.trials, fmt::format("{}/{} trials", d, a.trials));
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < std::min(jobs, a.trials); ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (!error.empty()) throw std::runtime_error(error);
+
+  auto summary = sim::campaign_summary(summaries);
   summary["route"] = corridor.route().source;
-  summary["route_length_m"] = corridor.length_m();
-  summary["planned_time_s"] = profile.time_s();
+  summary["first_seed"] = a.seed;
   write_text(out / "summary.json", summary.dump(2) + "\n");
-
-  sim::TrackPlotOptions plot;
-  plot.title = fmt::format("{}: {}, {:.1f} m in {:.1f} s, max |offset| {:.2f} m, exits {}",
-                           std::filesystem::path(corridor.route().source).filename().string(),
-                           s.completed ? "completed" : "NOT completed", s.distance_m, s.time_s,
-                           s.max_abs_lateral_offset_m, s.corridor_exits);
-  cv::imwrite((out / "track.png").string(), sim::plot_track(corridor, result.track, plot));
-
-  navigation::TrackLine line{"driven track", {}, "ff0000"};
-  for (const auto& t : result.track) line.points_enu.emplace_back(t.east_m, t.north_m);
-  write_text(out / "track.kml", navigation::to_kml(corridor, {line}));
-
-  std::string csv = "t_s,east_m,north_m,yaw_rad,speed_mps,steering_angle_rad,station_m,lateral_offset_m,boundary_distance_m,inside\n";
-  for (const auto& t : result.track) {
-    csv += fmt::format("{:.3f},{:.3f},{:.3f},{:.4f},{:.3f},{:.4f},{:.2f},{:.3f},{:.3f},{}\n", t.t_s, t.east_m, t.north_m,
-                       t.yaw_rad, t.speed_mps, t.steering_angle_rad, t.station_m, t.lateral_offset_m,
-                       t.boundary_distance_m, int(t.inside));
-  }
-  write_text(out / "track.csv", csv);
-
+  sim::write_report_html(out, summary);
   if (a.json) {
-    std::cout << summary.dump() << "\n";
+    nlohmann::json brief = summary;
+    brief.erase("per_trial");
+    std::cout << brief.dump() << "\n";
   } else {
-    std::cout << fmt::format("{} in {:.1f} s: {:.1f} m at {:.2f} m/s mean; max |lateral offset| {:.2f} m; "
-                             "min boundary distance {:.2f} m; corridor exits {}\n",
-                             s.completed ? "completed" : "NOT completed (" + s.stop_reason + ")", s.time_s, s.distance_m,
-                             s.mean_speed_mps, s.max_abs_lateral_offset_m, s.min_boundary_distance_m, s.corridor_exits)
-              << fmt::format("report: {}/summary.json, track.png, track.kml, track.csv\n", out.string());
+    std::cout << fmt::format("{} of {} trials succeeded; collisions {}; corridor exits {}; min clearance {}; mean speed {:.2f} m/s\n",
+                             summary["succeeded"].get<int>(), a.trials, summary["collisions"].get<int>(),
+                             summary["corridor_exits"].get<int>(),
+                             summary["min_clearance_m"].is_number()
+                                 ? fmt::format("{:.2f} m", summary["min_clearance_m"].get<double>())
+                                 : std::string("-"),
+                             summary["mean_speed_mps"].get<double>())
+              << fmt::format("report: {}/report.html, summary.json\n", out.string());
   }
-  exit_code = s.completed && s.corridor_exits == 0 ? 0 : 3;
+  exit_code = summary["succeeded"].get<int>() == a.trials ? 0 : 3;
 }
 
 }  // namespace
 
 void register_sim(CLI::App& app) {
   static SimArgs args;
-  auto* sim = app.add_subcommand("sim", "Closed-loop simulation (default: the site-visit course)");
+  auto* sim = app.add_subcommand("sim", "Closed-loop site-visit simulation with the whole stack in the loop");
   sim->add_option("--route", args.route, "RDDF route to drive")->capture_default_str();
   sim->add_option("--from-station", args.from_station_m, "start this far along the route (m)")->check(CLI::NonNegativeNumber);
   sim->add_option("--distance", args.distance_m, "drive this far from the start station (m)")->check(CLI::PositiveNumber);
   sim->add_option("--out", args.out, "report directory (default: a fresh sim-DATE-TIME folder)");
   sim->add_option("--config", args.config, "configuration file (default config/sleipnir.yaml)");
+  sim->add_option("--trials", args.trials, "number of trials (seeds seed, seed+1, ...)")->check(CLI::Range(1, 100000));
+  sim->add_option("--seed", args.seed, "seed of the first trial (can positions, noise)")->capture_default_str();
+  sim->add_option("--cans", args.cans, "trash cans per trial (default: the configuration's, 2)")->check(CLI::Range(0, 20));
+  sim->add_option("--perception", args.perception, "stereo matcher in the loop: dense, sparse or none")
+      ->check(CLI::IsMember({"dense", "sparse", "none"}));
+  sim->add_option("--jobs", args.jobs, "trials run in parallel (default: one per core)")->check(CLI::Range(1, 256));
   sim->add_flag("--json", args.json, "print the summary as one JSON object");
   sim->add_flag("--quiet", args.quiet, "no progress output");
   sim->callback([] { run_sim(args); });

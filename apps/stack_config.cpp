@@ -18,6 +18,22 @@ StackConfig StackConfig::from(const core::ConfigFile& file) {
   c.follower = file.section<control::RouteFollowerOptions>("control.route_follower");
   c.vehicle = file.section<sim::VehicleModelOptions>("sim.vehicle");
   c.trial = file.section<sim::RouteTrialOptions>("sim.trial");
+
+  auto& s = c.site_visit;
+  s = file.section<sim::SiteVisitOptions>("sim.site_visit");
+  s.vehicle = c.vehicle;
+  s.gps = file.section<sim::GpsEmulatorOptions>("sim.gps_emulator");
+  s.ecu = file.section<sim::ActuatorEcuOptions>("sim.actuator_ecu");
+  s.camera = file.section<sim::StereoCameraOptions>("sim.camera");
+  s.world = file.section<sim::WorldOptions>("sim.world");
+  auto& a = s.autopilot;
+  a = file.section<control::AutopilotOptions>("control.autopilot");
+  a.follower = c.follower;
+  a.avoidance = file.section<navigation::HeadingSelectorOptions>("navigation.avoidance");
+  a.localization = file.section<navigation::GpsLocalizationOptions>("navigation.gps_localization");
+  a.contour = file.section<perception::CuttingSurfaceOptions>("perception.contour");
+  a.dense = file.section<perception::DenseStereoOptions>("perception.dense_stereo");
+  a.sparse = file.section<perception::SparseStereoOptions>("perception.sparse_stereo");
   return c;
 }
 

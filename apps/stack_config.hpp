@@ -1,13 +1,15 @@
 #pragma once
-// The program's configuration: config/sleipnir.yaml (or --config FILE), each section read into
-// its module's options struct with the defaults in code.
+// The program's configuration: config/sleipnir.yaml (or --config FILE), one YAML tree whose
+// sections are read into each module's options struct, the defaults in code.
 
 #include <string>
 
+#include "sleipnir/control/autopilot.hpp"
 #include "sleipnir/control/route_follower.hpp"
 #include "sleipnir/core/params.hpp"
 #include "sleipnir/navigation/speed_profile.hpp"
 #include "sleipnir/sim/route_trial.hpp"
+#include "sleipnir/sim/site_visit.hpp"
 #include "sleipnir/sim/vehicle_model.hpp"
 
 namespace sleipnir::apps {
@@ -23,6 +25,8 @@ struct StackConfig {
   control::RouteFollowerOptions follower;
   sim::VehicleModelOptions vehicle;
   sim::RouteTrialOptions trial;
+  /// The whole stack in the loop (its nested options filled from their sections).
+  sim::SiteVisitOptions site_visit;
 
   static StackConfig from(const core::ConfigFile& file);
 };

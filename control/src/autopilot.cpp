@@ -14,13 +14,7 @@ const core::ParamTable<AutopilotOptions>& AutopilotOptions::params() {
       .add("heading_unknown_speed_mps", &O::heading_unknown_speed_mps, "m/s", 0.3, 5.0,
            "crawl speed, straight ahead, until the GPS track gives a heading")
       .add("corridor_lookahead_m", &O::corridor_lookahead_m, "m", 1.0, 50.0,
-           "the avoidance target: the centerline this far ahead of the vehicle's station")
-      .nest("follower", &O::follower)
-      .nest("avoidance", &O::avoidance)
-      .nest("localization", &O::localization)
-      .nest("contour", &O::contour)
-      .nest("dense", &O::dense)
-      .nest("sparse", &O::sparse);
+           "the avoidance target: the centerline this far ahead of the vehicle's station");
   return t;
 }
 
@@ -53,8 +47,6 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
                      const core::Clock& clock, const CameraRig& rig, AutopilotOptions options)
     : corridor_(corridor),
       profile_(profile),
-      protocol_(protocol),
-      can_(can),
       clock_(clock),
       rig_(rig),
       options_(std::move(options)),
@@ -62,7 +54,7 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
       localization_(corridor.to_geodetic(Eigen::Vector2d::Zero()), options_.localization),
       follower_(corridor, profile, options_.follower),
       avoidance_(options_.avoidance),
-      encoder_(protocol) {
+      link_(protocol, can) {
   if (options_.perception != "none") {
     tables_ = perception::CuttingSurfaceTables(upright(rig_), rig_.mount, options_.contour);
   }
@@ -108,37 +100,25 @@ void Autopilot::read_gps(double now_s) {
 }
 
 void Autopilot::read_can(double now_s) {
-  drivers::CanFrame f;
-  while (can_.receive(f, 0.0) == drivers::CanStatus::ok) {
-    ++status_.can_frames_in;
-    const auto m = protocol_.decode(f);
-    if (m.status != drivers::AtvStatus::ok) {
-      if (m.status != drivers::AtvStatus::unknown_message) ++status_.can_errors;
-      continue;
-    }
-    if (const auto* fb = std::get_if<drivers::ActuatorFeedback>(&m.message)) {
-      status_.feedback = *fb;
-    } else if (const auto* ws = std::get_if<drivers::WheelSpeed>(&m.message)) {
-      status_.wheel_speed_mps = 0.5 * (ws->rear_left_mps + ws->rear_right_mps);
-      const double steer = status_.feedback ? status_.feedback->steering_angle_rad : 0.0;
-      localization_.add_odometry(f.timestamp_s > 0.0 ? f.timestamp_s : now_s, status_.wheel_speed_mps, steer);
-    } else if (const auto* es = std::get_if<drivers::EstopStatus>(&m.message)) {
-      status_.estop = es->state;
-    }
+  link_.poll();
+  if (const auto& fb = link_.feedback()) status_.feedback = fb->value;
+  if (const auto& es = link_.estop()) status_.estop = es->value.state;
+  if (const auto& ws = link_.wheel_speed(); ws && ws->time_s != last_odometry_s_) {
+    last_odometry_s_ = ws->time_s;
+    status_.wheel_speed_mps = 0.5 * (ws->value.rear_left_mps + ws->value.rear_right_mps);
+    const double steer = status_.feedback ? status_.feedback->steering_angle_rad : 0.0;
+    localization_.add_odometry(ws->time_s > 0.0 ? ws->time_s : now_s, status_.wheel_speed_mps, steer);
   }
 }
 
 void Autopilot::send_commands(const ActuatorCommand& cmd) {
-  const drivers::AtvMessage msgs[] = {
-      drivers::SteeringCommand{cmd.steering_angle_rad}, drivers::ThrottleCommand{std::clamp(cmd.throttle, 0.0, 1.0)},
-      drivers::BrakeCommand{std::clamp(cmd.brake, 0.0, 1.0)}, drivers::Heartbeat{true, false}};
-  for (const auto& m : msgs) {
-    drivers::CanFrame f;
-    if (encoder_.encode(m, f) == drivers::DbcStatus::ok && can_.send(f) == drivers::CanStatus::ok) {
-      ++status_.can_frames_out;
-    } else {
-      ++status_.can_errors;
-    }
+  const auto sent = link_.send_cycle(drivers::Heartbeat{true, false}, drivers::SteeringCommand{cmd.steering_angle_rad},
+                                     drivers::ThrottleCommand{std::clamp(cmd.throttle, 0.0, 1.0)},
+                                     drivers::BrakeCommand{std::clamp(cmd.brake, 0.0, 1.0)});
+  if (sent) {
+    ++status_.control_cycles_sent;
+  } else {
+    ++status_.send_failures;
   }
 }
 

@@ -44,22 +44,8 @@ const core::ParamTable<SiteVisitOptions>& SiteVisitOptions::params() {
       .add("time_limit_s", &O::time_limit_s, "s", 0.0, 1.0e6, "0: three times the profile's time plus 60 s")
       .add("antenna_height_m", &O::antenna_height_m, "m", 0.0, 5.0, "GPS antenna above the ground")
       .nest("obstacles", &O::obstacles)
-      .nest("footprint", &O::footprint)
-      .nest("vehicle", &O::vehicle)
-      .nest("gps", &O::gps)
-      .nest("ecu", &O::ecu)
-      .nest("camera", &O::camera)
-      .nest("world", &O::world)
-      .nest("autopilot", &O::autopilot);
+      .nest("footprint", &O::footprint);
   return t;
-}
-
-SiteVisitOptions SiteVisitOptions::quick() {
-  SiteVisitOptions o;
-  o.camera.width_px = 640;
-  o.camera.height_px = 512;
-  o.camera.focal_px = 550.0;
-  return o;
 }
 
 std::vector<Obstacle> place_cans(const navigation::Corridor& corridor, const ObstaclePlacementOptions& o,
@@ -189,7 +175,7 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
     // The world's side: e-stop RUN, the receiver's bytes, the ECU.
     if (step % estop_every == 0) {
       drivers::CanFrame f;
-      if (estop_encoder.encode(drivers::EstopStatus{drivers::EstopState::run}, f) == drivers::DbcStatus::ok) {
+      if (estop_encoder.encode(drivers::EstopStatus{drivers::EstopState::run}, f)) {
         estop_node->send(f);
       }
     }
@@ -219,7 +205,8 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
         result.closest.disparity = autopilot.last_disparity();
         result.closest.truth = renderer.mirror_box() ? control::untranspose(frame.truth) : frame.truth;
         result.closest.decision = autopilot.status().decision;
-        result.closest.histogram_obstacles = autopilot.avoidance().last_obstacles();
+        result.closest.histogram = autopilot.avoidance().histogram().values();
+        if (autopilot.status().pose) result.closest.pose = *autopilot.status().pose;
       }
     }
 

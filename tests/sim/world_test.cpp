@@ -144,8 +144,8 @@ namespace sleipnir::sim {
 namespace {
 
 TEST(World, ShippedConfigDocumentsTheDefaults) {
-  // config/sim_render.yaml states every default; it must not drift from the code.
-  const auto config = core::ConfigFile::load(std::string(SLEIPNIR_SOURCE_DIR) + "/config/sim_render.yaml");
+  // config/sleipnir.yaml states every default; its sim.camera and sim.world must not drift from the code.
+  const auto config = core::ConfigFile::load(std::string(SLEIPNIR_SOURCE_DIR) + "/config/sleipnir.yaml");
   const auto cam = config.section<StereoCameraOptions>("sim.camera");
   const auto world = config.section<WorldOptions>("sim.world");
   EXPECT_EQ(StereoCameraOptions::params().to_json(cam), StereoCameraOptions::params().to_json(StereoCameraOptions{}));

@@ -14,6 +14,7 @@
 
 #include "sleipnir/control/route_follower.hpp"
 #include "sleipnir/core/clock.hpp"
+#include "sleipnir/drivers/atv_link.hpp"
 #include "sleipnir/drivers/atv_protocol.hpp"
 #include "sleipnir/drivers/byte_stream.hpp"
 #include "sleipnir/drivers/can_bus.hpp"
@@ -38,6 +39,7 @@ struct AutopilotOptions {
   perception::DenseStereoOptions dense;
   perception::SparseStereoOptions sparse;
 
+  /// The scalars above (section control.autopilot); the nested modules read their own sections.
   static const core::ParamTable<AutopilotOptions>& params();
 };
 
@@ -59,7 +61,7 @@ struct AutopilotStatus {
   drivers::EstopState estop = drivers::EstopState::pause;
   std::optional<drivers::ActuatorFeedback> feedback;
   double wheel_speed_mps = 0.0;
-  std::uint64_t gps_fixes = 0, can_frames_in = 0, can_frames_out = 0, can_errors = 0;
+  std::uint64_t gps_fixes = 0, control_cycles_sent = 0, send_failures = 0;
   bool heading_known = false;
 };
 
@@ -83,6 +85,7 @@ class Autopilot {
 
   const AutopilotStatus& status() const { return status_; }
   const navigation::GpsLocalization& localization() const { return localization_; }
+  const drivers::AtvLink& can_link() const { return link_; }
   const navigation::HeadingSelector& avoidance() const { return avoidance_; }
   /// The last frame's upright disparity image and contour map (for pictures).
   const perception::DisparityImage& last_disparity() const { return last_disparity_; }
@@ -97,8 +100,6 @@ class Autopilot {
 
   const navigation::Corridor& corridor_;
   const navigation::SpeedProfile& profile_;
-  const drivers::AtvProtocol& protocol_;
-  drivers::CanBus& can_;
   const core::Clock& clock_;
   CameraRig rig_;
   AutopilotOptions options_;
@@ -107,7 +108,8 @@ class Autopilot {
   navigation::GpsLocalization localization_;
   RouteFollower follower_;
   navigation::HeadingSelector avoidance_;
-  drivers::AtvCommandEncoder encoder_;
+  drivers::AtvLink link_;
+  double last_odometry_s_ = -1.0;
   perception::CuttingSurfaceTables tables_;
   std::unique_ptr<perception::DenseStereoMatcher> dense_;
   std::unique_ptr<perception::SparseStereo> sparse_;

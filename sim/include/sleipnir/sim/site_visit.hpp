@@ -57,6 +57,7 @@ double footprint_clearance_m(const FootprintOptions& f, double east_m, double no
                              const Obstacle& obstacle);
 
 struct SiteVisitOptions {
+  // own parameters
   double physics_dt_s = 0.005;
   double control_rate_hz = 20.0;
   double camera_rate_hz = 10.0;
@@ -71,9 +72,9 @@ struct SiteVisitOptions {
   WorldOptions world;
   control::AutopilotOptions autopilot;
 
+  /// The scalars, obstacles and footprint (section sim.site_visit); the vehicle, GPS, ECU, camera,
+  /// world and autopilot options come from their own sections of the configuration.
   static const core::ParamTable<SiteVisitOptions>& params();
-  /// The shipped defaults with a camera small enough for quick trials (640 x 512 mirror box).
-  static SiteVisitOptions quick();
 };
 
 struct SiteVisitSample {
@@ -91,7 +92,8 @@ struct ClosestApproach {
   perception::DisparityImage disparity;  // the stack's disparity image (upright)
   perception::DisparityImage truth;      // the renderer's ground truth
   std::optional<navigation::SteeringDecision> decision;
-  std::vector<navigation::PolarObstacle> histogram_obstacles;
+  std::vector<double> histogram;  // the polar histogram's sector values at that step
+  navigation::Pose2D pose;        // the stack's pose then
 };
 
 struct SiteVisitSummary {

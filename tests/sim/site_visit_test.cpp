@@ -1,0 +1,121 @@
+#include "sleipnir/sim/site_visit.hpp"
+
+#include <gtest/gtest.h>
+
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/sim/site_visit_report.hpp"
+#include "test_data.hpp"
+
+namespace sleipnir::sim {
+namespace {
+
+navigation::Corridor site_visit_course() {
+  return navigation::Corridor(navigation::load_rddf((sleipnir::testing::project_root() / "routes/site_visit.rddf").string()));
+}
+
+TEST(SiteVisit, CansAreInsideTheCorridorApartAndPassable) {
+  const auto c = site_visit_course();
+  ObstaclePlacementOptions o;
+  for (std::uint32_t seed = 1; seed <= 50; ++seed) {
+    const auto cans = place_cans(c, o, seed);
+    ASSERT_EQ(cans.size(), 2u);
+    double stations[2];
+    for (int i = 0; i < 2; ++i) {
+      const auto q = c.query({cans[i].east_m, cans[i].north_m});
+      EXPECT_GE(q.boundary_distance_m, cans[i].radius_m + o.edge_margin_m - 1e-9) << "seed " << seed;
+      // The wider side leaves room for the vehicle.
+      EXPECT_GE(c.half_width_m(q.segment) + std::abs(q.lateral_offset_m) - cans[i].radius_m, o.min_gap_m);
+      EXPECT_GE(q.station_m, o.first_station_m - 1e-6);
+      EXPECT_LE(q.station_m, c.length_m() - o.last_margin_m + 1e-6);
+      stations[i] = q.station_m;
+    }
+    EXPECT_GE(std::abs(stations[1] - stations[0]), o.min_separation_m - 1e-6);
+  }
+  // Deterministic for a seed, different across seeds.
+  EXPECT_EQ(place_cans(c, o, 7)[0].east_m, place_cans(c, o, 7)[0].east_m);
+  EXPECT_NE(place_cans(c, o, 7)[0].east_m, place_cans(c, o, 8)[0].east_m);
+}
+
+TEST(SiteVisit, TooManyCansForTheRouteIsRefused) {
+  const auto c = site_visit_course();
+  ObstaclePlacementOptions o;
+  o.cans = 10;
+  EXPECT_THROW(place_cans(c, o, 1), core::InputError);
+}
+
+TEST(SiteVisit, FootprintClearance) {
+  FootprintOptions f;  // rear 0.35, front 1.65, half width 0.6
+  const Obstacle can = trash_can(5.0, 0.0);
+  // Heading east from the origin: the front is at x = 1.65, the can's edge at 4.7.
+  EXPECT_NEAR(footprint_clearance_m(f, 0, 0, 0, can), 5.0 - 1.65 - can.radius_m, 1e-12);
+  // Beside the vehicle.
+  EXPECT_NEAR(footprint_clearance_m(f, 5.0, -2.0, 0, can), 2.0 - 0.6 - can.radius_m, 1e-12);
+  // Overlap.
+  EXPECT_LT(footprint_clearance_m(f, 4.0, 0.0, 0, can), 0.0);
+  // Heading north: the can to the east is beside.
+  EXPECT_NEAR(footprint_clearance_m(f, 0, 0, M_PI / 2, trash_can(2.0, 1.0)), 2.0 - 0.6 - can.radius_m, 1e-9);
+}
+
+// The whole stack in the loop on a small camera: GPS bytes, CAN frames, rendered frames.
+SiteVisitOptions small_camera() {
+  SiteVisitOptions o;
+  o.camera.width_px = 320;
+  o.camera.height_px = 256;
+  o.camera.focal_px = 275.0;
+  o.camera_rate_hz = 5.0;
+  return o;
+}
+
+TEST(SiteVisit, NoObstaclesCompletesThroughGpsAndCan) {
+  const auto c = site_visit_course();
+  const navigation::SpeedProfile profile(c, {});
+  auto o = small_camera();
+  o.autopilot.perception = "none";
+  const auto r = run_site_visit(c, profile, {}, o, 3);
+  EXPECT_TRUE(r.summary.route.completed) << r.summary.route.stop_reason;
+  EXPECT_EQ(r.summary.route.corridor_exits, 0);
+  EXPECT_LT(r.summary.route.max_abs_lateral_offset_m, 0.8);
+  EXPECT_LT(r.summary.max_position_error_m, 1.0);
+  EXPECT_GT(r.summary.route.mean_speed_mps, 2.5);
+}
+
+TEST(SiteVisit, AvoidsTwoCansWithDenseStereo) {
+  const auto c = site_visit_course();
+  const navigation::SpeedProfile profile(c, {});
+  const auto o = small_camera();
+  const auto cans = place_cans(c, o.obstacles, 11);
+  const auto r = run_site_visit(c, profile, cans, o, 11);
+  EXPECT_TRUE(r.summary.route.completed) << r.summary.route.stop_reason;
+  EXPECT_EQ(r.summary.collisions, 0);
+  EXPECT_EQ(r.summary.route.corridor_exits, 0);
+  EXPECT_GT(r.summary.min_clearance_m, 0.0);
+  EXPECT_GT(r.summary.frames, 50);
+  // The same seed gives the same trial.
+  const auto again = run_site_visit(c, profile, cans, o, 11);
+  EXPECT_EQ(again.summary.route.time_s, r.summary.route.time_s);
+  EXPECT_EQ(again.track.back().truth.east_m, r.track.back().truth.east_m);
+}
+
+TEST(SiteVisit, CampaignSummaryCounts) {
+  SiteVisitSummary a, b;
+  a.seed = 1;
+  a.route.completed = true;
+  a.min_clearance_m = 1.2;
+  a.route.mean_speed_mps = 3.0;
+  b.seed = 2;
+  b.route.completed = true;
+  b.collisions = 1;
+  b.min_clearance_m = -0.1;
+  b.route.mean_speed_mps = 2.0;
+  const auto j = campaign_summary({a, b});
+  EXPECT_EQ(j["trials"], 2);
+  EXPECT_EQ(j["succeeded"], 1);
+  EXPECT_EQ(j["collisions"], 1);
+  EXPECT_DOUBLE_EQ(j["min_clearance_m"].get<double>(), -0.1);
+  EXPECT_DOUBLE_EQ(j["mean_speed_mps"].get<double>(), 2.5);
+  EXPECT_EQ(j["per_trial"].size(), 2u);
+  EXPECT_EQ(j["per_trial"][1]["seed"], 2);
+}
+
+}  // namespace
+}  // namespace sleipnir::sim
