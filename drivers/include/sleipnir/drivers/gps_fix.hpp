@@ -45,9 +45,6 @@ struct GpsFix {
   bool has_position() const { return mode >= FixMode::k2D && latitude_deg && longitude_deg; }
 };
 
-inline bool operator>=(FixMode a, FixMode b) { return static_cast<int>(a) >= static_cast<int>(b); }
-inline bool operator<(FixMode a, FixMode b) { return static_cast<int>(a) < static_cast<int>(b); }
-
 /// gpsd's TPV status for a quality (0 when gpsd would leave "status" out).
 int gpsd_status(FixQuality q);
 
