@@ -242,3 +242,32 @@ TEST(NmeaCorruptCapture, Gp320fwCountsAndGoodEpochs) {
 
 }  // namespace
 }  // namespace sleipnir::drivers
+
+namespace sleipnir::drivers {
+namespace {
+
+TEST(NmeaHemiCapture, NoFixEpochsAndHdtHeadingsMatchGpsdAtt) {
+  SLEIPNIR_REQUIRE_SHARED_DATA(log, "gps/gpsd/hemi.log");
+  const auto decoded = testing::decode_capture(log.string());
+  std::vector<double> ours;
+  int no_fix = 0;
+  for (const auto& f : decoded.fixes) {
+    if (f.heading_deg) ours.push_back(*f.heading_deg);
+    if (f.mode == FixMode::kNoFix) {
+      ++no_fix;
+      EXPECT_FALSE(f.has_position());
+    }
+  }
+  std::ifstream chk(log.string() + ".chk");
+  std::vector<double> gpsd;
+  for (std::string line; std::getline(chk, line);) {
+    if (line.rfind("{\"class\":\"ATT\"", 0) == 0) gpsd.push_back(nlohmann::json::parse(line)["heading"].get<double>());
+  }
+  ASSERT_EQ(gpsd.size(), 4u);
+  ASSERT_EQ(ours.size(), gpsd.size());
+  for (std::size_t i = 0; i < ours.size(); ++i) EXPECT_NEAR(ours[i], gpsd[i], 1e-3);
+  EXPECT_GT(no_fix, 190);  // 215 GGA epochs, mostly quality 0 with empty fields
+}
+
+}  // namespace
+}  // namespace sleipnir::drivers
