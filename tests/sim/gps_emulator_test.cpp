@@ -163,6 +163,19 @@ TEST(GpsEmulator, AcknowledgesTheDriversDataRequestsAndTakesTheRate) {
   EXPECT_EQ(fixes.size(), 6u);  // 0.0, 0.2, ..., 1.0
 }
 
+TEST(GpsEmulator, PlanarTruthFromYawAndSpeed) {
+  const GpsTruth t = GpsTruth::planar(1.0, 2.0, std::numbers::pi / 2, 3.0);  // heading north
+  EXPECT_NEAR(t.velocity_east_mps, 0.0, 1e-12);
+  EXPECT_NEAR(t.velocity_north_mps, 3.0, 1e-12);
+  GpsEmulator emu(kOrigin);
+  drivers::NavcomDecoder d;
+  std::vector<drivers::GpsFix> fixes;
+  d.push(emu.step(0.0, t), fixes);
+  ASSERT_EQ(fixes.size(), 1u);
+  EXPECT_NEAR(*fixes[0].track_deg, 0.0, 1e-9);  // compass north
+  EXPECT_NEAR(*fixes[0].speed_mps, 3.0, 1e-9);
+}
+
 TEST(GpsEmulator, RefusesOutOfRangeOptions) {
   GpsEmulatorOptions o;
   o.rate_hz = 50.0;

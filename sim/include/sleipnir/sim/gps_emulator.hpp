@@ -4,8 +4,20 @@
 // configurable noise and faults (dropped epochs, no-fix spells, corrupted bytes). The stack reads
 // those bytes through its ordinary driver, so the simulator exercises the same decoding path
 // as the vehicle. Call step() once per simulation step and push what it returns into the
-// stream the driver reads (a MemoryStream in lock-step, a PseudoTerminal in real time).
+// stream the driver reads (a MemoryStream in lock-step, a PseudoTerminal in real time):
+//
+//   sim::GpsEmulator gps(origin, config.section<sim::GpsEmulatorOptions>("sim.gps_emulator"));
+//   drivers::MemoryStream wire;
+//   drivers::GpsReceiver receiver(wire, clock, config.section<drivers::GpsDecoderOptions>("gps.decoder"));
+//   navigation::GpsLocalization localization(origin, config.section<...>("navigation.gps_localization"));
+//   each step at time t:
+//     gps.receive_from_host(wire.take_written());               // the driver's data requests
+//     wire.push(gps.step(t, sim::GpsTruth::planar(x, y, yaw, v)));
+//     receiver.poll(0.0, fixes);
+//     for (const auto& f : fixes) localization.add_fix(f.fix, f.received_s);
+//     localization.add_odometry(t, wheel_speed_mps, steering_angle_rad);
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -67,6 +79,11 @@ struct GpsEmulatorOptions {
 struct GpsTruth {
   double east_m = 0.0, north_m = 0.0, up_m = 0.0;  // antenna position relative to the ENU origin
   double velocity_east_mps = 0.0, velocity_north_mps = 0.0, velocity_up_mps = 0.0;
+
+  /// A vehicle on the ground plane: position, ENU yaw (CCW from east) and speed along it.
+  static GpsTruth planar(double east_m, double north_m, double yaw_rad, double speed_mps) {
+    return {east_m, north_m, 0.0, speed_mps * std::cos(yaw_rad), speed_mps * std::sin(yaw_rad), 0.0};
+  }
 };
 
 struct GpsEmulatorCounters {
