@@ -14,6 +14,7 @@
 #include "sleipnir/perception/dense_stereo.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
 #include "sleipnir/sim/world.hpp"
+#include "stack_config.hpp"
 
 namespace sleipnir::apps {
 

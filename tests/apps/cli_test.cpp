@@ -105,9 +105,14 @@ TEST(Cli, BadConfigValueIsNamedWithKeyAndRange) {
 TEST(Cli, ConfigListsEveryShippedParameter) {
   const auto r = run_command(kBin + " config --json");
   ASSERT_EQ(r.exit_code, 0);
-  // Every listed key appears in the shipped file, so the file documents them all.
-  std::ifstream f(sleipnir::testing::project_root() / "config/sleipnir.yaml");
-  const std::string shipped((std::istreambuf_iterator<char>(f)), {});
+  // Every listed key appears in a shipped file (config/sleipnir.yaml or an area's config/*.yaml),
+  // so the files document them all.
+  std::string shipped;
+  for (const auto& e : fs::directory_iterator(sleipnir::testing::project_root() / "config")) {
+    if (e.path().extension() != ".yaml") continue;
+    std::ifstream f(e.path());
+    shipped += std::string((std::istreambuf_iterator<char>(f)), {});
+  }
   std::istringstream lines(r.output);
   std::string line;
   int n = 0;
