@@ -61,14 +61,17 @@ void BM_StereoBM(benchmark::State& state) {
 }
 BENCHMARK(BM_StereoBM)->Args({1265, 400})->Args({640, 480})->Args({1280, 1024})->Unit(benchmark::kMillisecond);
 
-// The paper's method through polylines: D from the argument, spacing 0.62 D as in the paper's Fig. 2.
+// The paper's method through polylines: D from the argument, spacing 0.76 D (the density of the paper's
+// Fig. 2: 36 x 18 fields of D = 21 on 480 x 300 px),
+// fields of D >= 21 decimated 2x as the paper did.
 void BM_SparsePaper(benchmark::State& state) {
   const int diameter = int(state.range(0));
   const int threads = int(state.range(1));
   const cv::Size size(int(state.range(2)), int(state.range(3)));
   p::SparseStereoOptions o = p::SparseStereoOptions::paper();
   o.features.diameter_px = diameter;
-  o.features.spacing_px = std::max(3, int(std::lround(0.62 * diameter)));
+  o.features.spacing_px = std::max(3, int(std::lround(0.76 * diameter)));
+  o.features.decimation = diameter >= 21 ? 2 : 1;  // the paper decimated its large filters
   o.matching.max_disparity_px = 112;
   o.threads = threads;
   const p::SparseStereo matcher(o);  // filter tables built once, outside the timing

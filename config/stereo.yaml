@@ -1,8 +1,8 @@
 # Sparse non-pixel stereo (Folsom 2007): the `accurate` preset of `sleipnir stereo`, which is the
 # paper's method with the past-the-paper settings turned on. Give this file to
 # `sleipnir stereo --config config/stereo.yaml`; its section is applied over the chosen --preset.
-# The paper's own configuration (--preset paper) is the defaults in code: D = 21, spacing 13,
-# no refinement. Each value: unit, [allowed range]: meaning. `sleipnir config` lists them all.
+# The paper's own configuration (--preset paper) is the defaults in code: D = 21, spacing 16,
+# decimated 2x, no refinement. Each value: unit, [allowed range]: meaning. `sleipnir config` lists them all.
 
 perception:
   sparse_stereo:
@@ -13,6 +13,7 @@ perception:
       min_contrast: 6.0         # grey levels, [0, 255]: edges weaker than this are no feature (paper preset: 12)
       two_d_ratio: 0.5          # [0, 1]: C (both orientations) when the weaker contrast is this share of the stronger
       max_offset_share: 0.6     # [0.1, 2]: an edge counts in a field within this share of the spacing (avoids double lines)
+      decimation: 1             # [1, 4]: fields of D / n on the image reduced n times (paper preset: 2)
     matching:
       window_cols: 5            # fields, [1, 15]: window width along the epipolar line (paper: 5)
       window_rows: 3            # fields, [1, 15]: window height (paper: 3)

@@ -62,6 +62,13 @@ void PhaseOffsetTable::unit_response(double offset_px, double& odd, double& even
   }
 }
 
+double PhaseOffsetTable::min_unit_magnitude(double max_offset_px) const {
+  double m = 1e30;
+  for (std::size_t k = 0; k < offset_.size(); ++k)
+    if (std::fabs(offset_[k]) <= max_offset_px) m = std::min(m, double(magnitude_[k]));
+  return m < 1e30 ? m : 0.0;
+}
+
 EdgeEstimate PhaseOffsetTable::estimate(float odd, float even) const {
   EdgeEstimate e;
   if (phase_.size() < 2 || (odd == 0.0f && even == 0.0f)) return e;
@@ -137,17 +144,27 @@ ReceptiveFieldBank::ReceptiveFieldBank(int diameter_px) : diameter_px_(diameter_
 
 FilterResponse ReceptiveFieldBank::respond(const cv::Mat& image, int cx, int cy) const {
   typedef float v4 __attribute__((vector_size(16)));
-  v4 acc = {0.0f, 0.0f, 0.0f, 0.0f};
+  // Two accumulators so that consecutive taps do not wait on each other's additions.
+  v4 acc0 = {0.0f, 0.0f, 0.0f, 0.0f}, acc1 = acc0;
   for (int j = 0; j < side_; ++j) {
     const float* row = image.ptr<float>(cy - reach_ + j) + (cx - reach_);
     const float* t = taps_.data() + std::size_t(j * side_) * 4;
     const int end = row_end_[std::size_t(j)];
-    for (int i = row_begin_[std::size_t(j)]; i < end; ++i) {
-      v4 tap;
-      std::memcpy(&tap, t + 4 * i, sizeof tap);
-      acc += row[i] * tap;
+    int i = row_begin_[std::size_t(j)];
+    for (; i + 1 < end; i += 2) {
+      v4 t0, t1;
+      std::memcpy(&t0, t + 4 * i, sizeof t0);
+      std::memcpy(&t1, t + 4 * i + 4, sizeof t1);
+      acc0 += row[i] * t0;
+      acc1 += row[i + 1] * t1;
+    }
+    if (i < end) {
+      v4 t0;
+      std::memcpy(&t0, t + 4 * i, sizeof t0);
+      acc0 += row[i] * t0;
     }
   }
+  const v4 acc = acc0 + acc1;
   return {acc[0], acc[1], acc[2], acc[3]};
 }
 

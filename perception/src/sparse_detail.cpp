@@ -29,6 +29,7 @@ namespace {
 SparseStereoOptions with_grid(SparseStereoOptions o, int diameter, int spacing, bool refine) {
   o.features.diameter_px = diameter;
   o.features.spacing_px = spacing;
+  o.features.decimation = diameter >= 21 ? 2 : 1;  // large fields decimated, as the paper did
   o.refinement.enabled = refine;
   o.threads = 1;
   return o;

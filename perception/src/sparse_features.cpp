@@ -34,13 +34,15 @@ int polarity(FeatureType t) {
 const core::ParamTable<FeatureOptions>& FeatureOptions::params() {
   static const auto t = core::ParamTable<FeatureOptions>()
       .add("diameter_px", &FeatureOptions::diameter_px, "px", 5, 101, "receptive field diameter D (paper: 21)")
-      .add("spacing_px", &FeatureOptions::spacing_px, "px", 1, 101, "distance between field centres along a grid row")
+      .add("spacing_px", &FeatureOptions::spacing_px, "px", 1, 101, "distance between field centres along a grid row (16 for D 21 is the paper's Fig. 2 density)")
       .add("grid", &FeatureOptions::grid, "tiling of the fields", {"hexagonal", "rectangular"})
       .add("min_contrast", &FeatureOptions::min_contrast, "grey levels", 0.0, 255.0, "edges weaker than this are no feature")
       .add("two_d_ratio", &FeatureOptions::two_d_ratio, "", 0.0, 1.0,
            "a field is C (both orientations) when its weaker contrast is at least this share of the stronger")
       .add("max_offset_share", &FeatureOptions::max_offset_share, "", 0.1, 2.0,
-           "an edge counts in a field only within this share of the spacing from the centre (avoids double lines)");
+           "an edge counts in a field only within this share of the spacing from the centre (avoids double lines)")
+      .add("decimation", &FeatureOptions::decimation, "", 1, 4,
+           "fields of diameter D / n on the image reduced n times (the paper decimated its large filters for speed)");
   return t;
 }
 
@@ -49,6 +51,7 @@ FieldGrid FieldGrid::tile(int width_px, int height_px, int reach_px, int spacing
   g.hexagonal = hexagonal;
   g.spacing_x_px = std::max(1, spacing_px);
   g.spacing_y_px = hexagonal ? std::max(1, int(std::lround(spacing_px * std::sqrt(3.0) / 2.0))) : g.spacing_x_px;
+  g.row_shift_px = hexagonal ? g.spacing_x_px / 2 : 0;
   g.origin_x_px = reach_px;
   g.origin_y_px = reach_px;
   const int span_x = width_px - 2 * reach_px - 1 - (hexagonal ? g.spacing_x_px / 2 : 0);
@@ -56,6 +59,22 @@ FieldGrid FieldGrid::tile(int width_px, int height_px, int reach_px, int spacing
   g.cols = span_x < 0 ? 0 : span_x / g.spacing_x_px + 1;
   g.rows = span_y < 0 ? 0 : span_y / g.spacing_y_px + 1;
   return g;
+}
+
+FeatureMap upscale(const FeatureMap& reduced, int factor) {
+  FeatureMap m = reduced;
+  // A reduced pixel i covers full pixels [n i, n i + n), so its centre is at n i + (n - 1) / 2.
+  const int half = (factor - 1) / 2;
+  m.grid.origin_x_px = reduced.grid.origin_x_px * factor + half;
+  m.grid.origin_y_px = reduced.grid.origin_y_px * factor + half;
+  m.grid.spacing_x_px *= factor;
+  m.grid.spacing_y_px *= factor;
+  m.grid.row_shift_px *= factor;
+  for (auto& f : m.fields) {
+    f.offset_x_px = f.offset_x_px * float(factor) + (factor % 2 == 0 ? 0.5f : 0.0f) * (f.contrast_l != 0.0f);
+    f.offset_y_px = f.offset_y_px * float(factor) + (factor % 2 == 0 ? 0.5f : 0.0f) * (f.contrast_p != 0.0f);
+  }
+  return m;
 }
 
 FieldFeature classify_field(const EdgeEstimate& normal, const EdgeEstimate& along, double min_contrast,
@@ -104,12 +123,22 @@ void detect_features(const cv::Mat& image, const ReceptiveFieldBank& bank, const
   const FieldGrid& g = out.grid;
   if (row_end < 0 || row_end > g.rows) row_end = g.rows;
   const double max_offset = std::min(options.max_offset_share * g.spacing_x_px, bank.table().trusted_offset_px());
+  // Pairs too weak to be an edge of min_contrast anywhere in range skip the phase lookup.
+  const double floor_mag = options.min_contrast * bank.table().min_unit_magnitude(max_offset);
+  const float floor_sq = float(floor_mag * floor_mag);
   for (int r = row_begin; r < row_end; ++r) {
     const int cy = g.centre_y(r);
     for (int c = 0; c < g.cols; ++c) {
       const FilterResponse resp = bank.respond(image, g.centre_x(r, c), cy);
-      out.fields[std::size_t(g.index(r, c))] = classify_field(bank.edge_normal(resp), bank.edge_along(resp),
-                                                              options.min_contrast, options.two_d_ratio, max_offset);
+      const bool weak_n = resp.odd_normal * resp.odd_normal + resp.even_normal * resp.even_normal < floor_sq;
+      const bool weak_a = resp.odd_along * resp.odd_along + resp.even_along * resp.even_along < floor_sq;
+      FieldFeature& f = out.fields[std::size_t(g.index(r, c))];
+      if (weak_n && weak_a) {
+        f = FieldFeature{};
+        continue;
+      }
+      f = classify_field(weak_n ? EdgeEstimate{} : bank.edge_normal(resp), weak_a ? EdgeEstimate{} : bank.edge_along(resp),
+                         options.min_contrast, options.two_d_ratio, max_offset);
     }
   }
 }

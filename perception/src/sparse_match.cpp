@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <tuple>
 
 namespace sleipnir::perception {
@@ -63,6 +64,39 @@ void search_one_way(const FeatureMap& from, const FeatureMap& to, int dir, const
   out.resize(std::size_t(g.size()));
   if (row_end < 0 || row_end > g.rows) row_end = g.rows;
   const int h = int(std::ceil(options.max_disparity_px / g.spacing_x_px));
+  // Compact copies of the rows the windows read: type and eq. (1)'s strength per field, with the
+  // other view padded by h "none" fields on each side so that shifted windows need no bounds checks.
+  const int hr = options.window_rows / 2, hc = options.window_cols / 2;
+  const int r_lo = std::max(0, row_begin - hr), r_hi = std::min(g.rows, row_end + hr);
+  const int pad = h + hc + 1, stride = g.cols + 2 * pad;
+  std::vector<std::uint8_t> ta(std::size_t((r_hi - r_lo) * g.cols)), tb(std::size_t((r_hi - r_lo) * stride), 0);
+  std::vector<float> sa(ta.size()), sb(tb.size(), 0.0f);
+  for (int r = r_lo; r < r_hi; ++r) {
+    for (int c = 0; c < g.cols; ++c) {
+      const FieldFeature& a = from.fields[std::size_t(g.index(r, c))];
+      const FieldFeature& b = to.fields[std::size_t(g.index(r, c))];
+      ta[std::size_t((r - r_lo) * g.cols + c)] = std::uint8_t(a.type);
+      sa[std::size_t((r - r_lo) * g.cols + c)] = a.strength();
+      tb[std::size_t((r - r_lo) * stride + pad + c)] = std::uint8_t(b.type);
+      sb[std::size_t((r - r_lo) * stride + pad + c)] = b.strength();
+    }
+  }
+  const float w = float(options.contrast_weight / 255.0);
+  const auto score_at = [&](int r, int c, int k) {
+    float score = 0.0f;
+    for (int dr = -hr; dr <= hr; ++dr) {
+      const int rr = r + dr;
+      if (rr < 0 || rr >= g.rows) continue;
+      const std::size_t ra = std::size_t((rr - r_lo) * g.cols), rb = std::size_t((rr - r_lo) * stride + pad + dir * k);
+      for (int dc = -hc; dc <= hc; ++dc) {
+        const int cc = c + dc;
+        if (cc < 0 || cc >= g.cols) continue;
+        const std::size_t ia = ra + std::size_t(cc), ib = std::size_t(std::ptrdiff_t(rb) + cc);
+        score += float(kTypeMatch[ta[ia]][tb[ib]]) - w * std::fabs(sa[ia] - sb[ib]);
+      }
+    }
+    return score;
+  };
   for (int r = row_begin; r < row_end; ++r) {
     for (int c = 0; c < g.cols; ++c) {
       FieldMatch& m = out[std::size_t(g.index(r, c))];
@@ -73,7 +107,7 @@ void search_one_way(const FeatureMap& from, const FeatureMap& to, int dir, const
       for (int k = 0; k <= h; ++k) {
         const int ct = c + dir * k;
         if (ct < 0 || ct >= g.cols) break;  // no negative disparities, none beyond the image
-        const double s = window_score(from, to, r, c, k, dir, options);
+        const double s = score_at(r, c, k);
         if (s > best) {
           best = s;
           m.shift = k;

@@ -30,6 +30,7 @@ SparseStereoOptions SparseStereoOptions::accurate() {
   SparseStereoOptions o;
   o.features.diameter_px = 9;
   o.features.spacing_px = 3;
+  o.features.decimation = 1;
   o.features.min_contrast = 6.0;
   o.refinement.enabled = true;
   o.refinement.radius_px = 3;
@@ -67,21 +68,31 @@ const SparseStereoOptions& validated(const SparseStereoOptions& o) {
   return o;
 }
 
-cv::Mat to_grey_float(const cv::Mat& in, const char* which) {
+cv::Mat to_grey(const cv::Mat& in, const char* which) {
   if (in.empty()) throw core::InputError("sparse stereo", which, "empty image");
+  if (in.channels() != 1 && in.channels() != 3 && in.channels() != 4)
+    throw core::InputError("sparse stereo", which, "expected a grey or colour image");
   cv::Mat grey;
   if (in.channels() == 3) cv::cvtColor(in, grey, cv::COLOR_BGR2GRAY);
   else if (in.channels() == 4) cv::cvtColor(in, grey, cv::COLOR_BGRA2GRAY);
   else grey = in;
-  cv::Mat f;
-  grey.convertTo(f, CV_32F);
-  return f;
+  return grey;
+}
+
+// Float copies live in per-thread scratch buffers that keep their memory between frames (no page
+// faults on every frame); a result never refers to them.
+struct Scratch {
+  cv::Mat left, right, left_reduced8, right_reduced8, left_reduced, right_reduced;
+};
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
 }
 }  // namespace
 
 SparseStereo::SparseStereo(SparseStereoOptions options)
     : options_(validated(options)),
-      bank_(options_.features.diameter_px),
+      bank_(std::max(5, options_.features.diameter_px / options_.features.decimation) | 1),
       fine_bank_(std::min(options_.features.diameter_px, 9) | 1) {}
 
 SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& right_in, const RectifiedStereo& geometry,
@@ -91,20 +102,50 @@ SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& 
                                                          std::to_string(right_in.rows) + " differs from the left's " +
                                                          std::to_string(left_in.cols) + "x" + std::to_string(left_in.rows));
   }
-  const cv::Mat left = to_grey_float(left_in, "left"), right = to_grey_float(right_in, "right");
+  const cv::Mat left8 = to_grey(left_in, "left"), right8 = to_grey(right_in, "right");
   const SparseStereoOptions& o = options_;
+  Scratch& buf = scratch();
+  const int n = o.features.decimation;
+  // Full-resolution floats: for the fields when not decimated, and for the refinement.
+  if (n == 1 || o.refinement.enabled) {
+    left8.convertTo(buf.left, CV_32F);
+    right8.convertTo(buf.right, CV_32F);
+  }
+  const cv::Mat& left = buf.left;
+  const cv::Mat& right = buf.right;
   SparseStereoResult res;
   res.geometry = geometry;
-  const FieldGrid grid = feature_grid(left.cols, left.rows, bank_, o.features);
-  for (FeatureMap* fm : {&res.left_features, &res.right_features}) {
-    fm->grid = grid;
-    fm->fields.assign(std::size_t(grid.size()), FieldFeature{});
+  // II.A, on the images reduced `decimation` times when the fields are large (as the paper did).
+  FeatureOptions fo = o.features;
+  cv::Mat left_r = left, right_r = right;
+  if (n > 1) {
+    fo.spacing_px = std::max(1, int(std::lround(double(fo.spacing_px) / n)));
+    // Whole n x n blocks only: an exact integer scale takes OpenCV's fast area path.
+    const cv::Size reduced(left8.cols / n, left8.rows / n);
+    const cv::Rect whole(0, 0, reduced.width * n, reduced.height * n);
+    cv::resize(left8(whole), buf.left_reduced8, reduced, 0, 0, cv::INTER_AREA);
+    cv::resize(right8(whole), buf.right_reduced8, reduced, 0, 0, cv::INTER_AREA);
+    buf.left_reduced8.convertTo(buf.left_reduced, CV_32F);
+    buf.right_reduced8.convertTo(buf.right_reduced, CV_32F);
+    left_r = buf.left_reduced;
+    right_r = buf.right_reduced;
   }
-  // II.A and the two one-way searches of II.B, by bands of grid rows.
-  parallel_bands(grid.rows, o.threads, [&](int r0, int r1) {
-    detect_features(left, bank_, o.features, res.left_features, r0, r1);
-    detect_features(right, bank_, o.features, res.right_features, r0, r1);
+  const FieldGrid reduced_grid = feature_grid(left_r.cols, left_r.rows, bank_, fo);
+  for (FeatureMap* fm : {&res.left_features, &res.right_features}) {
+    fm->grid = reduced_grid;
+    fm->fields.assign(std::size_t(reduced_grid.size()), FieldFeature{});
+  }
+  parallel_bands(reduced_grid.rows, o.threads, [&](int r0, int r1) {
+    detect_features(left_r, bank_, fo, res.left_features, r0, r1);
+    detect_features(right_r, bank_, fo, res.right_features, r0, r1);
   });
+  if (n > 1) {
+    res.left_features = upscale(res.left_features, n);
+    res.right_features = upscale(res.right_features, n);
+  }
+  const FieldGrid grid = res.left_features.grid;
+  // The two one-way searches of II.B, by bands of grid rows.
+
   res.isolated.left.resize(std::size_t(grid.size()));
   res.isolated.right.resize(std::size_t(grid.size()));
   parallel_bands(grid.rows, o.threads, [&](int r0, int r1) {

@@ -47,6 +47,9 @@ class PhaseOffsetTable {
   void unit_response(double offset_px, double& odd, double& even) const;
   /// Largest |offset| the table inverts (the phase is monotonic up to here).
   double trusted_offset_px() const { return trusted_px_; }
+  /// The smallest response magnitude of a unit step within |offset| <= max_offset_px: a pair
+  /// whose magnitude is below c times this cannot be an edge of contrast c there (a quick reject).
+  double min_unit_magnitude(double max_offset_px) const;
 
  private:
   std::vector<double> odd_profile_, even_profile_;

@@ -33,11 +33,12 @@ int polarity(FeatureType t);
 /// How the image is tiled and how fields are classified.
 struct FeatureOptions {
   int diameter_px = 21;         // receptive field diameter D
-  int spacing_px = 13;          // distance between neighbouring field centres along a grid row
+  int spacing_px = 16;          // distance between field centres along a row; 16 gives the paper's Fig. 2 density (36 x 18 fields on 480 x 300 px)
   std::string grid = "hexagonal";  // hexagonal (odd rows shifted half a spacing) or rectangular
   double min_contrast = 12.0;   // grey levels: weaker edges are no feature
   double two_d_ratio = 0.5;     // C when the weaker orientation's contrast is at least this share of the stronger
   double max_offset_share = 0.6;  // an edge counts in a field only within this share of the spacing from its centre
+  int decimation = 2;           // fields of diameter D / n on the image reduced n times (the paper decimated large filters)
 
   static const core::ParamTable<FeatureOptions>& params();
 };
@@ -51,12 +52,13 @@ struct FieldGrid {
   int origin_x_px = 0;
   int origin_y_px = 0;
   bool hexagonal = true;
+  int row_shift_px = 0;  // odd rows of a hexagonal grid are shifted this far along x
 
   static FieldGrid tile(int width_px, int height_px, int reach_px, int spacing_px, bool hexagonal);
   int index(int row, int col) const { return row * cols + col; }
   int size() const { return rows * cols; }
   int centre_x(int row, int col) const {
-    return origin_x_px + col * spacing_x_px + (hexagonal && (row & 1) ? spacing_x_px / 2 : 0);
+    return origin_x_px + col * spacing_x_px + ((row & 1) ? row_shift_px : 0);
   }
   int centre_y(int row) const { return origin_y_px + row * spacing_y_px; }
 };
@@ -83,6 +85,9 @@ struct FeatureMap {
   float edge_x(int row, int col) const { return float(grid.centre_x(row, col)) + at(row, col).offset_x_px; }
   float edge_y(int row, int col) const { return float(grid.centre_y(row)) + at(row, col).offset_y_px; }
 };
+
+/// The feature map of an image reduced `factor` times, in the full image's pixels.
+FeatureMap upscale(const FeatureMap& reduced, int factor);
 
 /// Classifies one field from its two edge estimates (the law of II.A; no allocation).
 FieldFeature classify_field(const EdgeEstimate& normal, const EdgeEstimate& along, double min_contrast,

@@ -35,7 +35,7 @@ struct SparseStereoOptions {
   int raster_radius_px = 0;        // each point fills a (2 r + 1)^2 square
 
   static const core::ParamTable<SparseStereoOptions>& params();
-  /// The paper's configuration: D = 21, spacing 13, no refinement (its Table 2 accuracy).
+  /// The paper's configuration: D = 21, spacing 16, decimated 2x, no refinement (its Table 2 accuracy).
   static SparseStereoOptions paper();
   /// Past the paper: small fields on a fine grid, refined matches (the accuracy goals).
   static SparseStereoOptions accurate();
