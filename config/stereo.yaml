@@ -37,6 +37,10 @@ perception:
       simplify_tolerance_m: 0.02  # m, [0, 10]: drop vertex B when |AB| + |BC| - |AC| is below this
     build_polylines: true       # grow, match and fill polylines (II.C-II.E)
     keep_rough: false           # keep matches whose disparity is only the window's shift
+    coarse_to_fine: false       # the paper's coarse grid as a prefilter for the fine one (slightly lower bad>1 on Middlebury, fewer points on KITTI)
+    coarse_diameter_px: 21      # px, [5, 101]: the prefilter's field diameter (decimated 2x)
+    coarse_spacing_px: 16       # px, [1, 101]: the prefilter's grid spacing
+    coarse_margin_px: 6.0       # px, [0, 256]: fine search reaches this far beyond the coarse neighbours' disparities
     threads: 1                  # [1, 64]: bands of the grid matched in parallel (the command's --threads overrides it)
     raster: points              # points | polylines: what the rasterised disparity image holds
     raster_radius_px: 0         # px, [0, 20]: each point fills a (2 r + 1)^2 square

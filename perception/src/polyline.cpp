@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 namespace sleipnir::perception {
 
@@ -155,10 +154,8 @@ std::vector<Polyline> split_to_single_partner(const std::vector<Polyline>& mine,
       const int f = vertex_target_of_field[std::size_t(p.vertices[k].field)];
       target[k] = f >= 0 ? other_poly_of_field[std::size_t(f)] : -1;
     }
-    // Majority vote on isolated disagreements.
-    std::map<int, int> votes;
-    for (int t : target)
-      if (t >= 0) ++votes[t];
+    // Majority vote on isolated disagreements (chains are short: count by scanning).
+    const auto votes_for = [&](int t) { return int(std::count(target.begin(), target.end(), t)); };
     for (std::size_t k = 0; k < target.size(); ++k) {
       if (target[k] < 0) continue;
       int prev = -1, next = -1;
@@ -166,7 +163,7 @@ std::vector<Polyline> split_to_single_partner(const std::vector<Polyline>& mine,
         if (target[a] >= 0) { prev = target[a]; break; }
       for (std::size_t a = k + 1; a < target.size(); ++a)
         if (target[a] >= 0) { next = target[a]; break; }
-      if (prev >= 0 && prev == next && prev != target[k] && votes[target[k]] == 1) target[k] = -2;  // drop the match
+      if (prev >= 0 && prev == next && prev != target[k] && votes_for(target[k]) == 1) target[k] = -2;  // drop the match
     }
     Polyline piece;
     piece.run = p.run;
@@ -234,16 +231,22 @@ void match_polylines(std::vector<Polyline>& left, std::vector<Polyline>& right, 
   }
   // Partners must agree both ways; where they do not, the left piece keeps its own disparities unmatched.
   const auto right_of = poly_of_field(right, right_field_count);
+  std::vector<int> seen;
   for (auto& p : left) {
-    std::map<int, int> votes;
+    seen.clear();
     for (const auto& v : p.vertices) {
       const int f = left_partner[std::size_t(v.field)];
-      if (f >= 0 && right_of[std::size_t(f)] >= 0) ++votes[right_of[std::size_t(f)]];
+      if (f >= 0 && right_of[std::size_t(f)] >= 0) seen.push_back(right_of[std::size_t(f)]);
     }
     p.partner = -1;
     int best = 0;
-    for (const auto& [poly, n] : votes)
-      if (n > best) { best = n; p.partner = poly; }
+    for (int poly : seen) {
+      const int n = int(std::count(seen.begin(), seen.end(), poly));
+      if (n > best) {
+        best = n;
+        p.partner = poly;
+      }
+    }
   }
   for (auto& p : right) p.partner = -1;
   for (std::size_t i = 0; i < left.size(); ++i)

@@ -59,7 +59,8 @@ double window_score(const FeatureMap& from, const FeatureMap& to, int row, int c
 }
 
 void search_one_way(const FeatureMap& from, const FeatureMap& to, int dir, const IsolatedStereoOptions& options,
-                    std::vector<FieldMatch>& out, int row_begin, int row_end) {
+                    std::vector<FieldMatch>& out, int row_begin, int row_end,
+                    const std::vector<std::pair<float, float>>* range_px) {
   const FieldGrid& g = from.grid;
   out.resize(std::size_t(g.size()));
   if (row_end < 0 || row_end > g.rows) row_end = g.rows;
@@ -103,8 +104,15 @@ void search_one_way(const FeatureMap& from, const FeatureMap& to, int dir, const
       m = FieldMatch{};
       const FieldFeature& f = from.fields[std::size_t(g.index(r, c))];
       if (!has_stereo_component(f.type)) continue;
+      int k_lo = 0, k_hi = h;
+      if (range_px) {
+        const auto [lo, hi] = (*range_px)[std::size_t(g.index(r, c))];
+        if (lo > hi) continue;  // the prefilter found nothing here
+        k_lo = std::max(0, int(std::floor(lo / g.spacing_x_px)));
+        k_hi = std::min(h, int(std::ceil(hi / g.spacing_x_px)));
+      }
       double best = -1e30;
-      for (int k = 0; k <= h; ++k) {
+      for (int k = k_lo; k <= k_hi; ++k) {
         const int ct = c + dir * k;
         if (ct < 0 || ct >= g.cols) break;  // no negative disparities, none beyond the image
         const double s = score_at(r, c, k);

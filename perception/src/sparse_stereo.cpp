@@ -18,6 +18,12 @@ const core::ParamTable<SparseStereoOptions>& SparseStereoOptions::params() {
       .nest("polylines", &SparseStereoOptions::polylines)
       .add("build_polylines", &SparseStereoOptions::build_polylines, "grow, match and fill polylines (II.C-II.E)")
       .add("keep_rough", &SparseStereoOptions::keep_rough, "keep matches whose disparity is only the window's shift")
+      .add("coarse_to_fine", &SparseStereoOptions::coarse_to_fine,
+           "the paper's coarse grid as a prefilter: fine fields search only near its disparities")
+      .add("coarse_diameter_px", &SparseStereoOptions::coarse_diameter_px, "px", 5, 101, "the prefilter's field diameter")
+      .add("coarse_spacing_px", &SparseStereoOptions::coarse_spacing_px, "px", 1, 101, "the prefilter's grid spacing")
+      .add("coarse_margin_px", &SparseStereoOptions::coarse_margin_px, "px", 0.0, 256.0,
+           "fine search reaches this far beyond the coarse neighbours' disparities")
       .add("threads", &SparseStereoOptions::threads, "", 1, 64, "bands of the grid matched in parallel")
       .add("raster", &SparseStereoOptions::raster, "what the disparity image holds", {"points", "polylines"})
       .add("raster_radius_px", &SparseStereoOptions::raster_radius_px, "px", 0, 20, "each point fills a (2 r + 1)^2 square");
@@ -93,7 +99,50 @@ Scratch& scratch() {
 SparseStereo::SparseStereo(SparseStereoOptions options)
     : options_(validated(options)),
       bank_(std::max(5, options_.features.diameter_px / options_.features.decimation) | 1),
-      fine_bank_(std::min(options_.features.diameter_px, 9) | 1) {}
+      fine_bank_(std::min(options_.features.diameter_px, 9) | 1) {
+  if (options_.coarse_to_fine) {
+    SparseStereoOptions c = SparseStereoOptions::paper();
+    c.features.diameter_px = options_.coarse_diameter_px;
+    c.features.spacing_px = options_.coarse_spacing_px;
+    c.features.decimation = options_.coarse_diameter_px >= 15 ? 2 : 1;
+    c.matching = options_.matching;
+    c.build_polylines = false;
+    c.threads = options_.threads;
+    coarse_ = std::make_shared<const SparseStereo>(c);
+  }
+}
+
+namespace {
+// Per field of `fine`, the disparity range of the matched coarse fields around it, widened by
+// `margin`; an empty range (first > second) where the coarse level matched nothing nearby.
+std::vector<std::pair<float, float>> coarse_ranges(const FeatureMap& fine, const FeatureMap& coarse,
+                                                   const std::vector<FieldMatch>& coarse_matches, double margin) {
+  const FieldGrid& fg = fine.grid;
+  const FieldGrid& cg = coarse.grid;
+  std::vector<std::pair<float, float>> out(std::size_t(fg.size()), {1.0f, 0.0f});
+  for (int r = 0; r < fg.rows; ++r) {
+    const int y = fg.centre_y(r);
+    const int rc = int(std::lround(double(y - cg.origin_y_px) / cg.spacing_y_px));
+    for (int c = 0; c < fg.cols; ++c) {
+      const int x = fg.centre_x(r, c);
+      float lo = 1e9f, hi = -1e9f;
+      for (int rr = rc - 1; rr <= rc + 1; ++rr) {
+        if (rr < 0 || rr >= cg.rows) continue;
+        const int cc = int(std::lround(double(x - cg.centre_x(rr, 0)) / cg.spacing_x_px));
+        for (int k = cc - 1; k <= cc + 1; ++k) {
+          if (k < 0 || k >= cg.cols) continue;
+          const FieldMatch& m = coarse_matches[std::size_t(cg.index(rr, k))];
+          if (!m.matched) continue;
+          lo = std::min(lo, m.disparity_px);
+          hi = std::max(hi, m.disparity_px);
+        }
+      }
+      if (lo <= hi) out[std::size_t(fg.index(r, c))] = {float(lo - margin), float(hi + margin)};
+    }
+  }
+  return out;
+}
+}  // namespace
 
 SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& right_in, const RectifiedStereo& geometry,
                                          SparseStereoStats* stats) const {
@@ -148,9 +197,17 @@ SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& 
 
   res.isolated.left.resize(std::size_t(grid.size()));
   res.isolated.right.resize(std::size_t(grid.size()));
+  std::vector<std::pair<float, float>> left_range, right_range;
+  if (coarse_) {
+    const SparseStereoResult c = coarse_->compute(left8, right8, RectifiedStereo{});
+    left_range = coarse_ranges(res.left_features, c.left_features, c.isolated.left, o.coarse_margin_px);
+    right_range = coarse_ranges(res.right_features, c.right_features, c.isolated.right, o.coarse_margin_px);
+  }
   parallel_bands(grid.rows, o.threads, [&](int r0, int r1) {
-    search_one_way(res.left_features, res.right_features, -1, o.matching, res.isolated.left, r0, r1);
-    search_one_way(res.right_features, res.left_features, +1, o.matching, res.isolated.right, r0, r1);
+    search_one_way(res.left_features, res.right_features, -1, o.matching, res.isolated.left, r0, r1,
+                   coarse_ ? &left_range : nullptr);
+    search_one_way(res.right_features, res.left_features, +1, o.matching, res.isolated.right, r0, r1,
+                   coarse_ ? &right_range : nullptr);
   });
   resolve_matches(res.left_features, res.right_features, res.isolated);
 

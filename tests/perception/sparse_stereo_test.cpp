@@ -96,6 +96,27 @@ TEST(SparseStereo, ThreadsGiveTheSameResult) {
   }
 }
 
+TEST(SparseStereo, CoarseToFineSearchesOnlyNearTheCoarseDisparities) {
+  SparseStereoOptions o = SparseStereoOptions::accurate();
+  o.matching.max_disparity_px = 40;
+  const cv::Mat left = stripes(320, 160, 0.0, 11), right = stripes(320, 160, -14.4, 11);
+  const auto plain = SparseStereo(o).compute(left, right, RectifiedStereo{});
+  o.coarse_to_fine = true;
+  const auto c2f = SparseStereo(o).compute(left, right, RectifiedStereo{});
+  ASSERT_GT(c2f.matches.size(), 200u);
+  int good = 0;
+  for (const auto& m : c2f.matches) good += m.x_px > 30 && std::fabs(m.disparity_px - 14.4) < 0.5;
+  EXPECT_GT(good, int(c2f.matches.size()) * 9 / 10);
+  // The prefilter restricts every window search to the coarse range about 14.4 px (plus its
+  // margin and the coarse grid's step), never the whole 0-40 px.
+  for (std::size_t i = 0; i < c2f.isolated.left.size(); ++i) {
+    const FieldMatch& m = c2f.isolated.left[i];
+    if (!m.matched) continue;
+    EXPECT_LE(m.shift * c2f.left_features.grid.spacing_x_px, 32) << i;
+  }
+  EXPECT_LE(c2f.matches.size(), plain.matches.size() + plain.matches.size() / 10);
+}
+
 TEST(SparseStereo, RasterisedDisparityHoldsThePointsAndNaNElsewhere) {
   SparseStereoOptions o = SparseStereoOptions::accurate();
   o.matching.max_disparity_px = 24;

@@ -5,6 +5,7 @@
 // uniqueness keeps the stronger of two competing matches, and disparity comes from the two
 // edges' subpixel positions where both fields are L or C, from the window's shift otherwise.
 
+#include <utility>
 #include <vector>
 
 #include "sleipnir/core/params.hpp"
@@ -57,8 +58,11 @@ struct IsolatedStereo {
 IsolatedStereo isolated_stereo(const FeatureMap& left, const FeatureMap& right, const IsolatedStereoOptions& options);
 
 /// One direction of the search: each stereo feature of `from` gets its best shift (no uniqueness yet).
+/// `range_px`, when given, limits each field's disparities to [first, second] (empty when
+/// first > second): the coarse-to-fine prefilter.
 void search_one_way(const FeatureMap& from, const FeatureMap& to, int dir, const IsolatedStereoOptions& options,
-                    std::vector<FieldMatch>& out, int row_begin = 0, int row_end = -1);
+                    std::vector<FieldMatch>& out, int row_begin = 0, int row_end = -1,
+                    const std::vector<std::pair<float, float>>* range_px = nullptr);
 /// Enforces uniqueness between the two one-way results and sets the disparities (in place).
 void resolve_matches(const FeatureMap& left, const FeatureMap& right, IsolatedStereo& matches);
 

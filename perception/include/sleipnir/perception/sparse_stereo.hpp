@@ -7,6 +7,7 @@
 // rasterised into the DisparityImage that the range-image consumers read.
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,10 @@ struct SparseStereoOptions {
   PolylineOptions polylines;
   bool build_polylines = true;     // II.C to II.E (off: points only)
   bool keep_rough = false;         // keep matches whose disparity is only the window's shift
+  bool coarse_to_fine = false;     // the paper's coarse grid as a prefilter: fine fields search only near its disparities
+  int coarse_diameter_px = 21;     // the prefilter's fields (decimated 2x)
+  int coarse_spacing_px = 16;
+  double coarse_margin_px = 6.0;   // fine search beyond the coarse neighbours' disparity range
   int threads = 1;                 // bands of the grid matched in parallel
   std::string raster = "points";   // what the disparity image holds: points, or polylines drawn with their disparity
   int raster_radius_px = 0;        // each point fills a (2 r + 1)^2 square
@@ -89,6 +94,7 @@ class SparseStereo {
   SparseStereoOptions options_;
   ReceptiveFieldBank bank_;
   ReceptiveFieldBank fine_bank_;  // for the edge re-measurement during refinement
+  std::shared_ptr<const SparseStereo> coarse_;  // the coarse-to-fine prefilter, when enabled
 };
 
 /// Runs `fn(begin, end)` over [0, n) split into `threads` contiguous bands (inline when 1).
