@@ -214,6 +214,12 @@ TEST(SparseStereoConfig, ShippedFileIsTheAccuratePreset) {
   EXPECT_EQ(shipped, preset) << shipped.dump(1);
 }
 
+TEST(SparseStereoConfig, StackFileHoldsThePaperDefaults) {
+  const auto cfg = core::ConfigFile::load((testing::project_root() / "config" / "sleipnir.yaml").string());
+  const auto o = cfg.section<SparseStereoOptions>("perception.sparse_stereo");
+  EXPECT_EQ(SparseStereoOptions::params().to_json(o), SparseStereoOptions::params().to_json(SparseStereoOptions::paper()));
+}
+
 TEST(SparseStereoConfig, BadValueNamesFileLineAndKey) {
   try {
     core::ConfigFile::parse("perception:\n  sparse_stereo:\n    features:\n      diameter_px: 2\n", "stereo.yaml")
