@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -110,7 +111,11 @@ TEST_P(PhaseToOffset, LocatesSyntheticStepEdgesToSubpixel) {
 
 INSTANTIATE_TEST_SUITE_P(DiametersAndContrasts, PhaseToOffset,
                          ::testing::Values(PhaseCase{21, 160}, PhaseCase{21, 40}, PhaseCase{11, 120},
-                                           PhaseCase{11, 30}, PhaseCase{7, 100}, PhaseCase{31, 80}));
+                                           PhaseCase{11, 30}, PhaseCase{7, 100}, PhaseCase{31, 80}),
+                         [](const auto& p) {
+                           return "D" + std::to_string(p.param.diameter_px) + "_contrast" +
+                                  std::to_string(int(p.param.contrast));
+                         });
 
 TEST(PhaseOffsetTable, IsOddAndMonotonic) {
   const ReceptiveFieldBank bank(21);

@@ -104,6 +104,33 @@ TEST(IsolatedStereo, OneLineAgainstTwoKeepsTheStrongerMatch) {
   for (int c : claims) EXPECT_LE(c, 1);
 }
 
+TEST(IsolatedStereo, ChosenShiftMaximisesTheWindowScore) {
+  // Three lines of different contrasts: each left field's chosen shift is the argmax of eq. (1)
+  // summed over its 5 x 3 window (window_score is the plain statement of the law).
+  const FeatureMap left = lines(6, 24, {{14, 100.f, 0.0f}, {17, -60.f, 0.0f}, {20, 150.f, 0.0f}});
+  const FeatureMap right = lines(6, 24, {{10, 90.f, 0.0f}, {13, -60.f, 0.0f}, {16, 150.f, 0.0f}, {3, 100.f, 0.0f}});
+  std::vector<FieldMatch> m;
+  const auto o = opts();
+  search_one_way(left, right, -1, o, m);
+  for (int r = 0; r < 6; ++r) {
+    for (int c : {14, 17, 20}) {
+      const FieldMatch& a = m[std::size_t(left.grid.index(r, c))];
+      ASSERT_TRUE(a.matched);
+      double best = -1e9;
+      int arg = -1;
+      for (int k = 0; k <= int(std::ceil(o.max_disparity_px / 10.0)) && c - k >= 0; ++k) {
+        const double s = window_score(left, right, r, c, k, -1, o);
+        if (s > best + 1e-4) {
+          best = s;
+          arg = k;
+        }
+      }
+      EXPECT_EQ(a.shift, arg) << "row " << r << " col " << c;
+      EXPECT_NEAR(a.score, best, 1e-3);
+    }
+  }
+}
+
 TEST(IsolatedStereo, NoNegativeDisparities) {
   const FeatureMap left = lines(5, 20, {{6, 100.f, 0.0f}});
   const FeatureMap right = lines(5, 20, {{9, 100.f, 0.0f}});
