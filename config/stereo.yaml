@@ -1,8 +1,8 @@
 # Sparse non-pixel stereo (Folsom 2007): the `accurate` preset of `sleipnir stereo`, which is the
 # paper's method with the past-the-paper settings turned on. Give this file to
 # `sleipnir stereo --config config/stereo.yaml`; its section is applied over the chosen --preset.
-# The paper's own configuration (--preset paper) is the defaults in code: D = 21, spacing 13,
-# no refinement. Each value: unit, [allowed range]: meaning. `sleipnir config` lists them all.
+# The paper's own configuration (--preset paper) is the defaults in code: D = 21, spacing 16,
+# decimated 2x, no refinement. Each value: unit, [allowed range]: meaning. `sleipnir config` lists them all.
 
 perception:
   sparse_stereo:
@@ -13,6 +13,7 @@ perception:
       min_contrast: 6.0         # grey levels, [0, 255]: edges weaker than this are no feature (paper preset: 12)
       two_d_ratio: 0.5          # [0, 1]: C (both orientations) when the weaker contrast is this share of the stronger
       max_offset_share: 0.6     # [0.1, 2]: an edge counts in a field within this share of the spacing (avoids double lines)
+      decimation: 1             # [1, 4]: fields of D / n on the image reduced n times (paper preset: 2)
     matching:
       window_cols: 5            # fields, [1, 15]: window width along the epipolar line (paper: 5)
       window_rows: 3            # fields, [1, 15]: window height (paper: 3)
@@ -36,6 +37,10 @@ perception:
       simplify_tolerance_m: 0.02  # m, [0, 10]: drop vertex B when |AB| + |BC| - |AC| is below this
     build_polylines: true       # grow, match and fill polylines (II.C-II.E)
     keep_rough: false           # keep matches whose disparity is only the window's shift
+    coarse_to_fine: false       # the paper's coarse grid as a prefilter for the fine one (slightly lower bad>1 on Middlebury, fewer points on KITTI)
+    coarse_diameter_px: 21      # px, [5, 101]: the prefilter's field diameter (decimated 2x)
+    coarse_spacing_px: 16       # px, [1, 101]: the prefilter's grid spacing
+    coarse_margin_px: 6.0       # px, [0, 256]: fine search reaches this far beyond the coarse neighbours' disparities
     threads: 1                  # [1, 64]: bands of the grid matched in parallel (the command's --threads overrides it)
     raster: points              # points | polylines: what the rasterised disparity image holds
     raster_radius_px: 0         # px, [0, 20]: each point fills a (2 r + 1)^2 square

@@ -18,6 +18,12 @@ const core::ParamTable<SparseStereoOptions>& SparseStereoOptions::params() {
       .nest("polylines", &SparseStereoOptions::polylines)
       .add("build_polylines", &SparseStereoOptions::build_polylines, "grow, match and fill polylines (II.C-II.E)")
       .add("keep_rough", &SparseStereoOptions::keep_rough, "keep matches whose disparity is only the window's shift")
+      .add("coarse_to_fine", &SparseStereoOptions::coarse_to_fine,
+           "the paper's coarse grid as a prefilter: fine fields search only near its disparities")
+      .add("coarse_diameter_px", &SparseStereoOptions::coarse_diameter_px, "px", 5, 101, "the prefilter's field diameter")
+      .add("coarse_spacing_px", &SparseStereoOptions::coarse_spacing_px, "px", 1, 101, "the prefilter's grid spacing")
+      .add("coarse_margin_px", &SparseStereoOptions::coarse_margin_px, "px", 0.0, 256.0,
+           "fine search reaches this far beyond the coarse neighbours' disparities")
       .add("threads", &SparseStereoOptions::threads, "", 1, 64, "bands of the grid matched in parallel")
       .add("raster", &SparseStereoOptions::raster, "what the disparity image holds", {"points", "polylines"})
       .add("raster_radius_px", &SparseStereoOptions::raster_radius_px, "px", 0, 20, "each point fills a (2 r + 1)^2 square");
@@ -30,6 +36,7 @@ SparseStereoOptions SparseStereoOptions::accurate() {
   SparseStereoOptions o;
   o.features.diameter_px = 9;
   o.features.spacing_px = 3;
+  o.features.decimation = 1;
   o.features.min_contrast = 6.0;
   o.refinement.enabled = true;
   o.refinement.radius_px = 3;
@@ -67,22 +74,75 @@ const SparseStereoOptions& validated(const SparseStereoOptions& o) {
   return o;
 }
 
-cv::Mat to_grey_float(const cv::Mat& in, const char* which) {
+cv::Mat to_grey(const cv::Mat& in, const char* which) {
   if (in.empty()) throw core::InputError("sparse stereo", which, "empty image");
+  if (in.channels() != 1 && in.channels() != 3 && in.channels() != 4)
+    throw core::InputError("sparse stereo", which, "expected a grey or colour image");
   cv::Mat grey;
   if (in.channels() == 3) cv::cvtColor(in, grey, cv::COLOR_BGR2GRAY);
   else if (in.channels() == 4) cv::cvtColor(in, grey, cv::COLOR_BGRA2GRAY);
   else grey = in;
-  cv::Mat f;
-  grey.convertTo(f, CV_32F);
-  return f;
+  return grey;
+}
+
+// Float copies live in per-thread scratch buffers that keep their memory between frames (no page
+// faults on every frame); a result never refers to them.
+struct Scratch {
+  cv::Mat left, right, left_reduced8, right_reduced8, left_reduced, right_reduced;
+};
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
 }
 }  // namespace
 
 SparseStereo::SparseStereo(SparseStereoOptions options)
     : options_(validated(options)),
-      bank_(options_.features.diameter_px),
-      fine_bank_(std::min(options_.features.diameter_px, 9) | 1) {}
+      bank_(std::max(5, options_.features.diameter_px / options_.features.decimation) | 1),
+      fine_bank_(std::min(options_.features.diameter_px, 9) | 1) {
+  if (options_.coarse_to_fine) {
+    SparseStereoOptions c = SparseStereoOptions::paper();
+    c.features.diameter_px = options_.coarse_diameter_px;
+    c.features.spacing_px = options_.coarse_spacing_px;
+    c.features.decimation = options_.coarse_diameter_px >= 15 ? 2 : 1;
+    c.matching = options_.matching;
+    c.build_polylines = false;
+    c.threads = options_.threads;
+    coarse_ = std::make_shared<const SparseStereo>(c);
+  }
+}
+
+namespace {
+// Per field of `fine`, the disparity range of the matched coarse fields around it, widened by
+// `margin`; an empty range (first > second) where the coarse level matched nothing nearby.
+std::vector<std::pair<float, float>> coarse_ranges(const FeatureMap& fine, const FeatureMap& coarse,
+                                                   const std::vector<FieldMatch>& coarse_matches, double margin) {
+  const FieldGrid& fg = fine.grid;
+  const FieldGrid& cg = coarse.grid;
+  std::vector<std::pair<float, float>> out(std::size_t(fg.size()), {1.0f, 0.0f});
+  for (int r = 0; r < fg.rows; ++r) {
+    const int y = fg.centre_y(r);
+    const int rc = int(std::lround(double(y - cg.origin_y_px) / cg.spacing_y_px));
+    for (int c = 0; c < fg.cols; ++c) {
+      const int x = fg.centre_x(r, c);
+      float lo = 1e9f, hi = -1e9f;
+      for (int rr = rc - 1; rr <= rc + 1; ++rr) {
+        if (rr < 0 || rr >= cg.rows) continue;
+        const int cc = int(std::lround(double(x - cg.centre_x(rr, 0)) / cg.spacing_x_px));
+        for (int k = cc - 1; k <= cc + 1; ++k) {
+          if (k < 0 || k >= cg.cols) continue;
+          const FieldMatch& m = coarse_matches[std::size_t(cg.index(rr, k))];
+          if (!m.matched) continue;
+          lo = std::min(lo, m.disparity_px);
+          hi = std::max(hi, m.disparity_px);
+        }
+      }
+      if (lo <= hi) out[std::size_t(fg.index(r, c))] = {float(lo - margin), float(hi + margin)};
+    }
+  }
+  return out;
+}
+}  // namespace
 
 SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& right_in, const RectifiedStereo& geometry,
                                          SparseStereoStats* stats) const {
@@ -91,25 +151,63 @@ SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& 
                                                          std::to_string(right_in.rows) + " differs from the left's " +
                                                          std::to_string(left_in.cols) + "x" + std::to_string(left_in.rows));
   }
-  const cv::Mat left = to_grey_float(left_in, "left"), right = to_grey_float(right_in, "right");
+  const cv::Mat left8 = to_grey(left_in, "left"), right8 = to_grey(right_in, "right");
   const SparseStereoOptions& o = options_;
+  Scratch& buf = scratch();
+  const int n = o.features.decimation;
+  // Full-resolution floats: for the fields when not decimated, and for the refinement.
+  if (n == 1 || o.refinement.enabled) {
+    left8.convertTo(buf.left, CV_32F);
+    right8.convertTo(buf.right, CV_32F);
+  }
+  const cv::Mat& left = buf.left;
+  const cv::Mat& right = buf.right;
   SparseStereoResult res;
   res.geometry = geometry;
-  const FieldGrid grid = feature_grid(left.cols, left.rows, bank_, o.features);
-  for (FeatureMap* fm : {&res.left_features, &res.right_features}) {
-    fm->grid = grid;
-    fm->fields.assign(std::size_t(grid.size()), FieldFeature{});
+  // II.A, on the images reduced `decimation` times when the fields are large (as the paper did).
+  FeatureOptions fo = o.features;
+  cv::Mat left_r = left, right_r = right;
+  if (n > 1) {
+    fo.spacing_px = std::max(1, int(std::lround(double(fo.spacing_px) / n)));
+    // Whole n x n blocks only: an exact integer scale takes OpenCV's fast area path.
+    const cv::Size reduced(left8.cols / n, left8.rows / n);
+    const cv::Rect whole(0, 0, reduced.width * n, reduced.height * n);
+    cv::resize(left8(whole), buf.left_reduced8, reduced, 0, 0, cv::INTER_AREA);
+    cv::resize(right8(whole), buf.right_reduced8, reduced, 0, 0, cv::INTER_AREA);
+    buf.left_reduced8.convertTo(buf.left_reduced, CV_32F);
+    buf.right_reduced8.convertTo(buf.right_reduced, CV_32F);
+    left_r = buf.left_reduced;
+    right_r = buf.right_reduced;
   }
-  // II.A and the two one-way searches of II.B, by bands of grid rows.
-  parallel_bands(grid.rows, o.threads, [&](int r0, int r1) {
-    detect_features(left, bank_, o.features, res.left_features, r0, r1);
-    detect_features(right, bank_, o.features, res.right_features, r0, r1);
+  const FieldGrid reduced_grid = feature_grid(left_r.cols, left_r.rows, bank_, fo);
+  for (FeatureMap* fm : {&res.left_features, &res.right_features}) {
+    fm->grid = reduced_grid;
+    fm->fields.assign(std::size_t(reduced_grid.size()), FieldFeature{});
+  }
+  parallel_bands(reduced_grid.rows, o.threads, [&](int r0, int r1) {
+    detect_features(left_r, bank_, fo, res.left_features, r0, r1);
+    detect_features(right_r, bank_, fo, res.right_features, r0, r1);
   });
+  if (n > 1) {
+    res.left_features = upscale(res.left_features, n);
+    res.right_features = upscale(res.right_features, n);
+  }
+  const FieldGrid grid = res.left_features.grid;
+  // The two one-way searches of II.B, by bands of grid rows.
+
   res.isolated.left.resize(std::size_t(grid.size()));
   res.isolated.right.resize(std::size_t(grid.size()));
+  std::vector<std::pair<float, float>> left_range, right_range;
+  if (coarse_) {
+    const SparseStereoResult c = coarse_->compute(left8, right8, RectifiedStereo{});
+    left_range = coarse_ranges(res.left_features, c.left_features, c.isolated.left, o.coarse_margin_px);
+    right_range = coarse_ranges(res.right_features, c.right_features, c.isolated.right, o.coarse_margin_px);
+  }
   parallel_bands(grid.rows, o.threads, [&](int r0, int r1) {
-    search_one_way(res.left_features, res.right_features, -1, o.matching, res.isolated.left, r0, r1);
-    search_one_way(res.right_features, res.left_features, +1, o.matching, res.isolated.right, r0, r1);
+    search_one_way(res.left_features, res.right_features, -1, o.matching, res.isolated.left, r0, r1,
+                   coarse_ ? &left_range : nullptr);
+    search_one_way(res.right_features, res.left_features, +1, o.matching, res.isolated.right, r0, r1,
+                   coarse_ ? &right_range : nullptr);
   });
   resolve_matches(res.left_features, res.right_features, res.isolated);
 
