@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
+#include "stack_config.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/core/params.hpp"
 #include "sleipnir/core/paths.hpp"
@@ -137,7 +138,7 @@ void register_vfh(CLI::App& app) {
   cmd->add_option("--disparity", a.disparity_path, "Disparity image (16-bit PNG value/256, 8-bit value/1, or float; 0 = unknown)");
   cmd->add_option("--synthetic", a.synthetic, "Instead of --disparity, a ray-cast scene: open, can, gap, wall");
   cmd->add_option("--rig", a.rig_path, "Rig YAML (section rig: stereo + mount)")->capture_default_str();
-  cmd->add_option("--config", a.config_path, "YAML with sections vfh, vfh_image, contour (defaults otherwise)");
+  cmd->add_option("--config", a.config_path, "Configuration (default config/sleipnir.yaml): sections navigation.vfh, navigation.vfh_image, perception.contour");
   cmd->add_option("--disparity-scale", a.disparity_scale, "Divide stored values by this (default 256 for 16-bit, 1 for 8-bit)");
   cmd->add_option("--target-deg", a.target_deg, "Target direction, degrees left of straight ahead")->capture_default_str();
   cmd->add_option("--speed", a.speed_mps, "Current speed, m/s (turning-radius mask)")->capture_default_str();
@@ -149,12 +150,12 @@ void register_vfh(CLI::App& app) {
       throw core::InputError("vfh", "", "give exactly one of --disparity or --synthetic");
     }
     const auto rig = perception::load_contour_rig(core::resolve_project_file(a.rig_path).string());
-    const core::ConfigFile cfg = a.config_path.empty() ? core::ConfigFile() : core::ConfigFile::load(a.config_path);
-    const auto selector_opts = cfg.section<navigation::HeadingSelectorOptions>("vfh");
-    const auto image_opts = cfg.section<navigation::ImageVfhOptions>("vfh_image");
-    const auto contour_opts = cfg.section<perception::CuttingSurfaceOptions>("contour");
+    const core::ConfigFile cfg = load_config(a.config_path);  // the shipped config/sleipnir.yaml by default
+    const auto selector_opts = cfg.section<navigation::HeadingSelectorOptions>("navigation.vfh");
+    const auto image_opts = cfg.section<navigation::ImageVfhOptions>("navigation.vfh_image");
+    const auto contour_opts = cfg.section<perception::CuttingSurfaceOptions>("perception.contour");
     const navigation::VfhOptions vo = image_opts.apply(selector_opts.vfh);
-    vo.validate(a.config_path.empty() ? "vfh" : a.config_path);
+    vo.validate(cfg.source());
 
     perception::DisparityImage img;
     if (!a.synthetic.empty()) {

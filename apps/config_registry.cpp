@@ -1,9 +1,11 @@
 #include "config_registry.hpp"
 
+#include "sleipnir/navigation/corridor_view.hpp"
 #include "sleipnir/navigation/heading_selector.hpp"
 #include "sleipnir/navigation/image_histogram.hpp"
 #include "sleipnir/perception/cutting_surface.hpp"
 #include "sleipnir/perception/dense_stereo.hpp"
+#include "stack_config.hpp"
 
 namespace sleipnir::apps {
 
@@ -18,10 +20,15 @@ void append(std::vector<core::ParamInfo>& out, const std::string& section) {
 std::vector<core::ParamInfo> all_parameters() {
   std::vector<core::ParamInfo> out;
   // Sections of config/*.yaml, in the order a person reads them. Add a line per options struct.
-  append<perception::DenseStereoOptions>(out, "dense_stereo");
-  append<perception::CuttingSurfaceOptions>(out, "contour");
-  append<navigation::ImageVfhOptions>(out, "vfh_image");
-  append<navigation::HeadingSelectorOptions>(out, "vfh");
+  append<perception::DenseStereoOptions>(out, "perception.dense_stereo");
+  append<perception::CuttingSurfaceOptions>(out, "perception.contour");
+  append<navigation::ImageVfhOptions>(out, "navigation.vfh_image");
+  append<navigation::HeadingSelectorOptions>(out, "navigation.vfh");
+  append<navigation::CorridorViewOptions>(out, "navigation.corridor_view");
+  append<navigation::SpeedProfileOptions>(out, "navigation.speed_profile");
+  append<control::RouteFollowerOptions>(out, "control.route_follower");
+  append<sim::VehicleModelOptions>(out, "sim.vehicle");
+  append<sim::RouteTrialOptions>(out, "sim.trial");
   return out;
 }
 

@@ -2,6 +2,9 @@
 // the OMPL fallback and the controlled stop.
 #include "sleipnir/navigation/heading_selector.hpp"
 
+#include "route_fixtures.hpp"
+#include "sleipnir/navigation/corridor_view.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -152,6 +155,30 @@ TEST(HeadingSelector, CorridorBoundariesAreRespected) {
   HeadingSelector free_sel;
   const DriveResult out = drive(free_sel, -6.0, 1.8, false, world, wall, 250);
   EXPECT_GT(out.max_north, 1.8);
+}
+
+// The same with the real RDDF corridor (GeographicLib ENU): an L-shaped route, half-width 3.5 m,
+// with a wall across the first leg that leaves a way only on its right; the vehicle stays inside.
+TEST(HeadingSelector, RealCorridorBoundariesAndLookahead) {
+  const Corridor corridor(testing::route_from_enu({{0, 0, 3.5, 4}, {30, 0, 3.5, 4}, {30, 30, 3.5, 0}}));
+  auto world = [](ObstacleGrid& g) { mark_wall(g, 12.0, 0.0, 4.0); };
+  HeadingSelector sel;
+  Vehicle v;
+  v.pose.speed_mps = 2.0;
+  double worst_boundary = 1e9, least_wall = 1e9;
+  for (int i = 0; i < 400; ++i) {
+    world(sel.grid());
+    const auto q = corridor.query({v.pose.east_m, v.pose.north_m});
+    if (q.station_m > corridor.length_m() - 3.0) break;
+    const auto d = sel.step(v.pose, make_corridor_view(corridor, v.pose, q.station_m), corridor.speed_limit_at_station_mps(q.station_m));
+    ASSERT_NE(d.mode, SteeringMode::kStop) << d.reason << " at " << v.pose.east_m << "," << v.pose.north_m;
+    v.advance(d, 0.1);
+    worst_boundary = std::min(worst_boundary, corridor.query({v.pose.east_m, v.pose.north_m}).boundary_distance_m);
+    least_wall = std::min(least_wall, distance_to_wall(v.pose, 12.0, 0.0, 4.0));
+  }
+  EXPECT_GT(worst_boundary, 0.5) << "the centre stayed inside by more than the margin";
+  EXPECT_GT(least_wall, 0.7);
+  EXPECT_GT(v.pose.north_m, 20.0) << "turned up the second leg";
 }
 
 TEST(HeadingSelector, ControlledStopWhenNoWayInsideTheCorridor) {
