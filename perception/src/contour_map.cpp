@@ -1,6 +1,7 @@
 #include "sleipnir/perception/contour_map.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -16,43 +17,55 @@ ContourStatus check(const DisparityImage& img, const CuttingSurfaceTables& t) {
 }  // namespace
 
 namespace {
+// Pass 1 of one row, branch-free so that the compiler vectorises it (restrict-qualified parameters:
+// the byte stores of the class image must not be taken to alias the float rows): the classes, the
+// row's obstacle disparities (0 elsewhere) and the column sums.
+template <bool kObstacleGreater, bool kOverheadGreater>
+void classify_row(const float* __restrict d, const float* __restrict tob, const float* __restrict tov,
+                  std::uint8_t* __restrict c, float* __restrict ob, float* __restrict weight, int w) {
+  for (int u = 0; u < w; ++u) {
+    const float dv = d[u];
+    // NaN fails every comparison, so unknown pixels fall through to kUnknown.
+    const int known = dv > 0.0f;
+    const int above_obstacle = known & int(kObstacleGreater ? dv > tob[u] : dv < tob[u]);
+    const int above_overhead = known & int(kOverheadGreater ? dv > tov[u] : dv < tov[u]);
+    c[u] = std::uint8_t(known + above_obstacle + above_overhead);
+    const float o = (above_obstacle & (above_overhead ^ 1)) ? dv : 0.0f;
+    ob[u] = o;
+    weight[u] += o;
+  }
+}
+
+// Pass 2 of one row: the nearest obstacle cell per column, branch-free; returns the row's obstacle cells.
+int nearest_obstacles(const float* __restrict ob, float* __restrict nearest, int* __restrict nearest_row, int v, int w) {
+  int cells = 0;
+  for (int u = 0; u < w; ++u) {
+    // Non-negative floats order as their bit patterns do: integer compares vectorise.
+    const std::int32_t o = std::bit_cast<std::int32_t>(ob[u]);
+    const std::int32_t n = std::bit_cast<std::int32_t>(nearest[u]);
+    const int nearer = o > n;
+    nearest[u] = std::bit_cast<float>(nearer ? o : n);
+    nearest_row[u] = nearer ? v : nearest_row[u];
+    cells += o > 0;
+  }
+  return cells;
+}
+
 // The hot loop, specialised on the two surfaces' orientations (see CuttingSurfaceTable).
 template <bool kObstacleGreater, bool kOverheadGreater>
 int classify_rows(const DisparityImage& img, const CuttingSurfaceTables& tables, ContourMap& out) {
   const int w = tables.width(), h = tables.height();
-  // __restrict: the byte stores of the class image must not be taken to alias the float rows.
-  float* __restrict weight = out.column_weight.data();
-  float* __restrict nearest = out.column_max_disparity_px.data();
-  int* __restrict nearest_row = out.column_max_row.data();
+  float* weight = out.column_weight.data();
+  float* nearest = out.column_max_disparity_px.data();
+  int* nearest_row = out.column_max_row.data();
   out.row_scratch.resize(std::size_t(w));
-  float* __restrict ob = out.row_scratch.data();
+  float* ob = out.row_scratch.data();
   int cells = 0;
   for (int v = 0; v < h; ++v) {
-    const float* __restrict d = img.disparity.ptr<float>(v);
-    const float* __restrict tob = tables.obstacle_surface().threshold_px.ptr<float>(v);
-    const float* __restrict tov = tables.overhead_surface().threshold_px.ptr<float>(v);
-    std::uint8_t* __restrict c = out.classes.ptr<std::uint8_t>(v);
-    // Pass 1, branch-free so that the compiler vectorises it: classes, the row's obstacle
-    // disparities (0 elsewhere) and the column sums.
-    for (int u = 0; u < w; ++u) {
-      const float dv = d[u];
-      // NaN fails every comparison, so unknown pixels fall through to kUnknown.
-      const int known = dv > 0.0f;
-      const int above_obstacle = known & int(kObstacleGreater ? dv > tob[u] : dv < tob[u]);
-      const int above_overhead = known & int(kOverheadGreater ? dv > tov[u] : dv < tov[u]);
-      c[u] = std::uint8_t(known + above_obstacle + above_overhead);
-      const float o = (above_obstacle & (above_overhead ^ 1)) ? dv : 0.0f;
-      ob[u] = o;
-      weight[u] += o;
-    }
-    // Pass 2: the nearest obstacle cell per column (rarely taken branch).
-    for (int u = 0; u < w; ++u) {
-      if (ob[u] > nearest[u]) {
-        nearest[u] = ob[u];
-        nearest_row[u] = v;
-      }
-      cells += ob[u] > 0.0f;
-    }
+    classify_row<kObstacleGreater, kOverheadGreater>(
+        img.disparity.ptr<float>(v), tables.obstacle_surface().threshold_px.ptr<float>(v),
+        tables.overhead_surface().threshold_px.ptr<float>(v), out.classes.ptr<std::uint8_t>(v), ob, weight, w);
+    cells += nearest_obstacles(ob, nearest, nearest_row, v, w);
   }
   return cells;
 }
