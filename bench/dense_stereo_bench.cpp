@@ -48,7 +48,7 @@ const Pair& load(const std::string& name) {
   if (!p.left.empty() && !p.right.empty() && !raw.empty() && info.count(name)) {
     raw.convertTo(p.gt, CV_32F, 1.0 / info.at(name).first);
     p.num_disparities = info.at(name).second;
-    p.mask = cv::imread((dir / "nonocc.png").string(), cv::IMREAD_GRAYSCALE);
+    if (std::filesystem::exists(dir / "nonocc.png")) p.mask = cv::imread((dir / "nonocc.png").string(), cv::IMREAD_GRAYSCALE);
     if (p.mask.empty()) p.mask = raw > 0;
     p.ok = true;
   }
