@@ -1,0 +1,74 @@
+#include "sleipnir/navigation/ompl_planner.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/core/units.hpp"
+
+namespace sleipnir::navigation {
+namespace {
+
+std::vector<Eigen::Vector2d> wall(double east, double from, double to) {
+  std::vector<Eigen::Vector2d> w;
+  for (double y = from; y <= to; y += 0.2) w.push_back({east, y});
+  return w;
+}
+
+TEST(OmplPlanner, PathAroundAWallKeepsClearanceAndTurningRadius) {
+  OmplPlannerOptions o;
+  o.time_budget_s = 0.3;
+  const auto obstacles = wall(6.0, -3.0, 3.0);
+  Pose2D start;
+  LocalPlan plan;
+  for (int attempt = 0; attempt < 3 && plan.status != PlanStatus::kSolved; ++attempt) {
+    plan = plan_local_path(start, {12.0, 0.0}, obstacles, {}, o);
+  }
+  ASSERT_EQ(plan.status, PlanStatus::kSolved) << plan.reason;
+  ASSERT_GE(plan.path.size(), 2u);
+  EXPECT_NEAR(plan.path.front().east_m, 0.0, 1e-9);
+  EXPECT_LT(std::hypot(plan.path.back().east_m - 12.0, plan.path.back().north_m), o.goal_tolerance_m + 1e-6);
+  EXPECT_GT(plan.length_m, 12.0);
+  for (std::size_t i = 0; i < plan.path.size(); ++i) {
+    const auto& p = plan.path[i];
+    for (const auto& c : obstacles) {
+      // The raster has 0.25 m cells: allow one cell diagonal of slack.
+      EXPECT_GT(std::hypot(p.east_m - c.x(), p.north_m - c.y()), o.clearance_m - 0.36);
+    }
+    if (i + 2 < plan.path.size()) {
+      // Heading change over the arc length: curvature at most 1 / turning radius (with slack).
+      const auto& q = plan.path[i + 1];
+      const double ds = std::hypot(q.east_m - p.east_m, q.north_m - p.north_m);
+      if (ds > 1e-3) {
+        EXPECT_LT(std::abs(core::wrap_angle_rad(q.yaw_rad - p.yaw_rad)) / ds, 1.05 / o.turning_radius_m);
+      }
+    }
+  }
+}
+
+TEST(OmplPlanner, RefusesBlockedStartAndGoalAndStaysInside) {
+  OmplPlannerOptions o;
+  o.time_budget_s = 0.05;
+  Pose2D start;
+  auto plan = plan_local_path(start, {10.0, 0.0}, {{0.3, 0.0}}, {}, o);
+  EXPECT_EQ(plan.status, PlanStatus::kStartInvalid);
+  plan = plan_local_path(start, {10.0, 0.0}, {{10.0, 0.2}}, {}, o);
+  EXPECT_EQ(plan.status, PlanStatus::kGoalInvalid);
+  // A corridor 2 m wide with a wall across: no way inside it.
+  auto inside = [](const Eigen::Vector2d& p) { return std::abs(p.y()) < 2.0; };
+  plan = plan_local_path(start, {10.0, 0.0}, wall(5.0, -2.0, 2.0), inside, o);
+  EXPECT_EQ(plan.status, PlanStatus::kNoSolution);
+  EXPECT_FALSE(plan.reason.empty());
+}
+
+TEST(OmplPlanner, BitStarWithDubinsIsRefused) {
+  OmplPlannerOptions o;
+  o.planner = "bitstar";
+  EXPECT_THROW(o.validate(), core::InputError);
+  o.state_space = "reeds_shepp";
+  EXPECT_NO_THROW(o.validate());
+}
+
+}  // namespace
+}  // namespace sleipnir::navigation
