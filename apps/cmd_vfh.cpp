@@ -23,13 +23,14 @@
 #include "sleipnir/perception/contour_rig.hpp"
 #include "sleipnir/perception/contour_scene.hpp"
 #include "sleipnir/perception/cutting_surface.hpp"
+#include "sleipnir/perception/dense_stereo.hpp"
 
 namespace sleipnir::apps {
 
 namespace {
 
 struct VfhArgs {
-  std::string disparity_path, rig_path = "config/vfh_rig.yaml", config_path, viz_path, synthetic;
+  std::string left_path, right_path, disparity_path, rig_path = "config/vfh_rig.yaml", config_path, viz_path, synthetic;
   double disparity_scale = 0.0;
   double target_deg = 0.0;
   double speed_mps = 2.0;
@@ -136,6 +137,8 @@ void register_vfh(CLI::App& app) {
   auto* cmd = app.add_subcommand("vfh", "One range image to a heading and speed: contour map, polar histogram, VFH+ valleys");
   static VfhArgs a;
   cmd->add_option("--disparity", a.disparity_path, "Disparity image (16-bit PNG value/256, 8-bit value/1, or float; 0 = unknown)");
+  cmd->add_option("--left", a.left_path, "Instead of --disparity, a rectified pair: left image (with --right), matched by the dense stereo");
+  cmd->add_option("--right", a.right_path, "Right image of the rectified pair");
   cmd->add_option("--synthetic", a.synthetic, "Instead of --disparity, a ray-cast scene: open, can, gap, wall");
   cmd->add_option("--rig", a.rig_path, "Rig YAML (section rig: stereo + mount)")->capture_default_str();
   cmd->add_option("--config", a.config_path, "Configuration (default config/sleipnir.yaml): sections navigation.vfh, navigation.vfh_image, perception.contour");
@@ -146,8 +149,9 @@ void register_vfh(CLI::App& app) {
   cmd->add_flag("--json", a.json, "One JSON object");
   cmd->add_option("--viz", a.viz_path, "Write a picture like the paper's Fig. 9(c) (PNG)");
   cmd->callback([] {
-    if (a.disparity_path.empty() == a.synthetic.empty()) {
-      throw core::InputError("vfh", "", "give exactly one of --disparity or --synthetic");
+    const int sources = int(!a.disparity_path.empty()) + int(!a.synthetic.empty()) + int(!a.left_path.empty());
+    if (sources != 1 || a.left_path.empty() != a.right_path.empty()) {
+      throw core::InputError("vfh", "", "give exactly one of --disparity, --synthetic or --left with --right");
     }
     const auto rig = perception::load_contour_rig(core::resolve_project_file(a.rig_path).string());
     const core::ConfigFile cfg = load_config(a.config_path);  // the shipped config/sleipnir.yaml by default
@@ -160,6 +164,16 @@ void register_vfh(CLI::App& app) {
     perception::DisparityImage img;
     if (!a.synthetic.empty()) {
       img = perception::render_scene_disparity(synthetic_scene(a.synthetic), rig.stereo, rig.mount);
+    } else if (!a.left_path.empty()) {
+      const cv::Mat left = cv::imread(a.left_path, cv::IMREAD_GRAYSCALE), right = cv::imread(a.right_path, cv::IMREAD_GRAYSCALE);
+      if (left.empty()) throw core::InputError(a.left_path, "", "cannot read the left image");
+      if (right.empty()) throw core::InputError(a.right_path, "", "cannot read the right image");
+      if (left.cols != rig.stereo.width_px || left.rows != rig.stereo.height_px) {
+        throw core::InputError(a.left_path, "", fmt::format("image is {}x{} but the rig is {}x{}", left.cols, left.rows,
+                                                            rig.stereo.width_px, rig.stereo.height_px));
+      }
+      perception::DenseStereoMatcher matcher(cfg.section<perception::DenseStereoOptions>("perception.dense_stereo"));
+      matcher.compute(left, right, rig.stereo, img);
     } else {
       img.disparity = read_disparity(a.disparity_path, a.disparity_scale, rig.stereo.width_px, rig.stereo.height_px);
       img.geometry = rig.stereo;
@@ -191,7 +205,7 @@ void register_vfh(CLI::App& app) {
 
     if (a.json) {
       nlohmann::json j;
-      j["source"] = a.synthetic.empty() ? a.disparity_path : "synthetic:" + a.synthetic;
+      j["source"] = !a.synthetic.empty() ? "synthetic:" + a.synthetic : !a.left_path.empty() ? a.left_path : a.disparity_path;
       j["width_px"] = tables.width();
       j["height_px"] = tables.height();
       j["obstacle_cells"] = map.obstacle_cells;

@@ -29,7 +29,8 @@ void classify_row(const float* __restrict d, const float* __restrict tob, const 
     const int known = dv > 0.0f;
     const int above_obstacle = known & int(kObstacleGreater ? dv > tob[u] : dv < tob[u]);
     const int above_overhead = known & int(kOverheadGreater ? dv > tov[u] : dv < tov[u]);
-    c[u] = std::uint8_t(known + above_obstacle + above_overhead);
+    // unknown 0, ground 1, obstacle 2, overhead 3 (overhead wins: it may lie beyond the obstacle volume).
+    c[u] = std::uint8_t(known * (1 + above_obstacle * (1 - above_overhead) + 2 * above_overhead));
     const float o = (above_obstacle & (above_overhead ^ 1)) ? dv : 0.0f;
     ob[u] = o;
     weight[u] += o;

@@ -1,5 +1,6 @@
 #include "sleipnir/perception/cutting_surface.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -21,6 +22,8 @@ const core::ParamTable<CuttingSurfaceOptions>& CuttingSurfaceOptions::params() {
                "cutting surface above the ground: points higher than this are obstacles")
           .add("overhead_clearance_m", &O::overhead_clearance_m, "m", 0.1, 20.0,
                "cutting surface too high to hit: points above it are passed underneath")
+          .add("obstacle_max_range_m", &O::obstacle_max_range_m, "m", 1.0, 1000.0,
+               "the obstacle volume ends at this horizontal range from the camera (farther points are not obstacles)")
           .add("range_band_m", &O::range_band_m, "m", 0.1, 100.0, "width of each band of the quantised range image")
           .add("range_band_count", &O::range_band_count, "", 1, 32, "number of range bands (the last is open-ended)");
   return t;
@@ -81,10 +84,14 @@ CuttingSurfaceTables::CuttingSurfaceTables(const RectifiedStereo& geometry, cons
       const Eigen::Vector3d b = rot * camera_ray(geometry, u, v);
       const auto ob = above_plane_interval(b.z(), mount.height_m, options.obstacle_height_m, fb);
       const auto ov = above_plane_interval(b.z(), mount.height_m, options.overhead_clearance_m, fb);
-      obstacle_.threshold_px.at<float>(v, u) = threshold(ob, obstacle_.above_when_greater);
+      const double horizontal = std::hypot(b.x(), b.y());  // horizontal distance per unit depth
+      float t_obstacle = threshold(ob, obstacle_.above_when_greater);
+      if (obstacle_.above_when_greater) {
+        t_obstacle = std::max(t_obstacle, float(fb * horizontal / options.obstacle_max_range_m));
+      }
+      obstacle_.threshold_px.at<float>(v, u) = t_obstacle;
       overhead_.threshold_px.at<float>(v, u) = threshold(ov, overhead_.above_when_greater);
       ray_xy_.at<cv::Vec2f>(v, u) = {float(b.x()), float(b.y())};
-      const double horizontal = std::hypot(b.x(), b.y());  // horizontal distance per unit depth
       for (std::size_t k = 0; k < range_.size(); ++k) {
         const double range_m = double(k + 1) * options.range_band_m;
         range_[k].at<float>(v, u) = float(fb * horizontal / range_m);

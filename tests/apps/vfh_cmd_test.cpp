@@ -67,6 +67,27 @@ TEST(VfhCommand, ReadsA16BitDisparityPngAndWritesThePicture) {
   fs::remove_all(dir);
 }
 
+// A real outdoor range image: KITTI 2015 frame 0's ground-truth disparity (16-bit, value / 256). The
+// parked car on the left (about 20 to 30 degrees left) is an obstacle; the way is straight down the road.
+TEST(VfhCommand, KittiGroundTruthDisparityGivesTheRoadAhead) {
+  SLEIPNIR_REQUIRE_SHARED_DATA(gt, "stereo/kitti2015_000000/disp_gt.png");
+  const auto r = run_command(kBin + " vfh --json --disparity " + gt.string() + " --rig config/kitti_rig.yaml");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["mode"], "vfh");
+  EXPECT_LT(std::abs(j["heading_deg"].get<double>()), 10.0);
+  int blocked_left = 0, left = 0;
+  for (const auto& s : j["histogram"]) {
+    const double a = s["azimuth_deg"];
+    if (a > 20.0 && a < 28.0) {
+      ++left;
+      blocked_left += s["blocked"].get<bool>();
+    }
+  }
+  EXPECT_GT(left, 10);
+  EXPECT_EQ(blocked_left, left) << "the parked car blocks its sectors";
+}
+
 TEST(VfhCommand, BadInputsNameTheSource) {
   auto r = run_command(kBin + " vfh --disparity /nonexistent/d.png");
   EXPECT_EQ(r.exit_code, 2);

@@ -54,16 +54,18 @@ TEST(CuttingSurface, TablesAgreeWithDirect3D) {
       if (std::abs(height - opt.obstacle_height_m) < 1e-3 || std::abs(height - opt.overhead_clearance_m) < 1e-3) {
         continue;  // too close to a surface for float tables to be exact
       }
-      EXPECT_EQ(t.obstacle_surface().above(u, v, d), height > opt.obstacle_height_m) << u << "," << v << " d=" << d;
-      EXPECT_EQ(t.overhead_surface().above(u, v, d), height > opt.overhead_clearance_m) << u << "," << v << " d=" << d;
+      const double range = std::hypot(p.x() - m.x_m, p.y() - m.y_m);
+      if (std::abs(range - opt.obstacle_max_range_m) < 1e-3) continue;
+      const bool near = range < opt.obstacle_max_range_m || !t.obstacle_surface().above_when_greater;
+      EXPECT_EQ(t.obstacle_surface().above(u, v, d), height > opt.obstacle_height_m && near) << u << "," << v << " d=" << d;
       // The general interval form agrees with the one-threshold table.
       const Eigen::Vector3d ray = body_from_camera_rotation(m) * g.point_m(u, v, 1.0) / g.depth_m(1.0);
       const auto iv = above_plane_interval(ray.z(), m.height_m, opt.obstacle_height_m, g.fx_px * g.baseline_m);
       EXPECT_EQ(iv.contains(d), height > opt.obstacle_height_m);
-      obstacles += height > opt.obstacle_height_m && height < opt.overhead_clearance_m;
+      EXPECT_EQ(t.overhead_surface().above(u, v, d), height > opt.overhead_clearance_m);
+      obstacles += height > opt.obstacle_height_m && height < opt.overhead_clearance_m && near;
       overheads += height > opt.overhead_clearance_m;
       // Range band boundaries: horizontal distance from the camera.
-      const double range = std::hypot(p.x() - m.x_m, p.y() - m.y_m);
       for (std::size_t k = 0; k < t.range_thresholds().size(); ++k) {
         const double boundary = double(k + 1) * opt.range_band_m;
         if (std::abs(range - boundary) < 1e-3) continue;

@@ -16,8 +16,8 @@ namespace sleipnir::perception {
 
 enum class ContourClass : std::uint8_t {
   kUnknown = 0,   // no disparity
-  kGround = 1,    // below the obstacle surface
-  kObstacle = 2,  // between the obstacle surface and the overhead surface
+  kGround = 1,    // below the obstacle surface, or beyond the obstacle volume's range
+  kObstacle = 2,  // between the obstacle surface and the overhead surface, within obstacle_max_range_m
   kOverhead = 3,  // above the overhead surface: passable underneath
 };
 

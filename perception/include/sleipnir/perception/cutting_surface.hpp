@@ -23,6 +23,7 @@ namespace sleipnir::perception {
 struct CuttingSurfaceOptions {
   double obstacle_height_m = 0.25;     // points higher than this above the ground are obstacles
   double overhead_clearance_m = 2.0;   // points higher than this are overhead: the vehicle passes under
+  double obstacle_max_range_m = 20.0;  // the obstacle volume ends this far away (horizontal range from the camera)
   double range_band_m = 2.0;           // width of each range band of the quantised range image
   int range_band_count = 8;            // number of range bands (the last one is open-ended)
 
@@ -75,7 +76,8 @@ class CuttingSurfaceTables {
   int width() const { return geometry_.width_px; }
   int height() const { return geometry_.height_px; }
 
-  /// Obstacle surface: above obstacle_height_m.
+  /// Obstacle surface: above obstacle_height_m. For a plane below the camera its threshold also
+  /// holds the far end of the obstacle volume (obstacle_max_range_m): both are "d greater than".
   const CuttingSurfaceTable& obstacle_surface() const { return obstacle_; }
   /// Overhead surface: above overhead_clearance_m (passable underneath).
   const CuttingSurfaceTable& overhead_surface() const { return overhead_; }
