@@ -126,5 +126,6 @@ perception:
   contour:
     obstacle_height_m: 0.25  # m, [0.02, 3.0]: cutting surface above the ground: points higher than this are obstacles
     overhead_clearance_m: 2.0  # m, [0.1, 20.0]: cutting surface too high to hit: points above it are passed underneath
+    obstacle_max_range_m: 20.0  # m, [1.0, 1000.0]: the obstacle volume ends at this horizontal range from the camera (farther points are not obstacles)
     range_band_m: 2.0  # m, [0.1, 100.0]: width of each band of the quantised range image
     range_band_count: 8  # [1.0, 32.0]: number of range bands (the last is open-ended)
