@@ -8,6 +8,7 @@
 #include "sleipnir/sim/gps_emulator.hpp"
 #include "sleipnir/drivers/can_options.hpp"
 #include "sleipnir/sim/actuator_ecu.hpp"
+#include "sleipnir/navigation/corridor_view.hpp"
 #include "sleipnir/navigation/heading_selector.hpp"
 #include "sleipnir/navigation/image_histogram.hpp"
 #include "sleipnir/perception/cutting_surface.hpp"
@@ -29,6 +30,11 @@ void append(std::vector<core::ParamInfo>& out, const std::string& section) {
 std::vector<core::ParamInfo> all_parameters() {
   std::vector<core::ParamInfo> out;
   // Sections of config/*.yaml, in the order a person reads them. Add a line per options struct.
+  append<perception::DenseStereoOptions>(out, "perception.dense_stereo");
+  append<perception::CuttingSurfaceOptions>(out, "perception.contour");
+  append<navigation::ImageVfhOptions>(out, "navigation.vfh_image");
+  append<navigation::HeadingSelectorOptions>(out, "navigation.vfh");
+  append<navigation::CorridorViewOptions>(out, "navigation.corridor_view");
   append<navigation::SpeedProfileOptions>(out, "navigation.speed_profile");
   append<control::RouteFollowerOptions>(out, "control.route_follower");
   append<sim::VehicleModelOptions>(out, "sim.vehicle");
