@@ -29,7 +29,7 @@ StackConfig StackConfig::from(const core::ConfigFile& file) {
   auto& a = s.autopilot;
   a = file.section<control::AutopilotOptions>("control.autopilot");
   a.follower = c.follower;
-  a.avoidance = file.section<navigation::HeadingSelectorOptions>("navigation.avoidance");
+  a.avoidance = file.section<navigation::HeadingSelectorOptions>("navigation.vfh");
   a.localization = file.section<navigation::GpsLocalizationOptions>("navigation.gps_localization");
   a.contour = file.section<perception::CuttingSurfaceOptions>("perception.contour");
   a.dense = file.section<perception::DenseStereoOptions>("perception.dense_stereo");
