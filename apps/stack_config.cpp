@@ -30,6 +30,7 @@ StackConfig StackConfig::from(const core::ConfigFile& file) {
   a = file.section<control::AutopilotOptions>("control.autopilot");
   a.follower = c.follower;
   a.avoidance = file.section<navigation::HeadingSelectorOptions>("navigation.vfh");
+  a.corridor_view = file.section<navigation::CorridorViewOptions>("navigation.corridor_view");
   a.localization = file.section<navigation::GpsLocalizationOptions>("navigation.gps_localization");
   a.contour = file.section<perception::CuttingSurfaceOptions>("perception.contour");
   a.dense = file.section<perception::DenseStereoOptions>("perception.dense_stereo");

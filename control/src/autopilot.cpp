@@ -12,9 +12,7 @@ const core::ParamTable<AutopilotOptions>& AutopilotOptions::params() {
   static const auto t = core::ParamTable<O>()
       .add("perception", &O::perception, "stereo matcher of the obstacle pipeline", {"dense", "sparse", "none"})
       .add("heading_unknown_speed_mps", &O::heading_unknown_speed_mps, "m/s", 0.3, 5.0,
-           "crawl speed, straight ahead, until the GPS track gives a heading")
-      .add("corridor_lookahead_m", &O::corridor_lookahead_m, "m", 1.0, 50.0,
-           "the avoidance target: the centerline this far ahead of the vehicle's station");
+           "crawl speed, straight ahead, until the GPS track gives a heading");
   return t;
 }
 
@@ -145,11 +143,9 @@ ActuatorCommand Autopilot::step() {
     cmd.steering_angle_rad = 0.0;
   } else if (have_frame_) {
     const auto& fs = follower_.status();
-    navigation::CorridorView view;
-    view.inside = [this](const Eigen::Vector2d& p) { return corridor_.contains(p); };
     const auto q = corridor_.query_near_station({status_.pose->east_m, status_.pose->north_m}, fs.station_m - 10.0,
                                                 fs.station_m + 30.0);
-    view.target_enu_m = corridor_.point_at_station(q.station_m + options_.corridor_lookahead_m);
+    const auto view = navigation::make_corridor_view(corridor_, *status_.pose, q.station_m, options_.corridor_view);
     const double profile_speed = profile_.speed_at(q.station_m + 1.0);
     status_.decision = avoidance_.step(*status_.pose, view, profile_speed);
     const auto& d = *status_.decision;

@@ -19,6 +19,7 @@
 #include "sleipnir/drivers/byte_stream.hpp"
 #include "sleipnir/drivers/can_bus.hpp"
 #include "sleipnir/drivers/gps_receiver.hpp"
+#include "sleipnir/navigation/corridor_view.hpp"
 #include "sleipnir/navigation/gps_localization.hpp"
 #include "sleipnir/navigation/heading_selector.hpp"
 #include "sleipnir/perception/contour_map.hpp"
@@ -31,9 +32,9 @@ namespace sleipnir::control {
 struct AutopilotOptions {
   std::string perception = "dense";           // dense | sparse | none (no camera: the corridor only)
   double heading_unknown_speed_mps = 1.5;     // crawl straight ahead until the GPS track gives a heading
-  double corridor_lookahead_m = 8.0;          // the corridor's target point: this far ahead along the route
   RouteFollowerOptions follower;
   navigation::HeadingSelectorOptions avoidance;
+  navigation::CorridorViewOptions corridor_view;
   navigation::GpsLocalizationOptions localization;
   perception::CuttingSurfaceOptions contour;
   perception::DenseStereoOptions dense;
