@@ -50,18 +50,22 @@ void HeadingSelector::observe(const perception::DisparityImage& disparity, const
   grid_.add_contour_map(disparity, map, tables, pose);
 }
 
-double HeadingSelector::path_heading(const Pose2D& pose, double& offset_m) const {
-  const Eigen::Vector2d p(pose.east_m, pose.north_m);
+std::size_t HeadingSelector::nearest_path_index(const Pose2D& pose, double& offset_m) const {
   std::size_t nearest = 0;
   offset_m = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < path_.size(); ++i) {
-    const double d = std::hypot(path_[i].east_m - p.x(), path_[i].north_m - p.y());
+    const double d = std::hypot(path_[i].east_m - pose.east_m, path_[i].north_m - pose.north_m);
     if (d < offset_m) {
       offset_m = d;
       nearest = i;
     }
   }
-  std::size_t k = nearest;
+  return nearest;
+}
+
+double HeadingSelector::path_heading(const Pose2D& pose, double& offset_m) const {
+  const Eigen::Vector2d p(pose.east_m, pose.north_m);
+  std::size_t k = nearest_path_index(pose, offset_m);
   double along = 0.0;
   while (k + 1 < path_.size() && along < options_.path_lookahead_m) {
     along += std::hypot(path_[k + 1].east_m - path_[k].east_m, path_[k + 1].north_m - path_[k].north_m);
@@ -74,8 +78,13 @@ double HeadingSelector::path_heading(const Pose2D& pose, double& offset_m) const
 bool HeadingSelector::path_blocked(const Pose2D& pose) const {
   const Eigen::Vector2d p(pose.east_m, pose.north_m);
   const auto cells = grid_.occupied_cells(p, options_.grid.active_radius_m);
-  const double c2 = options_.planner.clearance_m * options_.planner.clearance_m * 0.81;  // a little slack
-  for (const auto& q : path_) {
+  // The planner checked its clearance on a raster: allow one raster cell's half-diagonal of slack.
+  const double slack_clearance = std::max(0.0, options_.planner.clearance_m - 0.71 * options_.planner.raster_cell_m);
+  const double c2 = slack_clearance * slack_clearance;
+  double offset = 0.0;
+  const std::size_t from = nearest_path_index(pose, offset);
+  for (std::size_t i = from; i < path_.size(); ++i) {
+    const auto& q = path_[i];
     for (const auto& c : cells) {
       const double dx = q.east_m - c.x(), dy = q.north_m - c.y();
       if (dx * dx + dy * dy < c2) return true;

@@ -26,7 +26,7 @@ const core::ParamTable<OmplPlannerOptions>& OmplPlannerOptions::params() {
                {"dubins", "reeds_shepp"})
           .add("planner", &O::planner, "asymptotically optimal planner", {"rrtstar", "bitstar"})
           .add("time_budget_s", &O::time_budget_s, "s", 0.005, 10.0, "planning time per call")
-          .add("turning_radius_m", &O::turning_radius_m, "m", 0.5, 50.0, "minimum turning radius of the curves")
+          .add("turning_radius_m", &O::turning_radius_m, "m", 0.5, 50.0, "turning radius of the curves (above the vehicle's tightest, for tracking headroom)")
           .add("planning_radius_m", &O::planning_radius_m, "m", 2.0, 100.0, "half-side of the planning window around the vehicle")
           .add("goal_tolerance_m", &O::goal_tolerance_m, "m", 0.1, 20.0, "a path ends within this distance of the goal")
           .add("clearance_m", &O::clearance_m, "m", 0.0, 10.0, "least distance from the path to an occupied cell")
@@ -126,6 +126,7 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
     return plan;
   }
   const ClearanceRaster raster = rasterise(start, obstacles, inside, o);
+  // Distances are cell centre to cell centre: the true clearance may be up to half a cell diagonal less.
   const auto clear = [&](double x, double y) { return raster.at(x, y) >= float(o.clearance_m); };
   if (!clear(start.east_m, start.north_m)) {
     plan.status = PlanStatus::kStartInvalid;

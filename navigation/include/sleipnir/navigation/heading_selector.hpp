@@ -86,6 +86,7 @@ class HeadingSelector {
   /// No occupied cell within the planner's clearance of the straight line to the target.
   bool line_of_sight(const Pose2D& pose, const Eigen::Vector2d& target) const;
   double path_heading(const Pose2D& pose, double& offset_m) const;
+  std::size_t nearest_path_index(const Pose2D& pose, double& offset_m) const;
 
   HeadingSelectorOptions options_;
   ObstacleGrid grid_;

@@ -20,7 +20,7 @@ struct OmplPlannerOptions {
   std::string state_space = "dubins";  // "dubins" (forward only) or "reeds_shepp" (may reverse)
   std::string planner = "rrtstar";     // "rrtstar" or "bitstar"
   double time_budget_s = 0.1;          // planning time
-  double turning_radius_m = 3.0;       // the ATV's minimum turning radius
+  double turning_radius_m = 4.0;       // above the ATV's tightest turn (3 m) so that the path can be followed
   double planning_radius_m = 16.0;     // half-side of the square window around the vehicle
   double goal_tolerance_m = 1.5;       // a path ends within this distance of the goal point
   double clearance_m = 0.9;            // vehicle half-width + a small margin (the hard constraint; VFH keeps the full safety margin)
