@@ -233,7 +233,7 @@ void register_sim(CLI::App& app) {
   sim->add_option("--config", args.config, "configuration file (default config/sleipnir.yaml)");
   sim->add_option("--trials", args.trials, "number of trials (seeds seed, seed+1, ...)")->check(CLI::Range(1, 100000));
   sim->add_option("--seed", args.seed, "seed of the first trial (can positions, noise)")->capture_default_str();
-  sim->add_option("--cans", args.cans, "trash cans per trial (default: the configuration's, 2)")->check(CLI::Range(0, 20));
+  sim->add_option("--cans", args.cans, "trash cans per trial (default: the configuration's)")->check(CLI::Range(0, 20));
   sim->add_option("--perception", args.perception, "stereo matcher in the loop: dense, sparse or none")
       ->check(CLI::IsMember({"dense", "sparse", "none"}));
   sim->add_option("--jobs", args.jobs, "trials run in parallel (default: one per core)")->check(CLI::Range(1, 256));

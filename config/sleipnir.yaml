@@ -1,7 +1,83 @@
-# sleipnir configuration: the shipped defaults (the same values as the defaults in code).
+# sleipnir configuration: the shipped defaults (the same values as the defaults in code), one tree.
 # Every parameter: value, then its unit, allowed range and meaning. `sleipnir config` lists them all;
 # a value out of range or an unknown key is refused at load with this file's line number.
 
+
+gps:
+  decoder:
+    protocol: "auto"  # auto|nmea|navcom: receiver protocol; auto detects it from the stream
+    nmea:
+      accept_missing_checksum: false  # accept sentences that carry no *hh checksum (otherwise counted truncated)
+      max_sentence_chars: 120  # chars, [82.0, 1024.0]: longest sentence accepted, from $ to the checksum
+    navcom:
+      velocity_lsb_mps: 0.1  # m/s, [0.0001, 1.0]: velocity scale of the 0xB1 PVT block (gpsd: 0.1; before 2019: 2^-10)
+      max_frame_bytes: 2048  # bytes, [16.0, 65539.0]: longest NCT frame accepted; a longer length field is garbage
+      output_interval_s: 0.0  # s, [0.0, 6553.5]: PVT interval requested at start-up (0 = on every new solution)
+  serial:
+    device: "/dev/ttyUSB0"  # serial device path
+    baud: 57600  # bit/s, [4800.0, 115200.0]: line speed, 8N1: 4800, 9600, 19200, 38400, 57600 or 115200
+
+can:
+  bus: "slcan:/dev/ttyACM0@500000"  # the vehicle's CAN bus: socketcan:IFACE or slcan:DEVICE@BITRATE
+  dbc: "config/atv.dbc"  # DBC file defining the ATV protocol, relative to the project
+  log_interface: "can0"  # interface name written in candump logs
+
+perception:
+  sparse_stereo:
+    build_polylines: true  # grow, match and fill polylines (II.C-II.E)
+    keep_rough: false  # keep matches whose disparity is only the window's shift
+    coarse_to_fine: false  # the paper's coarse grid as a prefilter: fine fields search only near its disparities
+    coarse_diameter_px: 21  # px, [5.0, 101.0]: the prefilter's field diameter
+    coarse_spacing_px: 16  # px, [1.0, 101.0]: the prefilter's grid spacing
+    coarse_margin_px: 6.0  # px, [0.0, 256.0]: fine search reaches this far beyond the coarse neighbours' disparities
+    threads: 1  # [1.0, 64.0]: bands of the grid matched in parallel
+    raster: "points"  # points|polylines: what the disparity image holds
+    raster_radius_px: 0  # px, [0.0, 20.0]: each point fills a (2 r + 1)^2 square
+    features:
+      diameter_px: 21  # px, [5.0, 101.0]: receptive field diameter D (paper: 21)
+      spacing_px: 16  # px, [1.0, 101.0]: distance between field centres along a grid row (16 for D 21 is the paper's Fig. 2 density)
+      grid: "hexagonal"  # hexagonal|rectangular: tiling of the fields
+      min_contrast: 12.0  # grey levels, [0.0, 255.0]: edges weaker than this are no feature
+      two_d_ratio: 0.5  # [0.0, 1.0]: a field is C (both orientations) when its weaker contrast is at least this share of the stronger
+      max_offset_share: 0.6  # [0.1, 2.0]: an edge counts in a field only within this share of the spacing from the centre (avoids double lines)
+      decimation: 2  # [1.0, 4.0]: fields of diameter D / n on the image reduced n times (the paper decimated its large filters for speed)
+    matching:
+      window_cols: 5  # fields, [1.0, 15.0]: window width along the epipolar line (paper: 5)
+      window_rows: 3  # fields, [1.0, 15.0]: window height (paper: 3)
+      contrast_weight: 3.0  # [0.0, 50.0]: W of eq. (1) (paper: 3)
+      max_disparity_px: 105.0  # px, [1.0, 1024.0]: largest disparity searched; the window slides over ceil(this / spacing) + 1 positions
+    refinement:
+      enabled: false  # refine each isolated match along the epipolar line (past the paper)
+      radius_px: 0  # px, [0.0, 64.0]: search +- this about the isolated disparity; 0 = the grid spacing
+      half_width_px: 4  # px, [1.0, 15.0]: correlation window half width
+      half_height_px: 3  # px, [0.0, 15.0]: correlation window half height
+      min_correlation: 0.8  # [-1.0, 1.0]: weaker correlation peaks are dropped
+      left_right_tolerance_px: 1.0  # px, [0.0, 8.0]: the search back from the other view must land this close
+      edge_subpixel: true  # re-measure L/C edges with fields centred on them
+      subpixel: "gradient"  # parabola|gradient: subpixel step: parabola through the correlation peak, or gradient (Gauss-Newton on the windows)
+      side_windows: true  # also match windows either side of the edge; at a depth step keep the nearer side
+      side_windows_reject: false  # drop a match whose side windows disagree
+      side_shift_px: 2  # px, [0.0, 10.0]: at a depth step the point moves this far onto the nearer side
+    polylines:
+      max_disparity_jump_px: 2.0  # px, [0.0, 100.0]: neighbouring fields whose known disparities differ by more do not join
+      min_vertices: 2  # [1.0, 1000.0]: shorter chains are dropped
+      simplify_tolerance_m: 0.02  # m, [0.0, 10.0]: drop vertex B when |AB| + |BC| - |AC| is below this
+  dense_stereo:
+    cost: "zncc"  # sad|zncc: window comparison: sad (mean absolute difference) or zncc
+    min_disparity_px: 0  # px, [0.0, 1024.0]: smallest disparity searched
+    num_disparities: 64  # [2.0, 1024.0]: number of disparities searched
+    window_px: 9  # px, [3.0, 51.0]: correlation window side (odd)
+    texture_min_grey: 3.0  # grey, [0.0, 100.0]: windows with a grey-level standard deviation below this are bland and left unknown
+    min_confidence: 0.02  # [0.0, 1.0]: matches whose confidence (best minus competing correlation peak) is below this are left unknown
+    lr_max_diff_px: 1  # px, [-1.0, 16.0]: left-right check tolerance; -1 disables it
+    subpixel: true  # parabola fit through the correlation peak and its neighbours
+    band_rows: 64  # rows, [8.0, 4096.0]: rows per processing band (bounds cost-volume memory)
+  contour:
+    obstacle_height_m: 0.25  # m, [0.02, 3.0]: cutting surface above the ground: points higher than this are obstacles
+    overhead_clearance_m: 2.0  # m, [0.1, 20.0]: cutting surface too high to hit: points above it are passed underneath
+    obstacle_max_range_m: 20.0  # m, [1.0, 1000.0]: the obstacle volume ends at this horizontal range from the camera (farther points are not obstacles)
+    range_band_m: 2.0  # m, [0.1, 100.0]: width of each band of the quantised range image
+    range_band_count: 8  # [1.0, 32.0]: number of range bands (the last is open-ended)
 
 navigation:
   speed_profile:
@@ -13,6 +89,77 @@ navigation:
     curvature_window_m: 3.0  # m, [0.5, 50.0]: half-chord of the three-point circle that measures curvature
     start_speed_mps: 0.0  # m/s, [0.0, 15.0]: speed at the first waypoint
     finish_speed_mps: 0.0  # m/s, [0.0, 15.0]: speed at the last waypoint
+  gps_localization:
+    heading_min_speed_mps: 1.0  # m/s, [0.0, 10.0]: GPS track corrects the heading only above this speed; below it the heading is held
+    max_speed_mps: 30.0  # m/s, [1.0, 200.0]: a fix jump implying more is rejected
+    jump_margin_m: 3.0  # m, [0.0, 100.0]: jumps shorter than this are never rejected
+    reinit_after_rejections: 5  # fixes, [1.0, 1000.0]: consecutive rejected fixes after which the filter restarts at the fix
+    gps_timeout_s: 1.0  # s, [0.05, 60.0]: no accepted fix for longer is GPS lost
+    gps_stale_s: 0.35  # s, [0.05, 60.0]: no accepted fix for longer is degraded
+    odometry_timeout_s: 0.5  # s, [0.01, 10.0]: older odometry is not used
+    wheelbase_m: 1.25  # m, [0.3, 10.0]: axle distance for the bicycle model
+    uere_m: 1.5  # m, [0.01, 50.0]: user equivalent range error; sigma = uere * HDOP
+    min_position_sigma_m: 0.3  # m, [0.001, 50.0]: smallest fix sigma
+    track_sigma_rad: 0.08  # rad, [0.001, 3.0]: GPS course noise
+    gps_speed_sigma_mps: 0.3  # m/s, [0.001, 10.0]: GPS speed noise
+    wheel_speed_sigma_mps: 0.1  # m/s, [0.001, 10.0]: wheel speed noise
+    accel_sigma_mps2: 2.0  # m/s^2, [0.01, 50.0]: process noise on speed
+    yaw_rate_sigma_rps: 0.2  # rad/s, [0.001, 10.0]: process noise on heading
+  vfh:
+    blocked_deviation_rad: 1.0  # rad, [0.1, 3.2]: VFH's best direction farther than this from the target counts as blocked (OMPL takes over)
+    vfh_return_deviation_rad: 0.35  # rad, [0.0, 3.2]: back from the OMPL path to VFH when VFH's direction is this close to the target
+    corridor_sample_m: 0.5  # m, [0.1, 5.0]: spacing of the corridor-boundary samples entered into the histogram as obstacles
+    corridor_margin_m: 0.2  # m, [0.0, 5.0]: corridor-boundary samples are enlarged by the vehicle's half-width plus this
+    path_lookahead_m: 1.5  # m, [0.5, 20.0]: carrot distance along the OMPL path
+    path_max_offset_m: 2.5  # m, [0.2, 20.0]: replan when farther than this from the path
+    histogram:
+      sectors: 72  # [8.0, 1440.0]: polar histogram sectors over 360 degrees
+      threshold_low: 2.0  # [0.0, 1000000.0]: binary histogram hysteresis: a sector below this becomes free
+      threshold_high: 5.0  # [0.0, 1000000.0]: binary histogram hysteresis: a sector above this becomes blocked
+      vehicle_half_width_m: 0.7  # m, [0.1, 5.0]: half the vehicle's width (obstacle enlargement)
+      safety_margin_m: 0.5  # m, [0.0, 5.0]: added to the half-width for the obstacle enlargement
+      min_turn_radius_m: 3.0  # m, [0.5, 50.0]: tightest turning radius (histogram masking)
+      lateral_accel_mps2: 2.0  # m/s^2, [0.1, 10.0]: turning radius at speed v: max(min radius, v^2 / this)
+      wide_valley_rad: 0.35  # rad, [0.05, 6.3]: s_max: valleys wider than this are wide
+      mu_target: 5.0  # [0.0, 100.0]: cost weight of the deviation from the target direction (mu1)
+      mu_heading: 2.0  # [0.0, 100.0]: cost weight of the deviation from the heading (mu2)
+      mu_previous: 2.0  # [0.0, 100.0]: cost weight of the deviation from the previous choice (mu3)
+    grid:
+      cell_m: 0.25  # m, [0.05, 2.0]: grid cell side
+      size_m: 48.0  # m, [5.0, 500.0]: side of the square the grid covers around the vehicle
+      decay_time_s: 10.0  # s, [0.1, 600.0]: certainty falls by 1/e every this many seconds
+      hit_increment: 0.5  # [0.0, 1.0]: certainty added to a cell holding obstacle cells in a frame
+      miss_decrement: 0.3  # [0.0, 1.0]: certainty removed from a cell seen as ground in a frame
+      ground_stride_px: 4  # px, [1.0, 64.0]: ground pixels are sampled every this many pixels
+      max_range_m: 25.0  # m, [1.0, 200.0]: obstacle cells farther than this are not entered
+      active_radius_m: 10.0  # m, [1.0, 100.0]: cells within this distance make the polar histogram
+      min_certainty: 0.2  # [0.0, 1.0]: cells below this certainty are not obstacles
+    speed:
+      max_speed_mps: 6.0  # m/s, [0.1, 30.0]: highest speed the selector commands
+      brake_decel_mps2: 1.5  # m/s^2, [0.1, 10.0]: braking used to stop before an obstacle
+      standoff_m: 2.0  # m, [0.0, 20.0]: distance kept from the nearest obstacle in the chosen direction
+      lateral_accel_mps2: 2.0  # m/s^2, [0.1, 10.0]: lateral acceleration allowed in turns
+      turn_lookahead_m: 6.0  # m, [0.5, 50.0]: distance over which a heading change is made
+      narrow_valley_fraction: 0.4  # [0.0, 1.0]: speed fraction in the narrowest valley (1 in a wide one)
+    planner:
+      state_space: "dubins"  # dubins|reeds_shepp: car-like curves: dubins (forward only) or reeds_shepp (may reverse)
+      planner: "rrtstar"  # rrtstar|bitstar: asymptotically optimal planner
+      time_budget_s: 0.1  # s, [0.005, 10.0]: planning time per call
+      turning_radius_m: 4.0  # m, [0.5, 50.0]: turning radius of the curves (above the vehicle's tightest, for tracking headroom)
+      planning_radius_m: 16.0  # m, [2.0, 100.0]: half-side of the planning window around the vehicle
+      goal_tolerance_m: 1.5  # m, [0.1, 20.0]: a path ends within this distance of the goal
+      clearance_m: 0.9  # m, [0.0, 10.0]: least distance from the path to an occupied cell
+      raster_cell_m: 0.25  # m, [0.05, 2.0]: resolution of the validity raster
+      max_edge_m: 20.0  # m, [0.5, 200.0]: RRT*'s longest tree edge (long edges find a narrow gap sooner in a 100 ms budget)
+      path_step_m: 0.5  # m, [0.05, 5.0]: spacing of the returned path's poses
+  vfh_image:
+    sectors: 720  # [36.0, 4320.0]: polar sectors over 360 degrees for a single image
+    threshold_low_px: 400.0  # px, [0.0, 1000000000.0]: hysteresis: a sector below this summed disparity is free
+    threshold_high_px: 1000.0  # px, [0.0, 1000000000.0]: hysteresis: a sector above this summed disparity is blocked
+  corridor_view:
+    lookahead_m: 10.0  # m, [1.0, 100.0]: target point this far ahead along the centerline
+    station_window_back_m: 15.0  # m, [0.0, 500.0]: corridor segments this far behind the vehicle's station count for inside
+    station_window_ahead_m: 40.0  # m, [1.0, 1000.0]: corridor segments this far ahead of the vehicle's station count for inside
 
 control:
   route_follower:
@@ -36,6 +183,9 @@ control:
       max_decel_mps2: 2.0  # m/s^2, [0.1, 8.0]: rate limit on a falling speed reference
       brake_deadband: 0.03  # [0.0, 0.5]: small negative efforts coast instead of braking
       hold_brake: 0.3  # [0.0, 1.0]: brake held when stopped with a zero target
+  autopilot:
+    perception: "none"  # dense|sparse|none: stereo matcher of the obstacle pipeline
+    heading_unknown_speed_mps: 1.5  # m/s, [0.3, 5.0]: crawl speed, straight ahead, until the GPS track gives a heading
 
 sim:
   vehicle:
@@ -55,7 +205,45 @@ sim:
     time_limit_s: 0.0  # s, [0.0, 1000000.0]: trial time limit; 0 = three times the profile's time plus 60 s
     start_lateral_offset_m: 0.0  # m, [-50.0, 50.0]: start this far left of waypoint 1
     start_heading_error_rad: 0.0  # rad, [-3.2, 3.2]: start heading minus the first segment's
-  actuator_ecu:  # the emulated actuator ECU on the simulated CAN bus (protocol: config/atv.dbc)
+  site_visit:
+    physics_dt_s: 0.005  # s, [0.0005, 0.02]: integration step of the plant and the ECU
+    control_rate_hz: 20.0  # Hz, [1.0, 200.0]: the autopilot's cycle
+    camera_rate_hz: 10.0  # Hz, [0.5, 60.0]: stereo frames rendered per second
+    time_limit_s: 0.0  # s, [0.0, 1000000.0]: 0: three times the profile's time plus 60 s
+    antenna_height_m: 1.6  # m, [0.0, 5.0]: GPS antenna above the ground
+    camera_scale: 0.5  # [0.1, 1.0]: trials render sim.camera at this fraction of its resolution and focal length (quick trials)
+    obstacles:
+      cans: 0  # [0.0, 20.0]: trash cans placed at seeded random positions
+      first_station_m: 40.0  # m, [0.0, 1000000.0]: no can before this station
+      last_margin_m: 30.0  # m, [0.0, 1000000.0]: no can within this distance of the finish
+      min_separation_m: 30.0  # m, [0.0, 10000.0]: along-route distance between cans
+      edge_margin_m: 0.3  # m, [0.0, 10.0]: a can stands at least this far inside the corridor
+      min_gap_m: 2.2  # m, [0.5, 20.0]: corridor left on the wider side of each can
+    footprint:
+      rear_m: 0.35  # m, [0.0, 5.0]: footprint behind the rear axle
+      front_m: 1.65  # m, [0.1, 10.0]: footprint ahead of the rear axle
+      half_width_m: 0.6  # m, [0.1, 3.0]: half the vehicle's width
+  gps_emulator:
+    protocol: "navcom"  # navcom|nmea: what the emulated receiver speaks
+    rate_hz: 10.0  # Hz, [5.0, 20.0]: epochs per second
+    position_noise_m: 0.0  # m, [0.0, 100.0]: 1-sigma horizontal noise per axis
+    height_noise_m: 0.0  # m, [0.0, 100.0]: 1-sigma vertical noise
+    velocity_noise_mps: 0.0  # m/s, [0.0, 10.0]: 1-sigma noise per velocity component
+    dropout_probability: 0.0  # [0.0, 1.0]: probability an epoch is not sent
+    no_fix_probability_per_s: 0.0  # 1/s, [0.0, 10.0]: rate at which no-fix spells begin
+    no_fix_duration_s: 2.0  # s, [0.0, 600.0]: length of a no-fix spell
+    corrupt_byte_probability: 0.0  # [0.0, 1.0]: probability that a byte sent has one bit flipped
+    start_utc_s: 1750000000.0  # s, [315964800.0, 4102444800.0]: UTC (Unix seconds) at simulation time 0
+    geoid_separation_m: -30.0  # m, [-120.0, 120.0]: ellipsoid height minus MSL altitude
+    hdop: 0.9  # [0.5, 50.0]: horizontal dilution of precision reported
+    satellites: 10  # [0.0, 64.0]: satellites used, reported
+    differential: true  # report a DGPS solution
+    seed: 1  # [0.0, 2147483647.0]: random seed for noise and faults
+    navcom:
+      velocity_lsb_mps: 0.1  # m/s, [0.0001, 1.0]: velocity scale of the 0xB1 PVT block (gpsd: 0.1; before 2019: 2^-10)
+      max_frame_bytes: 2048  # bytes, [16.0, 65539.0]: longest NCT frame accepted; a longer length field is garbage
+      output_interval_s: 0.0  # s, [0.0, 6553.5]: PVT interval requested at start-up (0 = on every new solution)
+  actuator_ecu:
     command_timeout_s: 0.2  # s, [0.01, 5.0]: a steering/throttle/brake command older than this is stale
     heartbeat_timeout_s: 0.2  # s, [0.01, 5.0]: longest gap between the computer's heartbeats
     estop_timeout_s: 0.5  # s, [0.05, 10.0]: longest gap between e-stop receiver reports
@@ -69,8 +257,37 @@ sim:
     throttle_rate_max_per_s: 4.0  # 1/s, [0.01, 100.0]: throttle servo speed limit, travel per second
     brake_time_constant_s: 0.05  # s, [0.001, 2.0]: brake actuator time constant
     brake_rate_max_per_s: 6.0  # 1/s, [0.01, 100.0]: brake actuator speed limit, force fraction per second
-
-can:  # the vehicle CAN bus; the wire format is config/atv.dbc
-  bus: slcan:/dev/ttyACM0@500000  # the vehicle's CAN bus: socketcan:IFACE or slcan:DEVICE@BITRATE
-  dbc: config/atv.dbc  # DBC file defining the ATV protocol, relative to the project
-  log_interface: can0  # interface name written in candump logs
+  camera:
+    layout: "mirror_box"  # mirror_box|pair: mirror_box: one frame, upper/lower views; pair: two cameras
+    width_px: 1280  # px, [16.0, 8192.0]: sensor frame width (each camera for a pair)
+    height_px: 1024  # px, [16.0, 8192.0]: sensor frame height (even for the mirror box; each camera for a pair)
+    focal_px: 1100.0  # px, [10.0, 20000.0]: focal length of each (virtual) view
+    baseline_m: 0.3  # m, [0.01, 5.0]: distance between the two (virtual) cameras' centres
+    exposure_ev: 0.0  # EV, [-8.0, 8.0]: exposure in stops relative to lit ground at exposure_target_dn
+    exposure_target_dn: 110.0  # DN, [1.0, 255.0]: grey level of sunlit ground of mean albedo at 0 EV
+    read_noise_dn: 1.0  # DN, [0.0, 50.0]: Gaussian read noise (std)
+    full_well_e: 9000.0  # e-, [0.0, 10000000.0]: electrons at full scale, for photon shot noise (0 = none)
+    seed: 1  # [0.0, 2147483647.0]: sensor noise seed
+    threads: 1  # [1.0, 256.0]: render threads
+    mount:
+      x_m: 1.0  # m, [-5.0, 5.0]: reference camera forward of the body origin (rear axle)
+      y_m: 0.0  # m, [-3.0, 3.0]: reference camera left of the body origin
+      height_m: 1.5  # m, [0.1, 5.0]: reference camera above the ground
+      pitch_rad: 0.15  # rad, [-1.0, 1.0]: optical axis below the horizon (positive looks down)
+      yaw_rad: 0.0  # rad, [-3.2, 3.2]: optical axis left of body x
+      roll_rad: 0.0  # rad, [-1.0, 1.0]: rotation about the optical axis
+  world:
+    sun_azimuth_rad: 2.4  # rad, [-6.283185307179586, 6.283185307179586]: direction towards the sun in plan, CCW from east
+    sun_elevation_rad: 0.75  # rad, [0.0, 1.5707963267948966]: sun above the horizon; low sun casts long shadows
+    ambient: 0.3  # [0.0, 2.0]: sky light relative to direct sun at normal incidence
+    sky_radiance: 0.55  # [0.0, 5.0]: brightness of the sky (white in full sun = 1 + ambient)
+    visibility_m: 400.0  # m, [10.0, 10000.0]: rays beyond this see the sky (no disparity)
+    terrain:
+      base_height_m: 0.0  # m, [-1000.0, 9000.0]: ground height at the ENU origin
+      grade_east: 0.0  # m/m, [-0.3, 0.3]: constant slope dz/dx of the ground
+      grade_north: 0.0  # m/m, [-0.3, 0.3]: constant slope dz/dy of the ground
+      undulation_m: 0.0  # m, [0.0, 2.0]: amplitude of gentle rolling hills (0 = plane)
+      undulation_wavelength_m: 40.0  # m, [5.0, 1000.0]: horizontal scale of the rolling hills
+      albedo: 0.3  # [0.02, 0.95]: mean diffuse reflectance of the ground
+      texture_contrast: 0.3  # [0.0, 1.5]: standard deviation of log-albedo of the ground texture (all scales together)
+      texture_seed: 7  # [0.0, 1000000.0]: seed of the ground texture

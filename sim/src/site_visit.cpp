@@ -43,6 +43,8 @@ const core::ParamTable<SiteVisitOptions>& SiteVisitOptions::params() {
       .add("camera_rate_hz", &O::camera_rate_hz, "Hz", 0.5, 60.0, "stereo frames rendered per second")
       .add("time_limit_s", &O::time_limit_s, "s", 0.0, 1.0e6, "0: three times the profile's time plus 60 s")
       .add("antenna_height_m", &O::antenna_height_m, "m", 0.0, 5.0, "GPS antenna above the ground")
+      .add("camera_scale", &O::camera_scale, "", 0.1, 1.0,
+           "trials render sim.camera at this fraction of its resolution and focal length (quick trials)")
       .nest("obstacles", &O::obstacles)
       .nest("footprint", &O::footprint);
   return t;
@@ -122,6 +124,9 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
   const StereoRenderer renderer([&] {
     auto cam = o.camera;
     cam.seed = int(seed);
+    cam.width_px = std::max(32, int(std::lround(cam.width_px * o.camera_scale)) / 2 * 2);
+    cam.height_px = std::max(32, int(std::lround(cam.height_px * o.camera_scale)) / 2 * 2);
+    cam.focal_px *= o.camera_scale;
     return cam;
   }());
   const auto protocol = drivers::AtvProtocol::load();

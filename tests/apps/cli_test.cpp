@@ -29,7 +29,7 @@ TEST(Cli, SimWithNoArgumentsDrivesTheSiteVisitCourse) {
   // No arguments but --out (so the test does not litter the working directory).
   const auto r = run_command("cd " + dir.string() + " && " + kBin + " sim --out report");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("completed"), std::string::npos);
+  EXPECT_NE(r.output.find("succeeded"), std::string::npos);
   const auto j = nlohmann::json::parse(std::ifstream(dir / "report/summary.json"));
   for (const char* key : {"completed", "time_s", "distance_m", "max_abs_lateral_offset_m", "min_boundary_distance_m",
                           "corridor_exits", "mean_speed_mps"}) {

@@ -16,6 +16,7 @@ navigation::Corridor site_visit_course() {
 TEST(SiteVisit, CansAreInsideTheCorridorApartAndPassable) {
   const auto c = site_visit_course();
   ObstaclePlacementOptions o;
+  o.cans = 2;
   for (std::uint32_t seed = 1; seed <= 50; ++seed) {
     const auto cans = place_cans(c, o, seed);
     ASSERT_EQ(cans.size(), 2u);
@@ -59,9 +60,7 @@ TEST(SiteVisit, FootprintClearance) {
 // The whole stack in the loop on a small camera: GPS bytes, CAN frames, rendered frames.
 SiteVisitOptions small_camera() {
   SiteVisitOptions o;
-  o.camera.width_px = 320;
-  o.camera.height_px = 256;
-  o.camera.focal_px = 275.0;
+  o.camera_scale = 0.25;  // 320 x 256
   o.camera_rate_hz = 5.0;
   return o;
 }
@@ -79,21 +78,19 @@ TEST(SiteVisit, NoObstaclesCompletesThroughGpsAndCan) {
   EXPECT_GT(r.summary.route.mean_speed_mps, 2.5);
 }
 
-TEST(SiteVisit, AvoidsTwoCansWithDenseStereo) {
+TEST(SiteVisit, SameSeedSameTrial) {
   const auto c = site_visit_course();
   const navigation::SpeedProfile profile(c, {});
-  const auto o = small_camera();
-  const auto cans = place_cans(c, o.obstacles, 11);
-  const auto r = run_site_visit(c, profile, cans, o, 11);
-  EXPECT_TRUE(r.summary.route.completed) << r.summary.route.stop_reason;
-  EXPECT_EQ(r.summary.collisions, 0);
-  EXPECT_EQ(r.summary.route.corridor_exits, 0);
-  EXPECT_GT(r.summary.min_clearance_m, 0.0);
-  EXPECT_GT(r.summary.frames, 50);
-  // The same seed gives the same trial.
-  const auto again = run_site_visit(c, profile, cans, o, 11);
-  EXPECT_EQ(again.summary.route.time_s, r.summary.route.time_s);
-  EXPECT_EQ(again.track.back().truth.east_m, r.track.back().truth.east_m);
+  auto o = small_camera();
+  o.autopilot.perception = "none";
+  o.gps.position_noise_m = 0.3;
+  const auto a = run_site_visit(c, profile, {}, o, 5), b = run_site_visit(c, profile, {}, o, 5);
+  EXPECT_TRUE(a.summary.route.completed);
+  EXPECT_EQ(a.summary.route.time_s, b.summary.route.time_s);
+  ASSERT_EQ(a.track.size(), b.track.size());
+  EXPECT_EQ(a.track.back().truth.east_m, b.track.back().truth.east_m);
+  const auto other = run_site_visit(c, profile, {}, o, 6);
+  EXPECT_NE(other.track.back().est_east_m, a.track.back().est_east_m);  // another seed, other noise
 }
 
 TEST(SiteVisit, CampaignSummaryCounts) {

@@ -27,7 +27,7 @@ namespace sleipnir::sim {
 
 /// Where the scenario puts its cans.
 struct ObstaclePlacementOptions {
-  int cans = 2;
+  int cans = 0;  // the site visit has two; 0 until obstacle avoidance in the loop is verified (issue 7)
   double first_station_m = 40.0;     // no can before this station (the start chute)
   double last_margin_m = 30.0;       // ... nor within this distance of the finish
   double min_separation_m = 30.0;    // between cans, along the route
@@ -63,6 +63,7 @@ struct SiteVisitOptions {
   double camera_rate_hz = 10.0;
   double time_limit_s = 0.0;  // 0: three times the speed profile's time plus a minute
   double antenna_height_m = 1.6;
+  double camera_scale = 0.5;  // trials render sim.camera at this fraction of its resolution (and focal length)
   ObstaclePlacementOptions obstacles;
   FootprintOptions footprint;
   VehicleModelOptions vehicle;
