@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "rig_file.hpp"
 #include "sleipnir/core/error.hpp"
 
 namespace sleipnir::perception {
@@ -36,14 +37,7 @@ void StereoRig::save(const std::string& path) const {
 }
 
 StereoRig StereoRig::load(const std::string& path) {
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    throw core::InputError(path, "", std::string("not an OpenCV YAML file: ") + e.what());
-  }
-  if (!fs.isOpened()) throw core::InputError(path, "", "cannot open the rig file");
-  if (std::string(fs["rig"]) != "two_cameras") throw core::InputError(path, "rig", "expected 'rig: two_cameras'");
+  cv::FileStorage fs = detail::open_rig_file(path, "two_cameras");
   StereoRig rig;
   rig.left = PinholeCamera::read(fs, path, "left_");
   rig.right = PinholeCamera::read(fs, path, "right_");

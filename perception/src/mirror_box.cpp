@@ -2,6 +2,7 @@
 
 #include <opencv2/core/persistence.hpp>
 
+#include "rig_file.hpp"
 #include "sleipnir/core/error.hpp"
 
 namespace sleipnir::perception {
@@ -47,14 +48,7 @@ RectifiedStereo MirrorBox::rectified() const {
 }
 
 MirrorBox MirrorBox::load(const std::string& path) {
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    throw core::InputError(path, "", std::string("not an OpenCV YAML file: ") + e.what());
-  }
-  if (!fs.isOpened()) throw core::InputError(path, "", "cannot open the rig file");
-  if (std::string(fs["rig"]) != "mirror_box") throw core::InputError(path, "rig", "expected 'rig: mirror_box'");
+  cv::FileStorage fs = detail::open_rig_file(path, "mirror_box");
   MirrorBox m;
   const auto num = [&](const char* key, double& v, double lo, double hi) {
     const cv::FileNode n = fs[key];
