@@ -31,6 +31,16 @@ namespace sleipnir::apps {
 
 namespace {
 
+/// A CSV field's text with its double quotes doubled (RFC 4180); the caller adds the outer quotes.
+std::string csv_quoted(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out;
+}
+
 struct SimArgs {
   std::string route = "routes/site_visit.rddf";
   std::string config;
@@ -115,13 +125,13 @@ void write_single_trial(const std::filesystem::path& out, const navigation::Corr
 
   std::string csv =
       "t_s,east_m,north_m,yaw_rad,speed_mps,steering_angle_rad,station_m,lateral_offset_m,boundary_distance_m,inside,"
-      "est_east_m,est_north_m,est_yaw_rad,clearance_m,mode\n";
+      "est_east_m,est_north_m,est_yaw_rad,clearance_m,mode,reason\n";
   for (const auto& s : r.track) {
     const auto& t = s.truth;
-    csv += fmt::format("{:.3f},{:.3f},{:.3f},{:.4f},{:.3f},{:.4f},{:.2f},{:.3f},{:.3f},{},{:.3f},{:.3f},{:.4f},{:.3f},{}\n",
+    csv += fmt::format("{:.3f},{:.3f},{:.3f},{:.4f},{:.3f},{:.4f},{:.2f},{:.3f},{:.3f},{},{:.3f},{:.3f},{:.4f},{:.3f},{},\"{}\"\n",
                        t.t_s, t.east_m, t.north_m, t.yaw_rad, t.speed_mps, t.steering_angle_rad, t.station_m,
                        t.lateral_offset_m, t.boundary_distance_m, int(t.inside), s.est_east_m, s.est_north_m,
-                       s.est_yaw_rad, std::isfinite(s.clearance_m) ? s.clearance_m : -1.0, s.mode);
+                       s.est_yaw_rad, std::isfinite(s.clearance_m) ? s.clearance_m : -1.0, s.mode, csv_quoted(s.reason));
   }
   write_text(out / "track.csv", csv);
 }

@@ -1,6 +1,7 @@
 # sleipnir configuration: the shipped defaults (the same values as the defaults in code), one tree.
 # Every parameter: value, then its unit, allowed range and meaning. `sleipnir config` lists them all;
 # a value out of range or an unknown key is refused at load with this file's line number.
+# Written by `sleipnir config --yaml`.
 
 
 gps:
@@ -69,6 +70,7 @@ perception:
     window_px: 9  # px, [3.0, 51.0]: correlation window side (odd)
     texture_min_grey: 3.0  # grey, [0.0, 100.0]: windows with a grey-level standard deviation below this are bland and left unknown
     min_confidence: 0.02  # [0.0, 1.0]: matches whose confidence (best minus competing correlation peak) is below this are left unknown
+    left_strip: true  # search the image's left strip over the disparities that fit there (else it stays unknown, as in StereoBM)
     lr_max_diff_px: 1  # px, [-1.0, 16.0]: left-right check tolerance; -1 disables it
     subpixel: true  # parabola fit through the correlation peak and its neighbours
     band_rows: 64  # rows, [8.0, 4096.0]: rows per processing band (bounds cost-volume memory)
@@ -78,6 +80,7 @@ perception:
     obstacle_max_range_m: 20.0  # m, [1.0, 1000.0]: the obstacle volume ends at this horizontal range from the camera (farther points are not obstacles)
     range_band_m: 2.0  # m, [0.1, 100.0]: width of each band of the quantised range image
     range_band_count: 8  # [1.0, 32.0]: number of range bands (the last is open-ended)
+    min_obstacle_extent_m: 0.15  # m, [0.0, 5.0]: a column's run of obstacle pixels spanning less than this height at its range is a mismatch (0: keep all)
 
 navigation:
   speed_profile:
@@ -131,9 +134,10 @@ navigation:
       hit_increment: 0.5  # [0.0, 1.0]: certainty added to a cell holding obstacle cells in a frame
       miss_decrement: 0.3  # [0.0, 1.0]: certainty removed from a cell seen as ground in a frame
       ground_stride_px: 4  # px, [1.0, 64.0]: ground pixels are sampled every this many pixels
+      min_pixels_per_hit: 4  # px, [1.0, 10000.0]: obstacle pixels a cell must receive in one frame to count as hit (isolated mismatches do not)
       max_range_m: 25.0  # m, [1.0, 200.0]: obstacle cells farther than this are not entered
       active_radius_m: 10.0  # m, [1.0, 100.0]: cells within this distance make the polar histogram
-      min_certainty: 0.2  # [0.0, 1.0]: cells below this certainty are not obstacles
+      min_certainty: 0.6  # [0.0, 1.0]: cells below this certainty are not obstacles
     speed:
       max_speed_mps: 6.0  # m/s, [0.1, 30.0]: highest speed the selector commands
       brake_decel_mps2: 1.5  # m/s^2, [0.1, 10.0]: braking used to stop before an obstacle
@@ -184,7 +188,7 @@ control:
       brake_deadband: 0.03  # [0.0, 0.5]: small negative efforts coast instead of braking
       hold_brake: 0.3  # [0.0, 1.0]: brake held when stopped with a zero target
   autopilot:
-    perception: "none"  # dense|sparse|none: stereo matcher of the obstacle pipeline
+    perception: "dense"  # dense|sparse|none: stereo matcher of the obstacle pipeline
     heading_unknown_speed_mps: 1.5  # m/s, [0.3, 5.0]: crawl speed, straight ahead, until the GPS track gives a heading
 
 sim:
@@ -213,7 +217,7 @@ sim:
     antenna_height_m: 1.6  # m, [0.0, 5.0]: GPS antenna above the ground
     camera_scale: 0.5  # [0.1, 1.0]: trials render sim.camera at this fraction of its resolution and focal length (quick trials)
     obstacles:
-      cans: 0  # [0.0, 20.0]: trash cans placed at seeded random positions
+      cans: 2  # [0.0, 20.0]: trash cans placed at seeded random positions
       first_station_m: 40.0  # m, [0.0, 1000000.0]: no can before this station
       last_margin_m: 30.0  # m, [0.0, 1000000.0]: no can within this distance of the finish
       min_separation_m: 30.0  # m, [0.0, 10000.0]: along-route distance between cans

@@ -113,6 +113,7 @@ SteeringDecision HeadingSelector::step(const Pose2D& pose, const CorridorView& c
   const Eigen::Vector2d p(pose.east_m, pose.north_m);
   const double radius = options_.grid.active_radius_m;
   obstacles_ = grid_.polar_obstacles(p, radius);
+  const std::size_t grid_obstacles = obstacles_.size();
   std::string notes;
 
   const bool have_boundary = bool(corridor.inside);
@@ -160,7 +161,10 @@ SteeringDecision HeadingSelector::step(const Pose2D& pose, const CorridorView& c
   }
 
   const auto why_blocked = [&]() -> std::string {
-    if (!d.vfh.found) return "no valley in the masked histogram";
+    if (!d.vfh.found) {
+      return fmt::format("no valley in the masked histogram: {} grid cells, {} corridor-boundary samples", grid_obstacles,
+                         obstacles_.size() - grid_obstacles);
+    }
     return fmt::format("best valley is {:.0f} deg off the target", core::rad_to_deg(deviation));
   };
 

@@ -16,6 +16,8 @@ const core::ParamTable<ObstacleGridOptions>& ObstacleGridOptions::params() {
           .add("hit_increment", &O::hit_increment, "", 0.0, 1.0, "certainty added to a cell holding obstacle cells in a frame")
           .add("miss_decrement", &O::miss_decrement, "", 0.0, 1.0, "certainty removed from a cell seen as ground in a frame")
           .add("ground_stride_px", &O::ground_stride_px, "px", 1, 64, "ground pixels are sampled every this many pixels")
+          .add("min_pixels_per_hit", &O::min_pixels_per_hit, "px", 1, 10000,
+               "obstacle pixels a cell must receive in one frame to count as hit (isolated mismatches do not)")
           .add("max_range_m", &O::max_range_m, "m", 1.0, 200.0, "obstacle cells farther than this are not entered")
           .add("active_radius_m", &O::active_radius_m, "m", 1.0, 100.0, "cells within this distance make the polar histogram")
           .add("min_certainty", &O::min_certainty, "", 0.0, 1.0, "cells below this certainty are not obstacles");
@@ -95,7 +97,15 @@ void ObstacleGrid::add_contour_map(const perception::DisparityImage& disparity, 
     }
   }
   std::sort(scratch_hits_.begin(), scratch_hits_.end());
-  scratch_hits_.erase(std::unique(scratch_hits_.begin(), scratch_hits_.end()), scratch_hits_.end());
+  // Keep the cells that received at least min_pixels_per_hit obstacle pixels (a run of equal keys).
+  std::size_t kept = 0;
+  for (std::size_t a = 0; a < scratch_hits_.size();) {
+    std::size_t b = a;
+    while (b < scratch_hits_.size() && scratch_hits_[b] == scratch_hits_[a]) ++b;
+    if (int(b - a) >= options_.min_pixels_per_hit) scratch_hits_[kept++] = scratch_hits_[a];
+    a = b;
+  }
+  scratch_hits_.resize(kept);
   for (const std::int64_t k : scratch_hits_) {
     const std::int64_t i = k >> 32, j = std::int64_t(std::int32_t(k & 0xffffffffLL));
     Cell& cl = cell(i, j);

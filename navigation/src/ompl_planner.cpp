@@ -5,13 +5,14 @@
 
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
-#include <ompl/base/spaces/DubinsStateSpace.h>
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 #include <ompl/util/Console.h>
 #include <opencv2/imgproc.hpp>
+
+#include "sleipnir/navigation/dubins_space.hpp"
 
 namespace sleipnir::navigation {
 
@@ -143,7 +144,8 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
   if (o.state_space == "reeds_shepp") {
     space = std::make_shared<ob::ReedsSheppStateSpace>(o.turning_radius_m);
   } else {
-    space = std::make_shared<ob::DubinsStateSpace>(o.turning_radius_m);
+    // OMPL 1.5's own Dubins space can abort on a float rounding (see dubins_space.hpp).
+    space = std::make_shared<ExactDubinsStateSpace>(o.turning_radius_m);
   }
   ob::RealVectorBounds bounds(2);
   bounds.setLow(0, raster.x0);

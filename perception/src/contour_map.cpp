@@ -70,6 +70,63 @@ int classify_rows(const DisparityImage& img, const CuttingSurfaceTables& tables,
   }
   return cells;
 }
+// An obstacle stands up from the ground: in each image column its pixels form a vertical run, and a run
+// spanning less than `extent_m` of height at its range (extent * d / B pixels, square pixels) is a
+// mismatch, not an obstacle. Such runs become unknown. Returns the pixels demoted.
+int drop_short_runs(const DisparityImage& img, double extent_m, double baseline_m, ContourMap& out) {
+  const int w = out.classes.cols, h = out.classes.rows;
+  const auto obstacle = std::uint8_t(ContourClass::kObstacle);
+  std::vector<int> start(std::size_t(w), -1);
+  std::vector<float> sum(std::size_t(w), 0.0f);
+  int demoted = 0;
+  const auto close = [&](int u, int end) {
+    const int n = end - start[std::size_t(u)];
+    const double mean_d = sum[std::size_t(u)] / float(n);
+    if (n < std::max(2.0, extent_m * mean_d / baseline_m)) {
+      for (int v = start[std::size_t(u)]; v < end; ++v) out.classes.ptr<std::uint8_t>(v)[u] = std::uint8_t(ContourClass::kUnknown);
+      demoted += n;
+    }
+    start[std::size_t(u)] = -1;
+    sum[std::size_t(u)] = 0.0f;
+  };
+  for (int v = 0; v < h; ++v) {
+    const std::uint8_t* c = out.classes.ptr<std::uint8_t>(v);
+    const float* d = img.disparity.ptr<float>(v);
+    for (int u = 0; u < w; ++u) {
+      if (c[u] == obstacle) {
+        if (start[std::size_t(u)] < 0) start[std::size_t(u)] = v;
+        sum[std::size_t(u)] += d[u];
+      } else if (start[std::size_t(u)] >= 0) {
+        close(u, v);
+      }
+    }
+  }
+  for (int u = 0; u < w; ++u)
+    if (start[std::size_t(u)] >= 0) close(u, h);
+  return demoted;
+}
+
+// The column statistics again from the classes (after runs were dropped).
+void recount_columns(const DisparityImage& img, ContourMap& out) {
+  const int w = out.classes.cols, h = out.classes.rows;
+  std::fill(out.column_weight.begin(), out.column_weight.end(), 0.0f);
+  std::fill(out.column_max_disparity_px.begin(), out.column_max_disparity_px.end(), 0.0f);
+  std::fill(out.column_max_row.begin(), out.column_max_row.end(), -1);
+  out.obstacle_cells = 0;
+  for (int v = 0; v < h; ++v) {
+    const std::uint8_t* c = out.classes.ptr<std::uint8_t>(v);
+    const float* d = img.disparity.ptr<float>(v);
+    for (int u = 0; u < w; ++u) {
+      if (c[u] != std::uint8_t(ContourClass::kObstacle)) continue;
+      out.column_weight[std::size_t(u)] += d[u];
+      if (d[u] > out.column_max_disparity_px[std::size_t(u)]) {
+        out.column_max_disparity_px[std::size_t(u)] = d[u];
+        out.column_max_row[std::size_t(u)] = v;
+      }
+      ++out.obstacle_cells;
+    }
+  }
+}
 }  // namespace
 
 ContourStatus classify_contours(const DisparityImage& img, const CuttingSurfaceTables& tables, ContourMap& out) {
@@ -83,6 +140,10 @@ ContourStatus classify_contours(const DisparityImage& img, const CuttingSurfaceT
   const bool ob = tables.obstacle_surface().above_when_greater, ov = tables.overhead_surface().above_when_greater;
   out.obstacle_cells = ob ? (ov ? classify_rows<true, true>(img, tables, out) : classify_rows<true, false>(img, tables, out))
                           : (ov ? classify_rows<false, true>(img, tables, out) : classify_rows<false, false>(img, tables, out));
+  const double extent = tables.options().min_obstacle_extent_m;
+  if (extent > 0.0 && out.obstacle_cells > 0 && drop_short_runs(img, extent, tables.geometry().baseline_m, out) > 0) {
+    recount_columns(img, out);
+  }
   return ContourStatus::kOk;
 }
 

@@ -25,7 +25,9 @@ const core::ParamTable<CuttingSurfaceOptions>& CuttingSurfaceOptions::params() {
           .add("obstacle_max_range_m", &O::obstacle_max_range_m, "m", 1.0, 1000.0,
                "the obstacle volume ends at this horizontal range from the camera (farther points are not obstacles)")
           .add("range_band_m", &O::range_band_m, "m", 0.1, 100.0, "width of each band of the quantised range image")
-          .add("range_band_count", &O::range_band_count, "", 1, 32, "number of range bands (the last is open-ended)");
+          .add("range_band_count", &O::range_band_count, "", 1, 32, "number of range bands (the last is open-ended)")
+          .add("min_obstacle_extent_m", &O::min_obstacle_extent_m, "m", 0.0, 5.0,
+               "a column's run of obstacle pixels spanning less than this height at its range is a mismatch (0: keep all)");
   return t;
 }
 

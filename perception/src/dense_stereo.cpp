@@ -53,6 +53,8 @@ const core::ParamTable<DenseStereoOptions>& DenseStereoOptions::params() {
                "windows with a grey-level standard deviation below this are bland and left unknown")
           .add("min_confidence", &O::min_confidence, "", 0.0, 1.0,
                "matches whose confidence (best minus competing correlation peak) is below this are left unknown")
+          .add("left_strip", &O::left_strip,
+               "search the image's left strip over the disparities that fit there (else it stays unknown, as in StereoBM)")
           .add("lr_max_diff_px", &O::lr_max_diff_px, "px", -1, 16, "left-right check tolerance; -1 disables it")
           .add("subpixel", &O::subpixel, "parabola fit through the correlation peak and its neighbours")
           .add("band_rows", &O::band_rows, "rows", 8, 4096, "rows per processing band (bounds cost-volume memory)");
@@ -210,7 +212,12 @@ DenseStereoStats DenseStereoMatcher::compute(const cv::Mat& left, const cv::Mat&
       float* conf = out.confidence.ptr<float>(y);
       const float* sl = sd_l_.ptr<float>(y);
       for (int x = 0; x < w; ++x) {
-        if (y < r || y >= h - r || x < x_first || x > x_last || d1[x] < 0) {
+        // The left strip, where the whole range does not fit: searched over the disparities that do
+        // (options_.left_strip), unless the best lies on the truncated end (the match may lie beyond).
+        const int k_fit = x - r - dmin;  // largest disparity index whose right window is inside the image
+        const bool strip = x < x_first;
+        if (y < r || y >= h - r || x > x_last || d1[x] < 0 ||
+            (strip && (!options_.left_strip || k_fit < 2 || d1[x] >= k_fit))) {
           ++stats.unsearched;
           continue;
         }

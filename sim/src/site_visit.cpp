@@ -231,6 +231,7 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
         s.max_position_error_m = std::max(s.max_position_error_m, std::hypot(st.pose->east_m - x.east_m, st.pose->north_m - x.north_m));
       }
       sample.mode = !st.pose ? "no pose" : !st.heading_known ? "crawl" : st.decision ? navigation::to_string(st.decision->mode) : "route";
+      if (st.decision) sample.reason = st.decision->reason;
       sample.clearance_m = std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < obstacles.size(); ++i) {
         const double c = footprint_clearance_m(o.footprint, x.east_m, x.north_m, x.yaw_rad, obstacles[i]);

@@ -49,7 +49,7 @@ TEST(Cli, SimPartOfALongRoute) {
   SLEIPNIR_REQUIRE_SHARED_DATA(path, "routes/dgc2004/RDDF.txt");
   const auto dir = temp_dir("section");
   const auto r = run_command(kBin + " sim --quiet --json --route " + path.string() +
-                             " --from-station 10000 --distance 600 --out " + (dir / "r").string());
+                             " --from-station 10000 --distance 600 --perception none --cans 0 --out " + (dir / "r").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = nlohmann::json::parse(r.output.substr(0, r.output.find('\n')));
   EXPECT_NEAR(j["route_length_m"].get<double>(), 600.0, 1e-3);
@@ -124,6 +124,15 @@ TEST(Cli, ConfigListsEveryShippedParameter) {
     ++n;
   }
   EXPECT_GT(n, 20);
+}
+
+TEST(Cli, ShippedConfigIsTheDefaultsFile) {
+  // config/sleipnir.yaml is `sleipnir config --yaml`: regenerate it when a parameter changes.
+  const auto r = run_command(kBin + " config --yaml");
+  ASSERT_EQ(r.exit_code, 0);
+  std::ifstream f(sleipnir::testing::project_root() / "config/sleipnir.yaml");
+  const std::string shipped((std::istreambuf_iterator<char>(f)), {});
+  EXPECT_EQ(r.output, shipped) << "run: build/bin/sleipnir config --yaml > config/sleipnir.yaml";
 }
 
 }  // namespace

@@ -30,7 +30,7 @@
 namespace sleipnir::control {
 
 struct AutopilotOptions {
-  std::string perception = "none";            // dense | sparse | none (no camera: the corridor only)
+  std::string perception = "dense";           // dense | sparse | none (no camera: the corridor only)
   double heading_unknown_speed_mps = 1.5;     // crawl straight ahead until the GPS track gives a heading
   RouteFollowerOptions follower;
   navigation::HeadingSelectorOptions avoidance;

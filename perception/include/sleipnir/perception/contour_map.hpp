@@ -34,7 +34,8 @@ struct ContourMap {
 /// Status of a classification (hot loop: no exceptions).
 enum class ContourStatus { kOk, kSizeMismatch, kNotFloat };
 
-/// Classifies `disparity` against `tables` into `out` (buffers reused). Pixel comparisons only.
+/// Classifies `disparity` against `tables` into `out` (buffers reused): pixel comparisons, then the
+/// obstacle runs shorter than options().min_obstacle_extent_m in their column become unknown.
 ContourStatus classify_contours(const DisparityImage& disparity, const CuttingSurfaceTables& tables, ContourMap& out);
 
 /// The quantised range image: the range band (0 .. count-1) of each pixel, 255 where unknown.

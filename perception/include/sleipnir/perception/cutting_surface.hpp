@@ -26,6 +26,8 @@ struct CuttingSurfaceOptions {
   double obstacle_max_range_m = 20.0;  // the obstacle volume ends this far away (horizontal range from the camera)
   double range_band_m = 2.0;           // width of each range band of the quantised range image
   int range_band_count = 8;            // number of range bands (the last one is open-ended)
+  double min_obstacle_extent_m = 0.15; // an obstacle stands up: a column's run of obstacle pixels shorter
+                                       // than this height at its range is a mismatch (0: keep every pixel)
 
   static const core::ParamTable<CuttingSurfaceOptions>& params();
 };

@@ -28,6 +28,7 @@ struct DenseStereoOptions {
   int window_px = 9;               // correlation window side (odd)
   double texture_min_grey = 3.0;   // windows whose grey-level standard deviation is below this are bland
   double min_confidence = 0.02;    // matches whose confidence coefficient is below this are left unknown
+  bool left_strip = true;          // the left strip (x < min + num - 1 + window/2): search the disparities that fit
   int lr_max_diff_px = 1;          // left-right check tolerance; negative disables the check
   bool subpixel = true;            // parabola fit through the peak and its neighbours
   int band_rows = 64;              // rows processed per band (bounds the cost volume's memory)

@@ -27,7 +27,7 @@ namespace sleipnir::sim {
 
 /// Where the scenario puts its cans.
 struct ObstaclePlacementOptions {
-  int cans = 0;  // the site visit has two; 0 until obstacle avoidance in the loop is verified (issue 7)
+  int cans = 2;  // the site visit: two trash cans the vehicle does not know about
   double first_station_m = 40.0;     // no can before this station (the start chute)
   double last_margin_m = 30.0;       // ... nor within this distance of the finish
   double min_separation_m = 30.0;    // between cans, along the route
@@ -82,7 +82,8 @@ struct SiteVisitSample {
   TrackSample truth;       // the vehicle's true state and corridor relation
   double est_east_m = 0.0, est_north_m = 0.0, est_yaw_rad = 0.0;  // what localization believed
   double clearance_m = 0.0;  // to the nearest obstacle
-  std::string mode;        // avoidance mode ("vfh", "ompl", "stop", "route", "crawl", "no pose")
+  std::string mode;        // avoidance mode ("vfh", "ompl_path", "stop", "route", "crawl", "no pose")
+  std::string reason;      // the avoidance decision's reason (empty without one)
 };
 
 /// The frame nearest an obstacle, kept for the report's pictures.
