@@ -239,7 +239,11 @@ void register_sim(CLI::App& app) {
   sim->add_option("--jobs", args.jobs, "trials run in parallel (default: one per core)")->check(CLI::Range(1, 256));
   sim->add_flag("--json", args.json, "print the summary as one JSON object");
   sim->add_flag("--quiet", args.quiet, "no progress output");
-  sim->callback([] { run_sim(args); });
+  sim->require_subcommand(0, 1);
+  sim->callback([sim] {
+    if (sim->get_subcommands().empty()) run_sim(args);
+  });
+  register_sim_table2(*sim);
 }
 
 }  // namespace sleipnir::apps

@@ -10,6 +10,7 @@
 #include "sleipnir/perception/dense_stereo.hpp"
 #include "sleipnir/perception/sparse_stereo.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
+#include "sleipnir/sim/table2.hpp"
 #include "sleipnir/sim/world.hpp"
 #include "stack_config.hpp"
 
@@ -46,6 +47,7 @@ std::vector<core::ParamInfo> all_parameters() {
   append<sim::ActuatorEcuOptions>(out, "sim.actuator_ecu");
   append<sim::StereoCameraOptions>(out, "sim.camera");
   append<sim::WorldOptions>(out, "sim.world");
+  append<sim::Table2Options>(out, "sim.table2");
   return out;
 }
 

@@ -1,0 +1,95 @@
+// `sleipnir sim table2`: the paper's Table 2 (Folsom 2007, sec. III) in simulation. Renders two
+// trash cans per picture at each true range of the table with the configured camera, runs the
+// configured perception, and prints per can our found range (median inside the can's image box)
+// beside the paper's found range and the truth, as Markdown (or JSON with --json). With --out,
+// writes table2.md, table2.json and table2.png there.
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "commands.hpp"
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/sim/table2.hpp"
+#include "stack_config.hpp"
+
+namespace sleipnir::apps {
+
+namespace {
+
+struct Table2Args {
+  std::string config, out, perception;
+  std::vector<double> ranges_m;
+  std::vector<int> images;
+  double camera_scale = -1.0;  // < 0: the configuration's
+  bool json = false;
+};
+
+void write_file(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  if (!f) throw core::InputError(p.string(), "", "cannot write file");
+  f << text;
+}
+
+void run_table2_command(const Table2Args& a) {
+  const core::ConfigFile file = load_config(a.config);
+  const StackConfig cfg = StackConfig::from(file);
+  sim::Table2Setup setup;
+  setup.camera = cfg.site_visit.camera;
+  setup.world = cfg.site_visit.world;
+  setup.perception = a.perception.empty() ? cfg.site_visit.autopilot.perception : a.perception;
+  if (setup.perception == "none") setup.perception = "dense";
+  setup.dense = cfg.site_visit.autopilot.dense;
+  setup.sparse = cfg.site_visit.autopilot.sparse;
+  setup.table2 = file.section<sim::Table2Options>("sim.table2");
+  if (a.camera_scale > 0.0) setup.table2.camera_scale = a.camera_scale;
+
+  if (!a.ranges_m.empty() && !a.images.empty()) {
+    throw core::InputError("sim table2", "--ranges", "give either --ranges or --images, not both");
+  }
+  const auto images = !a.ranges_m.empty() ? sim::table2_custom(a.ranges_m)
+                      : !a.images.empty() ? sim::table2_select(a.images)
+                                          : sim::folsom_table2();
+  const auto keep = a.out.empty() ? std::vector<int>{} : sim::table2_picture_images(images);
+  const sim::Table2Result r = sim::run_table2(images, setup, keep);
+
+  const std::string md = r.markdown();
+  const nlohmann::json j = r.to_json();
+  if (!a.out.empty()) {
+    const std::filesystem::path out(a.out);
+    std::filesystem::create_directories(out);
+    write_file(out / "table2.md", md);
+    write_file(out / "table2.json", j.dump(2) + "\n");
+    const cv::Mat picture = sim::table2_picture(r, setup.camera.layout == "mirror_box");
+    if (!picture.empty() && !cv::imwrite((out / "table2.png").string(), picture)) {
+      throw core::InputError((out / "table2.png").string(), "", "cannot write file");
+    }
+  }
+  std::cout << (a.json ? j.dump() + "\n" : md);
+  exit_code = 0;
+}
+
+}  // namespace
+
+void register_sim_table2(CLI::App& sim) {
+  static Table2Args args;
+  auto* cmd = sim.add_subcommand("table2", "The paper's Table 2: two trash cans per picture at its true ranges, found vs true");
+  cmd->add_option("--config", args.config,
+                  "configuration file: sim.camera, sim.world, control.autopilot.perception, perception.*, sim.table2 "
+                  "(default config/sleipnir.yaml)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", args.out, "write table2.md, table2.json and table2.png into this folder");
+  cmd->add_option("--ranges", args.ranges_m, "custom true ranges (m), two cans per picture, instead of the paper's rows")
+      ->delimiter(',');
+  cmd->add_option("--images", args.images, "only the paper's rows with these image numbers (e.g. 6,29)")->delimiter(',');
+  cmd->add_option("--perception", args.perception, "stereo matcher (default: control.autopilot.perception; none = dense)")
+      ->check(CLI::IsMember({"dense", "sparse", "none"}));
+  cmd->add_option("--camera-scale", args.camera_scale, "render at this fraction of sim.camera (default sim.table2.camera_scale)")
+      ->check(CLI::Range(0.1, 1.0));
+  cmd->add_flag("--json", args.json, "print one JSON object instead of the Markdown table");
+  cmd->callback([] { run_table2_command(args); });
+}
+
+}  // namespace sleipnir::apps
