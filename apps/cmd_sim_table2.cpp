@@ -84,8 +84,9 @@ void register_sim_table2(CLI::App& sim) {
   cmd->add_option("--ranges", args.ranges_m, "custom true ranges (m), two cans per picture, instead of the paper's rows")
       ->delimiter(',');
   cmd->add_option("--images", args.images, "only the paper's rows with these image numbers (e.g. 6,29)")->delimiter(',');
-  cmd->add_option("--perception", args.perception, "stereo matcher (default: control.autopilot.perception; none = dense)")
-      ->check(CLI::IsMember({"dense", "sparse", "none"}));
+  cmd->add_option("--perception", args.perception,
+                  "stereo matcher (default: control.autopilot.perception; none = dense; bm = OpenCV StereoBM, the peer)")
+      ->check(CLI::IsMember({"dense", "sparse", "bm", "none"}));
   cmd->add_option("--camera-scale", args.camera_scale, "render at this fraction of sim.camera (default sim.table2.camera_scale)")
       ->check(CLI::Range(0.1, 1.0));
   cmd->add_flag("--json", args.json, "print one JSON object instead of the Markdown table");

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include <fmt/format.h>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "sleipnir/core/error.hpp"
@@ -251,9 +252,9 @@ Table2Result run_table2(const std::vector<Table2Image>& images, const Table2Setu
   const Table2Options& o = setup.table2;
   Table2Options::params().validate(o, "table2", "sim.table2");
   setup.dense.validate("perception.dense_stereo");
-  const bool sparse = setup.perception == "sparse";
-  if (!sparse && setup.perception != "dense" && setup.perception != "none") {
-    throw core::InputError("table2", "perception", "'" + setup.perception + "' is not dense, sparse or none");
+  const bool sparse = setup.perception == "sparse", bm = setup.perception == "bm";
+  if (!sparse && !bm && setup.perception != "dense" && setup.perception != "none") {
+    throw core::InputError("table2", "perception", "'" + setup.perception + "' is not dense, sparse, bm or none");
   }
 
   const StereoCameraOptions cam = scaled(setup.camera, o.camera_scale);
@@ -263,7 +264,7 @@ Table2Result run_table2(const std::vector<Table2Image>& images, const Table2Setu
   const perception::RectifiedStereo g = renderer.geometry();
 
   Table2Result result;
-  result.perception = sparse ? "sparse" : "dense";
+  result.perception = sparse ? "sparse" : bm ? "bm" : "dense";
   result.layout = cam.layout;
   result.width_px = cam.width_px;
   result.height_px = cam.height_px;
@@ -322,6 +323,15 @@ Table2Result run_table2(const std::vector<Table2Image>& images, const Table2Setu
       const auto r = matcher.compute(f.left, f.right, g);
       disparity = matcher.rasterize(r, f.left.cols, f.left.rows);
       disparity.geometry = g;
+    } else if (bm) {
+      // The peer: OpenCV's StereoBM (block 15), its range the dense matcher's rounded up to 16s.
+      const int reach = std::max(setup.dense.min_disparity_px + setup.dense.num_disparities, int(std::ceil(reach_px)) + 1);
+      auto matcher = cv::StereoBM::create(std::max(16, (reach + 15) / 16 * 16), 15);
+      cv::Mat raw;
+      matcher->compute(f.left, f.right, raw);
+      raw.convertTo(disparity.disparity, CV_32F, 1.0 / 16.0);
+      disparity.disparity.setTo(perception::DisparityImage::unknown(), raw < 0);
+      disparity.geometry = g;
     } else {
       auto dopt = setup.dense;
       const int needed = int(std::ceil(reach_px)) - dopt.min_disparity_px + 1;
@@ -375,8 +385,11 @@ std::vector<int> table2_picture_images(const std::vector<Table2Image>& images) {
 
 cv::Mat table2_picture(const Table2Result& result, bool transposed) {
   std::vector<cv::Mat> rows;
-  const double max_d = result.geometry.disparity_px(3.0);
   for (const auto& fr : result.frames) {
+    // Colour scale per picture: red at 0.8 times the nearest can's range, so far cans stand out too.
+    double nearest_m = 1e9;
+    for (const auto& c : fr.cans) nearest_m = std::min(nearest_m, c.true_m);
+    const double max_d = result.geometry.disparity_px(0.8 * nearest_m);
     cv::Mat grey = fr.left.clone(), disp = fr.disparity.disparity.clone();
     if (transposed) {
       cv::transpose(grey, grey);
@@ -392,7 +405,10 @@ cv::Mat table2_picture(const Table2Result& result, bool transposed) {
       cv::Rect r = c.box_px;
       if (transposed) r = cv::Rect(r.y, r.x, r.height, r.width);
       const std::string label = fmt::format("{}: true {:.1f} m, found {}", c.can, c.true_m, to_table_text(c.found));
-      const cv::Point at(std::max(0, r.x - r.width), std::max(int(20 * font), r.y - int(8 * font)));
+      // Can 1's label above its box, can 2's below, so two cans side by side do not overwrite each other.
+      const int x = std::clamp(r.x - r.width, 0, std::max(0, view.cols - int(380 * font)));
+      const cv::Point at(x, c.can == 1 ? std::max(int(20 * font), r.y - int(8 * font))
+                                       : std::min(view.rows - 4, r.y + r.height + int(26 * font)));
       cv::rectangle(view, r, cv::Scalar(0, 255, 0), thick);
       cv::putText(view, label, at, cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(0, 255, 0), thick);
       cv::rectangle(depth, r, cv::Scalar(255, 255, 255), thick);
@@ -402,9 +418,9 @@ cv::Mat table2_picture(const Table2Result& result, bool transposed) {
     cv::hconcat(view, depth, row);
     cv::Mat title(int(40 * font) + 10, row.cols, CV_8UC3, cv::Scalar(255, 255, 255));
     cv::putText(title,
-                fmt::format("Table 2 image {}: reference view (left), {} disparity (right; red near, blue far, black "
-                            "unknown)",
-                            fr.image, result.perception),
+                fmt::format("Table 2 image {}: reference view (left), {} disparity (right; red {:.1f} m or nearer, "
+                            "blue far, black unknown)",
+                            fr.image, result.perception, 0.8 * nearest_m),
                 cv::Point(10, int(30 * font)), cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(0, 0, 0), thick);
     cv::vconcat(title, row, row);
     rows.push_back(row);

@@ -91,7 +91,7 @@ struct Table2Options {
 struct Table2Setup {
   StereoCameraOptions camera;  // sim.camera (before camera_scale)
   WorldOptions world;          // sim.world
-  std::string perception = "dense";  // "dense" or "sparse" ("none" is run as dense)
+  std::string perception = "dense";  // "dense", "sparse" or "bm" (OpenCV StereoBM, the peer); "none" runs dense
   perception::DenseStereoOptions dense;
   perception::SparseStereoOptions sparse;
   Table2Options table2;
