@@ -395,6 +395,15 @@ cv::Mat table2_picture(const Table2Result& result, bool transposed) {
       cv::transpose(grey, grey);
       cv::transpose(disp, disp);
     }
+    // Sparse points are single pixels: drawn as 5 x 5 squares (the nearer wins) so a person sees them.
+    const cv::Mat known = disp == disp;  // false for NaN
+    if (10 * std::size_t(cv::countNonZero(known)) < disp.total()) {
+      cv::Mat filled = disp.clone();
+      filled.setTo(-1.0f, ~known);
+      cv::dilate(filled, filled, cv::Mat::ones(5, 5, CV_8U));
+      filled.setTo(perception::DisparityImage::unknown(), filled < 0.0f);
+      disp = filled;
+    }
     cv::Mat view;
     cv::cvtColor(grey, view, cv::COLOR_GRAY2BGR);
     cv::Mat depth = colorize_disparity(disp, max_d);
