@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/core/params.hpp"
+#include "test_data.hpp"
 
 namespace sleipnir::sim {
 namespace {
@@ -165,6 +167,44 @@ TEST(Table2, FarRowOnTheFullSensorWithin10Percent) {
     EXPECT_FALSE(c.paper_found_m);  // the paper found nothing there
   }
   EXPECT_NE(r.markdown().find("| 23 | 1 | 29.3 | *** |"), std::string::npos);
+}
+
+// The other matchers on the same reduced table: the sparse method with the accurate preset
+// (config/stereo.yaml) and OpenCV's StereoBM, the peer.
+TEST(Table2, ReducedTableWithSparseAccurateAndStereoBm) {
+  Table2Setup sparse;
+  sparse.table2.camera_scale = 0.5;
+  sparse.perception = "sparse";
+  sparse.sparse = core::ConfigFile::load((testing::project_root() / "config/stereo.yaml").string())
+                      .section<perception::SparseStereoOptions>("perception.sparse_stereo");
+  Table2Setup bm;
+  bm.table2.camera_scale = 0.5;
+  bm.perception = "bm";
+  for (const Table2Setup* setup : {&sparse, &bm}) {
+    const auto r = run_table2(table2_select({6, 9}), *setup);
+    EXPECT_EQ(r.perception, setup->perception);
+    ASSERT_EQ(r.cans.size(), 4u);
+    for (const auto& c : r.cans) {
+      SCOPED_TRACE(setup->perception + " image " + std::to_string(c.image) + " can " + std::to_string(c.can));
+      ASSERT_EQ(c.found.status, BoxRangeStatus::kRange);
+      EXPECT_LE(std::abs(*c.error_pct()), c.true_m <= 20.0 ? 5.0 : 10.0) << c.found.range_m;
+    }
+  }
+}
+
+// The shipped search (64 px) is sized for the half-scale trial camera; a can nearer than f B / 63
+// aliases to a far range unless the search is widened to reach it (search_margin).
+TEST(Table2, SearchReachesTheNearestCan) {
+  Table2Setup setup;
+  setup.table2.camera_scale = 0.5;   // f B = 165 px m: 2.2 m is 75 px
+  setup.table2.lateral_offset_m = 0.0;
+  const auto widened = run_table2(table2_custom({2.2}), setup);
+  ASSERT_EQ(widened.cans[0].found.status, BoxRangeStatus::kRange);
+  EXPECT_LE(std::abs(*widened.cans[0].error_pct()), 5.0) << widened.cans[0].found.range_m;
+  setup.table2.search_margin = 0.0;  // as configured
+  const auto configured = run_table2(table2_custom({2.2}), setup);
+  ASSERT_EQ(configured.cans[0].found.status, BoxRangeStatus::kRange);
+  EXPECT_GT(std::abs(*configured.cans[0].error_pct()), 20.0) << configured.cans[0].found.range_m;
 }
 
 // A can out of the camera's view has no box: "***", and it counts as missing for the goal.
