@@ -295,3 +295,9 @@ sim:
       albedo: 0.3  # [0.02, 0.95]: mean diffuse reflectance of the ground
       texture_contrast: 0.3  # [0.0, 1.5]: standard deviation of log-albedo of the ground texture (all scales together)
       texture_seed: 7  # [0.0, 1000000.0]: seed of the ground texture
+  table2:
+    camera_scale: 1.0  # [0.1, 1.0]: render sim.camera at this fraction of its resolution and focal length (1 = the full sensor)
+    lateral_offset_m: 1.0  # m, [0.0, 5.0]: can 1 stands this far left of the camera's optical axis, can 2 as far right
+    place_by_depth: true  # move each can along the axis until the median true depth of its visible pixels is the true range
+    search_margin: 1.25  # [0.0, 4.0]: widen the matcher's disparity search to this times the nearest can's disparity (0: as configured)
+    frame_index: 0  # [0.0, 1000000.0]: selects the sensor noise of the rendered pictures
