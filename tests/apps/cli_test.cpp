@@ -37,11 +37,51 @@ TEST(Cli, SimWithNoArgumentsDrivesTheSiteVisitCourse) {
   }
   EXPECT_TRUE(j["completed"].get<bool>());
   EXPECT_EQ(j["corridor_exits"].get<int>(), 0);
+  // The shipped default is the site visit: two cans, seen by dense stereo, passed without a touch.
+  EXPECT_EQ(j["obstacles"].size(), 2u);
+  EXPECT_EQ(j["collisions"].get<int>(), 0);
+  EXPECT_GT(j["min_clearance_m"].get<double>(), 0.0);
+  EXPECT_GT(j["frames"].get<int>(), 100);
+  EXPECT_GT(j["mean_speed_mps"].get<double>(), 3.0);
   const cv::Mat png = cv::imread((dir / "report/track.png").string());
   EXPECT_GT(png.cols, 400);
   std::ifstream kml(dir / "report/track.kml");
   const std::string text((std::istreambuf_iterator<char>(kml)), {});
   EXPECT_NE(text.find("<name>driven track</name>"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, SimCampaignWritesTheReport) {
+  const auto dir = temp_dir("campaign");
+  {
+    std::ofstream cfg(dir / "quick.yaml");
+    cfg << "sim:\n  site_visit:\n    camera_scale: 0.25\n    camera_rate_hz: 5.0\n    time_limit_s: 8.0\n";
+  }
+  const auto r = run_command(kBin + " sim --quiet --json --trials 2 --seed 11 --jobs 2 --config " +
+                             (dir / "quick.yaml").string() + " --out " + (dir / "c").string());
+  // Eight seconds do not finish the course: the trials are not successes (exit status 3).
+  ASSERT_EQ(r.exit_code, 3) << r.output;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "c/summary.json"));
+  for (const char* key : {"trials", "succeeded", "collisions", "corridor_exits", "min_clearance_m", "mean_speed_mps",
+                          "per_trial"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["trials"].get<int>(), 2);
+  ASSERT_EQ(j["per_trial"].size(), 2u);
+  for (const auto& t : j["per_trial"]) {
+    const int seed = t["seed"].get<int>();
+    EXPECT_TRUE(seed == 11 || seed == 12) << seed;
+    EXPECT_EQ(t["obstacles"].size(), 2u);
+    EXPECT_GT(t["frames"].get<int>(), 10);
+    for (const char* pic : {"track", "depth", "polar"}) {
+      const auto png = cv::imread((dir / "c" / (std::string(pic) + "_" + std::to_string(seed) + ".png")).string());
+      EXPECT_FALSE(png.empty()) << pic << " " << seed;
+    }
+  }
+  std::ifstream html(dir / "c/report.html");
+  const std::string text((std::istreambuf_iterator<char>(html)), {});
+  EXPECT_NE(text.find("track_11.png"), std::string::npos);
+  EXPECT_NE(text.find("polar_12.png"), std::string::npos);
   fs::remove_all(dir);
 }
 

@@ -114,5 +114,52 @@ TEST(SiteVisit, CampaignSummaryCounts) {
   EXPECT_EQ(j["per_trial"][1]["seed"], 2);
 }
 
+// The whole stack with the camera: a can on the centreline ahead is seen, avoided and passed.
+TEST(SiteVisit, DenseStereoSeesAndAvoidsACanOnTheCentreline) {
+  const auto c = site_visit_course();
+  const navigation::SpeedProfile profile(c, {});
+  auto o = small_camera();
+  o.camera_rate_hz = 10.0;
+  o.autopilot.perception = "dense";
+  const Eigen::Vector2d at = c.point_at_station(40.0);
+  const std::vector<Obstacle> cans{trash_can(at.x(), at.y())};
+  o.time_limit_s = 20.0;  // far enough past the can (station 40 m) at about 3.5 m/s
+  const auto r = run_site_visit(c, profile, cans, o, 1);
+  EXPECT_EQ(r.summary.collisions, 0);
+  EXPECT_GT(r.summary.min_clearance_m, 0.3);
+  EXPECT_EQ(r.summary.route.corridor_exits, 0);
+  EXPECT_GT(r.track.back().truth.station_m, 50.0) << "did not get past the can";
+  // It swerved: somewhere near the can the vehicle was well off the centreline.
+  double max_offset = 0.0;
+  for (const auto& t : r.track)
+    if (std::abs(t.truth.station_m - 40.0) < 3.0) max_offset = std::max(max_offset, std::abs(t.truth.lateral_offset_m));
+  EXPECT_GT(max_offset, 0.8);
+  EXPECT_GT(r.summary.frames, 100);
+  // The closest approach was kept for the report, with the stack's own disparity image.
+  EXPECT_GE(r.closest.t_s, 0.0);
+  EXPECT_FALSE(r.closest.disparity.disparity.empty());
+}
+
+TEST(SiteVisit, SameSeedSameTrialWithPerception) {
+  const auto c = site_visit_course();
+  const navigation::SpeedProfile profile(c, {});
+  auto o = small_camera();
+  o.autopilot.perception = "dense";
+  o.time_limit_s = 12.0;
+  const auto cans = place_cans(c, o.obstacles, 4);
+  const auto a = run_site_visit(c, profile, cans, o, 4), b = run_site_visit(c, profile, cans, o, 4);
+  EXPECT_GT(a.summary.frames, 0);
+  // Everything but the one wall-clock figure (perception time per frame) is the same.
+  auto ja = a.summary.to_json(), jb = b.summary.to_json();
+  ja.erase("perception_ms_mean");
+  jb.erase("perception_ms_mean");
+  EXPECT_EQ(ja.dump(), jb.dump());
+  ASSERT_EQ(a.track.size(), b.track.size());
+  for (std::size_t i = 0; i < a.track.size(); ++i) {
+    ASSERT_EQ(a.track[i].truth.east_m, b.track[i].truth.east_m) << i;
+    ASSERT_EQ(a.track[i].reason, b.track[i].reason) << i;
+  }
+}
+
 }  // namespace
 }  // namespace sleipnir::sim
