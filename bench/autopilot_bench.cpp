@@ -1,0 +1,122 @@
+// Per-frame latency of the stack on the vehicle, camera frame to CAN command: a rendered stereo pair
+// into control::Autopilot (dense stereo, contour map, obstacle grid) and the control cycle that
+// follows it (VFH+ over the grid and the corridor, route follower, the CAN frames out). The goal of
+// issue 7 is at most 10 ms on one core for the paper's 1280 x 1024 mirror-box frame. The pieces are
+// timed alone as well, and OpenCV's StereoBM on the same pair is the peer in the same run.
+//
+//   build/bench/autopilot_bench --benchmark_min_time=2
+
+#include <benchmark/benchmark.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/utility.hpp>
+
+#include "sleipnir/control/autopilot.hpp"
+#include "sleipnir/core/clock.hpp"
+#include "sleipnir/core/paths.hpp"
+#include "sleipnir/drivers/memory_can_bus.hpp"
+#include "sleipnir/navigation/rddf.hpp"
+#include "sleipnir/sim/gps_emulator.hpp"
+#include "sleipnir/sim/site_visit.hpp"
+#include "sleipnir/sim/stereo_renderer.hpp"
+
+namespace {
+
+using namespace sleipnir;
+
+// The site-visit course, the stack on a memory bus and a memory serial line, driven straight along
+// the first leg for a few seconds of GPS so that it has a pose and a heading; then one frame.
+struct Stack {
+  navigation::Corridor corridor;
+  navigation::SpeedProfile profile;
+  drivers::AtvProtocol protocol = drivers::AtvProtocol::load();
+  core::SimClock clock;
+  drivers::MemoryCanNetwork bus{clock};
+  std::unique_ptr<drivers::CanBus> computer = bus.attach("computer");
+  drivers::MemoryStream gps_line{"bench-gps"};
+  sim::SiteVisitOptions options;
+  std::unique_ptr<sim::StereoRenderer> renderer;
+  std::unique_ptr<control::Autopilot> autopilot;
+  sim::StereoFrame frame;
+
+  explicit Stack(double camera_scale, const std::string& perception = "dense")
+      : corridor(navigation::load_rddf(core::resolve_project_file("routes/site_visit.rddf").string())),
+        profile(corridor, {}) {
+    options.autopilot.perception = perception;
+    auto cam = options.camera;
+    cam.width_px = int(cam.width_px * camera_scale) / 2 * 2;
+    cam.height_px = int(cam.height_px * camera_scale) / 2 * 2;
+    cam.focal_px *= camera_scale;
+    renderer = std::make_unique<sim::StereoRenderer>(cam);
+    const control::CameraRig rig{renderer->geometry(), options.camera.mount, renderer->mirror_box()};
+    autopilot = std::make_unique<control::Autopilot>(corridor, profile, protocol, *computer, gps_line, clock, rig,
+                                                     options.autopilot);
+    sim::GpsEmulator receiver(corridor.to_geodetic(Eigen::Vector2d::Zero()), options.gps);
+    const double yaw = corridor.heading_at_station_rad(0.0), v = 3.0;
+    for (int i = 0; i < 80; ++i) {  // 4 s at the 20 Hz control rate
+      const double t = clock.now_s(), s = v * t;
+      const sim::GpsTruth truth{s * std::cos(yaw), s * std::sin(yaw), 1.6, v * std::cos(yaw), v * std::sin(yaw), 0.0};
+      const auto bytes = receiver.step(t, truth);
+      if (!bytes.empty()) gps_line.push(bytes);
+      receiver.receive_from_host(gps_line.take_written());
+      autopilot->step();
+      clock.advance(0.05);
+    }
+    const sim::World world(options.world, {sim::trash_can(12.0 * std::cos(yaw), 12.0 * std::sin(yaw))});
+    const double s = v * clock.now_s();
+    frame = renderer->render(world, world.settle(s * std::cos(yaw), s * std::sin(yaw), yaw), clock.now_s());
+  }
+};
+
+void frame_to_command(benchmark::State& state) {
+  cv::setNumThreads(1);
+  Stack st(double(state.range(0)) / 100.0, state.range(1) == 0 ? "dense" : "sparse");
+  state.SetLabel(state.range(1) == 0 ? "dense" : "sparse");
+  if (!st.autopilot->status().heading_known) state.SkipWithError("the stack has no heading after the warm-up");
+  for (auto _ : state) {
+    st.autopilot->on_stereo_pair(st.frame.left, st.frame.right, st.clock.now_s());
+    const auto cmd = st.autopilot->step();
+    benchmark::DoNotOptimize(cmd.steering_angle_rad);
+  }
+  state.counters["px"] = double(st.frame.left.total());
+}
+
+void matcher_only(benchmark::State& state) {
+  cv::setNumThreads(1);
+  Stack st(double(state.range(0)) / 100.0);
+  perception::DenseStereoMatcher m(st.options.autopilot.dense);
+  perception::DisparityImage d;
+  for (auto _ : state) {
+    m.compute(st.frame.left, st.frame.right, st.renderer->geometry(), d);
+    benchmark::DoNotOptimize(d.disparity.data);
+  }
+}
+
+void control_cycle_only(benchmark::State& state) {
+  Stack st(double(state.range(0)) / 100.0);
+  st.autopilot->on_stereo_pair(st.frame.left, st.frame.right, st.clock.now_s());
+  for (auto _ : state) {
+    const auto cmd = st.autopilot->step();
+    benchmark::DoNotOptimize(cmd.steering_angle_rad);
+  }
+}
+
+void opencv_stereo_bm(benchmark::State& state) {
+  cv::setNumThreads(1);
+  Stack st(double(state.range(0)) / 100.0);
+  auto bm = cv::StereoBM::create(64, 9);
+  cv::Mat disparity;
+  for (auto _ : state) {
+    bm->compute(st.frame.left, st.frame.right, disparity);
+    benchmark::DoNotOptimize(disparity.data);
+  }
+}
+
+}  // namespace
+
+// Argument: camera scale in percent (100: the paper's 1280 x 1024 frame; 50: the trials' default).
+// Second argument of FrameToCanCommand: 0 dense stereo, 1 the paper's sparse (non-pixel) stereo.
+BENCHMARK(frame_to_command)->Name("FrameToCanCommand")->Args({100, 0})->Args({50, 0})->Args({100, 1})->Args({50, 1})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(matcher_only)->Name("DenseStereoAlone")->Arg(100)->Arg(50)->Unit(benchmark::kMillisecond);
+BENCHMARK(control_cycle_only)->Name("ControlCycleAlone")->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(opencv_stereo_bm)->Name("OpenCvStereoBmPeer")->Arg(100)->Arg(50)->Unit(benchmark::kMillisecond);
