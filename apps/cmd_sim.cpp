@@ -23,7 +23,10 @@
 #include "sleipnir/core/paths.hpp"
 #include "sleipnir/navigation/route_export.hpp"
 #include "sleipnir/navigation/route_section.hpp"
+#include "sleipnir/navigation/rddf.hpp"
 #include "sleipnir/sim/site_visit_report.hpp"
+#include "sleipnir/sim/stereo_renderer.hpp"
+#include "sleipnir/sim/trial_log.hpp"
 #include "sleipnir/sim/track_plot.hpp"
 #include "stack_config.hpp"
 
@@ -41,6 +44,13 @@ std::string csv_quoted(const std::string& text) {
   return out;
 }
 
+/// The text of the configuration in effect (the file given, else the shipped one, else none).
+std::string config_text(const std::string& path) {
+  const auto p = path.empty() ? core::resolve_project_file(kDefaultConfig) : std::filesystem::path(path);
+  std::ifstream f(p);
+  return f ? std::string((std::istreambuf_iterator<char>(f)), {}) : std::string();
+}
+
 struct SimArgs {
   std::string route = "routes/site_visit.rddf";
   std::string config;
@@ -52,6 +62,7 @@ struct SimArgs {
   int cans = -1;           // -1: the configuration's
   std::string perception;  // "": the configuration's
   int jobs = 0;            // 0: one per core
+  std::string record;      // log directory ("": no log)
   bool json = false;
   bool quiet = false;
 };
@@ -163,9 +174,24 @@ void run_sim(const SimArgs& a) {
   if (a.trials == 1) {
     const auto seed = std::uint32_t(a.seed);
     const auto cans = sim::place_cans(corridor, options.obstacles, seed);
+    std::unique_ptr<sim::TrialLogWriter> log;
+    if (!a.record.empty()) {
+      log = std::make_unique<sim::TrialLogWriter>(a.record, navigation::format_rddf(corridor.route()), 57600);
+    }
     const auto r = sim::run_site_visit(corridor, profile, cans, options, seed, [&](double f, double t) {
       bar.show(f, fmt::format("t = {:.1f} s", t));
-    });
+    }, log.get());
+    if (log) {
+      sim::TrialLogManifest m;
+      m.seed = seed;
+      m.config_yaml = config_text(a.config);
+      if (!a.perception.empty()) m.overrides["perception"] = a.perception;
+      const sim::StereoRenderer camera(sim::trial_camera(options, seed));
+      m.rig = {camera.geometry(), options.camera.mount, camera.mirror_box()};
+      m.camera_layout = options.camera.layout;
+      m.versions = sim::build_versions();
+      log->finish(m);
+    }
     write_single_trial(out, corridor, profile, r, transposed);
     const auto& s = r.summary;
     if (a.json) {
@@ -247,6 +273,7 @@ void register_sim(CLI::App& app) {
   sim->add_option("--perception", args.perception, "stereo matcher in the loop: dense, sparse or none")
       ->check(CLI::IsMember({"dense", "sparse", "none"}));
   sim->add_option("--jobs", args.jobs, "trials run in parallel (default: one per core)")->check(CLI::Range(1, 256));
+  sim->add_option("--record", args.record, "log the trial to this directory for `sleipnir replay` (one trial)");
   sim->add_flag("--json", args.json, "print the summary as one JSON object");
   sim->add_flag("--quiet", args.quiet, "no progress output");
   sim->require_subcommand(0, 1);

@@ -18,5 +18,6 @@ void register_stereo(CLI::App& app);
 void register_calibrate(CLI::App& stereo);  // `sleipnir stereo calibrate`, in cmd_stereo_calibrate.cpp
 void register_vfh(CLI::App& app);
 void register_render(CLI::App& app);
+void register_replay(CLI::App& app);
 
 }  // namespace sleipnir::apps

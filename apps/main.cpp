@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   sleipnir::apps::register_stereo(app);
   sleipnir::apps::register_vfh(app);
   sleipnir::apps::register_render(app);
+  sleipnir::apps::register_replay(app);
 
   try {
     app.parse(argc, argv);

@@ -17,3 +17,7 @@ foreach(source ${fuzz_sources})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
 endforeach()
+# The configuration target reads every section the way the program does (apps/stack_config.cpp).
+if(TARGET config_fuzz)
+  target_sources(config_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/apps/stack_config.cpp)
+endif()

@@ -11,6 +11,7 @@
 #include "sleipnir/core/clock.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/drivers/memory_can_bus.hpp"
+#include "sleipnir/sim/trial_log.hpp"
 
 namespace sleipnir::sim {
 
@@ -116,19 +117,21 @@ nlohmann::json SiteVisitSummary::to_json() const {
   return j;
 }
 
+StereoCameraOptions trial_camera(const SiteVisitOptions& o, std::uint32_t seed) {
+  auto cam = o.camera;
+  cam.seed = int(seed);
+  cam.width_px = std::max(32, int(std::lround(cam.width_px * o.camera_scale)) / 2 * 2);
+  cam.height_px = std::max(32, int(std::lround(cam.height_px * o.camera_scale)) / 2 * 2);
+  cam.focal_px *= o.camera_scale;
+  return cam;
+}
+
 SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
                                const std::vector<Obstacle>& obstacles, const SiteVisitOptions& o, std::uint32_t seed,
-                               const ProgressFn& progress) {
+                               const ProgressFn& progress, TrialLogWriter* record) {
   core::SimClock clock;
   const World world(o.world, obstacles);
-  const StereoRenderer renderer([&] {
-    auto cam = o.camera;
-    cam.seed = int(seed);
-    cam.width_px = std::max(32, int(std::lround(cam.width_px * o.camera_scale)) / 2 * 2);
-    cam.height_px = std::max(32, int(std::lround(cam.height_px * o.camera_scale)) / 2 * 2);
-    cam.focal_px *= o.camera_scale;
-    return cam;
-  }());
+  const StereoRenderer renderer(trial_camera(o, seed));
   const auto protocol = drivers::AtvProtocol::load();
 
   // The vehicle's bus: the computer, the actuator ECU and the e-stop receiver.
@@ -146,7 +149,9 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
   drivers::MemoryStream gps_line("sim-gps");
 
   control::CameraRig rig{renderer.geometry(), o.camera.mount, renderer.mirror_box()};
-  control::Autopilot autopilot(corridor, profile, protocol, *computer_node, gps_line, clock, rig, o.autopilot);
+  drivers::ByteStream& stack_gps = record ? record->tap_gps(gps_line, clock) : gps_line;
+  drivers::CanBus& stack_can = record ? record->tap_can(*computer_node, clock) : *computer_node;
+  control::Autopilot autopilot(corridor, profile, protocol, stack_can, stack_gps, clock, rig, o.autopilot);
 
   VehicleState start;
   const double yaw0 = corridor.heading_at_station_rad(0.0);
@@ -156,7 +161,9 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
   VehicleModel plant(o.vehicle, start);
 
   const double time_limit = o.time_limit_s > 0.0 ? o.time_limit_s : 3.0 * profile.time_s() + 60.0;
-  const double dt = o.physics_dt_s;
+  // The clock ticks whole microseconds (exact in a log's microsecond timestamps, for replay).
+  const long long dt_us = std::max(1LL, std::llround(o.physics_dt_s * 1e6));
+  const double dt = double(dt_us) / 1e6;
   const long control_every = std::max(1L, std::lround(1.0 / (o.control_rate_hz * dt)));
   const long camera_every = std::max(1L, std::lround(1.0 / (o.camera_rate_hz * dt)));
   const long estop_every = std::max(1L, std::lround(0.1 / dt));
@@ -196,6 +203,7 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
     // The camera.
     if (step % camera_every == 0 && o.autopilot.perception != "none") {
       const auto frame = renderer.render(world, world.settle(x.east_m, x.north_m, x.yaw_rad), t, frame_index++);
+      if (record) record->camera_frame(t, renderer.mirror_box() ? frame.frame : frame.left, renderer.mirror_box() ? cv::Mat() : frame.right);
       const auto t0 = std::chrono::steady_clock::now();
       autopilot.on_stereo_pair(frame.left, frame.right, t);
       perception_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -217,7 +225,7 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
 
     // The stack.
     if (step % control_every == 0) {
-      autopilot.step();
+      const auto command = autopilot.step();
       const auto& st = autopilot.status();
       const auto& fs = st.follower;
       const auto q = corridor.query_near_station({x.east_m, x.north_m}, fs.station_m - 20.0, fs.station_m + 40.0);
@@ -232,6 +240,7 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
       }
       sample.mode = !st.pose ? "no pose" : !st.heading_known ? "crawl" : st.decision ? navigation::to_string(st.decision->mode) : "route";
       if (st.decision) sample.reason = st.decision->reason;
+      if (record) record->control_cycle(command, sample.mode);
       sample.clearance_m = std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < obstacles.size(); ++i) {
         const double c = footprint_clearance_m(o.footprint, x.east_m, x.north_m, x.yaw_rad, obstacles[i]);
@@ -269,7 +278,7 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
     const auto before = plant.state();
     plant.step_applied(m.steering_angle_rad, m.throttle, m.brake, dt);
     s.route.distance_m += std::hypot(plant.state().east_m - before.east_m, plant.state().north_m - before.north_m);
-    clock.advance(dt);
+    clock.set(double((step + 1) * dt_us) / 1e6);
   }
   s.route.time_s = clock.now_s();
   s.route.mean_speed_mps = s.route.time_s > 0.0 ? s.route.distance_m / s.route.time_s : 0.0;

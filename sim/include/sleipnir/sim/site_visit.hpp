@@ -118,9 +118,16 @@ struct SiteVisitResult {
   ClosestApproach closest;
 };
 
-/// Runs one trial over `corridor` with `obstacles` (place_cans, or a scene's own).
+class TrialLogWriter;
+
+/// The camera a trial renders: sim.camera at camera_scale, its noise seeded by the trial's seed.
+StereoCameraOptions trial_camera(const SiteVisitOptions& options, std::uint32_t seed);
+
+/// Runs one trial over `corridor` with `obstacles` (place_cans, or a scene's own). With `record`,
+/// the stack's links are tapped and its camera frames and commands logged (trial_log.hpp); the
+/// caller writes the manifest with record->finish(). The clock ticks whole microseconds.
 SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
                                const std::vector<Obstacle>& obstacles, const SiteVisitOptions& options,
-                               std::uint32_t seed, const ProgressFn& progress = {});
+                               std::uint32_t seed, const ProgressFn& progress = {}, TrialLogWriter* record = nullptr);
 
 }  // namespace sleipnir::sim

@@ -1,0 +1,125 @@
+// `sleipnir replay DIR`: the stack on a recorded log (`sleipnir sim --record DIR`, or a vehicle's):
+// the recorded GPS bytes, CAN frames and camera images at their recorded times, a control cycle at
+// each recorded cycle's time. Writes what a live run writes (summary.json, track.png, track.kml,
+// track.csv) from the replayed stack's own estimates, and compares its commands with the log's:
+// a simulation's recording must replay to the very same CAN frames.
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "commands.hpp"
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/navigation/rddf.hpp"
+#include "sleipnir/navigation/route_export.hpp"
+#include "sleipnir/sim/track_plot.hpp"
+#include "sleipnir/sim/trial_log.hpp"
+#include "stack_config.hpp"
+
+namespace sleipnir::apps {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ReplayArgs {
+  std::string dir;
+  std::string out;
+  bool json = false;
+};
+
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  if (!f) throw core::InputError(p.string(), "", "cannot write file");
+  f << text;
+}
+
+void run_replay(const ReplayArgs& a) {
+  const fs::path dir = a.dir;
+  const auto log = sim::TrialLog::read(dir);
+  const navigation::Corridor corridor(navigation::load_rddf((dir / "route.rddf").string()));
+  const auto file = log.manifest.config_yaml.empty()
+                        ? core::ConfigFile()
+                        : core::ConfigFile::parse(log.manifest.config_yaml, (dir / "manifest.json").string() + ":config_yaml");
+  const auto cfg = StackConfig::from(file);
+  auto options = cfg.site_visit.autopilot;
+  if (log.manifest.overrides.contains("perception")) options.perception = log.manifest.overrides["perception"].get<std::string>();
+  const navigation::SpeedProfile profile(corridor, cfg.speed_profile);
+
+  const auto r = sim::replay_trial(log, corridor, profile, options);
+
+  const fs::path out = a.out.empty() ? dir / "replay" : fs::path(a.out);
+  fs::create_directories(out);
+  std::vector<sim::TrackSample> track;
+  std::string csv = "t_s,est_east_m,est_north_m,est_yaw_rad,est_speed_mps,station_m,steering_angle_rad,throttle,brake,mode,reason\n";
+  double distance = 0.0;
+  for (const auto& c : r.cycles) {
+    if (!c.pose) continue;
+    const auto q = corridor.query({c.pose->east_m, c.pose->north_m});
+    if (!track.empty()) distance += std::hypot(c.pose->east_m - track.back().east_m, c.pose->north_m - track.back().north_m);
+    track.push_back({c.command.t_s, c.pose->east_m, c.pose->north_m, c.pose->yaw_rad, c.pose->speed_mps,
+                     c.command.steering_angle_rad, q.station_m, q.lateral_offset_m, q.boundary_distance_m, q.inside});
+    std::string reason = c.reason;
+    for (std::size_t i = 0; (i = reason.find('"', i)) != std::string::npos; i += 2) reason.insert(i, 1, '"');
+    csv += fmt::format("{:.6f},{:.3f},{:.3f},{:.4f},{:.3f},{:.2f},{:.5f},{:.4f},{:.4f},{},\"{}\"\n", c.command.t_s,
+                       c.pose->east_m, c.pose->north_m, c.pose->yaw_rad, c.pose->speed_mps, q.station_m,
+                       c.command.steering_angle_rad, c.command.throttle, c.command.brake, c.mode, reason);
+  }
+  write_file(out / "track.csv", csv);
+  const bool recorded = !log.cycles.empty();
+  nlohmann::json summary{
+      {"log", dir.string()},
+      {"route", corridor.route().source},
+      {"route_length_m", corridor.length_m()},
+      {"cycles", r.cycles.size()},
+      {"frames", r.frames},
+      {"gps_bytes", log.gps_bytes.size()},
+      {"can_frames_received", log.can_rx.size()},
+      {"can_frames_sent", r.sent.size()},
+      {"can_frames_sent_in_log", log.can_tx.size()},
+      {"sent_mismatches", r.sent_mismatches},
+      {"command_mismatches", r.command_mismatches},
+      {"identical", r.identical()},
+      {"first_mismatch_t_s", r.first_mismatch_cycle >= 0 ? nlohmann::json(r.cycles[std::size_t(r.first_mismatch_cycle)].command.t_s)
+                                                          : nlohmann::json(nullptr)},
+      {"distance_m", distance},
+      {"time_s", r.cycles.empty() ? 0.0 : r.cycles.back().command.t_s},
+      {"final_station_m", track.empty() ? 0.0 : track.back().station_m},
+  };
+  write_file(out / "summary.json", summary.dump(2) + "\n");
+  sim::TrackPlotOptions plot;
+  plot.title = fmt::format("replay of {}: {} cycles, {} frames, commands {}", dir.filename().string(), r.cycles.size(),
+                           r.frames, r.identical() ? "identical to the log" : "DIFFER from the log");
+  cv::imwrite((out / "track.png").string(), sim::plot_track(corridor, track, plot));
+  navigation::TrackLine line{"replayed estimate", {}, "ff00ff"};
+  for (const auto& t : track) line.points_enu.emplace_back(t.east_m, t.north_m);
+  write_file(out / "track.kml", navigation::to_kml(corridor, {line}));
+
+  if (a.json) {
+    std::cout << summary.dump() << "\n";
+  } else {
+    std::cout << fmt::format("replayed {} cycles, {} frames, {} GPS bytes, {} CAN frames in; sent {} frames: {}\n",
+                             r.cycles.size(), r.frames, log.gps_bytes.size(), log.can_rx.size(), r.sent.size(),
+                             r.identical() ? "identical to the log"
+                                           : fmt::format("{} frames and {} commands differ from the log", r.sent_mismatches,
+                                                         r.command_mismatches))
+              << fmt::format("report: {}/summary.json, track.png, track.kml, track.csv\n", out.string());
+  }
+  if (recorded && !r.identical()) exit_code = 3;
+}
+
+}  // namespace
+
+void register_replay(CLI::App& app) {
+  static ReplayArgs args;
+  auto* cmd = app.add_subcommand("replay", "Run the stack on a recorded log and compare its commands with the log's");
+  cmd->add_option("dir", args.dir, "log directory (sleipnir sim --record DIR)")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--out", args.out, "report directory (default DIR/replay)");
+  cmd->add_flag("--json", args.json, "print the summary as one JSON object");
+  cmd->callback([] { run_replay(args); });
+}
+
+}  // namespace sleipnir::apps
