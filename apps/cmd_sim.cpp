@@ -41,6 +41,7 @@ struct SimArgs {
   int seed = 1;
   int cans = -1;           // -1: the configuration's
   std::string perception;  // "": the configuration's
+  std::string faults;      // "": the configuration's sim.faults
   int jobs = 0;            // 0: one per core
   bool json = false;
   bool quiet = false;
@@ -138,6 +139,7 @@ void run_sim(const SimArgs& a) {
   auto options = cfg.site_visit;
   if (a.cans >= 0) options.obstacles.cans = a.cans;
   if (!a.perception.empty()) options.autopilot.perception = a.perception;
+  if (!a.faults.empty()) options.faults = sim::FaultSchedule::parse(a.faults, "--faults");
   const navigation::SpeedProfile profile(corridor, cfg.speed_profile);
   const bool transposed = options.camera.layout == "mirror_box";
 
@@ -236,6 +238,9 @@ void register_sim(CLI::App& app) {
   sim->add_option("--cans", args.cans, "trash cans per trial (default: the configuration's)")->check(CLI::Range(0, 20));
   sim->add_option("--perception", args.perception, "stereo matcher in the loop: dense, sparse or none")
       ->check(CLI::IsMember({"dense", "sparse", "none"}));
+  sim->add_option("--faults", args.faults,
+                  "injected faults, TYPE@AT[+DURATION][:VALUE],... e.g. gps_dropout@20+5,estop_pause@50,estop_run@55 "
+                  "(sim/faults.hpp; replaces the configuration's sim.faults)");
   sim->add_option("--jobs", args.jobs, "trials run in parallel (default: one per core)")->check(CLI::Range(1, 256));
   sim->add_flag("--json", args.json, "print the summary as one JSON object");
   sim->add_flag("--quiet", args.quiet, "no progress output");

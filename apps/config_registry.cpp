@@ -39,6 +39,7 @@ std::vector<core::ParamInfo> all_parameters() {
   append<navigation::CorridorViewOptions>(out, "navigation.corridor_view");
   append<control::RouteFollowerOptions>(out, "control.route_follower");
   append<control::AutopilotOptions>(out, "control.autopilot");
+  append<control::SupervisorOptions>(out, "control.supervisor");
   append<sim::VehicleModelOptions>(out, "sim.vehicle");
   append<sim::RouteTrialOptions>(out, "sim.trial");
   append<sim::SiteVisitOptions>(out, "sim.site_visit");

@@ -12,6 +12,17 @@ core::ConfigFile load_config(const std::string& path) {
   return std::filesystem::exists(shipped) ? core::ConfigFile::load(shipped.string()) : core::ConfigFile();
 }
 
+namespace {
+// The `sim.faults` list (yaml-cpp: look up through const nodes, which insert nothing).
+YAML::Node sim_faults(const core::ConfigFile& file) {
+  const YAML::Node& root = file.root();
+  if (!root.IsMap()) return {};
+  const YAML::Node sim = root["sim"];
+  if (!sim || !sim.IsMap()) return {};
+  return sim["faults"];
+}
+}  // namespace
+
 StackConfig StackConfig::from(const core::ConfigFile& file) {
   StackConfig c;
   c.speed_profile = file.section<navigation::SpeedProfileOptions>("navigation.speed_profile");
@@ -29,6 +40,8 @@ StackConfig StackConfig::from(const core::ConfigFile& file) {
   auto& a = s.autopilot;
   a = file.section<control::AutopilotOptions>("control.autopilot");
   a.follower = c.follower;
+  a.supervisor = file.section<control::SupervisorOptions>("control.supervisor");
+  s.faults = sim::FaultSchedule::from_yaml(sim_faults(file), file.source());
   a.avoidance = file.section<navigation::HeadingSelectorOptions>("navigation.vfh");
   a.corridor_view = file.section<navigation::CorridorViewOptions>("navigation.corridor_view");
   a.localization = file.section<navigation::GpsLocalizationOptions>("navigation.gps_localization");

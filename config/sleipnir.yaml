@@ -183,11 +183,33 @@ control:
       max_decel_mps2: 2.0  # m/s^2, [0.1, 8.0]: rate limit on a falling speed reference
       brake_deadband: 0.03  # [0.0, 0.5]: small negative efforts coast instead of braking
       hold_brake: 0.3  # [0.0, 1.0]: brake held when stopped with a zero target
+  supervisor:  # the safety supervisor (control/supervisor.hpp): watchdogs, degraded and stop states
+    gps_deadline_s: 0.5  # s, [0.05, 10.0]: no GPS fix with a position for longer: controlled stop
+    camera_deadline_s: 0.6  # s, [0.05, 10.0]: no good camera frame for longer: controlled stop (when perception uses a camera)
+    camera_degraded_s: 0.25  # s, [0.05, 10.0]: no good camera frame for longer: degraded (slow)
+    can_deadline_s: 0.2  # s, [0.02, 5.0]: no ActuatorFeedback from the ECU for longer: controlled stop
+    estop_deadline_s: 0.5  # s, [0.05, 10.0]: no e-stop receiver report for longer: controlled stop
+    watch_camera: true  # watch the camera when the autopilot's perception uses one
+    gps_max_hdop: 4.0  # [0.5, 50.0]: a higher HDOP is poor GPS quality: degraded
+    gps_min_satellites: 5  # [0.0, 64.0]: fewer satellites used is poor GPS quality: degraded
+    gps_jump_hold_s: 1.0  # s, [0.0, 60.0]: a GPS position jump (a fix localization rejected or restarted at) stops the vehicle this long
+    degraded_speed_mps: 1.5  # m/s, [0.2, 10.0]: speed cap while degraded
+    stop_decel_mps2: 2.0  # m/s^2, [0.2, 8.0]: deceleration limit of the controlled stop's speed ramp
+    stopped_speed_mps: 0.1  # m/s, [0.01, 1.0]: at or below this speed the vehicle stands
+    stop_brake: 0.4  # fraction, [0.0, 1.0]: brake held while stopped or disabled
+    recover_s: 1.0  # s, [0.0, 60.0]: no stop condition for this long before driving resumes
+    stop_margin_s: 1.0  # s, [0.0, 10.0]: allowance for actuator lag in the deadline of a controlled stop (speed / decel + margin)
+    black_mean_max: 10.0  # grey levels, [0.0, 255.0]: a camera frame whose mean grey level is at most this is black
   autopilot:
     perception: "none"  # dense|sparse|none: stereo matcher of the obstacle pipeline
     heading_unknown_speed_mps: 1.5  # m/s, [0.3, 5.0]: crawl speed, straight ahead, until the GPS track gives a heading
 
 sim:
+  # Injected faults for `sleipnir sim` (sim/faults.hpp; --faults replaces them): a list of
+  # {type, at_s, duration_s, value} maps or "TYPE@AT[+DURATION][:VALUE]" strings, e.g.
+  # - {type: gps_dropout, at_s: 20, duration_s: 5}
+  # - "estop_pause@50"
+  faults: []
   vehicle:
     wheelbase_m: 1.3  # m, [0.5, 5.0]: front to rear axle
     max_steering_angle_rad: 0.52  # rad, [0.1, 0.8]: front wheel angle limit

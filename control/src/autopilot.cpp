@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sleipnir/control/frame_health.hpp"
 #include "sleipnir/core/units.hpp"
 
 namespace sleipnir::control {
@@ -52,7 +53,8 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
       localization_(corridor.to_geodetic(Eigen::Vector2d::Zero()), options_.localization),
       follower_(corridor, profile, options_.follower),
       avoidance_(options_.avoidance),
-      link_(protocol, can) {
+      link_(protocol, can),
+      supervisor_(options_.supervisor, options_.perception != "none") {
   if (options_.perception != "none") {
     tables_ = perception::CuttingSurfaceTables(upright(rig_), rig_.mount, options_.contour);
   }
@@ -63,6 +65,16 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
 Autopilot::~Autopilot() = default;
 
 void Autopilot::on_stereo_pair(const cv::Mat& left, const cv::Mat& right, double t_s) {
+  if (options_.perception == "none") return;
+  // A frozen or black frame is no frame: the supervisor's camera watchdog ages, nothing is matched.
+  FrameHealth health = assess_frame(left, last_left_, options_.supervisor.black_mean_max);
+  if (health == FrameHealth::kGood && assess_frame(right, {}, options_.supervisor.black_mean_max) == FrameHealth::kBlack) {
+    health = FrameHealth::kBlack;
+  }
+  left.copyTo(last_left_);
+  supervisor_.on_camera_frame(t_s, health);
+  if (health != FrameHealth::kGood) return;
+
   perception::DisparityImage d;
   if (dense_) {
     dense_->compute(left, right, rig_.geometry, d);
@@ -74,11 +86,16 @@ void Autopilot::on_stereo_pair(const cv::Mat& left, const cv::Mat& right, double
     return;
   }
   d.t_s = t_s;
-  on_disparity(rig_.transposed ? untranspose(d) : d);
+  observe(rig_.transposed ? untranspose(d) : d);
 }
 
 void Autopilot::on_disparity(const perception::DisparityImage& disparity) {
   if (options_.perception == "none") return;
+  supervisor_.on_camera_frame(disparity.t_s, FrameHealth::kGood);
+  observe(disparity);
+}
+
+void Autopilot::observe(const perception::DisparityImage& disparity) {
   last_disparity_ = disparity;
   if (perception::classify_contours(last_disparity_, tables_, contour_) != perception::ContourStatus::kOk) return;
   const auto pose = localization_.pose(disparity.t_s);
@@ -91,16 +108,30 @@ void Autopilot::read_gps(double now_s) {
   fixes_.clear();
   gps_.poll(0.0, fixes_);
   for (const auto& f : fixes_) {
-    localization_.add_fix(f.fix, f.received_s);
+    const auto verdict = localization_.add_fix(f.fix, f.received_s);
     ++status_.gps_fixes;
+    GpsReport r;
+    r.has_position = f.fix.has_position();
+    r.jump = verdict == navigation::FixVerdict::kRejectedJump || verdict == navigation::FixVerdict::kReinitialised;
+    r.hdop = f.fix.hdop.value_or(0.0);
+    r.satellites = f.fix.satellites_used.value_or(-1);
+    supervisor_.on_gps(f.received_s, r);
   }
   (void)now_s;
 }
 
 void Autopilot::read_can(double now_s) {
   link_.poll();
-  if (const auto& fb = link_.feedback()) status_.feedback = fb->value;
-  if (const auto& es = link_.estop()) status_.estop = es->value.state;
+  if (const auto& fb = link_.feedback()) {
+    status_.feedback = fb->value;
+    if (fb->time_s != last_feedback_s_) supervisor_.on_can_feedback(fb->time_s, fb->value);
+    last_feedback_s_ = fb->time_s;
+  }
+  if (const auto& es = link_.estop()) {
+    status_.estop = es->value.state;
+    if (es->time_s != last_estop_s_) supervisor_.on_estop(es->time_s, es->value.state);
+    last_estop_s_ = es->time_s;
+  }
   if (const auto& ws = link_.wheel_speed(); ws && ws->time_s != last_odometry_s_) {
     last_odometry_s_ = ws->time_s;
     status_.wheel_speed_mps = 0.5 * (ws->value.rear_left_mps + ws->value.rear_right_mps);
@@ -109,8 +140,8 @@ void Autopilot::read_can(double now_s) {
   }
 }
 
-void Autopilot::send_commands(const ActuatorCommand& cmd) {
-  const auto sent = link_.send_cycle(drivers::Heartbeat{true, false}, drivers::SteeringCommand{cmd.steering_angle_rad},
+void Autopilot::send_commands(const ActuatorCommand& cmd, bool fault_reset) {
+  const auto sent = link_.send_cycle(drivers::Heartbeat{true, fault_reset}, drivers::SteeringCommand{cmd.steering_angle_rad},
                                      drivers::ThrottleCommand{std::clamp(cmd.throttle, 0.0, 1.0)},
                                      drivers::BrakeCommand{std::clamp(cmd.brake, 0.0, 1.0)});
   if (sent) {
@@ -127,6 +158,12 @@ ActuatorCommand Autopilot::step() {
   status_.pose = localization_.pose(now);
   status_.localization = localization_.status(now);
   status_.heading_known = localization_.heading_known();
+  supervisor_.on_localization(status_.localization.health == navigation::LocalizationHealth::kDegraded,
+                              status_.localization.reason);
+  const SupervisorDecision safety = supervisor_.update(now, status_.wheel_speed_mps);
+  status_.supervisor = safety;
+  if (status_.supervisor_reason != supervisor_.reason()) status_.supervisor_reason = supervisor_.reason();
+  const double cap = safety.speed_cap_mps;
 
   ActuatorCommand cmd;
   if (!status_.pose || status_.localization.health == navigation::LocalizationHealth::kLost) {
@@ -139,7 +176,7 @@ ActuatorCommand Autopilot::step() {
     navigation::TruthLocalization straight;
     navigation::Pose2D p = *status_.pose;
     straight.set(p);
-    cmd = follower_.update(now, straight, &g);
+    cmd = follower_.update(now, straight, &g, cap);
     cmd.steering_angle_rad = 0.0;
   } else if (have_frame_) {
     const auto& fs = follower_.status();
@@ -150,13 +187,17 @@ ActuatorCommand Autopilot::step() {
     status_.decision = avoidance_.step(*status_.pose, view, profile_speed);
     const auto& d = *status_.decision;
     Guidance g{d.heading_rad, d.speed_mps, d.mode == navigation::SteeringMode::kStop};
-    cmd = follower_.update(now, localization_, &g);
+    cmd = follower_.update(now, localization_, &g, cap);
   } else {
-    cmd = follower_.update(now, localization_);
+    cmd = follower_.update(now, localization_, nullptr, cap);
+  }
+  if (safety.hold_brake) {  // stopped or disabled: throttle closed, brake held, commands still flowing
+    cmd.throttle = 0.0;
+    cmd.brake = std::max(cmd.brake, options_.supervisor.stop_brake);
   }
   status_.follower = follower_.status();
   cmd.t_s = now;
-  send_commands(cmd);
+  send_commands(cmd, safety.request_fault_reset);
   return cmd;
 }
 

@@ -22,7 +22,7 @@ RouteFollower::RouteFollower(const navigation::Corridor& corridor, const navigat
     : corridor_(corridor), profile_(profile), o_(o), speed_(o.speed) {}
 
 ActuatorCommand RouteFollower::update(double t_s, const navigation::Localization& localization,
-                                      const Guidance* guidance) {
+                                      const Guidance* guidance, double speed_cap_mps) {
   const double dt = last_t_s_ < 0.0 ? 0.0 : std::max(0.0, t_s - last_t_s_);
   last_t_s_ = t_s;
   ActuatorCommand cmd;
@@ -65,6 +65,7 @@ ActuatorCommand RouteFollower::update(double t_s, const navigation::Localization
   if (guidance) {
     status_.target_speed_mps = guidance->stop ? 0.0 : std::min(status_.target_speed_mps, guidance->speed_mps);
   }
+  status_.target_speed_mps = std::min(status_.target_speed_mps, std::max(speed_cap_mps, 0.0));
   const auto lon = speed_.update(status_.target_speed_mps, v, dt);
   cmd.throttle = lon.throttle;
   cmd.brake = lon.brake;

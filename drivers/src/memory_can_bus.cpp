@@ -34,9 +34,48 @@ void MemoryCanNetwork::set_bus_off(bool bus_off) {
   }
 }
 
-void MemoryCanNetwork::deliver(const MemoryCanNode* from, CanFrame frame) {
-  frame.timestamp_s = clock_.now_s();
+void MemoryCanNetwork::impair(const CanImpairment& impairment) {
   std::lock_guard lock(mutex_);
+  impairment_ = impairment;
+}
+
+std::uint64_t MemoryCanNetwork::impaired_drops() const {
+  std::lock_guard lock(mutex_);
+  return impaired_drops_;
+}
+
+void MemoryCanNetwork::deliver(const MemoryCanNode* from, CanFrame frame) {
+  const double now = clock_.now_s();
+  std::lock_guard lock(mutex_);
+  if (impairment_.drop) {
+    ++impaired_drops_;
+    return;
+  }
+  if (impairment_.delay_s > 0.0 || !in_flight_.empty()) {
+    // Held back; a frame never overtakes one sent before it.
+    const double due = std::max(now + impairment_.delay_s, in_flight_.empty() ? now : in_flight_.back().due_s);
+    in_flight_.push_back({from, frame, due});
+    while (!in_flight_.empty() && in_flight_.front().due_s <= now) {
+      deliver_locked(in_flight_.front().from, in_flight_.front().frame);
+      in_flight_.pop_front();
+    }
+    return;
+  }
+  deliver_locked(from, frame);
+}
+
+void MemoryCanNetwork::release_due() {
+  std::lock_guard lock(mutex_);
+  if (in_flight_.empty()) return;
+  const double now = clock_.now_s();
+  while (!in_flight_.empty() && in_flight_.front().due_s <= now) {
+    deliver_locked(in_flight_.front().from, in_flight_.front().frame);
+    in_flight_.pop_front();
+  }
+}
+
+void MemoryCanNetwork::deliver_locked(const MemoryCanNode* from, CanFrame frame) {
+  frame.timestamp_s = clock_.now_s();
   for (auto* n : nodes_) {
     if (n == from) continue;
     std::lock_guard node_lock(n->mutex_);
@@ -68,6 +107,7 @@ CanStatus MemoryCanNode::send(const CanFrame& frame) {
 }
 
 CanStatus MemoryCanNode::receive(CanFrame& out, double /*timeout_s*/) {
+  net_.release_due();
   std::lock_guard lock(mutex_);
   if (queue_.empty()) return CanStatus::timeout;
   out = queue_.front();

@@ -121,8 +121,10 @@ void ActuatorEcu::check_deadlines(double now_s) {
     if (past(oldest, options_.command_timeout_s)) faults_.command_timeout = true;
     if (past(age(heartbeat_rx_s_), options_.heartbeat_timeout_s)) faults_.heartbeat_timeout = true;
   }
-  if (fault_reset_ && faults_.any() && inputs_fresh(now_s) && estop_ == EstopState::run) {
+  if (fault_reset_ && (faults_.any() || internal_latched_) && !internal_fault_ && inputs_fresh(now_s) &&
+      estop_ == EstopState::run) {
     faults_ = drivers::EcuFaults{};
+    internal_latched_ = false;
     steering_counter_.reset();
     throttle_counter_.reset();
     brake_counter_.reset();
@@ -136,7 +138,7 @@ void ActuatorEcu::update_mode(double now_s) {
   EcuMode next;
   if (disabled_) {
     next = EcuMode::disabled;
-  } else if (faults_.any()) {
+  } else if (faults_.any() || internal_latched_) {
     next = EcuMode::fault;
   } else if (estop_ != EstopState::run) {
     next = EcuMode::paused;

@@ -11,6 +11,7 @@
 #include "sleipnir/core/clock.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/drivers/memory_can_bus.hpp"
+#include "sleipnir/sim/fault_injection.hpp"
 
 namespace sleipnir::sim {
 
@@ -113,7 +114,22 @@ nlohmann::json SiteVisitSummary::to_json() const {
     obs.push_back({{"kind", to_string(o.kind)}, {"east_m", o.east_m}, {"north_m", o.north_m}, {"radius_m", o.radius_m}});
   }
   j["obstacles"] = obs;
+  // Injected faults and the safety supervisor (faults.hpp, fault_response.hpp).
+  nlohmann::json faults_json = nlohmann::json::array();
+  for (const auto& f : faults) faults_json.push_back(f.to_json());
+  j["faults"] = faults_json;
+  j["faults_ok"] = faults_ok();
+  nlohmann::json log = nlohmann::json::array();
+  for (const auto& e : supervisor_log) {
+    log.push_back({{"t_s", e.t_s}, {"from", control::to_string(e.from)}, {"to", control::to_string(e.to)},
+                   {"cause", control::to_string(e.cause)}, {"reason", e.reason}});
+  }
+  j["supervisor_log"] = log;
   return j;
+}
+
+bool SiteVisitSummary::faults_ok() const {
+  return std::all_of(faults.begin(), faults.end(), [](const FaultResponse& f) { return f.ok(); });
 }
 
 SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
@@ -143,6 +159,12 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
   auto gps_options = o.gps;
   gps_options.seed = int(seed);
   GpsEmulator receiver(corridor.to_geodetic(Eigen::Vector2d::Zero()), gps_options);
+  // Faults hook: the receiver's scheduled no-fix spells; the response monitor.
+  schedule_receiver_faults(o.faults, receiver);
+  FaultResponseMonitor fault_monitor(o.faults, o.autopilot.supervisor,
+                                     fault_timing(o.control_rate_hz, gps_options, o.ecu, o.autopilot));
+  StereoFrame held_frame;
+  double standing_since = -1.0;
   drivers::MemoryStream gps_line("sim-gps");
 
   control::CameraRig rig{renderer.geometry(), o.camera.mount, renderer.mirror_box()};
@@ -180,24 +202,29 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
     // The world's side: e-stop RUN, the receiver's bytes, the ECU.
     if (step % estop_every == 0) {
       drivers::CanFrame f;
-      if (estop_encoder.encode(drivers::EstopStatus{drivers::EstopState::run}, f)) {
+      if (estop_encoder.encode(drivers::EstopStatus{o.faults.estop_at(t)}, f)) {  // faults hook: the e-stop
         estop_node->send(f);
       }
     }
     GpsTruth truth{x.east_m, x.north_m, o.antenna_height_m, x.speed_mps * std::cos(x.yaw_rad),
                    x.speed_mps * std::sin(x.yaw_rad), 0.0};
-    const auto bytes = receiver.step(t, truth);
+    truth.north_m += o.faults.gps_offset_north_m(t);  // faults hook: a position jump
+    auto bytes = receiver.step(t, truth);
+    if (o.faults.gps_dropped(t)) bytes.clear();  // faults hook: a dropout
     if (!bytes.empty()) gps_line.push(bytes);
     const auto host = gps_line.take_written();
     if (!host.empty()) receiver.receive_from_host(host);
     ecu.set_wheel_speeds({x.speed_mps, x.speed_mps, x.speed_mps, x.speed_mps});
+    bus.impair(o.faults.can_at(t));            // faults hook: CAN loss or delay
+    ecu.set_internal_fault(o.faults.ecu_fault_at(t));  // faults hook: an ECU fault
     ecu.step(t);
 
     // The camera.
     if (step % camera_every == 0 && o.autopilot.perception != "none") {
-      const auto frame = renderer.render(world, world.settle(x.east_m, x.north_m, x.yaw_rad), t, frame_index++);
+      auto frame = renderer.render(world, world.settle(x.east_m, x.north_m, x.yaw_rad), t, frame_index++);
+      const bool delivered = apply_camera_fault(o.faults.camera_at(t), frame, held_frame);  // faults hook
       const auto t0 = std::chrono::steady_clock::now();
-      autopilot.on_stereo_pair(frame.left, frame.right, t);
+      if (delivered) autopilot.on_stereo_pair(frame.left, frame.right, t);
       perception_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       ++s.frames;
       // Keep the frame nearest an obstacle for the report.
@@ -246,6 +273,7 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
       if (was_inside && !q.inside) ++s.route.corridor_exits;
       was_inside = q.inside;
       result.track.push_back(sample);
+      fault_monitor.observe(t, x.speed_mps, s.route.distance_m, st.supervisor);  // faults hook: the response
 
       const double fraction = std::clamp(q.station_m / corridor.length_m(), 0.0, 1.0);
       if (progress && fraction >= next_progress) {
@@ -256,6 +284,13 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
       if (fs.finished && x.speed_mps < 0.05) {
         s.route.completed = true;
         s.route.stop_reason = "finished";
+        break;
+      }
+      // After a fault without end (DISABLE, ...) the trial is over once the vehicle has stood 2 s.
+      standing_since = x.speed_mps < 0.05 && st.supervisor.stop_commanded() ? (standing_since < 0.0 ? t : standing_since) : -1.0;
+      if (o.faults.permanent_fault_by(t) && standing_since >= 0.0 && t - standing_since >= 2.0) {
+        s.stopped_for_good = true;
+        s.route.stop_reason = "stopped: " + autopilot.status().supervisor_reason;
         break;
       }
       if (t >= time_limit) {
@@ -273,6 +308,8 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
   s.route.time_s = clock.now_s();
   s.route.mean_speed_mps = s.route.time_s > 0.0 ? s.route.distance_m / s.route.time_s : 0.0;
   s.perception_ms_mean = s.frames > 0 ? perception_ms / s.frames : 0.0;
+  s.faults = fault_monitor.responses();
+  s.supervisor_log = autopilot.supervisor().log();
   if (progress) progress(1.0, s.route.time_s);
   return result;
 }

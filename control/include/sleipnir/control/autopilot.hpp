@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 
 #include "sleipnir/control/route_follower.hpp"
+#include "sleipnir/control/supervisor.hpp"
 #include "sleipnir/core/clock.hpp"
 #include "sleipnir/drivers/atv_link.hpp"
 #include "sleipnir/drivers/atv_protocol.hpp"
@@ -33,6 +34,7 @@ struct AutopilotOptions {
   std::string perception = "none";            // dense | sparse | none (no camera: the corridor only)
   double heading_unknown_speed_mps = 1.5;     // crawl straight ahead until the GPS track gives a heading
   RouteFollowerOptions follower;
+  SupervisorOptions supervisor;  // its camera watchdog runs only when perception is not "none"
   navigation::HeadingSelectorOptions avoidance;
   navigation::CorridorViewOptions corridor_view;
   navigation::GpsLocalizationOptions localization;
@@ -64,6 +66,8 @@ struct AutopilotStatus {
   double wheel_speed_mps = 0.0;
   std::uint64_t gps_fixes = 0, control_cycles_sent = 0, send_failures = 0;
   bool heading_known = false;
+  SupervisorDecision supervisor;   // the safety supervisor's state, cause and limits this cycle
+  std::string supervisor_reason;   // the reason of its last state change
 };
 
 class Autopilot {
@@ -75,8 +79,9 @@ class Autopilot {
             const core::Clock& clock, const CameraRig& rig, AutopilotOptions options = {});
   ~Autopilot();
 
-  /// A rectified stereo pair captured at t_s: matched, classified into the contour map and entered
-  /// into the obstacle grid at the pose of that time.
+  /// A rectified stereo pair captured at t_s: checked (a frozen or black frame is reported to the
+  /// supervisor and not used), matched, classified into the contour map and entered into the
+  /// obstacle grid at the pose of that time.
   void on_stereo_pair(const cv::Mat& left, const cv::Mat& right, double t_s);
   /// A disparity image of the upright reference view (replay, tests), captured at its t_s.
   void on_disparity(const perception::DisparityImage& disparity);
@@ -88,6 +93,8 @@ class Autopilot {
   const navigation::GpsLocalization& localization() const { return localization_; }
   const drivers::AtvLink& can_link() const { return link_; }
   const navigation::HeadingSelector& avoidance() const { return avoidance_; }
+  /// The safety supervisor (its log holds every state change with its reason).
+  const Supervisor& supervisor() const { return supervisor_; }
   /// The last frame's upright disparity image and contour map (for pictures).
   const perception::DisparityImage& last_disparity() const { return last_disparity_; }
   const perception::ContourMap& last_contour() const { return contour_; }
@@ -97,7 +104,8 @@ class Autopilot {
  private:
   void read_gps(double now_s);
   void read_can(double now_s);
-  void send_commands(const ActuatorCommand& cmd);
+  void send_commands(const ActuatorCommand& cmd, bool fault_reset);
+  void observe(const perception::DisparityImage& disparity);
 
   const navigation::Corridor& corridor_;
   const navigation::SpeedProfile& profile_;
@@ -110,7 +118,9 @@ class Autopilot {
   RouteFollower follower_;
   navigation::HeadingSelector avoidance_;
   drivers::AtvLink link_;
-  double last_odometry_s_ = -1.0;
+  Supervisor supervisor_;
+  cv::Mat last_left_;  // the previous frame, to tell a frozen camera
+  double last_odometry_s_ = -1.0, last_feedback_s_ = -1.0, last_estop_s_ = -1.0;
   perception::CuttingSurfaceTables tables_;
   std::unique_ptr<perception::DenseStereoMatcher> dense_;
   std::unique_ptr<perception::SparseStereo> sparse_;

@@ -3,6 +3,7 @@
 // onto the centerline ahead and drives the speed profile. The same code runs on the vehicle, in
 // simulation and in replay: it sees only a pose from Localization and the time it is given.
 
+#include <limits>
 #include <string>
 
 #include "sleipnir/control/actuator_command.hpp"
@@ -52,8 +53,10 @@ class RouteFollower {
   /// One control cycle at time t_s. Without a pose the vehicle brakes to a stop. With `guidance`,
   /// pure pursuit aims one lookahead along its heading and the speed is the lower of the profile's
   /// and its cap; `guidance.stop` brakes to a controlled stop at the speed loop's deceleration.
+  /// `speed_cap_mps` caps the speed target whatever guides it (the safety supervisor's cap).
   ActuatorCommand update(double t_s, const navigation::Localization& localization,
-                         const Guidance* guidance = nullptr);
+                         const Guidance* guidance = nullptr,
+                         double speed_cap_mps = std::numeric_limits<double>::infinity());
 
   const RouteFollowerStatus& status() const { return status_; }
   const RouteFollowerOptions& options() const { return o_; }

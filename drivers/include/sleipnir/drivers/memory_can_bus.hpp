@@ -18,6 +18,13 @@ namespace sleipnir::drivers {
 
 class MemoryCanNode;
 
+/// A fault of the bus itself, injected by the simulator: frames lost, or held back.
+struct CanImpairment {
+  bool drop = false;     // frames sent are lost
+  double delay_s = 0.0;  // frames sent reach the other nodes this much later (order kept)
+  bool operator==(const CanImpairment&) const = default;
+};
+
 class MemoryCanNetwork {
  public:
   /// `queue_limit` frames wait per node at most; older frames beyond it are dropped and counted.
@@ -26,17 +33,31 @@ class MemoryCanNetwork {
   std::unique_ptr<MemoryCanNode> attach(std::string name);
   /// Sets every node's bus-off state (a fault injection for tests and the simulator).
   void set_bus_off(bool bus_off);
+  /// Impairs the frames sent from now on (fault injection); CanImpairment{} restores the bus.
+  void impair(const CanImpairment& impairment);
+  /// Frames lost to an impairment so far.
+  std::uint64_t impaired_drops() const;
 
  private:
   friend class MemoryCanNode;
   void deliver(const MemoryCanNode* from, CanFrame frame);
+  void deliver_locked(const MemoryCanNode* from, CanFrame frame);
+  void release_due();
   void detach(MemoryCanNode* node);
 
   const core::Clock& clock_;
   std::size_t queue_limit_;
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::vector<MemoryCanNode*> nodes_;
   bool bus_off_ = false;
+  struct InFlight {
+    const MemoryCanNode* from;  // compared only, never dereferenced
+    CanFrame frame;
+    double due_s;
+  };
+  CanImpairment impairment_;
+  std::deque<InFlight> in_flight_;
+  std::uint64_t impaired_drops_ = 0;
 };
 
 class MemoryCanNode final : public CanBus {

@@ -61,6 +61,12 @@ class ActuatorEcu {
   void set_wheel_speeds(const drivers::WheelSpeed& w) { wheels_ = w; }
   /// A person holding the controls: commands are ignored and DriverOverride is reported.
   void set_driver_override(bool on) { override_ = on; }
+  /// An internal fault (an actuator or its power, fault injection) while `on`: the ECU goes to
+  /// fault mode, and the fault stays latched after it clears until a FaultReset.
+  void set_internal_fault(bool on) {
+    internal_fault_ = on;
+    internal_latched_ = internal_latched_ || on;
+  }
 
   const ActuatorPositions& measured() const { return measured_; }
   drivers::EcuMode mode() const { return mode_; }
@@ -97,6 +103,7 @@ class ActuatorEcu {
   drivers::EcuFaults faults_;
   bool disabled_ = false;
   bool override_ = false;
+  bool internal_fault_ = false, internal_latched_ = false;
   ActuatorPositions measured_;
   drivers::WheelSpeed wheels_;
   std::optional<double> last_step_s_;

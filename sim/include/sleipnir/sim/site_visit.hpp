@@ -17,6 +17,8 @@
 #include "sleipnir/navigation/corridor.hpp"
 #include "sleipnir/navigation/speed_profile.hpp"
 #include "sleipnir/sim/actuator_ecu.hpp"
+#include "sleipnir/sim/fault_response.hpp"
+#include "sleipnir/sim/faults.hpp"
 #include "sleipnir/sim/gps_emulator.hpp"
 #include "sleipnir/sim/route_trial.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
@@ -72,6 +74,7 @@ struct SiteVisitOptions {
   StereoCameraOptions camera;
   WorldOptions world;
   control::AutopilotOptions autopilot;
+  FaultSchedule faults;  // injected faults (faults.hpp; `sim.faults` in the configuration, --faults)
 
   /// The scalars, obstacles and footprint (section sim.site_visit); the vehicle, GPS, ECU, camera,
   /// world and autopilot options come from their own sections of the configuration.
@@ -106,8 +109,17 @@ struct SiteVisitSummary {
   double max_position_error_m = 0.0;  // localization vs truth
   double perception_ms_mean = 0.0;    // stereo + contour + grid per frame, wall clock
   std::vector<Obstacle> obstacles;
+  std::vector<FaultResponse> faults;               // each injected fault and the stack's response
+  std::vector<control::SupervisorEvent> supervisor_log;  // every state change of the safety supervisor
+  bool stopped_for_good = false;  // the trial ended standing after a fault without end (DISABLE, ...)
 
-  bool succeeded() const { return route.completed && collisions == 0 && route.corridor_exits == 0; }
+  /// Every fault answered as it should be (fault_response.hpp).
+  bool faults_ok() const;
+  /// Completed the route (or, after a fault without end, stood as it should), no collision, no
+  /// corridor exit, every fault answered.
+  bool succeeded() const {
+    return (route.completed || stopped_for_good) && collisions == 0 && route.corridor_exits == 0 && faults_ok();
+  }
   nlohmann::json to_json() const;
 };
 
