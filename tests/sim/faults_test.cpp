@@ -1,0 +1,410 @@
+#include "sleipnir/sim/faults.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+
+#include "sleipnir/core/clock.hpp"
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/sim/fault_injection.hpp"
+#include "sleipnir/sim/site_visit.hpp"
+#include "test_data.hpp"
+
+namespace sleipnir::sim {
+namespace {
+
+using drivers::EstopState;
+
+// ---- the compact form ----
+
+TEST(FaultSchedule, ParsesEveryTypeWithTimesDurationsAndValues) {
+  const auto s = FaultSchedule::parse(
+      "gps_dropout@20+5, gps_no_fix@21.5+2,gps_jump@22+2:10,camera_frozen@30+3,camera_black@31+1,camera_dropped@32+0.5,"
+      "can_loss@40+2,can_delay@41+1:0.25,ecu_fault@45+1,estop_pause@50,estop_run@55,estop_disable@70");
+  const auto& f = s.faults();
+  ASSERT_EQ(f.size(), 12u);
+  EXPECT_EQ(f[0].type, FaultType::kGpsDropout);
+  EXPECT_DOUBLE_EQ(f[0].at_s, 20.0);
+  EXPECT_DOUBLE_EQ(f[0].duration_s, 5.0);
+  EXPECT_EQ(f[1].type, FaultType::kGpsNoFix);
+  EXPECT_DOUBLE_EQ(f[1].at_s, 21.5);
+  EXPECT_EQ(f[2].type, FaultType::kGpsJump);
+  EXPECT_DOUBLE_EQ(f[2].value, 10.0);
+  EXPECT_EQ(f[5].type, FaultType::kCameraDropped);
+  EXPECT_DOUBLE_EQ(f[5].duration_s, 0.5);
+  EXPECT_EQ(f[7].type, FaultType::kCanDelay);
+  EXPECT_DOUBLE_EQ(f[7].value, 0.25);
+  EXPECT_EQ(f[8].type, FaultType::kEcuFault);
+  EXPECT_EQ(f[9].type, FaultType::kEstopPause);
+  EXPECT_EQ(f[9].duration_s, 0.0);
+  EXPECT_EQ(f[11].type, FaultType::kEstopDisable);
+  // The compact form round-trips.
+  EXPECT_EQ(FaultSchedule::parse(s.to_string()).to_string(), s.to_string());
+  EXPECT_EQ(f[2].to_string(), "gps_jump@22+2:10");
+}
+
+TEST(FaultSchedule, WithoutADurationAFaultLastsToTheEnd) {
+  const auto s = FaultSchedule::parse("gps_dropout@5");
+  EXPECT_TRUE(std::isinf(s.faults()[0].duration_s));
+  EXPECT_TRUE(s.gps_dropped(1.0e6));
+  EXPECT_FALSE(s.gps_dropped(4.99));
+  EXPECT_TRUE(s.permanent_fault_by(5.0));
+  EXPECT_FALSE(s.permanent_fault_by(4.0));
+  EXPECT_TRUE(FaultSchedule::parse("").empty());
+  EXPECT_TRUE(FaultSchedule::parse("   ").empty());
+}
+
+TEST(FaultSchedule, SortsByTime) {
+  const auto s = FaultSchedule::parse("estop_run@9,estop_pause@3");
+  EXPECT_EQ(s.faults()[0].type, FaultType::kEstopPause);
+  EXPECT_EQ(s.faults()[1].type, FaultType::kEstopRun);
+}
+
+struct BadSpec {
+  const char* spec;
+  const char* position;
+  const char* reason;  // a part of the message
+};
+
+class BadFaultSpec : public ::testing::TestWithParam<BadSpec> {};
+
+TEST_P(BadFaultSpec, IsRefusedNamingTheCharacter) {
+  const auto& c = GetParam();
+  try {
+    FaultSchedule::parse(c.spec);
+    FAIL() << "accepted '" << c.spec << "'";
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(e.source(), "--faults");
+    EXPECT_EQ(e.position(), c.position) << e.what();
+    EXPECT_NE(e.reason().find(c.reason), std::string::npos) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadFaultSpec,
+    ::testing::Values(BadSpec{"gps_drop@1", "char 1", "unknown fault type 'gps_drop'; known: gps_dropout, gps_no_fix"},
+                      BadSpec{"can_loss@1+2,gps_jmp@3", "char 14", "unknown fault type 'gps_jmp'"},
+                      BadSpec{"gps_dropout", "char 12", "expected '@' and a time in seconds after 'gps_dropout'"},
+                      BadSpec{"gps_dropout@x", "char 13", "'x' is not a time in seconds"},
+                      BadSpec{"gps_dropout@1;can_loss@2", "char 13", "'1;can_loss' is not a time in seconds"},
+                      BadSpec{"gps_dropout@1+", "char 15", "'' is not a duration in seconds"},
+                      BadSpec{"gps_dropout@1+0", "char 14", "the duration must be a number of seconds > 0"},
+                      BadSpec{"gps_jump@1+2", "char 1", "gps_jump needs a value, ':METRES' (metres)"},
+                      BadSpec{"can_delay@1+2", "char 1", "can_delay needs a value, ':SECONDS' (seconds)"},
+                      BadSpec{"can_delay@1+2:-1", "char 14", "the value must be a number of seconds > 0"},
+                      BadSpec{"can_loss@1+2:3", "char 13", "can_loss takes no value"},
+                      BadSpec{"estop_pause@5+1", "char 14", "estop_pause is an instant and takes no duration"},
+                      BadSpec{"gps_dropout@1,,can_loss@2", "char 15", "expected a fault type"},
+                      BadSpec{"gps_dropout@1 can_loss@2", "char 15", "expected ',' before the next fault"}),
+    [](const auto& p) { return "case" + std::to_string(p.index); });
+
+// ---- YAML ----
+
+TEST(FaultSchedule, ReadsAYamlListOfMapsAndCompactStrings) {
+  const auto node = YAML::Load(
+      "faults:\n"
+      "  - {type: gps_dropout, at_s: 20, duration_s: 5}\n"
+      "  - {type: gps_jump, at_s: 30, duration_s: 2, value: 10}\n"
+      "  - \"estop_pause@50\"\n"
+      "  - estop_run@55\n");
+  const auto s = FaultSchedule::from_yaml(node["faults"], "scenario.yaml");
+  EXPECT_EQ(s.to_string(), "gps_dropout@20+5,gps_jump@30+2:10,estop_pause@50,estop_run@55");
+  EXPECT_TRUE(FaultSchedule::from_yaml(YAML::Node(), "x").empty());
+  EXPECT_TRUE(FaultSchedule::from_yaml(YAML::Load("[]"), "x").empty());
+}
+
+TEST(FaultSchedule, YamlErrorsNameTheFileAndLine) {
+  auto message = [](const std::string& text) {
+    try {
+      FaultSchedule::from_yaml(YAML::Load(text)["faults"], "scenario.yaml");
+    } catch (const core::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message("faults:\n  - {type: gps_dropout, at_s: 1}\n  - {type: gps_drop, at_s: 2}\n"),
+            "scenario.yaml:3: unknown fault type 'gps_drop'; known: gps_dropout, gps_no_fix, gps_jump, camera_frozen, "
+            "camera_black, camera_dropped, can_loss, can_delay, ecu_fault, estop_pause, estop_run, estop_disable");
+  EXPECT_EQ(message("faults:\n  - {type: can_loss, at: 2}\n"),
+            "scenario.yaml:2: unknown fault key 'at'; known: type, at_s, duration_s, value");
+  EXPECT_EQ(message("faults:\n  - {type: can_loss}\n"), "scenario.yaml:2: a fault needs 'type' and 'at_s'");
+  EXPECT_EQ(message("faults:\n  - {type: can_loss, at_s: soon}\n"), "scenario.yaml:2: 'at_s' must be a number");
+  EXPECT_EQ(message("faults:\n  - {type: gps_jump, at_s: 1}\n"), "scenario.yaml:2: gps_jump needs a value, ':METRES' (metres)");
+  EXPECT_EQ(message("faults:\n\n  - \"can_loss@x\"\n"), "scenario.yaml:3:char 10: 'x' is not a time in seconds");
+  EXPECT_EQ(message("faults: {type: can_loss}\n"), "scenario.yaml:1: 'faults' must be a list of faults");
+}
+
+// ---- what is in force when ----
+
+TEST(FaultSchedule, EstopStateOverTime) {
+  const auto s = FaultSchedule::parse("estop_pause@10,estop_run@15,estop_pause@20,estop_run@22,estop_disable@30,estop_run@35");
+  EXPECT_EQ(s.estop_at(0.0), EstopState::run);
+  EXPECT_EQ(s.estop_at(10.0), EstopState::pause);
+  EXPECT_EQ(s.estop_at(14.9), EstopState::pause);
+  EXPECT_EQ(s.estop_at(15.0), EstopState::run);
+  EXPECT_EQ(s.estop_at(21.0), EstopState::pause);
+  EXPECT_EQ(s.estop_at(25.0), EstopState::run);
+  EXPECT_EQ(s.estop_at(30.0), EstopState::disable);
+  EXPECT_EQ(s.estop_at(40.0), EstopState::disable);  // RUN after DISABLE changes nothing
+  EXPECT_DOUBLE_EQ(s.input_returns_s(0), 15.0);      // the pause ends with the next RUN
+  EXPECT_DOUBLE_EQ(s.input_returns_s(2), 22.0);
+  EXPECT_TRUE(std::isinf(s.input_returns_s(4)));     // DISABLE never ends
+  EXPECT_FALSE(s.permanent_fault_by(29.0));
+  EXPECT_TRUE(s.permanent_fault_by(30.0));
+  EXPECT_TRUE(FaultSchedule::parse("estop_pause@3").permanent_fault_by(3.0));  // PAUSE without RUN
+}
+
+TEST(FaultSchedule, WhatEachInputSuffersAndWhen) {
+  const auto s = FaultSchedule::parse(
+      "gps_jump@1+2:10,gps_jump@2+2:-4,camera_frozen@5+4,camera_black@6+1,camera_dropped@7+1,can_loss@10+1,"
+      "can_delay@10.5+2:0.3,ecu_fault@20+1");
+  EXPECT_DOUBLE_EQ(s.gps_offset_north_m(0.5), 0.0);
+  EXPECT_DOUBLE_EQ(s.gps_offset_north_m(1.5), 10.0);
+  EXPECT_DOUBLE_EQ(s.gps_offset_north_m(2.5), 6.0);  // two jumps add
+  EXPECT_DOUBLE_EQ(s.gps_offset_north_m(3.0), -4.0); // the first has ended (end exclusive)
+  EXPECT_EQ(s.camera_at(4.9), CameraFault::kNone);
+  EXPECT_EQ(s.camera_at(5.5), CameraFault::kFrozen);
+  EXPECT_EQ(s.camera_at(6.5), CameraFault::kBlack);    // the worst wins
+  EXPECT_EQ(s.camera_at(7.5), CameraFault::kDropped);
+  EXPECT_EQ(s.camera_at(8.5), CameraFault::kFrozen);
+  EXPECT_EQ(s.can_at(9.0), drivers::CanImpairment{});
+  EXPECT_TRUE(s.can_at(10.7).drop);
+  EXPECT_DOUBLE_EQ(s.can_at(10.7).delay_s, 0.3);
+  EXPECT_FALSE(s.can_at(11.5).drop);
+  EXPECT_DOUBLE_EQ(s.can_at(11.5).delay_s, 0.3);
+  EXPECT_FALSE(s.ecu_fault_at(19.99));
+  EXPECT_TRUE(s.ecu_fault_at(20.5));
+  EXPECT_FALSE(s.ecu_fault_at(21.0));
+  EXPECT_FALSE(s.gps_dropped(1.5));
+}
+
+// ---- the hooks in the simulator's parts ----
+
+TEST(FaultHooks, CanLossDropsAndDelayHoldsFramesInOrder) {
+  core::SimClock clock;
+  drivers::MemoryCanNetwork net(clock);
+  auto a = net.attach("a"), b = net.attach("b");
+  auto frame = [](std::uint8_t k) {
+    drivers::CanFrame f;
+    f.id = 0x100;
+    f.dlc = 1;
+    f.data[0] = k;
+    return f;
+  };
+  drivers::CanFrame got;
+  net.impair({true, 0.0});
+  EXPECT_EQ(a->send(frame(1)), drivers::CanStatus::ok);  // the sender cannot tell
+  EXPECT_EQ(b->receive(got, 0.0), drivers::CanStatus::timeout);
+  EXPECT_EQ(net.impaired_drops(), 1u);
+
+  net.impair({false, 0.5});
+  a->send(frame(2));
+  clock.advance(0.2);
+  a->send(frame(3));
+  EXPECT_EQ(b->receive(got, 0.0), drivers::CanStatus::timeout);  // not yet
+  net.impair({});                                                  // the bus is well again
+  a->send(frame(4));  // must not overtake 2 and 3
+  clock.advance(0.31);
+  ASSERT_EQ(b->receive(got, 0.0), drivers::CanStatus::ok);
+  EXPECT_EQ(got.data[0], 2);
+  EXPECT_NEAR(got.timestamp_s, 0.51, 1e-9);  // stamped when it arrived
+  EXPECT_EQ(b->receive(got, 0.0), drivers::CanStatus::timeout);
+  clock.advance(0.2);
+  ASSERT_EQ(b->receive(got, 0.0), drivers::CanStatus::ok);
+  EXPECT_EQ(got.data[0], 3);
+  ASSERT_EQ(b->receive(got, 0.0), drivers::CanStatus::ok);
+  EXPECT_EQ(got.data[0], 4);
+  a->send(frame(5));  // nothing in flight: straight through
+  ASSERT_EQ(b->receive(got, 0.0), drivers::CanStatus::ok);
+  EXPECT_EQ(got.data[0], 5);
+}
+
+TEST(FaultHooks, CameraFaultsChangeTheDeliveredFrame) {
+  StereoFrame held, f1, f2;
+  f1.left = cv::Mat(8, 8, CV_8UC1, cv::Scalar(100));
+  f1.right = f1.left.clone();
+  f2.left = cv::Mat(8, 8, CV_8UC1, cv::Scalar(120));
+  f2.right = f2.left.clone();
+  EXPECT_TRUE(apply_camera_fault(CameraFault::kNone, f1, held));
+  EXPECT_TRUE(apply_camera_fault(CameraFault::kFrozen, f2, held));
+  EXPECT_EQ(cv::norm(f2.left, f1.left, cv::NORM_INF), 0.0);  // the same pixels again
+  StereoFrame f3;
+  f3.left = cv::Mat(8, 8, CV_8UC1, cv::Scalar(90));
+  f3.right = f3.left.clone();
+  EXPECT_TRUE(apply_camera_fault(CameraFault::kBlack, f3, held));
+  EXPECT_EQ(cv::countNonZero(f3.left) + cv::countNonZero(f3.right), 0);
+  EXPECT_FALSE(apply_camera_fault(CameraFault::kDropped, f3, held));
+}
+
+// ---- faults in site-visit trials: the whole stack in the loop ----
+
+navigation::Corridor course() {
+  return navigation::Corridor(navigation::load_rddf((sleipnir::testing::project_root() / "routes/site_visit.rddf").string()));
+}
+
+SiteVisitResult trial(const std::string& spec, double time_limit_s, const std::string& perception = "none") {
+  static const auto c = course();
+  static const navigation::SpeedProfile profile(c, {});
+  SiteVisitOptions o;
+  o.camera_scale = 0.25;
+  o.camera_rate_hz = 5.0;
+  o.autopilot.perception = perception;
+  o.time_limit_s = time_limit_s;
+  o.faults = FaultSchedule::parse(spec);
+  return run_site_visit(c, profile, {}, o, 3);
+}
+
+std::string describe(const SiteVisitResult& r) {
+  std::string s = r.summary.to_json()["faults"].dump() + "\nsupervisor:";
+  for (const auto& e : r.summary.supervisor_log) {
+    s += "\n  " + std::to_string(e.t_s) + " " + control::to_string(e.from) + " -> " + control::to_string(e.to) + ": " + e.reason;
+  }
+  return s;
+}
+
+struct TrialCase {
+  const char* name;
+  const char* spec;
+  double time_limit_s;
+  bool recovery;  // expected to drive on once the input returns
+};
+
+class FaultTrial : public ::testing::TestWithParam<TrialCase> {};
+
+// Every fault type, injected while driving at speed: a stop command within the detection
+// deadline, standing within the stop deadline, no collision or corridor exit, and driving again
+// once the input returns (never after DISABLE).
+TEST_P(FaultTrial, ControlledStopWithinTheDeadlineAndRecovery) {
+  const auto& c = GetParam();
+  const auto r = trial(c.spec, c.time_limit_s);
+  const auto& s = r.summary;
+  ASSERT_FALSE(s.faults.empty());
+  const auto& f = s.faults.front();
+  SCOPED_TRACE(describe(r));
+  ASSERT_TRUE(f.injected);
+  EXPECT_GT(f.speed_at_fault_mps, 3.0) << "the fault should come while driving";
+  EXPECT_TRUE(f.stop_expected);
+  ASSERT_TRUE(f.stop_command_after_s.has_value());
+  EXPECT_LE(*f.stop_command_after_s, f.detection_deadline_s + 1e-6);
+  ASSERT_TRUE(f.stopped_after_s.has_value());
+  EXPECT_LE(*f.stopped_after_s, f.stop_deadline_s + 1e-6);
+  EXPECT_TRUE(f.stopped_in_time());
+  // A controlled stop: it stood within the stop ramp's distance plus the reaction distance.
+  const double v = f.speed_at_fault_mps;
+  EXPECT_LE(f.distance_after_fault_m, v * f.detection_deadline_s + v * v / (2.0 * 2.0) + v * 0.5);
+  EXPECT_EQ(f.recovery_expected, c.recovery);
+  EXPECT_EQ(f.recovered(), c.recovery);
+  EXPECT_TRUE(f.ok());
+  for (const auto& g : s.faults) EXPECT_TRUE(g.ok()) << g.to_json().dump();
+  EXPECT_EQ(s.collisions, 0);
+  EXPECT_EQ(s.route.corridor_exits, 0);
+  if (c.recovery) {
+    EXPECT_LT(*f.recovered_after_s, 4.0);
+    // It drove on well past the place it stood.
+    double stood_station_m = 0.0;
+    for (const auto& p : r.track) {
+      if (p.truth.t_s <= f.fault.at_s + *f.stopped_after_s) stood_station_m = p.truth.station_m;
+    }
+    EXPECT_GT(r.track.back().truth.station_m - stood_station_m, 5.0);
+  } else {
+    EXPECT_TRUE(s.stopped_for_good);
+    EXPECT_TRUE(s.succeeded()) << s.route.stop_reason;
+    // After standing it never moved again.
+    for (const auto& p : r.track) {
+      if (p.truth.t_s > f.fault.at_s + *f.stopped_after_s) {
+        EXPECT_LT(p.truth.speed_mps, 0.1) << p.truth.t_s;
+      }
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryType, FaultTrial,
+    ::testing::Values(TrialCase{"gps_dropout", "gps_dropout@8+2", 16.0, true},
+                      TrialCase{"gps_no_fix", "gps_no_fix@8+2", 16.0, true},
+                      TrialCase{"gps_jump", "gps_jump@8+2:10", 18.0, true},
+                      TrialCase{"can_loss", "can_loss@8+1", 16.0, true},
+                      TrialCase{"can_delay", "can_delay@8+1:0.5", 16.0, true},
+                      TrialCase{"ecu_fault", "ecu_fault@8+1", 16.0, true},
+                      TrialCase{"estop_pause_run", "estop_pause@8,estop_run@11", 18.0, true},
+                      TrialCase{"estop_disable", "estop_disable@8", 60.0, false}),
+    [](const auto& p) { return std::string(p.param.name); });
+
+TEST(FaultRun, AFaultShorterThanItsDeadlineIsRiddenThrough) {
+  const auto r = trial("gps_dropout@8+0.3,can_delay@10+1:0.1", 14.0);
+  SCOPED_TRACE(describe(r));
+  for (const auto& f : r.summary.faults) {
+    EXPECT_FALSE(f.stop_expected);
+    EXPECT_FALSE(f.stop_command_after_s.has_value()) << f.fault.to_string();
+    EXPECT_TRUE(f.ok());
+  }
+  EXPECT_GT(r.summary.route.distance_m, 35.0);
+}
+
+TEST(FaultRun, AFaultWithoutEndStopsForGoodAndTheTrialEnds) {
+  const auto r = trial("gps_dropout@8", 60.0);
+  SCOPED_TRACE(describe(r));
+  const auto& f = r.summary.faults.front();
+  EXPECT_TRUE(f.stopped_in_time());
+  EXPECT_FALSE(f.recovery_expected);
+  EXPECT_FALSE(f.recovered());
+  EXPECT_TRUE(r.summary.stopped_for_good);
+  EXPECT_LT(r.summary.route.time_s, 20.0);  // ended once it stood, not at the time limit
+  EXPECT_NE(r.summary.route.stop_reason.find("no GPS fix"), std::string::npos) << r.summary.route.stop_reason;
+}
+
+TEST(FaultRun, WithoutACameraCameraFaultsChangeNothing) {
+  const auto r = trial("camera_black@8+2", 14.0, "none");
+  const auto& f = r.summary.faults.front();
+  EXPECT_FALSE(f.stop_expected);
+  EXPECT_FALSE(f.stop_command_after_s.has_value());
+  EXPECT_TRUE(f.ok());
+}
+
+TEST(FaultRun, SummaryListsEachFaultAndTheSupervisorLog) {
+  const auto r = trial("estop_pause@8,estop_run@11", 16.0);
+  const auto j = r.summary.to_json();
+  ASSERT_EQ(j["faults"].size(), 2u);
+  const auto& p = j["faults"][0];
+  EXPECT_EQ(p["type"], "estop_pause");
+  EXPECT_EQ(p["spec"], "estop_pause@8");
+  for (const char* key : {"at_s", "stop_command_after_s", "detection_deadline_s", "stopped_after_s", "stop_deadline_s",
+                          "stopped_in_time", "distance_after_fault_m", "recovered", "recovered_after_s", "ok"}) {
+    EXPECT_TRUE(p.contains(key)) << key;
+  }
+  EXPECT_TRUE(j["faults_ok"].get<bool>());
+  bool paused = false;
+  for (const auto& e : j["supervisor_log"]) paused = paused || (e["cause"] == "estop_pause" && e["reason"] == "e-stop PAUSE");
+  EXPECT_TRUE(paused) << j["supervisor_log"].dump();
+}
+
+// With the dense matcher in the loop the camera is watched: a frozen, black or missing camera
+// stops the vehicle within the camera deadline and the supervisor resumes once frames return.
+// (With perception in the loop the vehicle does not yet leave the start, issue 7, so this checks
+// the supervisor's stop and resume; the stop from speed is checked with the other inputs above.)
+TEST(FaultRun, CameraFaultsWithTheCameraInTheLoop) {
+  const auto r = trial("camera_frozen@2+1,camera_black@4.5+1,camera_dropped@7+1", 9.5, "dense");
+  SCOPED_TRACE(describe(r));
+  ASSERT_EQ(r.summary.faults.size(), 3u);
+  EXPECT_GT(r.summary.frames, 30);
+  for (const auto& f : r.summary.faults) {
+    EXPECT_TRUE(f.stop_expected);
+    ASSERT_TRUE(f.stop_command_after_s.has_value()) << f.fault.to_string();
+    EXPECT_LE(*f.stop_command_after_s, f.detection_deadline_s + 1e-6) << f.fault.to_string();
+    EXPECT_GT(*f.stop_command_after_s, 0.2) << "not before the camera's frames went bad";
+    // The supervisor stopped for the camera, and was running again within recover_s (+ a frame) of its return.
+    bool camera_stop = false, resumed = false;
+    for (const auto& e : r.summary.supervisor_log) {
+      if (e.t_s >= f.fault.at_s && e.t_s <= f.fault.end_s() && e.cause == control::SupervisorCause::kCameraTimeout) camera_stop = true;
+      if (e.t_s >= f.fault.end_s() && e.t_s <= f.fault.end_s() + 1.3 && e.to == control::SupervisorState::kRunning) resumed = true;
+    }
+    EXPECT_TRUE(camera_stop) << f.fault.to_string();
+    EXPECT_TRUE(resumed) << f.fault.to_string();
+  }
+  EXPECT_EQ(r.summary.collisions, 0);
+}
+
+}  // namespace
+}  // namespace sleipnir::sim
