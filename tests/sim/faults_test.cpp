@@ -68,6 +68,8 @@ struct BadSpec {
   const char* reason;  // a part of the message
 };
 
+void PrintTo(const BadSpec& c, std::ostream* os) { *os << "'" << c.spec << "'"; }
+
 class BadFaultSpec : public ::testing::TestWithParam<BadSpec> {};
 
 TEST_P(BadFaultSpec, IsRefusedNamingTheCharacter) {
@@ -270,6 +272,8 @@ struct TrialCase {
   double time_limit_s;
   bool recovery;  // expected to drive on once the input returns
 };
+
+void PrintTo(const TrialCase& c, std::ostream* os) { *os << c.spec; }
 
 class FaultTrial : public ::testing::TestWithParam<TrialCase> {};
 
