@@ -295,6 +295,31 @@ TEST(ActuatorEcu, LatchedFaultClearsOnlyOnResetWithFreshInputs) {
   EXPECT_NEAR(rig.ecu.measured().throttle, 0.3, 1e-3);
 }
 
+TEST(ActuatorEcu, InjectedInternalFaultBrakesAndLatchesUntilResetAfterItClears) {
+  Rig rig;
+  rig.drive();
+  rig.ecu.set_internal_fault(true);
+  const double braked = rig.run_until([&] { return rig.braking(0.9); }, 1.0);
+  ASSERT_FALSE(std::isnan(braked));
+  EXPECT_LT(braked - 1.0, 0.3);
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::fault);
+  ASSERT_FALSE(rig.feedback.empty());
+  EXPECT_EQ(rig.feedback.back().mode, EcuMode::fault);  // reported on CAN
+  rig.heartbeat.fault_reset = true;                    // no reset while the fault is there
+  rig.run_for(0.2);
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::fault);
+  rig.heartbeat.fault_reset = false;
+  rig.ecu.set_internal_fault(false);
+  rig.run_for(0.3);
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::fault) << "cleared, but latched until a reset";
+  rig.heartbeat.fault_reset = true;
+  rig.run_for(0.1);
+  rig.heartbeat.fault_reset = false;
+  rig.run_for(0.3);
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::active);
+  EXPECT_NEAR(rig.ecu.measured().throttle, 0.3, 1e-3);
+}
+
 TEST(ActuatorEcu, DriverOverrideIgnoresCommandsAndIsReported) {
   Rig rig;
   rig.drive();
