@@ -11,6 +11,7 @@
 
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/core/units.hpp"
+#include "sleipnir/sim/fault_plot.hpp"
 #include "sleipnir/sim/track_plot.hpp"
 
 namespace sleipnir::sim {
@@ -95,6 +96,9 @@ void write_trial_pictures(const std::filesystem::path& dir, const navigation::Co
   for (const auto& o : r.summary.obstacles) plot.obstacles.push_back({{o.east_m, o.north_m}, o.radius_m, to_string(o.kind)});
   const auto seed = r.summary.seed;
   cv::imwrite((dir / fmt::format("track_{}.png", seed)).string(), plot_track(corridor, track, plot));
+  if (!r.summary.faults.empty()) {
+    cv::imwrite((dir / fmt::format("faults_{}.png", seed)).string(), plot_fault_response(r));  // fault_plot.hpp
+  }
   if (r.closest.t_s >= 0.0 && !r.closest.disparity.disparity.empty()) {
     cv::imwrite((dir / fmt::format("depth_{}.png", seed)).string(),
                 depth_picture(r.closest.left, r.closest.disparity, transposed_camera));

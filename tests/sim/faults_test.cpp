@@ -9,6 +9,7 @@
 #include "sleipnir/core/clock.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/sim/fault_injection.hpp"
+#include "sleipnir/sim/fault_plot.hpp"
 #include "sleipnir/sim/site_visit.hpp"
 #include "test_data.hpp"
 
@@ -382,6 +383,18 @@ TEST(FaultRun, SummaryListsEachFaultAndTheSupervisorLog) {
   bool paused = false;
   for (const auto& e : j["supervisor_log"]) paused = paused || (e["cause"] == "estop_pause" && e["reason"] == "e-stop PAUSE");
   EXPECT_TRUE(paused) << j["supervisor_log"].dump();
+}
+
+TEST(FaultRun, PictureShowsTheFaultWindowsAndTheSupervisorStates) {
+  const auto r = trial("gps_dropout@8+2", 16.0);
+  const cv::Mat img = plot_fault_response(r, 1400);
+  ASSERT_EQ(img.cols, 1400);
+  ASSERT_EQ(img.type(), CV_8UC3);
+  // Inside the dropout's window (8 to 10 s of 16 s, plot from x 70 to 1380) near the top: the GPS band's colour.
+  const int x = 70 + int((1380 - 70) * 9.3 / r.summary.route.time_s);
+  EXPECT_EQ(img.at<cv::Vec3b>(100, x), cv::Vec3b(235, 200, 160));
+  // Outside it, white.
+  EXPECT_EQ(img.at<cv::Vec3b>(100, 70 + int((1380 - 70) * 5.3 / r.summary.route.time_s)), cv::Vec3b(255, 255, 255));
 }
 
 // With the dense matcher in the loop the camera is watched: a frozen, black or missing camera
