@@ -57,11 +57,15 @@ FaultResponseMonitor::FaultResponseMonitor(const FaultSchedule& schedule, const 
     switch (f.type) {
       case FaultType::kGpsDropout:
       case FaultType::kGpsNoFix:
-        input_deadline = supervisor_.gps_deadline_s;
+        // The watchdog runs from the last fix received; the epoch in flight at the fault (an NMEA
+        // epoch completes only when the next one begins) can arrive one period after it.
+        input_deadline = supervisor_.gps_deadline_s + timing_.gps_period_s;
         r.stop_expected = f.duration_s > input_deadline + cycle;
         break;
       case FaultType::kGpsJump:
-        input_deadline = timing_.gps_period_s;  // the first fix off the track is a jump
+        // The first fix off the track is a jump; if epochs are lost meanwhile, the GPS watchdog
+        // stops the vehicle anyway: the guarantee is the GPS deadline.
+        input_deadline = supervisor_.gps_deadline_s + timing_.gps_period_s;
         r.stop_expected = std::abs(f.value) > timing_.gps_jump_margin_m && f.duration_s >= timing_.gps_period_s;
         break;
       case FaultType::kCameraFrozen:

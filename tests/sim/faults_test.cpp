@@ -293,6 +293,9 @@ TEST_P(FaultTrial, ControlledStopWithinTheDeadlineAndRecovery) {
   EXPECT_TRUE(f.stop_expected);
   ASSERT_TRUE(f.stop_command_after_s.has_value());
   EXPECT_LE(*f.stop_command_after_s, f.detection_deadline_s + 1e-6);
+  if (f.fault.type == FaultType::kGpsJump) {
+    EXPECT_LE(*f.stop_command_after_s, 0.1 + 0.05 + 1e-6) << "the first fix off the track (10 Hz) is the jump";
+  }
   ASSERT_TRUE(f.stopped_after_s.has_value());
   EXPECT_LE(*f.stopped_after_s, f.stop_deadline_s + 1e-6);
   EXPECT_TRUE(f.stopped_in_time());

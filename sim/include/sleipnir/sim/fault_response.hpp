@@ -4,9 +4,11 @@
 // the time and distance until the vehicle stood, whether that was within the deadline, and
 // whether it drove on once the input returned (never after an e-stop DISABLE).
 //
-// The deadlines: a fault is detected within its input's deadline (SupervisorOptions: GPS,
-// camera, CAN) or, for what the stack is told outright (an e-stop state, the ECU's fault, a GPS
-// jump), within that message's period; plus one control cycle. The vehicle must then stand
+// The deadlines: a fault is detected within its input's deadline (SupervisorOptions: camera,
+// CAN; GPS plus one epoch, the epoch in flight at the fault; a GPS jump is seen in the first fix
+// off the track, or the GPS watchdog fires when fixes are lost too) or, for what the stack is
+// told outright (an e-stop state, the ECU's fault), within that message's period; plus one
+// control cycle. The vehicle must then stand
 // within control::stop_duration_limit_s of its speed at the fault.
 
 #include <optional>
