@@ -192,7 +192,8 @@ control:
     watch_camera: true  # watch the camera when the autopilot's perception uses one
     gps_max_hdop: 4.0  # [0.5, 50.0]: a higher HDOP is poor GPS quality: degraded
     gps_min_satellites: 5  # [0.0, 64.0]: fewer satellites used is poor GPS quality: degraded
-    gps_jump_hold_s: 1.0  # s, [0.0, 60.0]: a GPS position jump (a fix localization rejected or restarted at) stops the vehicle this long
+    gps_jump_rejections: 1  # fixes, [1.0, 100.0]: fixes in a row that localization rejected (or a restart at a fix) that make a GPS position jump; fewer are an outlier
+    gps_jump_hold_s: 1.0  # s, [0.0, 60.0]: a GPS position jump stops the vehicle this long
     degraded_speed_mps: 1.5  # m/s, [0.2, 10.0]: speed cap while degraded
     stop_decel_mps2: 2.0  # m/s^2, [0.2, 8.0]: deceleration limit of the controlled stop's speed ramp
     stopped_speed_mps: 0.1  # m/s, [0.01, 1.0]: at or below this speed the vehicle stands

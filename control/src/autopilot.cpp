@@ -112,7 +112,8 @@ void Autopilot::read_gps(double now_s) {
     ++status_.gps_fixes;
     GpsReport r;
     r.has_position = f.fix.has_position();
-    r.jump = verdict == navigation::FixVerdict::kRejectedJump || verdict == navigation::FixVerdict::kReinitialised;
+    r.rejected = verdict == navigation::FixVerdict::kRejectedJump;
+    r.restarted = verdict == navigation::FixVerdict::kReinitialised;
     r.hdop = f.fix.hdop.value_or(0.0);
     r.satellites = f.fix.satellites_used.value_or(-1);
     supervisor_.on_gps(f.received_s, r);

@@ -20,8 +20,10 @@ const core::ParamTable<SupervisorOptions>& SupervisorOptions::params() {
           .add("watch_camera", &O::watch_camera, "watch the camera when the autopilot's perception uses one")
           .add("gps_max_hdop", &O::gps_max_hdop, "", 0.5, 50.0, "a higher HDOP is poor GPS quality: degraded")
           .add("gps_min_satellites", &O::gps_min_satellites, "", 0, 64, "fewer satellites used is poor GPS quality: degraded")
-          .add("gps_jump_hold_s", &O::gps_jump_hold_s, "s", 0.0, 60.0,
-               "a GPS position jump (a fix localization rejected or restarted at) stops the vehicle this long")
+          .add("gps_jump_rejections", &O::gps_jump_rejections, "fixes", 1, 100,
+               "fixes in a row that localization rejected (or a restart at a fix) that make a GPS position jump; "
+               "fewer are an outlier")
+          .add("gps_jump_hold_s", &O::gps_jump_hold_s, "s", 0.0, 60.0, "a GPS position jump stops the vehicle this long")
           .add("degraded_speed_mps", &O::degraded_speed_mps, "m/s", 0.2, 10.0, "speed cap while degraded")
           .add("stop_decel_mps2", &O::stop_decel_mps2, "m/s^2", 0.2, 8.0, "deceleration limit of the controlled stop's speed ramp")
           .add("stopped_speed_mps", &O::stopped_speed_mps, "m/s", 0.01, 1.0, "at or below this speed the vehicle stands")
@@ -90,9 +92,13 @@ Supervisor::Supervisor(SupervisorOptions options, bool camera_present)
 }
 
 void Supervisor::on_gps(double t_s, const GpsReport& r) {
-  if (r.jump) {
-    last_jump_s_ = t_s;
-    return;
+  if (r.rejected || r.restarted) {
+    // A lone outlier is localization's to reject; a run of them, or a restart, is the position jumping.
+    ++rejections_in_a_row_;
+    if (r.restarted || rejections_in_a_row_ >= o_.gps_jump_rejections) last_jump_s_ = t_s;
+    if (r.rejected) return;
+  } else if (r.has_position) {
+    rejections_in_a_row_ = 0;
   }
   if (!r.has_position) return;  // a no-fix epoch refreshes nothing: the watchdog ages
   last_fix_s_ = t_s;

@@ -43,7 +43,7 @@ struct Bench {
   void run_until(double t_end, const std::function<void()>& each = {}) {
     for (; t < t_end - 1e-9; t += 0.01) {
       const double now = std::round(t * 100.0) / 100.0;
-      if (gps && every(now, 0.1)) sup.on_gps(now, GpsReport{gps_fix, false, hdop, 9});
+      if (gps && every(now, 0.1)) sup.on_gps(now, GpsReport{gps_fix, false, false, hdop, 9});
       if (camera && every(now, 0.1)) sup.on_camera_frame(now, frame);
       if (feedback && every(now, 0.02)) sup.on_can_feedback(now, fb);
       if (estop_reports && every(now, 0.1)) sup.on_estop(now, estop);
@@ -253,20 +253,58 @@ TEST(Supervisor, EcuDisabledModeIsDisabledToo) {
   EXPECT_EQ(b.last.cause, C::kEcuDisabled);
 }
 
-TEST(Supervisor, AGpsJumpStopsAtOnceAndHolds) {
+SupervisorOptions two_rejections() {
+  SupervisorOptions o;
+  o.gps_jump_rejections = 2;
+  return o;
+}
+
+TEST(Supervisor, ByDefaultOneRejectedFixIsAJump) {
   Bench b;
   b.speed_mps = 4.0;
   b.run_until(3.0);
-  b.sup.on_gps(3.0, GpsReport{true, true, 0.9, 9});
+  b.sup.on_gps(3.0, GpsReport{true, true, false, 0.9, 9});
   b.run_until(3.06);
+  EXPECT_EQ(b.last.state, S::kStopping);
+  EXPECT_EQ(b.last.cause, C::kGpsJump);
+}
+
+TEST(Supervisor, AGpsJumpStopsAtOnceAndHolds) {
+  Bench b(two_rejections());
+  b.speed_mps = 4.0;
+  b.run_until(3.0);
+  b.gps = false;  // the receiver's fixes from now on are off the track
+  GpsReport off{true, true, false, 0.9, 9};
+  b.sup.on_gps(3.0, off);
+  b.run_until(3.06);
+  EXPECT_EQ(b.last.state, S::kRunning) << "one rejected fix is an outlier";
+  b.sup.on_gps(3.1, off);  // the second in a row: the position jumped
+  b.gps = true;
+  b.run_until(3.11);
   EXPECT_EQ(b.last.state, S::kStopping);
   EXPECT_EQ(b.last.cause, C::kGpsJump);
   b.speed_mps = 0.0;
   // Held for gps_jump_hold_s, then recover_s of consistent fixes.
-  b.run_until(3.0 + b.o.gps_jump_hold_s + b.o.recover_s - 0.1);
+  b.run_until(3.1 + b.o.gps_jump_hold_s + b.o.recover_s - 0.1);
   EXPECT_EQ(b.last.state, S::kStopped);
-  b.run_until(3.0 + b.o.gps_jump_hold_s + b.o.recover_s + 0.2);
+  b.run_until(3.1 + b.o.gps_jump_hold_s + b.o.recover_s + 0.2);
   EXPECT_EQ(b.last.state, S::kRunning);
+}
+
+TEST(Supervisor, AnOutlierBetweenGoodFixesIsNoJumpButARestartIs) {
+  Bench b(two_rejections());
+  b.speed_mps = 4.0;
+  b.run_until(3.0);
+  for (double t = 3.05; t < 6.0; t += 0.5) {  // lone outliers between good fixes
+    b.run_until(t);
+    b.sup.on_gps(t, GpsReport{true, true, false, 0.9, 9});
+  }
+  b.run_until(6.0);
+  EXPECT_EQ(b.last.state, S::kRunning) << b.sup.reason();
+  b.sup.on_gps(6.0, GpsReport{true, false, true, 0.9, 9});  // localization restarted at a fix
+  b.run_until(6.06);
+  EXPECT_EQ(b.last.cause, C::kGpsJump);
+  EXPECT_TRUE(b.last.stop_commanded());
 }
 
 TEST(Supervisor, EcuFaultAsksForTheResetOnlyStandingWithEverythingElseFresh) {

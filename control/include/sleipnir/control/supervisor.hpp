@@ -39,7 +39,11 @@ struct SupervisorOptions {
   // GPS quality: worse is degraded
   double gps_max_hdop = 4.0;           // higher HDOP is poor quality
   int gps_min_satellites = 5;          // fewer satellites used is poor quality
-  double gps_jump_hold_s = 1.0;        // a position jump (a fix localization rejected) stops the vehicle this long
+  // this many fixes in a row that localization rejected, or a restart, is a position jump; 1 is the
+  // safe choice: localization's gate widens with the time since its last accepted fix, so a jump
+  // may be rejected once and then accepted
+  int gps_jump_rejections = 1;
+  double gps_jump_hold_s = 1.0;        // a position jump stops the vehicle this long
   // responses
   double degraded_speed_mps = 1.5;     // speed cap while degraded
   double stop_decel_mps2 = 2.0;        // the controlled stop's deceleration limit
@@ -83,7 +87,8 @@ const char* to_string(FrameHealth h);
 /// What one GPS epoch told the supervisor.
 struct GpsReport {
   bool has_position = false;    // a 2D/3D fix
-  bool jump = false;            // localization rejected it as a jump or restarted at it
+  bool rejected = false;        // localization rejected it (it implied an impossible speed)
+  bool restarted = false;       // localization restarted at it after rejections in a row
   double hdop = 0.0;            // 0: not reported
   int satellites = -1;          // -1: not reported
 };
@@ -156,6 +161,7 @@ class Supervisor {
   // the inputs
   double last_fix_s_ = -std::numeric_limits<double>::infinity();
   double last_jump_s_ = -std::numeric_limits<double>::infinity();
+  int rejections_in_a_row_ = 0;
   bool gps_poor_ = false;
   double last_good_frame_s_ = -std::numeric_limits<double>::infinity();
   FrameHealth last_frame_health_ = FrameHealth::kGood;
