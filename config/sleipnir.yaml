@@ -155,6 +155,8 @@ navigation:
       clearance_m: 0.9  # m, [0.0, 10.0]: least distance from the path to an occupied cell
       raster_cell_m: 0.25  # m, [0.05, 2.0]: resolution of the validity raster
       max_edge_m: 20.0  # m, [0.5, 200.0]: RRT*'s longest tree edge (long edges find a narrow gap sooner in a 100 ms budget)
+      max_iterations: 300  # [10.0, 1000000.0]: planner iterations per call (reproducible; the time budget bounds them on a slow computer)
+      goal_bias: 0.05  # [0.0, 1.0]: share of the samples drawn at the goal point
       path_step_m: 0.5  # m, [0.05, 5.0]: spacing of the returned path's poses
   vfh_image:
     sectors: 720  # [36.0, 4320.0]: polar sectors over 360 degrees for a single image

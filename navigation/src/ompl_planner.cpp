@@ -1,6 +1,8 @@
 #include "sleipnir/navigation/ompl_planner.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 
 #include <ompl/base/goals/GoalSampleableRegion.h>
@@ -34,6 +36,9 @@ const core::ParamTable<OmplPlannerOptions>& OmplPlannerOptions::params() {
           .add("raster_cell_m", &O::raster_cell_m, "m", 0.05, 2.0, "resolution of the validity raster")
           .add("max_edge_m", &O::max_edge_m, "m", 0.5, 200.0,
                "RRT*'s longest tree edge (long edges find a narrow gap sooner in a 100 ms budget)")
+          .add("max_iterations", &O::max_iterations, "", 10, 1000000,
+               "planner iterations per call (reproducible; the time budget bounds them on a slow computer)")
+          .add("goal_bias", &O::goal_bias, "", 0.0, 1.0, "share of the samples drawn at the goal point")
           .add("path_step_m", &O::path_step_m, "m", 0.05, 5.0, "spacing of the returned path's poses");
   return t;
 }
@@ -115,6 +120,62 @@ class PointGoal : public ob::GoalSampleableRegion {
   mutable ompl::RNG rng_;
 };
 
+// Uniform SE(2) samples inside the window from a seeded generator, with the goal point drawn a
+// goal_bias share of the time (RRT*'s own goal bias, from an unseeded generator, is switched off):
+// the same problem gives the same path, in a replay and in a campaign's threads alike.
+class SeededWindowSampler : public ob::StateSampler {
+ public:
+  SeededWindowSampler(const ob::StateSpace* space, std::uint_fast32_t seed, double goal_x, double goal_y,
+                      double goal_bias)
+      : ob::StateSampler(space), gx_(goal_x), gy_(goal_y), bias_(goal_bias) {
+    rng_.setLocalSeed(seed);
+    const auto& b = space->as<ob::SE2StateSpace>()->getBounds();
+    x0_ = b.low[0];
+    x1_ = b.high[0];
+    y0_ = b.low[1];
+    y1_ = b.high[1];
+  }
+  void sampleUniform(ob::State* s) override {
+    auto* se = s->as<ob::SE2StateSpace::StateType>();
+    if (rng_.uniform01() < bias_) {
+      se->setXY(gx_, gy_);
+    } else {
+      se->setXY(rng_.uniformReal(x0_, x1_), rng_.uniformReal(y0_, y1_));
+    }
+    se->setYaw(rng_.uniformReal(-M_PI, M_PI));
+  }
+  void sampleUniformNear(ob::State* s, const ob::State* near, double distance) override {
+    const auto* n = near->as<ob::SE2StateSpace::StateType>();
+    auto* se = s->as<ob::SE2StateSpace::StateType>();
+    se->setXY(std::clamp(n->getX() + rng_.uniformReal(-distance, distance), x0_, x1_),
+              std::clamp(n->getY() + rng_.uniformReal(-distance, distance), y0_, y1_));
+    se->setYaw(n->getYaw() + rng_.uniformReal(-distance, distance));
+    space_->enforceBounds(s);
+  }
+  void sampleGaussian(ob::State* s, const ob::State* mean, double sd) override {
+    const auto* m = mean->as<ob::SE2StateSpace::StateType>();
+    auto* se = s->as<ob::SE2StateSpace::StateType>();
+    se->setXY(std::clamp(rng_.gaussian(m->getX(), sd), x0_, x1_), std::clamp(rng_.gaussian(m->getY(), sd), y0_, y1_));
+    se->setYaw(rng_.gaussian(m->getYaw(), sd));
+    space_->enforceBounds(s);
+  }
+
+ private:
+  double gx_, gy_, bias_;
+  double x0_ = 0, x1_ = 0, y0_ = 0, y1_ = 0;
+};
+
+// A seed from the problem itself (start pose and goal): deterministic, and different per problem.
+std::uint_fast32_t problem_seed(const Pose2D& start, const Eigen::Vector2d& goal) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (double v : {start.east_m, start.north_m, start.yaw_rad, goal.x(), goal.y()}) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    h = (h ^ bits) * 1099511628211ULL;
+  }
+  return std::uint_fast32_t(h ^ (h >> 32));
+}
+
 }  // namespace
 
 LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
@@ -161,9 +222,17 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
     return clear(se->getX(), se->getY());
   });
   si->setStateValidityCheckingResolution(0.5 * o.raster_cell_m / space->getMaximumExtent());
+  if (o.state_space != "reeds_shepp") {
+    // Solves each motion's Dubins path once, not once per checked state along it.
+    si->setMotionValidator(std::make_shared<ob::DubinsMotionValidator>(si));
+  }
   ob::ScopedState<ob::SE2StateSpace> s0(space);
   s0->setXY(start.east_m, start.north_m);
   s0->setYaw(start.yaw_rad);
+  const std::uint_fast32_t seed = problem_seed(start, goal);
+  space->setStateSamplerAllocator([seed, goal, &o](const ob::StateSpace* sp) -> ob::StateSamplerPtr {
+    return std::make_shared<SeededWindowSampler>(sp, seed, goal.x(), goal.y(), o.goal_bias);
+  });
   ss.setStartState(s0);
   ss.setGoal(std::make_shared<PointGoal>(si, goal.x(), goal.y(), o.goal_tolerance_m));
   ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
@@ -174,13 +243,20 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
   } else {
     auto rrt = std::make_shared<og::RRTstar>(si);
     rrt->setRange(o.max_edge_m);
+    rrt->setGoalBias(0.0);  // the seeded sampler draws the goal instead
     ss.setPlanner(rrt);
   }
-  const ob::PlannerStatus status = ss.solve(o.time_budget_s);
+  // At most max_iterations (reproducible), and never past the time budget (the vehicle's bound).
+  unsigned iterations = 0;
+  const ob::PlannerTerminationCondition ptc = ob::plannerOrTerminationCondition(
+      ob::PlannerTerminationCondition([&iterations, &o] { return ++iterations > unsigned(o.max_iterations); }),
+      ob::timedPlannerTerminationCondition(o.time_budget_s));
+  const ob::PlannerStatus status = ss.solve(ptc);
+  plan.iterations = int(std::min(iterations, unsigned(o.max_iterations)));
   if (status != ob::PlannerStatus::EXACT_SOLUTION || !ss.haveExactSolutionPath()) {
     plan.status = PlanStatus::kNoSolution;
-    plan.reason = "no path to the goal inside the corridor within " + std::to_string(int(o.time_budget_s * 1000)) +
-                  " ms (" + status.asString() + ")";
+    plan.reason = "no path to the goal inside the corridor in " + std::to_string(plan.iterations) + " iterations (" +
+                  status.asString() + ")";
     return plan;
   }
   og::PathGeometric path = ss.getSolutionPath();

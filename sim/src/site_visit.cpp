@@ -133,6 +133,11 @@ bool SiteVisitSummary::faults_ok() const {
   return std::all_of(faults.begin(), faults.end(), [](const FaultResponse& f) { return f.ok(); });
 }
 
+control::AutopilotOptions lock_step(control::AutopilotOptions options) {
+  options.avoidance.planner.time_budget_s = std::max(options.avoidance.planner.time_budget_s, 10.0);
+  return options;
+}
+
 StereoCameraOptions trial_camera(const SiteVisitOptions& o, std::uint32_t seed) {
   auto cam = o.camera;
   cam.seed = int(seed);
@@ -173,7 +178,7 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
   control::CameraRig rig{renderer.geometry(), o.camera.mount, renderer.mirror_box()};
   drivers::ByteStream& stack_gps = record ? record->tap_gps(gps_line, clock) : gps_line;
   drivers::CanBus& stack_can = record ? record->tap_can(*computer_node, clock) : *computer_node;
-  control::Autopilot autopilot(corridor, profile, protocol, stack_can, stack_gps, clock, rig, o.autopilot);
+  control::Autopilot autopilot(corridor, profile, protocol, stack_can, stack_gps, clock, rig, lock_step(o.autopilot));
 
   VehicleState start;
   const double yaw0 = corridor.heading_at_station_rad(0.0);
@@ -201,6 +206,7 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
   double next_progress = 0.0;
   double perception_ms = 0.0;
   std::uint64_t frame_index = 0;
+  double closest_in_view_m = std::numeric_limits<double>::infinity();
 
   for (long step = 0;; ++step) {
     const double t = clock.now_s();
@@ -237,10 +243,16 @@ SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navig
       if (delivered) autopilot.on_stereo_pair(frame.left, frame.right, t);
       perception_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       ++s.frames;
-      // Keep the frame nearest an obstacle for the report.
-      double c = std::numeric_limits<double>::infinity();
-      for (const auto& ob : obstacles) c = std::min(c, footprint_clearance_m(o.footprint, x.east_m, x.north_m, x.yaw_rad, ob));
-      if (std::isfinite(c) && (result.closest.t_s < 0.0 || c < result.closest.clearance_m)) {
+      // Keep the frame with an obstacle nearest in full view (the paper's Fig. 3) for the report:
+      // at least 4 m away, 100 pixels large and not cut by the frame's edges.
+      double in_view_m = std::numeric_limits<double>::infinity();
+      const cv::Rect inner(1, 1, frame.left.cols - 2, frame.left.rows - 2);
+      for (const auto& b : frame.boxes)
+        if (b.visible_px >= 100 && b.range_m >= 4.0 && (b.box_px & inner) == b.box_px) in_view_m = std::min(in_view_m, b.range_m);
+      if (delivered && std::isfinite(in_view_m) && (result.closest.t_s < 0.0 || in_view_m < closest_in_view_m)) {
+        closest_in_view_m = in_view_m;
+        double c = std::numeric_limits<double>::infinity();
+        for (const auto& ob : obstacles) c = std::min(c, footprint_clearance_m(o.footprint, x.east_m, x.north_m, x.yaw_rad, ob));
         result.closest.t_s = t;
         result.closest.clearance_m = c;
         result.closest.left = frame.left.clone();

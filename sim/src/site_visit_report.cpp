@@ -170,8 +170,8 @@ void write_report_html(const std::filesystem::path& dir, const nlohmann::json& s
     out << fmt::format("<div class=\"trial\" id=\"seed{0}\"><h3>Trial seed {0}</h3><div class=\"pics\">"
                        "<img src=\"track_{0}.png\" alt=\"track over the corridor\">", seed);
     if (std::filesystem::exists(dir / fmt::format("depth_{}.png", seed))) {
-      out << fmt::format("<img src=\"depth_{0}.png\" alt=\"depth frame nearest a can\">"
-                         "<img src=\"polar_{0}.png\" alt=\"polar histogram at the closest approach\">", seed);
+      out << fmt::format("<img src=\"depth_{0}.png\" alt=\"depth frame with the can nearest in view\">"
+                         "<img src=\"polar_{0}.png\" alt=\"polar histogram with the can nearest in view\">", seed);
     }
     out << "</div></div>\n";
   }

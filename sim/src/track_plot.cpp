@@ -120,6 +120,16 @@ cv::Mat plot_track(const navigation::Corridor& corridor, const std::vector<Track
     cv::drawMarker(img, px(track.front().east_m, track.front().north_m), cv::Scalar(0, 160, 0), cv::MARKER_TRIANGLE_UP, 14, 2);
     cv::drawMarker(img, px(track.back().east_m, track.back().north_m), cv::Scalar(0, 0, 0), cv::MARKER_SQUARE, 12, 2);
   }
+  // Obstacles again on top of the track: true size is a few pixels on a long course, so a ring and a label.
+  for (const auto& ob : o.obstacles) {
+    const cv::Point c = px(ob.centre_enu_m.x(), ob.centre_enu_m.y());
+    cv::circle(img, c, std::max(2, int(ob.radius_m * scale)), cv::Scalar(40, 40, 40), -1, cv::LINE_AA);
+    cv::circle(img, c, std::max(9, int(ob.radius_m * scale) + 6), cv::Scalar(200, 0, 200), 2, cv::LINE_AA);
+    if (!ob.label.empty()) {
+      cv::putText(img, ob.label, c + cv::Point(12, -10), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(200, 0, 200), 1,
+                  cv::LINE_AA);
+    }
+  }
   const int bar_x = w - right + 40, bar_top = top + 20, bar_h = std::min(300, h - top - bottom - 40);
   for (int i = 0; i < bar_h; ++i) {
     cv::line(img, {bar_x, bar_top + bar_h - i}, {bar_x + 20, bar_top + bar_h - i}, colour(vmax * i / bar_h), 1);

@@ -13,6 +13,7 @@
 #include "sleipnir/drivers/gpsd_capture.hpp"
 #include "sleipnir/drivers/memory_can_bus.hpp"
 #include "sleipnir/perception/mirror_box.hpp"
+#include "sleipnir/sim/site_visit.hpp"
 
 namespace sleipnir::sim {
 
@@ -269,7 +270,7 @@ ReplayResult replay_trial(const TrialLog& log, const navigation::Corridor& corri
   auto recorded_side = bus.attach("log");  // sends what the stack received; takes what it sends
   drivers::MemoryStream gps("replay-gps");
   const auto protocol = drivers::AtvProtocol::load();
-  control::Autopilot autopilot(corridor, profile, protocol, *computer, gps, clock, log.manifest.rig, options);
+  control::Autopilot autopilot(corridor, profile, protocol, *computer, gps, clock, log.manifest.rig, lock_step(options));
 
   ReplayResult result;
   std::size_t rx = 0, reads = 0, frame = 0, byte = 0;

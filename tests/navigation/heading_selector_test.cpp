@@ -209,7 +209,9 @@ TEST(HeadingSelector, OmplFindsTheOffAxisGapThatBlocksVfh) {
     return std::min(distance_to_wall(p, 5.0, -20.0, 8.0), distance_to_wall(p, 5.0, 12.0, 25.0));
   };
   HeadingSelectorOptions o;
-  o.planner.time_budget_s = 0.2;  // generous on a loaded CI machine; the default is 0.1 s
+  // The iteration cap alone decides (as in lock-step simulation): the same path on any machine.
+  o.planner.time_budget_s = 10.0;
+  o.planner.max_iterations = 600;
   HeadingSelector sel(o);
   const DriveResult r = drive(sel, -15.0, 15.0, true, world, wall, 400);
   EXPECT_TRUE(r.used_ompl);

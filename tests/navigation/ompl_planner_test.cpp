@@ -47,6 +47,31 @@ TEST(OmplPlanner, PathAroundAWallKeepsClearanceAndTurningRadius) {
   }
 }
 
+TEST(OmplPlanner, SameProblemSamePath) {
+  // Seeded sampling and an iteration cap: a replay or a rerun of a trial plans the very same path.
+  OmplPlannerOptions o;
+  o.time_budget_s = 10.0;  // the cap decides, as in lock-step simulation
+  o.max_iterations = 400;
+  const auto obstacles = wall(6.0, -3.0, 3.0);
+  Pose2D start;
+  start.yaw_rad = 0.1;
+  const LocalPlan a = plan_local_path(start, {12.0, 0.0}, obstacles, {}, o);
+  const LocalPlan b = plan_local_path(start, {12.0, 0.0}, obstacles, {}, o);
+  ASSERT_EQ(a.status, PlanStatus::kSolved) << a.reason;
+  EXPECT_EQ(a.iterations, 400);
+
+  ASSERT_EQ(a.path.size(), b.path.size());
+  for (std::size_t i = 0; i < a.path.size(); ++i) {
+    EXPECT_EQ(a.path[i].east_m, b.path[i].east_m) << i;
+    EXPECT_EQ(a.path[i].north_m, b.path[i].north_m) << i;
+  }
+  // Another start, another seed: a different path.
+  start.north_m = 0.2;
+  const LocalPlan c = plan_local_path(start, {12.0, 0.0}, obstacles, {}, o);
+  ASSERT_EQ(c.status, PlanStatus::kSolved) << c.reason;
+  EXPECT_NE(c.length_m, a.length_m);
+}
+
 TEST(OmplPlanner, RefusesBlockedStartAndGoalAndStaysInside) {
   OmplPlannerOptions o;
   o.time_budget_s = 0.05;

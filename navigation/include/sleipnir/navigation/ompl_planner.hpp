@@ -27,6 +27,8 @@ struct OmplPlannerOptions {
   double raster_cell_m = 0.25;         // resolution of the validity raster
   double max_edge_m = 20.0;            // RRT*'s range: its longest tree edge
   double path_step_m = 0.5;            // spacing of the returned path's poses
+  int max_iterations = 300;            // per call: reproducible (about 0.1 s here; the time budget bounds a slower computer)
+  double goal_bias = 0.05;             // share of the seeded samples drawn at the goal point
 
   static const core::ParamTable<OmplPlannerOptions>& params();
   /// Throws core::InputError for bitstar with dubins (an OMPL 1.5 assertion aborts on it).
@@ -44,6 +46,7 @@ struct LocalPlan {
   PlanStatus status = PlanStatus::kNoSolution;
   std::vector<PathPose> path;  // start to goal, path_step_m apart
   double length_m = 0.0;
+  int iterations = 0;          // planner iterations used
   std::string reason;          // why there is no plan, for the operator
 };
 

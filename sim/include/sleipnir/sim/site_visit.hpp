@@ -89,10 +89,10 @@ struct SiteVisitSample {
   std::string reason;      // the avoidance decision's reason (empty without one)
 };
 
-/// The frame nearest an obstacle, kept for the report's pictures.
+/// The frame with an obstacle nearest in full view, kept for the report's pictures.
 struct ClosestApproach {
   double t_s = -1.0;
-  double clearance_m = 0.0;
+  double clearance_m = 0.0;         // the footprint's clearance to the nearest obstacle at that time
   cv::Mat left;                     // the rendered reference view (transposed for the mirror box)
   perception::DisparityImage disparity;  // the stack's disparity image (upright)
   perception::DisparityImage truth;      // the renderer's ground truth
@@ -131,6 +131,11 @@ struct SiteVisitResult {
 };
 
 class TrialLogWriter;
+
+/// The autopilot's options for a lock-step run (a trial, a replay): the simulated clock does not
+/// move while the planner thinks, so its wall-clock budget is lifted and its iteration cap alone
+/// decides, which makes every run of a seed the same.
+control::AutopilotOptions lock_step(control::AutopilotOptions options);
 
 /// The camera a trial renders: sim.camera at camera_scale, its noise seeded by the trial's seed.
 StereoCameraOptions trial_camera(const SiteVisitOptions& options, std::uint32_t seed);
