@@ -55,11 +55,11 @@ TEST(Cli, SimCampaignWritesTheReport) {
   const auto dir = temp_dir("campaign");
   {
     std::ofstream cfg(dir / "quick.yaml");
-    cfg << "sim:\n  site_visit:\n    camera_scale: 0.25\n    camera_rate_hz: 5.0\n    time_limit_s: 8.0\n";
+    cfg << "sim:\n  site_visit:\n    camera_scale: 0.25\n    camera_rate_hz: 5.0\n    time_limit_s: 14.0\n";
   }
   const auto r = run_command(kBin + " sim --quiet --json --trials 2 --seed 11 --jobs 2 --config " +
                              (dir / "quick.yaml").string() + " --out " + (dir / "c").string());
-  // Eight seconds do not finish the course: the trials are not successes (exit status 3).
+  // Fourteen seconds pass the first can but do not finish the course: not successes (exit status 3).
   ASSERT_EQ(r.exit_code, 3) << r.output;
   const auto j = nlohmann::json::parse(std::ifstream(dir / "c/summary.json"));
   for (const char* key : {"trials", "succeeded", "collisions", "corridor_exits", "min_clearance_m", "mean_speed_mps",
@@ -68,20 +68,58 @@ TEST(Cli, SimCampaignWritesTheReport) {
   }
   EXPECT_EQ(j["trials"].get<int>(), 2);
   ASSERT_EQ(j["per_trial"].size(), 2u);
+  int with_depth = 0;
   for (const auto& t : j["per_trial"]) {
     const int seed = t["seed"].get<int>();
     EXPECT_TRUE(seed == 11 || seed == 12) << seed;
     EXPECT_EQ(t["obstacles"].size(), 2u);
     EXPECT_GT(t["frames"].get<int>(), 10);
-    for (const char* pic : {"track", "depth", "polar"}) {
-      const auto png = cv::imread((dir / "c" / (std::string(pic) + "_" + std::to_string(seed) + ".png")).string());
-      EXPECT_FALSE(png.empty()) << pic << " " << seed;
+    const auto png = [&](const char* pic) {
+      return cv::imread((dir / "c" / (std::string(pic) + "_" + std::to_string(seed) + ".png")).string());
+    };
+    EXPECT_FALSE(png("track").empty()) << seed;
+    // The depth frame and histogram exist once a can was in full view (a short run may not get there).
+    if (fs::exists(dir / "c" / ("depth_" + std::to_string(seed) + ".png"))) {
+      EXPECT_FALSE(png("depth").empty()) << seed;
+      EXPECT_FALSE(png("polar").empty()) << seed;
+      ++with_depth;
     }
   }
+  EXPECT_GE(with_depth, 1) << "no trial saw a can in full view";
   std::ifstream html(dir / "c/report.html");
   const std::string text((std::istreambuf_iterator<char>(html)), {});
   EXPECT_NE(text.find("track_11.png"), std::string::npos);
-  EXPECT_NE(text.find("polar_12.png"), std::string::npos);
+  EXPECT_NE(text.find("track_12.png"), std::string::npos);
+  EXPECT_NE(text.find("depth_"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, RecordedTrialReplaysToTheSameCommands) {
+  const auto dir = temp_dir("replay");
+  {
+    std::ofstream cfg(dir / "quick.yaml");
+    cfg << "sim:\n  site_visit:\n    camera_scale: 0.25\n    camera_rate_hz: 5.0\n    time_limit_s: 6.0\n";
+  }
+  const auto rec = run_command(kBin + " sim --quiet --config " + (dir / "quick.yaml").string() + " --out " +
+                               (dir / "live").string() + " --record " + (dir / "log").string());
+  ASSERT_EQ(rec.exit_code, 3) << rec.output;  // six seconds: not finished, but logged
+  for (const char* f : {"manifest.json", "route.rddf", "gps.log", "gps_index.csv", "can_rx.log", "can_tx.log",
+                        "frames.csv", "control.csv"}) {
+    EXPECT_TRUE(fs::exists(dir / "log" / f)) << f;
+  }
+  EXPECT_FALSE(cv::imread((dir / "log/frames/000000.png").string(), cv::IMREAD_UNCHANGED).empty());
+  const auto r = run_command(kBin + " replay --json " + (dir / "log").string() + " --out " + (dir / "rp").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output.substr(0, r.output.find('\n')));
+  EXPECT_TRUE(j["identical"].get<bool>()) << j.dump();
+  EXPECT_GT(j["can_frames_sent"].get<int>(), 100);
+  EXPECT_EQ(j["can_frames_sent"], j["can_frames_sent_in_log"]);
+  EXPECT_FALSE(cv::imread((dir / "rp/track.png").string()).empty());
+  EXPECT_TRUE(fs::exists(dir / "rp/track.csv"));
+  // Not a log: named.
+  const auto bad = run_command(kBin + " replay " + (dir / "live").string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("manifest.json"), std::string::npos) << bad.output;
   fs::remove_all(dir);
 }
 
