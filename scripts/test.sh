@@ -6,6 +6,6 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh
 cd build
-# --repeat until-pass:2: the OMPL fallback test plans with RRT* under a wall-clock budget and its
-# path (hence the clearance it asserts) varies with the machine's load; one retry, never more.
-ctest --output-on-failure --timeout 600 -j "$(nproc)" --repeat until-pass:2 "$@"
+# No retries: every test is deterministic (the OMPL fallback plans on an iteration cap with seeded
+# sampling, so its path no longer depends on the machine's load).
+ctest --output-on-failure --timeout 600 -j "$(nproc)" "$@"
