@@ -68,6 +68,11 @@ TEST(Params, RefusesWrongTypesAndWords) {
             std::string::npos);
 }
 
+TEST(Params, RefusesAComplexKey) {
+  // Found by fuzz/config_fuzz.cpp: "? a: b" makes a map a key; it used to escape as a yaml-cpp exception.
+  EXPECT_EQ(error_of("ctl:\n  inner:\n   ? count: 2\n"), "test.yaml:3: a key under 'ctl.inner' must be a plain name");
+}
+
 TEST(Params, SyntaxErrorNamesLine) {
   try {
     ConfigFile::parse("a: [1, 2\nb: 3\n", "bad.yaml");

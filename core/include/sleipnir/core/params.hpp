@@ -89,6 +89,9 @@ class ParamTable {
       throw InputError(source, detail::node_position(node), "'" + prefix + "' must be a map of parameters");
     }
     for (const auto& kv : node) {
+      if (!kv.first.IsScalar()) {  // "? a: b" makes a map a key; a parameter's name is plain text
+        throw InputError(source, detail::node_position(kv.first), "a key under '" + prefix + "' must be a plain name");
+      }
       const std::string key = kv.first.as<std::string>();
       const std::string full = prefix.empty() ? key : prefix + "." + key;
       const YAML::Node& value = kv.second;
