@@ -149,6 +149,9 @@ void write_single_trial(const std::filesystem::path& out, const navigation::Corr
 }
 
 void run_sim(const SimArgs& a) {
+  if (!a.record.empty() && a.trials != 1) {
+    throw core::InputError("--record", "", "logs one trial; run it with --trials 1 and the trial's --seed");
+  }
   const auto route_path = core::resolve_project_file(a.route).string();
   navigation::Corridor full(navigation::load_rddf(route_path));
   const bool section = a.from_station_m > 0.0 || a.distance_m >= 0.0;
