@@ -177,6 +177,7 @@ FaultSchedule FaultSchedule::from_yaml(const YAML::Node& list, const std::string
     Fault f;
     bool has_type = false, has_at = false, has_duration = false, has_value = false;
     for (const auto& kv : item) {
+      if (!kv.first.IsScalar()) throw core::InputError(source, line(kv.first), "a fault's key must be a plain name");
       const auto key = kv.first.as<std::string>();
       const auto& v = kv.second;
       auto number = [&]() {

@@ -137,6 +137,8 @@ TEST(FaultSchedule, YamlErrorsNameTheFileAndLine) {
   EXPECT_EQ(message("faults:\n  - {type: gps_jump, at_s: 1}\n"), "scenario.yaml:2: gps_jump needs a value, ':METRES' (metres)");
   EXPECT_EQ(message("faults:\n\n  - \"can_loss@x\"\n"), "scenario.yaml:3:char 10: 'x' is not a time in seconds");
   EXPECT_EQ(message("faults: {type: can_loss}\n"), "scenario.yaml:1: 'faults' must be a list of faults");
+  // Found by fuzz/config_fuzz.cpp: a complex key ("{a} : b") used to escape as a yaml-cpp exception.
+  EXPECT_EQ(message("faults:\n  - {type: can_loss, at_s: 2, {x: 1} : 3}\n"), "scenario.yaml:2: a fault's key must be a plain name");
 }
 
 // ---- what is in force when ----
