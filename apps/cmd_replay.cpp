@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.hpp"
+#include "output_files.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/navigation/rddf.hpp"
 #include "sleipnir/navigation/route_export.hpp"
@@ -30,12 +31,6 @@ struct ReplayArgs {
   std::string out;
   bool json = false;
 };
-
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream f(p, std::ios::binary);
-  if (!f) throw core::InputError(p.string(), "", "cannot write file");
-  f << text;
-}
 
 void run_replay(const ReplayArgs& a) {
   const fs::path dir = a.dir;
@@ -62,13 +57,11 @@ void run_replay(const ReplayArgs& a) {
     if (!track.empty()) distance += std::hypot(c.pose->east_m - track.back().east_m, c.pose->north_m - track.back().north_m);
     track.push_back({c.command.t_s, c.pose->east_m, c.pose->north_m, c.pose->yaw_rad, c.pose->speed_mps,
                      c.command.steering_angle_rad, q.station_m, q.lateral_offset_m, q.boundary_distance_m, q.inside});
-    std::string reason = c.reason;
-    for (std::size_t i = 0; (i = reason.find('"', i)) != std::string::npos; i += 2) reason.insert(i, 1, '"');
     csv += fmt::format("{:.6f},{:.3f},{:.3f},{:.4f},{:.3f},{:.2f},{:.5f},{:.4f},{:.4f},{},\"{}\"\n", c.command.t_s,
                        c.pose->east_m, c.pose->north_m, c.pose->yaw_rad, c.pose->speed_mps, q.station_m,
-                       c.command.steering_angle_rad, c.command.throttle, c.command.brake, c.mode, reason);
+                       c.command.steering_angle_rad, c.command.throttle, c.command.brake, c.mode, csv_quoted(c.reason));
   }
-  write_file(out / "track.csv", csv);
+  write_text(out / "track.csv", csv);
   const bool recorded = !log.cycles.empty();
   nlohmann::json summary{
       {"log", dir.string()},
@@ -89,14 +82,14 @@ void run_replay(const ReplayArgs& a) {
       {"time_s", r.cycles.empty() ? 0.0 : r.cycles.back().command.t_s},
       {"final_station_m", track.empty() ? 0.0 : track.back().station_m},
   };
-  write_file(out / "summary.json", summary.dump(2) + "\n");
+  write_text(out / "summary.json", summary.dump(2) + "\n");
   sim::TrackPlotOptions plot;
   plot.title = fmt::format("replay of {}: {} cycles, {} frames, commands {}", dir.filename().string(), r.cycles.size(),
                            r.frames, r.identical() ? "identical to the log" : "DIFFER from the log");
   cv::imwrite((out / "track.png").string(), sim::plot_track(corridor, track, plot));
   navigation::TrackLine line{"replayed estimate", {}, "ff00ff"};
   for (const auto& t : track) line.points_enu.emplace_back(t.east_m, t.north_m);
-  write_file(out / "track.kml", navigation::to_kml(corridor, {line}));
+  write_text(out / "track.kml", navigation::to_kml(corridor, {line}));
 
   if (a.json) {
     std::cout << summary.dump() << "\n";

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "output_files.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/navigation/corridor.hpp"
 #include "sleipnir/navigation/route_export.hpp"
@@ -21,12 +22,6 @@ struct RouteArgs {
   std::string file, config, kml, geojson, gpx;
   bool json = false;
 };
-
-void write_file(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw core::InputError(path, "", "cannot write file");
-  out << text;
-}
 
 void route_info(const RouteArgs& a) {
   const navigation::Corridor corridor(navigation::load_rddf(a.file));
@@ -73,9 +68,9 @@ void route_export(const RouteArgs& a) {
   if (a.kml.empty() && a.geojson.empty() && a.gpx.empty()) {
     throw core::InputError("route export", "", "name at least one of --kml, --geojson, --gpx");
   }
-  if (!a.kml.empty()) write_file(a.kml, navigation::to_kml(corridor));
-  if (!a.geojson.empty()) write_file(a.geojson, navigation::to_geojson(corridor));
-  if (!a.gpx.empty()) write_file(a.gpx, navigation::to_gpx(corridor));
+  if (!a.kml.empty()) write_text(a.kml, navigation::to_kml(corridor));
+  if (!a.geojson.empty()) write_text(a.geojson, navigation::to_geojson(corridor));
+  if (!a.gpx.empty()) write_text(a.gpx, navigation::to_gpx(corridor));
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.hpp"
+#include "output_files.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/core/paths.hpp"
 #include "sleipnir/navigation/route_export.hpp"
@@ -33,16 +34,6 @@
 namespace sleipnir::apps {
 
 namespace {
-
-/// A CSV field's text with its double quotes doubled (RFC 4180); the caller adds the outer quotes.
-std::string csv_quoted(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out;
-}
 
 /// The text of the configuration in effect (the file given, else the shipped one, else none).
 std::string config_text(const std::string& path) {
@@ -104,12 +95,6 @@ class ProgressBar {
   int next_ = 0;
   std::mutex mutex_;
 };
-
-void write_text(const std::filesystem::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  if (!out) throw core::InputError(p.string(), "", "cannot write file");
-  out << text;
-}
 
 void write_single_trial(const std::filesystem::path& out, const navigation::Corridor& corridor,
                         const navigation::SpeedProfile& profile, const sim::SiteVisitResult& r, bool transposed) {

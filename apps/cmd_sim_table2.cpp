@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.hpp"
+#include "output_files.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/sim/table2.hpp"
 #include "stack_config.hpp"
@@ -26,12 +27,6 @@ struct Table2Args {
   double camera_scale = -1.0;  // < 0: the configuration's
   bool json = false;
 };
-
-void write_file(const std::filesystem::path& p, const std::string& text) {
-  std::ofstream f(p, std::ios::binary);
-  if (!f) throw core::InputError(p.string(), "", "cannot write file");
-  f << text;
-}
 
 void run_table2_command(const Table2Args& a) {
   const core::ConfigFile file = load_config(a.config);
@@ -60,8 +55,8 @@ void run_table2_command(const Table2Args& a) {
   if (!a.out.empty()) {
     const std::filesystem::path out(a.out);
     std::filesystem::create_directories(out);
-    write_file(out / "table2.md", md);
-    write_file(out / "table2.json", j.dump(2) + "\n");
+    write_text(out / "table2.md", md);
+    write_text(out / "table2.json", j.dump(2) + "\n");
     const cv::Mat picture = sim::table2_picture(r, setup.camera.layout == "mirror_box");
     if (!picture.empty() && !cv::imwrite((out / "table2.png").string(), picture)) {
       throw core::InputError((out / "table2.png").string(), "", "cannot write file");
