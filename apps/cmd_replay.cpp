@@ -9,14 +9,12 @@
 #include <iostream>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include "commands.hpp"
+#include "estimated_track.hpp"
 #include "output_files.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/navigation/rddf.hpp"
-#include "sleipnir/navigation/route_export.hpp"
-#include "sleipnir/sim/track_plot.hpp"
 #include "sleipnir/sim/trial_log.hpp"
 #include "stack_config.hpp"
 
@@ -48,20 +46,9 @@ void run_replay(const ReplayArgs& a) {
 
   const fs::path out = a.out.empty() ? dir / "replay" : fs::path(a.out);
   fs::create_directories(out);
-  std::vector<sim::TrackSample> track;
-  std::string csv = "t_s,est_east_m,est_north_m,est_yaw_rad,est_speed_mps,station_m,steering_angle_rad,throttle,brake,mode,reason\n";
-  double distance = 0.0;
-  for (const auto& c : r.cycles) {
-    if (!c.pose) continue;
-    const auto q = corridor.query({c.pose->east_m, c.pose->north_m});
-    if (!track.empty()) distance += std::hypot(c.pose->east_m - track.back().east_m, c.pose->north_m - track.back().north_m);
-    track.push_back({c.command.t_s, c.pose->east_m, c.pose->north_m, c.pose->yaw_rad, c.pose->speed_mps,
-                     c.command.steering_angle_rad, q.station_m, q.lateral_offset_m, q.boundary_distance_m, q.inside});
-    csv += fmt::format("{:.6f},{:.3f},{:.3f},{:.4f},{:.3f},{:.2f},{:.5f},{:.4f},{:.4f},{},\"{}\"\n", c.command.t_s,
-                       c.pose->east_m, c.pose->north_m, c.pose->yaw_rad, c.pose->speed_mps, q.station_m,
-                       c.command.steering_angle_rad, c.command.throttle, c.command.brake, c.mode, csv_quoted(c.reason));
-  }
-  write_text(out / "track.csv", csv);
+  const std::string title = fmt::format("replay of {}: {} cycles, {} frames, commands {}", dir.filename().string(),
+                                        r.cycles.size(), r.frames, r.identical() ? "identical to the log" : "DIFFER from the log");
+  const auto track = write_estimated_track(out, corridor, r.cycles, title, "replayed estimate");
   const bool recorded = !log.cycles.empty();
   nlohmann::json summary{
       {"log", dir.string()},
@@ -78,18 +65,11 @@ void run_replay(const ReplayArgs& a) {
       {"identical", r.identical()},
       {"first_mismatch_t_s", r.first_mismatch_cycle >= 0 ? nlohmann::json(r.cycles[std::size_t(r.first_mismatch_cycle)].command.t_s)
                                                           : nlohmann::json(nullptr)},
-      {"distance_m", distance},
+      {"distance_m", track.distance_m},
       {"time_s", r.cycles.empty() ? 0.0 : r.cycles.back().command.t_s},
-      {"final_station_m", track.empty() ? 0.0 : track.back().station_m},
+      {"final_station_m", track.final_station_m},
   };
   write_text(out / "summary.json", summary.dump(2) + "\n");
-  sim::TrackPlotOptions plot;
-  plot.title = fmt::format("replay of {}: {} cycles, {} frames, commands {}", dir.filename().string(), r.cycles.size(),
-                           r.frames, r.identical() ? "identical to the log" : "DIFFER from the log");
-  cv::imwrite((out / "track.png").string(), sim::plot_track(corridor, track, plot));
-  navigation::TrackLine line{"replayed estimate", {}, "ff00ff"};
-  for (const auto& t : track) line.points_enu.emplace_back(t.east_m, t.north_m);
-  write_text(out / "track.kml", navigation::to_kml(corridor, {line}));
 
   if (a.json) {
     std::cout << summary.dump() << "\n";

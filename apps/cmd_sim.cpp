@@ -35,13 +35,6 @@ namespace sleipnir::apps {
 
 namespace {
 
-/// The text of the configuration in effect (the file given, else the shipped one, else none).
-std::string config_text(const std::string& path) {
-  const auto p = path.empty() ? core::resolve_project_file(kDefaultConfig) : std::filesystem::path(path);
-  std::ifstream f(p);
-  return f ? std::string((std::istreambuf_iterator<char>(f)), {}) : std::string();
-}
-
 struct SimArgs {
   std::string route = "routes/site_visit.rddf";
   std::string config;

@@ -19,5 +19,6 @@ void register_calibrate(CLI::App& stereo);  // `sleipnir stereo calibrate`, in c
 void register_vfh(CLI::App& app);
 void register_render(CLI::App& app);
 void register_replay(CLI::App& app);
+void register_drive(CLI::App& app);
 
 }  // namespace sleipnir::apps

@@ -1,5 +1,7 @@
 #include "config_registry.hpp"
 
+#include "drive_options.hpp"
+#include "sleipnir/drivers/camera.hpp"
 #include "sleipnir/drivers/can_options.hpp"
 #include "sleipnir/drivers/gps_decoder.hpp"
 #include "sleipnir/drivers/serial_port.hpp"
@@ -8,6 +10,7 @@
 #include "sleipnir/navigation/image_histogram.hpp"
 #include "sleipnir/perception/cutting_surface.hpp"
 #include "sleipnir/perception/dense_stereo.hpp"
+#include "sleipnir/perception/rig_input.hpp"
 #include "sleipnir/perception/sparse_stereo.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
 #include "sleipnir/sim/table2.hpp"
@@ -30,6 +33,8 @@ std::vector<core::ParamInfo> all_parameters() {
   append<drivers::GpsDecoderOptions>(out, "gps.decoder");
   append<drivers::SerialPortOptions>(out, "gps.serial");
   append<drivers::CanOptions>(out, "can");
+  append<drivers::CameraOptions>(out, "camera");
+  append<perception::RigOptions>(out, "perception.rig");
   append<perception::SparseStereoOptions>(out, "perception.sparse_stereo");
   append<perception::DenseStereoOptions>(out, "perception.dense_stereo");
   append<perception::CuttingSurfaceOptions>(out, "perception.contour");
@@ -41,6 +46,7 @@ std::vector<core::ParamInfo> all_parameters() {
   append<control::RouteFollowerOptions>(out, "control.route_follower");
   append<control::AutopilotOptions>(out, "control.autopilot");
   append<control::SupervisorOptions>(out, "control.supervisor");
+  append<DriveOptions>(out, "drive");
   append<sim::VehicleModelOptions>(out, "sim.vehicle");
   append<sim::RouteTrialOptions>(out, "sim.trial");
   append<sim::SiteVisitOptions>(out, "sim.site_visit");

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   sleipnir::apps::register_vfh(app);
   sleipnir::apps::register_render(app);
   sleipnir::apps::register_replay(app);
+  sleipnir::apps::register_drive(app);
 
   try {
     app.parse(argc, argv);

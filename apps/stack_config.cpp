@@ -1,6 +1,8 @@
 #include "stack_config.hpp"
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "sleipnir/core/paths.hpp"
 
@@ -10,6 +12,12 @@ core::ConfigFile load_config(const std::string& path) {
   if (!path.empty()) return core::ConfigFile::load(path);
   const auto shipped = core::resolve_project_file(kDefaultConfig);
   return std::filesystem::exists(shipped) ? core::ConfigFile::load(shipped.string()) : core::ConfigFile();
+}
+
+std::string config_text(const std::string& path) {
+  const auto p = path.empty() ? core::resolve_project_file(kDefaultConfig) : std::filesystem::path(path);
+  std::ifstream f(p);
+  return f ? std::string((std::istreambuf_iterator<char>(f)), {}) : std::string();
 }
 
 namespace {

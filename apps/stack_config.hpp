@@ -19,6 +19,8 @@ inline constexpr const char* kDefaultConfig = "config/sleipnir.yaml";
 
 /// Loads `path` ("" = the shipped file if present, else the defaults in code).
 core::ConfigFile load_config(const std::string& path);
+/// The text of the configuration in effect (the file given, else the shipped one, else ""), for logs.
+std::string config_text(const std::string& path);
 
 struct StackConfig {
   navigation::SpeedProfileOptions speed_profile;

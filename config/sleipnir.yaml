@@ -23,7 +23,22 @@ can:
   dbc: "config/atv.dbc"  # DBC file defining the ATV protocol, relative to the project
   log_interface: "can0"  # interface name written in candump logs
 
+camera:
+  source: "none"  # none, device:N, device:N+M (two cameras), /dev/videoN or folder:DIR
+  rate_hz: 10.0  # Hz, [0.5, 120.0]: frames per second asked of a device; pace of a folder without frames.csv
+  width_px: 1280  # px, [16.0, 8192.0]: frame width asked of a capture device
+  height_px: 1024  # px, [16.0, 8192.0]: frame height asked of a capture device
+
 perception:
+  rig:
+    file: "config/rig_mirror_box.yaml"  # rig calibration (rig: mirror_box or two_cameras), relative to the project
+    mount:
+      x_m: 1.0  # m, [-20.0, 20.0]: camera forward of the rear-axle origin
+      y_m: 0.0  # m, [-20.0, 20.0]: camera left of the origin
+      height_m: 1.5  # m, [0.0, 20.0]: camera height above the ground
+      pitch_rad: 0.15  # rad, [-1.5, 1.5]: optical axis below the horizon
+      yaw_rad: 0.0  # rad, [-3.2, 3.2]: optical axis left of body x
+      roll_rad: 0.0  # rad, [-1.5, 1.5]: roll about the optical axis
   sparse_stereo:
     build_polylines: true  # grow, match and fill polylines (II.C-II.E)
     keep_rough: false  # keep matches whose disparity is only the window's shift
@@ -210,6 +225,14 @@ control:
     recover_s: 1.0  # s, [0.0, 60.0]: no stop condition for this long before driving resumes
     stop_margin_s: 1.0  # s, [0.0, 10.0]: allowance for actuator lag in the deadline of a controlled stop (speed / decel + margin)
     black_mean_max: 10.0  # grey levels, [0.0, 255.0]: a camera frame whose mean grey level is at most this is black
+
+drive:
+  route: "routes/site_visit.rddf"  # RDDF route driven, relative to the project (--route overrides)
+  control_rate_hz: 20.0  # Hz, [5.0, 100.0]: the autopilot's control cycle
+  status_period_s: 1.0  # s, [0.0, 60.0]: a status line on stderr this often (0: none)
+  stop_timeout_s: 15.0  # s, [1.0, 120.0]: after Ctrl-C, exit once stopped or this long after
+  standing_speed_mps: 0.05  # m/s, [0.0, 1.0]: wheel speed at which the vehicle stands
+  stood_for_good_s: 2.0  # s, [0.0, 60.0]: stopped for good (e-stop DISABLE) and standing this long ends the run
 
 sim:
   vehicle:

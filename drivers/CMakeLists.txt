@@ -1,1 +1,1 @@
-sleipnir_add_library(drivers DEPENDS sleipnir::core PkgConfig::LIBSERIAL sleipnir_geographiclib util)
+sleipnir_add_library(drivers DEPENDS sleipnir::core PkgConfig::LIBSERIAL sleipnir_geographiclib util ${OpenCV_LIBS})

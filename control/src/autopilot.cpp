@@ -17,18 +17,6 @@ const core::ParamTable<AutopilotOptions>& AutopilotOptions::params() {
   return t;
 }
 
-perception::DisparityImage untranspose(const perception::DisparityImage& t) {
-  perception::DisparityImage up;
-  cv::transpose(t.disparity, up.disparity);
-  if (!t.confidence.empty()) cv::transpose(t.confidence, up.confidence);
-  up.geometry = t.geometry;
-  std::swap(up.geometry.width_px, up.geometry.height_px);
-  std::swap(up.geometry.fx_px, up.geometry.fy_px);
-  std::swap(up.geometry.cx_px, up.geometry.cy_px);
-  up.t_s = t.t_s;
-  return up;
-}
-
 namespace {
 perception::RectifiedStereo upright(const CameraRig& rig) {
   perception::RectifiedStereo g = rig.geometry;
@@ -54,39 +42,24 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
       follower_(corridor, profile, options_.follower),
       avoidance_(options_.avoidance),
       link_(protocol, can),
-      supervisor_(options_.supervisor, options_.perception != "none") {
+      supervisor_(options_.supervisor, options_.perception != "none"),
+      front_end_(rig, options_.perception, options_.dense, options_.sparse, options_.supervisor.black_mean_max) {
   if (options_.perception != "none") {
     tables_ = perception::CuttingSurfaceTables(upright(rig_), rig_.mount, options_.contour);
   }
-  if (options_.perception == "dense") dense_ = std::make_unique<perception::DenseStereoMatcher>(options_.dense);
-  if (options_.perception == "sparse") sparse_ = std::make_unique<perception::SparseStereo>(options_.sparse);
 }
 
 Autopilot::~Autopilot() = default;
 
 void Autopilot::on_stereo_pair(const cv::Mat& left, const cv::Mat& right, double t_s) {
   if (options_.perception == "none") return;
-  // A frozen or black frame is no frame: the supervisor's camera watchdog ages, nothing is matched.
-  FrameHealth health = assess_frame(left, last_left_, options_.supervisor.black_mean_max);
-  if (health == FrameHealth::kGood && assess_frame(right, {}, options_.supervisor.black_mean_max) == FrameHealth::kBlack) {
-    health = FrameHealth::kBlack;
-  }
-  left.copyTo(last_left_);
-  supervisor_.on_camera_frame(t_s, health);
-  if (health != FrameHealth::kGood) return;
+  on_frame(front_end_.process(left, right, t_s));
+}
 
-  perception::DisparityImage d;
-  if (dense_) {
-    dense_->compute(left, right, rig_.geometry, d);
-  } else if (sparse_) {
-    const auto r = sparse_->compute(left, right, rig_.geometry);
-    d = sparse_->rasterize(r, left.cols, left.rows, t_s);
-    d.geometry = rig_.geometry;
-  } else {
-    return;
-  }
-  d.t_s = t_s;
-  observe(rig_.transposed ? untranspose(d) : d);
+void Autopilot::on_frame(const FrameResult& frame) {
+  if (options_.perception == "none") return;
+  supervisor_.on_camera_frame(frame.t_s, frame.health);
+  if (frame.disparity) observe(*frame.disparity);
 }
 
 void Autopilot::on_disparity(const perception::DisparityImage& disparity) {

@@ -60,6 +60,7 @@ const char* to_string(SupervisorCause c) {
     case SupervisorCause::kGpsTimeout: return "gps_timeout";
     case SupervisorCause::kGpsJump: return "gps_jump";
     case SupervisorCause::kCameraTimeout: return "camera_timeout";
+    case SupervisorCause::kOperatorStop: return "operator_stop";
     case SupervisorCause::kCameraStale: return "camera_stale";
     case SupervisorCause::kGpsQuality: return "gps_quality";
     case SupervisorCause::kLocalizationDegraded: return "localization_degraded";
@@ -129,6 +130,7 @@ bool ecu_faulted(const drivers::ActuatorFeedback& f) { return f.mode == drivers:
 
 Supervisor::Condition Supervisor::stop_condition(double now_s, bool ignore_ecu_fault) const {
   using C = SupervisorCause;
+  if (operator_stop_) return {C::kOperatorStop, 0.0};
   if (estop_ != drivers::EstopState::run && std::isfinite(last_estop_s_)) return {C::kEstopPause, 0.0};
   if (past(now_s - last_estop_s_, o_.estop_deadline_s)) return {C::kEstopTimeout, now_s - last_estop_s_};
   if (past(now_s - last_feedback_s_, o_.can_deadline_s)) return {C::kCanTimeout, now_s - last_feedback_s_};
@@ -177,6 +179,7 @@ std::string Supervisor::describe(const Condition& c) const {
       return "actuator ECU fault" + (bits.empty() ? std::string(" (mode fault)") : ": " + bits);
     }
     case C::kDriverOverride: return "driver override at the controls";
+    case C::kOperatorStop: return "operator stop: " + operator_reason_;
     case C::kCanTimeout: return missing("ActuatorFeedback on CAN", o_.can_deadline_s);
     case C::kGpsTimeout: return missing("GPS fix", o_.gps_deadline_s);
     case C::kGpsJump: return fmt::format("GPS position jump {:.2f} s ago (hold {:.2f} s)", c.age_s, o_.gps_jump_hold_s);

@@ -420,3 +420,29 @@ TEST(FrameHealth, IdenticalFramesAreFrozenDarkFramesBlack) {
 
 }  // namespace
 }  // namespace sleipnir::control
+
+namespace sleipnir::control {
+namespace {
+
+TEST(Supervisor, AnOperatorStopIsAControlledStopThatNeverResumes) {
+  Bench b;
+  b.speed_mps = 4.0;
+  b.run_until(3.0);
+  ASSERT_EQ(b.last.state, S::kRunning);
+  b.sup.request_stop("interrupted (SIGINT)");
+  b.run_until(3.1);
+  EXPECT_EQ(b.last.state, S::kStopping) << "a ramp at the deceleration limit, not a brake slam";
+  EXPECT_EQ(b.last.cause, C::kOperatorStop);
+  EXPECT_EQ(b.sup.reason(), "operator stop: interrupted (SIGINT)");
+  EXPECT_FALSE(b.last.hold_brake);
+  EXPECT_LT(b.last.speed_cap_mps, 4.0);
+  EXPECT_GT(b.last.speed_cap_mps, 3.0);
+  b.speed_mps = 0.0;
+  b.run_until(10.0);  // every input stays fresh: still no recovery
+  EXPECT_EQ(b.last.state, S::kStopped);
+  EXPECT_TRUE(b.last.hold_brake);
+  EXPECT_EQ(b.last.cause, C::kOperatorStop);
+}
+
+}  // namespace
+}  // namespace sleipnir::control

@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 
 #include "sleipnir/control/route_follower.hpp"
+#include "sleipnir/control/stereo_front_end.hpp"
 #include "sleipnir/control/supervisor.hpp"
 #include "sleipnir/core/clock.hpp"
 #include "sleipnir/drivers/atv_link.hpp"
@@ -25,8 +26,6 @@
 #include "sleipnir/navigation/heading_selector.hpp"
 #include "sleipnir/perception/contour_map.hpp"
 #include "sleipnir/perception/cutting_surface.hpp"
-#include "sleipnir/perception/dense_stereo.hpp"
-#include "sleipnir/perception/sparse_stereo.hpp"
 
 namespace sleipnir::control {
 
@@ -44,15 +43,6 @@ struct AutopilotOptions {
 
   /// The scalars above (section control.autopilot); the nested modules read their own sections.
   static const core::ParamTable<AutopilotOptions>& params();
-};
-
-/// The stereo rig as perception sees it. For the mirror box the pair arrives transposed (rows are
-/// the vertical epipolar lines); `transposed` says so, and the contour map then works in the
-/// upright upper view, where the mount is described.
-struct CameraRig {
-  perception::RectifiedStereo geometry;  // of the pair as it arrives
-  perception::CameraMount mount;
-  bool transposed = false;
 };
 
 /// What the autopilot knows after a cycle, for logs, the supervisor and pictures.
@@ -83,8 +73,14 @@ class Autopilot {
   /// supervisor and not used), matched, classified into the contour map and entered into the
   /// obstacle grid at the pose of that time.
   void on_stereo_pair(const cv::Mat& left, const cv::Mat& right, double t_s);
+  /// A pair already checked and matched by a StereoFrontEnd (the vehicle's camera thread): the
+  /// supervisor hears of the frame, and its disparity enters the obstacle grid at the pose of t_s.
+  void on_frame(const FrameResult& frame);
   /// A disparity image of the upright reference view (replay, tests), captured at its t_s.
   void on_disparity(const perception::DisparityImage& disparity);
+
+  /// The operator ends the run (Ctrl-C on the vehicle): the supervisor brings it to a controlled stop for good.
+  void request_stop(const std::string& reason) { supervisor_.request_stop(reason); }
 
   /// One control cycle at the clock's time: reads GPS and CAN, decides, sends the commands.
   ActuatorCommand step();
@@ -119,19 +115,14 @@ class Autopilot {
   navigation::HeadingSelector avoidance_;
   drivers::AtvLink link_;
   Supervisor supervisor_;
-  cv::Mat last_left_;  // the previous frame, to tell a frozen camera
   double last_odometry_s_ = -1.0, last_feedback_s_ = -1.0, last_estop_s_ = -1.0;
   perception::CuttingSurfaceTables tables_;
-  std::unique_ptr<perception::DenseStereoMatcher> dense_;
-  std::unique_ptr<perception::SparseStereo> sparse_;
+  StereoFrontEnd front_end_;
   perception::DisparityImage last_disparity_;
   perception::ContourMap contour_;
   bool have_frame_ = false;
   std::vector<drivers::ReceivedFix> fixes_;
   AutopilotStatus status_;
 };
-
-/// The upright view of a transposed disparity image (the mirror box's), with its geometry.
-perception::DisparityImage untranspose(const perception::DisparityImage& transposed);
 
 }  // namespace sleipnir::control

@@ -11,6 +11,8 @@
 //               position jumps, the ECU reports a fault or a driver override, or the e-stop says PAUSE
 //   stopped   ─ standing with the brake held; the computer keeps commanding (heartbeat, brake)
 //   disabled  ─ e-stop DISABLE (or the ECU disabled): stopped for good
+// An operator's stop (request_stop: `sleipnir drive` on Ctrl-C) is a controlled stop that never
+// resumes.
 //
 // From stopping or stopped the supervisor resumes once no stop condition has held for
 // `recover_s` (an e-stop RUN after PAUSE, the GPS or camera back, the ECU's fault reset). When the
@@ -73,6 +75,7 @@ enum class SupervisorCause : std::uint8_t {
   kGpsTimeout,
   kGpsJump,
   kCameraTimeout,
+  kOperatorStop,
   // degraded only
   kCameraStale,
   kGpsQuality,
@@ -133,6 +136,12 @@ class Supervisor {
     if (degraded && reason != localization_reason_) localization_reason_ = reason;
   }
 
+  /// The operator ends the run: a controlled stop, then stopped for good. `reason` goes in the log.
+  void request_stop(const std::string& reason) {
+    operator_stop_ = true;
+    operator_reason_ = reason;
+  }
+
   /// The decision at now_s with the vehicle's measured speed; logs a state change.
   SupervisorDecision update(double now_s, double speed_mps);
 
@@ -172,6 +181,8 @@ class Supervisor {
   bool disable_seen_ = false;
   bool localization_degraded_ = false;
   std::string localization_reason_;
+  bool operator_stop_ = false;
+  std::string operator_reason_;
 
   // the state
   SupervisorState state_ = SupervisorState::kStopped;

@@ -1,0 +1,39 @@
+# The vehicle: what `sleipnir drive --config config/vehicle.yaml` talks to. Only the sections that
+# differ from the shipped defaults (config/sleipnir.yaml, `sleipnir config` lists every key) are
+# here; everything else (the supervisor's deadlines, perception, avoidance, the route follower)
+# takes the values the site-visit trials run with.
+
+drive:
+  route: "routes/site_visit.rddf"  # the course; `--route FILE` drives another
+  control_rate_hz: 20.0            # the autopilot's cycle (the ECU's command timeout is 0.2 s)
+  status_period_s: 1.0             # a status line on stderr every second
+
+gps:
+  serial:
+    device: "/dev/ttyUSB0"  # the Navcom receiver's serial port (NCT binary or NMEA, detected)
+    baud: 57600
+
+can:
+  bus: "socketcan:can0"     # the ATV's bus; an slcan USB adapter: "slcan:/dev/ttyACM0@500000"
+  dbc: "config/atv.dbc"
+
+camera:
+  source: "device:0"        # the mirror box's camera (V4L2); "folder:DIR" plays recorded frames
+  rate_hz: 10.0
+  width_px: 1280            # the full sensor frame: the rig file is calibrated for it
+  height_px: 1024
+
+perception:
+  rig:
+    file: "config/rig_mirror_box.yaml"
+    mount:                  # the upper virtual camera on the ATV (rear-axle origin, body x forward)
+      x_m: 1.0
+      y_m: 0.0
+      height_m: 1.5
+      pitch_rad: 0.15
+      yaw_rad: 0.0
+      roll_rad: 0.0
+
+control:
+  autopilot:
+    perception: "dense"     # dense area correlation (Marti); "sparse" is the paper's non-pixel stereo

@@ -1,0 +1,61 @@
+#pragma once
+// The image half of the autopilot's camera path: a stereo pair checked (frozen, black), matched
+// (dense or sparse stereo) and turned upright. It needs only the images and the rig, no pose, so
+// the vehicle runs it on its camera thread while the control loop keeps its rate, and hands the
+// result to Autopilot::on_frame. In simulation and replay Autopilot::on_stereo_pair runs both
+// halves in one call.
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "sleipnir/control/frame_health.hpp"
+#include "sleipnir/perception/dense_stereo.hpp"
+#include "sleipnir/perception/sparse_stereo.hpp"
+#include "sleipnir/perception/stereo_geometry.hpp"
+
+namespace sleipnir::control {
+
+/// The stereo rig as perception sees it. For the mirror box the pair arrives transposed (rows are
+/// the vertical epipolar lines); `transposed` says so, and the contour map then works in the
+/// upright upper view, where the mount is described.
+struct CameraRig {
+  perception::RectifiedStereo geometry;  // of the pair as it arrives
+  perception::CameraMount mount;
+  bool transposed = false;
+};
+
+/// What one stereo pair gave.
+struct FrameResult {
+  double t_s = 0.0;                                        // capture time on the stack's clock
+  FrameHealth health = FrameHealth::kGood;                 // frozen or black frames are not matched
+  std::optional<perception::DisparityImage> disparity;    // upright reference view; empty unless matched
+};
+
+class StereoFrontEnd {
+ public:
+  /// `perception`: "dense", "sparse" or "none" (every frame is only checked).
+  StereoFrontEnd(const CameraRig& rig, const std::string& perception, const perception::DenseStereoOptions& dense,
+                 const perception::SparseStereoOptions& sparse, double black_mean_max);
+  ~StereoFrontEnd();
+  StereoFrontEnd(StereoFrontEnd&&) noexcept;
+  StereoFrontEnd& operator=(StereoFrontEnd&&) noexcept;
+
+  /// Checks and matches a rectified pair captured at t_s. Not safe to call from two threads at
+  /// once; safe beside any Autopilot call (it shares nothing with the autopilot).
+  FrameResult process(const cv::Mat& left, const cv::Mat& right, double t_s);
+
+ private:
+  CameraRig rig_;
+  double black_mean_max_;
+  cv::Mat last_left_;  // the previous frame, to tell a frozen camera
+  std::unique_ptr<perception::DenseStereoMatcher> dense_;
+  std::unique_ptr<perception::SparseStereo> sparse_;
+};
+
+/// The upright view of a transposed disparity image (the mirror box's), with its geometry.
+perception::DisparityImage untranspose(const perception::DisparityImage& transposed);
+
+}  // namespace sleipnir::control

@@ -1,0 +1,58 @@
+#pragma once
+// The vehicle's stereo rig from its calibration file, as the stack needs it: the geometry of the
+// rectified pair, the camera's mounting, and how one capture becomes that pair.
+//   - `rig: mirror_box` (config/rig_mirror_box.yaml): one sensor frame, split into the upper and
+//     lower views, unmirrored and transposed (rows are the vertical epipolar lines);
+//   - `rig: two_cameras` (written by `sleipnir stereo calibrate`): a left and a right image,
+//     remapped by the calibration's rectification.
+
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "sleipnir/core/params.hpp"
+#include "sleipnir/perception/contour_rig.hpp"
+#include "sleipnir/perception/stereo_geometry.hpp"
+
+namespace sleipnir::perception {
+
+struct RigOptions {
+  std::string file = "config/rig_mirror_box.yaml";  // the calibration, relative to the project folder
+  RigMountParams mount;                             // the reference camera on the vehicle
+
+  static const core::ParamTable<RigOptions>& params();
+};
+
+class RigInput {
+ public:
+  /// Reads the rig file (mirror_box or two_cameras); throws core::InputError naming the file.
+  static RigInput load(const RigOptions& options);
+  ~RigInput();
+  RigInput(RigInput&&) noexcept;
+  RigInput& operator=(RigInput&&) noexcept;
+
+  bool mirror_box() const { return mirror_box_; }
+  /// The geometry of the pair rectify() gives (transposed for the mirror box).
+  const RectifiedStereo& geometry() const { return geometry_; }
+  bool transposed() const { return mirror_box_; }
+  const CameraMount& mount() const { return mount_; }
+  /// The capture's size the rig was calibrated for (the sensor frame, or each camera's).
+  cv::Size capture_size() const { return capture_size_; }
+
+  /// The rectified pair of one capture: the mirror box's frame (second empty) or a left and right
+  /// image. Throws core::InputError naming `source` for a capture of the wrong kind or size.
+  void rectify(const cv::Mat& image, const cv::Mat& second, cv::Mat& reference, cv::Mat& other,
+               const std::string& source) const;
+
+ private:
+  RigInput();
+  struct Remap;
+  bool mirror_box_ = true;
+  RectifiedStereo geometry_;
+  CameraMount mount_;
+  cv::Size capture_size_;
+  std::unique_ptr<Remap> remap_;  // two cameras only
+};
+
+}  // namespace sleipnir::perception

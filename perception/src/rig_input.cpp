@@ -1,0 +1,80 @@
+#include "sleipnir/perception/rig_input.hpp"
+
+#include <opencv2/core/persistence.hpp>
+
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/core/paths.hpp"
+#include "sleipnir/perception/calibration.hpp"
+#include "sleipnir/perception/mirror_box.hpp"
+
+namespace sleipnir::perception {
+
+const core::ParamTable<RigOptions>& RigOptions::params() {
+  static const auto t = core::ParamTable<RigOptions>()
+      .add("file", &RigOptions::file, "rig calibration (rig: mirror_box or two_cameras), relative to the project")
+      .nest("mount", &RigOptions::mount);
+  return t;
+}
+
+struct RigInput::Remap {
+  explicit Remap(const StereoRig& rig) : rectifier(rig) {}
+  Rectifier rectifier;
+};
+
+RigInput::RigInput() = default;
+RigInput::~RigInput() = default;
+RigInput::RigInput(RigInput&&) noexcept = default;
+RigInput& RigInput::operator=(RigInput&&) noexcept = default;
+
+RigInput RigInput::load(const RigOptions& o) {
+  RigOptions::params().validate(o, "perception.rig");
+  const std::string path = core::resolve_project_file(o.file).string();
+  std::string kind;
+  {
+    cv::FileStorage fs;
+    try {
+      fs.open(path, cv::FileStorage::READ);
+    } catch (const cv::Exception& e) {
+      throw core::InputError(path, "", std::string("not an OpenCV YAML file: ") + e.what());
+    }
+    if (!fs.isOpened()) throw core::InputError(path, "", "cannot open the rig file");
+    kind = std::string(fs["rig"]);
+  }
+  RigInput r;
+  r.mount_ = o.mount;
+  if (kind == "mirror_box") {
+    const MirrorBox box = MirrorBox::load(path);
+    r.mirror_box_ = true;
+    r.geometry_ = box.rectified();
+    r.capture_size_ = {box.frame_width_px, box.frame_height_px};
+  } else if (kind == "two_cameras") {
+    const StereoRig rig = StereoRig::load(path);
+    r.mirror_box_ = false;
+    r.geometry_ = rig.rectified;
+    r.capture_size_ = {rig.left.width_px, rig.left.height_px};
+    r.remap_ = std::make_unique<Remap>(rig);
+  } else {
+    throw core::InputError(path, "rig", "expected 'rig: mirror_box' or 'rig: two_cameras', not '" + kind + "'");
+  }
+  return r;
+}
+
+void RigInput::rectify(const cv::Mat& image, const cv::Mat& second, cv::Mat& reference, cv::Mat& other,
+                       const std::string& source) const {
+  if (image.size() != capture_size_ || (!second.empty() && second.size() != capture_size_)) {
+    throw core::InputError(source, "", "a " + std::to_string(image.cols) + " x " + std::to_string(image.rows) +
+                                           " capture, but the rig is calibrated for " + std::to_string(capture_size_.width) +
+                                           " x " + std::to_string(capture_size_.height));
+  }
+  if (mirror_box_) {
+    if (!second.empty()) throw core::InputError(source, "", "the mirror box gives one frame, not a pair");
+    auto pair = split_mirror_frame(image, source);
+    reference = std::move(pair.reference);
+    other = std::move(pair.other);
+  } else {
+    if (second.empty()) throw core::InputError(source, "", "a two-camera rig needs a left and a right image");
+    remap_->rectifier.apply(image, second, reference, other);
+  }
+}
+
+}  // namespace sleipnir::perception
