@@ -65,6 +65,10 @@ void run_replay(const ReplayArgs& a) {
       {"identical", r.identical()},
       {"first_mismatch_t_s", r.first_mismatch_cycle >= 0 ? nlohmann::json(r.cycles[std::size_t(r.first_mismatch_cycle)].command.t_s)
                                                           : nlohmann::json(nullptr)},
+      {"clock", log.manifest.clock},
+      {"max_steering_difference_rad", r.max_steering_difference_rad},
+      {"max_throttle_difference", r.max_throttle_difference},
+      {"max_brake_difference", r.max_brake_difference},
       {"distance_m", track.distance_m},
       {"time_s", r.cycles.empty() ? 0.0 : r.cycles.back().command.t_s},
       {"final_station_m", track.final_station_m},
@@ -77,11 +81,15 @@ void run_replay(const ReplayArgs& a) {
     std::cout << fmt::format("replayed {} cycles, {} frames, {} GPS bytes, {} CAN frames in; sent {} frames: {}\n",
                              r.cycles.size(), r.frames, log.gps_bytes.size(), log.can_rx.size(), r.sent.size(),
                              r.identical() ? "identical to the log"
-                                           : fmt::format("{} frames and {} commands differ from the log", r.sent_mismatches,
-                                                         r.command_mismatches))
+                                           : fmt::format("{} frames and {} commands differ from the log (at most {:.2g} rad "
+                                                         "steering, {:.2g} throttle, {:.2g} brake)",
+                                                         r.sent_mismatches, r.command_mismatches, r.max_steering_difference_rad,
+                                                         r.max_throttle_difference, r.max_brake_difference))
               << fmt::format("report: {}/summary.json, track.png, track.kml, track.csv\n", out.string());
   }
-  if (recorded && !r.identical()) exit_code = 3;
+  // A simulation's log must replay exactly; a vehicle's (clock "system") replays to within the
+  // differences reported, its stack having read the clock a little later inside each cycle.
+  if (recorded && !r.identical() && log.manifest.clock == "simulation") exit_code = 3;
 }
 
 }  // namespace

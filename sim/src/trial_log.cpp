@@ -1,5 +1,6 @@
 #include "sleipnir/sim/trial_log.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -315,6 +316,10 @@ ReplayResult replay_trial(const TrialLog& log, const navigation::Corridor& corri
     if (st.decision) c.reason = st.decision->reason;
     const bool same = c.command.steering_angle_rad == cycle.command.steering_angle_rad &&
                       c.command.throttle == cycle.command.throttle && c.command.brake == cycle.command.brake;
+    result.max_steering_difference_rad =
+        std::max(result.max_steering_difference_rad, std::abs(c.command.steering_angle_rad - cycle.command.steering_angle_rad));
+    result.max_throttle_difference = std::max(result.max_throttle_difference, std::abs(c.command.throttle - cycle.command.throttle));
+    result.max_brake_difference = std::max(result.max_brake_difference, std::abs(c.command.brake - cycle.command.brake));
     if (!same) {
       ++result.command_mismatches;
       if (result.first_mismatch_cycle < 0) result.first_mismatch_cycle = std::int64_t(result.cycles.size());

@@ -110,6 +110,10 @@ struct ReplayResult {
   // control cycles whose command differs at all.
   std::uint64_t sent_mismatches = 0, command_mismatches = 0;
   std::int64_t first_mismatch_cycle = -1;
+  // The largest differences of a cycle's command from the log's (steering in rad, throttle and
+  // brake as fractions): zero for a simulation's log; small for a vehicle's, whose clock read a
+  // little later inside each cycle than the cycle's logged time.
+  double max_steering_difference_rad = 0.0, max_throttle_difference = 0.0, max_brake_difference = 0.0;
   bool identical() const { return sent_mismatches == 0 && command_mismatches == 0 && sent_count_matches; }
   bool sent_count_matches = true;
 };

@@ -1,0 +1,88 @@
+#include "sleipnir/control/stereo_front_end.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace sleipnir::control {
+namespace {
+
+// A textured pair whose right image is the left shifted by `d` px: every matched pixel has disparity d.
+void shifted_pair(int w, int h, int d, cv::Mat& left, cv::Mat& right, int seed) {
+  cv::Mat wide(h, w + d, CV_8UC1);
+  cv::theRNG().state = std::uint64_t(seed);
+  cv::randu(wide, 0, 255);
+  cv::GaussianBlur(wide, wide, cv::Size(3, 3), 0.8);
+  left = wide.colRange(0, w).clone();
+  right = wide.colRange(d, w + d).clone();
+}
+
+CameraRig rig(int w, int h, bool transposed) {
+  CameraRig r;
+  r.geometry = {w, h, 200.0, 200.0, w / 2.0, h / 2.0, 0.3};
+  r.transposed = transposed;
+  return r;
+}
+
+double median_disparity(const perception::DisparityImage& d) {
+  std::vector<float> v;
+  for (int y = 0; y < d.disparity.rows; ++y)
+    for (int x = 0; x < d.disparity.cols; ++x)
+      if (std::isfinite(d.disparity.at<float>(y, x))) v.push_back(d.disparity.at<float>(y, x));
+  if (v.empty()) return std::nan("");
+  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+TEST(StereoFrontEnd, MatchesAGoodPairAndStampsIt) {
+  StereoFrontEnd fe(rig(120, 80, false), "dense", {}, {}, 10.0);
+  cv::Mat l, r;
+  shifted_pair(120, 80, 7, l, r, 1);
+  const auto out = fe.process(l, r, 12.5);
+  EXPECT_EQ(out.health, FrameHealth::kGood);
+  ASSERT_TRUE(out.disparity.has_value());
+  EXPECT_DOUBLE_EQ(out.disparity->t_s, 12.5);
+  EXPECT_NEAR(median_disparity(*out.disparity), 7.0, 0.25);
+}
+
+TEST(StereoFrontEnd, AFrozenOrBlackFrameIsReportedAndNotMatched) {
+  StereoFrontEnd fe(rig(120, 80, false), "dense", {}, {}, 10.0);
+  cv::Mat l, r;
+  shifted_pair(120, 80, 5, l, r, 2);
+  ASSERT_TRUE(fe.process(l, r, 1.0).disparity);
+  const auto frozen = fe.process(l, r, 1.1);
+  EXPECT_EQ(frozen.health, FrameHealth::kFrozen);
+  EXPECT_FALSE(frozen.disparity);
+  cv::Mat l2, r2;
+  shifted_pair(120, 80, 5, l2, r2, 3);
+  const auto black = fe.process(l2, cv::Mat(80, 120, CV_8UC1, cv::Scalar(2)), 1.2);
+  EXPECT_EQ(black.health, FrameHealth::kBlack) << "a dead lower camera spoils the pair";
+  EXPECT_FALSE(black.disparity);
+}
+
+TEST(StereoFrontEnd, AMirrorBoxPairComesBackUpright) {
+  // The transposed pair is 80 rows x 120 columns; upright it is 120 rows x 80 columns.
+  StereoFrontEnd fe(rig(120, 80, true), "dense", {}, {}, 10.0);
+  cv::Mat l, r;
+  shifted_pair(120, 80, 6, l, r, 4);
+  const auto out = fe.process(l, r, 0.0);
+  ASSERT_TRUE(out.disparity);
+  EXPECT_EQ(out.disparity->disparity.rows, 120);
+  EXPECT_EQ(out.disparity->disparity.cols, 80);
+  EXPECT_EQ(out.disparity->geometry.width_px, 80);
+  EXPECT_NEAR(median_disparity(*out.disparity), 6.0, 0.25);
+}
+
+TEST(StereoFrontEnd, WithoutPerceptionFramesAreOnlyChecked) {
+  StereoFrontEnd fe(rig(120, 80, false), "none", {}, {}, 10.0);
+  cv::Mat l, r;
+  shifted_pair(120, 80, 6, l, r, 5);
+  const auto out = fe.process(l, r, 0.0);
+  EXPECT_EQ(out.health, FrameHealth::kGood);
+  EXPECT_FALSE(out.disparity);
+}
+
+}  // namespace
+}  // namespace sleipnir::control

@@ -1,0 +1,91 @@
+#include "sleipnir/perception/rig_input.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/core.hpp>
+
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/perception/mirror_box.hpp"
+
+namespace sleipnir::perception {
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const core::InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(RigInput, TheMirrorBoxSplitsItsFrameIntoTheTransposedPair) {
+  RigOptions o;  // config/rig_mirror_box.yaml
+  o.mount.height_m = 1.7;
+  const auto rig = RigInput::load(o);
+  ASSERT_TRUE(rig.mirror_box());
+  EXPECT_TRUE(rig.transposed());
+  EXPECT_EQ(rig.capture_size(), cv::Size(1280, 1024));
+  EXPECT_EQ(rig.geometry().width_px, 512) << "transposed: a half's rows become columns";
+  EXPECT_EQ(rig.geometry().height_px, 1280);
+  EXPECT_DOUBLE_EQ(rig.geometry().baseline_m, 0.30);
+  EXPECT_DOUBLE_EQ(rig.mount().height_m, 1.7);
+
+  cv::Mat upper(512, 1280, CV_8UC1), lower(512, 1280, CV_8UC1);
+  cv::randu(upper, 0, 255);
+  cv::randu(lower, 0, 255);
+  const cv::Mat frame = compose_mirror_frame(upper, lower);
+  cv::Mat reference, other;
+  rig.rectify(frame, {}, reference, other, "frame 1");
+  cv::Mat upper_t, lower_t;
+  cv::transpose(upper, upper_t);
+  cv::transpose(lower, lower_t);
+  EXPECT_EQ(cv::norm(reference, upper_t, cv::NORM_INF), 0.0) << "the upper view is the reference";
+  EXPECT_EQ(cv::norm(other, lower_t, cv::NORM_INF), 0.0);
+}
+
+TEST(RigInput, ACaptureOfTheWrongSizeOrKindIsRefusedNamingIt) {
+  const auto rig = RigInput::load(RigOptions{});
+  cv::Mat a, b;
+  EXPECT_NE(error_of([&] { rig.rectify(cv::Mat(480, 640, CV_8UC1), {}, a, b, "device:0 frame 3"); })
+                .find("device:0 frame 3: a 640 x 480 capture, but the rig is calibrated for 1280 x 1024"),
+            std::string::npos);
+  const cv::Mat f(1024, 1280, CV_8UC1, cv::Scalar(0));
+  EXPECT_NE(error_of([&] { rig.rectify(f, f, a, b, "x"); }).find("the mirror box gives one frame"), std::string::npos);
+}
+
+TEST(RigInput, ATwoCameraRigRemapsBothImagesToItsRectifiedGeometry) {
+  RigOptions o;
+  o.file = "config/rig_two_cameras.yaml";
+  const auto rig = RigInput::load(o);
+  ASSERT_FALSE(rig.mirror_box());
+  EXPECT_EQ(rig.capture_size(), cv::Size(640, 480));
+  EXPECT_GT(rig.geometry().baseline_m, 0.0);
+  cv::Mat left(480, 640, CV_8UC1), right(480, 640, CV_8UC1), a, b;
+  cv::randu(left, 0, 255);
+  cv::randu(right, 0, 255);
+  rig.rectify(left, right, a, b, "pair");
+  EXPECT_EQ(a.size(), cv::Size(rig.geometry().width_px, rig.geometry().height_px));
+  EXPECT_EQ(b.size(), a.size());
+  EXPECT_GT(cv::norm(a, left, cv::NORM_L1), 0.0) << "distortion and rectification move pixels";
+  EXPECT_NE(error_of([&] { rig.rectify(left, {}, a, b, "pair 2"); }).find("pair 2: a two-camera rig needs a left and a right"),
+            std::string::npos);
+}
+
+TEST(RigInput, AFileOfAnotherKindIsRefusedNamingTheFileAndKey) {
+  const auto path = (std::filesystem::temp_directory_path() / "sleipnir-rig-kind.yaml").string();
+  std::ofstream(path) << "%YAML:1.0\n---\nrig: periscope\n";
+  RigOptions o;
+  o.file = path;
+  EXPECT_NE(error_of([&] { RigInput::load(o); }).find(path + ":rig: expected 'rig: mirror_box' or 'rig: two_cameras', not 'periscope'"),
+            std::string::npos);
+  o.file = path + ".missing";
+  EXPECT_NE(error_of([&] { RigInput::load(o); }).find("cannot open the rig file"), std::string::npos);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace sleipnir::perception
