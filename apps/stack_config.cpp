@@ -49,6 +49,7 @@ StackConfig StackConfig::from(const core::ConfigFile& file) {
   a = file.section<control::AutopilotOptions>("control.autopilot");
   a.follower = c.follower;
   a.supervisor = file.section<control::SupervisorOptions>("control.supervisor");
+  a.gps_decoder = file.section<drivers::GpsDecoderOptions>("gps.decoder");
   s.faults = sim::FaultSchedule::from_yaml(sim_faults(file), file.source());
   a.avoidance = file.section<navigation::HeadingSelectorOptions>("navigation.vfh");
   a.corridor_view = file.section<navigation::CorridorViewOptions>("navigation.corridor_view");

@@ -37,7 +37,7 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
       clock_(clock),
       rig_(rig),
       options_(std::move(options)),
-      gps_(gps, clock),
+      gps_(gps, clock, options_.gps_decoder),
       localization_(corridor.to_geodetic(Eigen::Vector2d::Zero()), options_.localization),
       follower_(corridor, profile, options_.follower),
       avoidance_(options_.avoidance),

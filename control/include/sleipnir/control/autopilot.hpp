@@ -32,6 +32,7 @@ namespace sleipnir::control {
 struct AutopilotOptions {
   std::string perception = "dense";           // dense | sparse | none (no camera: the corridor only)
   double heading_unknown_speed_mps = 1.5;     // crawl straight ahead until the GPS track gives a heading
+  drivers::GpsDecoderOptions gps_decoder;     // the receiver's protocol and framing limits (section gps.decoder)
   RouteFollowerOptions follower;
   SupervisorOptions supervisor;  // its camera watchdog runs only when perception is not "none"
   navigation::HeadingSelectorOptions avoidance;
