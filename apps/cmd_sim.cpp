@@ -274,6 +274,7 @@ void register_sim(CLI::App& app) {
     if (sim->get_subcommands().empty()) run_sim(args);
   });
   register_sim_table2(*sim);
+  register_sim_bench(*sim);
 }
 
 }  // namespace sleipnir::apps

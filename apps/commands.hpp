@@ -11,6 +11,7 @@ extern int exit_code;
 void register_route(CLI::App& app);
 void register_sim(CLI::App& app);
 void register_sim_table2(CLI::App& sim);  // `sleipnir sim table2`, in cmd_sim_table2.cpp
+void register_sim_bench(CLI::App& sim);   // `sleipnir sim bench`, in cmd_sim_bench.cpp
 void register_config(CLI::App& app);
 void register_gps(CLI::App& app);
 void register_can(CLI::App& app);

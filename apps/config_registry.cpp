@@ -9,6 +9,7 @@
 #include "sleipnir/perception/cutting_surface.hpp"
 #include "sleipnir/perception/dense_stereo.hpp"
 #include "sleipnir/perception/sparse_stereo.hpp"
+#include "sleipnir/sim/bench.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
 #include "sleipnir/sim/table2.hpp"
 #include "sleipnir/sim/world.hpp"
@@ -49,6 +50,7 @@ std::vector<core::ParamInfo> all_parameters() {
   append<sim::StereoCameraOptions>(out, "sim.camera");
   append<sim::WorldOptions>(out, "sim.world");
   append<sim::Table2Options>(out, "sim.table2");
+  append<sim::BenchOptions>(out, "sim.bench");
   return out;
 }
 

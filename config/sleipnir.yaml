@@ -321,3 +321,12 @@ sim:
     place_by_depth: true  # move each can along the axis until the median true depth of its visible pixels is the true range
     search_margin: 1.25  # [0.0, 4.0]: widen the matcher's disparity search to this times the nearest can's disparity (0: as configured)
     frame_index: 0  # [0.0, 1000000.0]: selects the sensor noise of the rendered pictures
+  bench:
+    physics_dt_s: 0.005  # s, [0.0005, 0.05]: plant, ECU and receiver substep
+    estop_period_s: 0.1  # s, [0.01, 1.0]: period of the e-stop receiver's EstopStatus
+    gps_baud: 115200  # bit/s, [4800.0, 115200.0]: GPS baud written into drive's gps.serial (a pty has none)
+    can_bitrate_bps: 500000  # bit/s, [10000.0, 1000000.0]: CAN bitrate written into drive's can.bus
+    max_lag_s: 0.5  # s, [0.01, 10.0]: a world further behind the clock skips ahead instead of catching up
+    end_tolerance_m: 3.0  # m, [0.1, 50.0]: reached the end: this close to the route's last station
+    standing_speed_mps: 0.05  # m/s, [0.0, 1.0]: standing: slower than this
+    track_period_s: 0.1  # s, [0.01, 10.0]: period of the truth samples in track.csv

@@ -45,6 +45,11 @@ StreamResult PseudoTerminal::read(std::span<std::uint8_t> out, double timeout_s)
   return {0, StreamStatus::kError};
 }
 
+bool PseudoTerminal::writable() const {
+  pollfd p{master_fd_, POLLOUT, 0};
+  return ::poll(&p, 1, 0) == 1 && (p.revents & POLLOUT) != 0;
+}
+
 StreamResult PseudoTerminal::write(std::span<const std::uint8_t> bytes) {
   std::size_t done = 0;
   while (done < bytes.size()) {

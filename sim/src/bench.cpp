@@ -1,0 +1,236 @@
+#include "sleipnir/sim/bench.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/sim/fault_injection.hpp"
+
+namespace sleipnir::sim {
+
+const core::ParamTable<BenchOptions>& BenchOptions::params() {
+  using O = BenchOptions;
+  static const auto t =
+      core::ParamTable<O>()
+          .add("physics_dt_s", &O::physics_dt_s, "s", 0.0005, 0.05, "plant, ECU and receiver substep")
+          .add("estop_period_s", &O::estop_period_s, "s", 0.01, 1.0, "period of the e-stop receiver's EstopStatus")
+          .add("gps_baud", &O::gps_baud, "bit/s", 4800, 115200, "GPS baud written into drive's gps.serial (a pty has none)")
+          .add("can_bitrate_bps", &O::can_bitrate_bps, "bit/s", 10000, 1000000, "CAN bitrate written into drive's can.bus")
+          .add("max_lag_s", &O::max_lag_s, "s", 0.01, 10.0, "a world further behind the clock skips ahead instead of catching up")
+          .add("end_tolerance_m", &O::end_tolerance_m, "m", 0.1, 50.0, "reached the end: this close to the route's last station")
+          .add("standing_speed_mps", &O::standing_speed_mps, "m/s", 0.0, 1.0, "standing: slower than this")
+          .add("track_period_s", &O::track_period_s, "s", 0.01, 10.0, "period of the truth samples in track.csv");
+  return t;
+}
+
+namespace {
+
+VehicleState start_state(const navigation::Corridor& corridor) {
+  VehicleState s;
+  s.east_m = corridor.waypoint_enu(0).x();
+  s.north_m = corridor.waypoint_enu(0).y();
+  s.yaw_rad = corridor.heading_at_station_rad(0.0);
+  return s;
+}
+
+nlohmann::json faults_json(const drivers::EcuFaults& f) {
+  return {{"command_timeout", f.command_timeout}, {"heartbeat_timeout", f.heartbeat_timeout}, {"counter", f.counter},
+          {"checksum", f.checksum},               {"estop_timeout", f.estop_timeout},         {"command_range", f.command_range}};
+}
+
+}  // namespace
+
+Bench::Bench(const navigation::Corridor& corridor, const core::Clock& clock, BenchOptions options)
+    : corridor_(corridor),
+      clock_(clock),
+      o_(std::move(options)),
+      protocol_(drivers::AtvProtocol::load()),
+      bus_(clock),
+      adapter_node_(bus_.attach("adapter")),
+      ecu_node_(bus_.attach("ecu")),
+      estop_node_(bus_.attach("estop")),
+      adapter_(can_pty_, *adapter_node_),
+      ecu_(protocol_, *ecu_node_, o_.ecu),
+      estop_encoder_(protocol_),
+      receiver_(corridor.to_geodetic(Eigen::Vector2d::Zero()), o_.gps),
+      plant_(o_.vehicle, start_state(corridor)),
+      min_boundary_distance_m_(std::numeric_limits<double>::infinity()) {
+  if (!drivers::slcan_bitrate_command(o_.can_bitrate_bps)) {
+    throw core::InputError("sim.bench", "can_bitrate_bps",
+                           fmt::format("slcan has no bitrate {}; use one of {}", o_.can_bitrate_bps, drivers::slcan_bitrates_text()));
+  }
+  schedule_receiver_faults(o_.faults, receiver_);  // faults hook: the receiver's no-fix spells
+  start_s_ = world_s_ = next_estop_s_ = next_track_s_ = clock_.now_s();
+  query_ = corridor_.query_near_station({plant_.state().east_m, plant_.state().north_m}, 0.0, 40.0);
+  track_.reserve(4096);
+}
+
+Bench::~Bench() = default;
+
+const std::string& Bench::gps_device() const { return gps_pty_.slave_path(); }
+
+std::string Bench::can_spec() const { return fmt::format("slcan:{}@{}", can_pty_.slave_path(), o_.can_bitrate_bps); }
+
+std::string Bench::drive_config_yaml() const {
+  return fmt::format(
+      "# written by `sleipnir sim bench`: drive against the emulated receiver and ECU\n"
+      "gps:\n"
+      "  serial:\n"
+      "    device: \"{}\"\n"
+      "    baud: {}\n"
+      "can:\n"
+      "  bus: \"{}\"\n"
+      "camera:\n"
+      "  source: \"none\"\n"
+      "control:\n"
+      "  autopilot:\n"
+      "    perception: \"none\"\n",
+      gps_device(), o_.gps_baud, can_spec());
+}
+
+void Bench::step() {
+  adapter_.step();  // the host's commands onto the bus before the ECU reads it
+  pump_gps_host();
+  const double now = clock_.now_s();
+  if (now - world_s_ > o_.max_lag_s) {  // the loop stalled: do not run seconds of physics at once
+    world_s_ = now - o_.physics_dt_s;
+    ++counters_.lag_skips;
+  }
+  while (world_s_ + o_.physics_dt_s <= now) {
+    substep(world_s_, o_.physics_dt_s);
+    world_s_ += o_.physics_dt_s;
+  }
+  adapter_.step();  // the ECU's and e-stop's frames to the host
+}
+
+void Bench::pump_gps_host() {
+  std::array<std::uint8_t, 512> buf{};
+  for (;;) {
+    const auto r = gps_pty_.read(buf, 0.0);
+    if (r.status != drivers::StreamStatus::kOk || r.bytes == 0) return;
+    receiver_.receive_from_host({buf.data(), r.bytes});
+    counters_.gps_host_bytes += r.bytes;
+    if (r.bytes < buf.size()) return;
+  }
+}
+
+void Bench::substep(double t_s, double dt_s) {
+  const double t = t_s - start_s_;  // the fault schedule's time: from the bench's start
+  const auto& x = plant_.state();
+  ++counters_.substeps;
+
+  if (t_s >= next_estop_s_) {
+    drivers::CanFrame f;
+    if (estop_encoder_.encode(drivers::EstopStatus{o_.faults.estop_at(t)}, f)) {  // faults hook: the e-stop
+      estop_node_->send(f);
+      ++counters_.estop_frames;
+    }
+    next_estop_s_ += o_.estop_period_s;
+    if (next_estop_s_ < t_s) next_estop_s_ = t_s + o_.estop_period_s;
+  }
+
+  GpsTruth truth{x.east_m, x.north_m, o_.antenna_height_m, x.speed_mps * std::cos(x.yaw_rad),
+                 x.speed_mps * std::sin(x.yaw_rad), 0.0};
+  truth.north_m += o_.faults.gps_offset_north_m(t);  // faults hook: a position jump
+  auto bytes = receiver_.step(t, truth);
+  if (o_.faults.gps_dropped(t)) bytes.clear();  // faults hook: a dropout
+  if (!bytes.empty()) {
+    if (gps_pty_.writable() && gps_pty_.write(bytes).status == drivers::StreamStatus::kOk) {
+      counters_.gps_bytes_sent += bytes.size();
+    } else {
+      counters_.gps_bytes_unread += bytes.size();
+    }
+  }
+
+  ecu_.set_wheel_speeds({x.speed_mps, x.speed_mps, x.speed_mps, x.speed_mps});
+  bus_.impair(o_.faults.can_at(t));              // faults hook: CAN loss or delay
+  ecu_.set_internal_fault(o_.faults.ecu_fault_at(t));  // faults hook: an ECU fault
+  ecu_.step(t_s);
+
+  const auto& m = ecu_.measured();
+  const double east0 = x.east_m, north0 = x.north_m;
+  plant_.step_applied(m.steering_angle_rad, m.throttle, m.brake, dt_s);
+  const auto& y = plant_.state();
+  distance_m_ += std::hypot(y.east_m - east0, y.north_m - north0);
+
+  query_ = corridor_.query_near_station({y.east_m, y.north_m}, query_.station_m - 20.0, query_.station_m + 40.0);
+  max_abs_lateral_offset_m_ = std::max(max_abs_lateral_offset_m_, std::abs(query_.lateral_offset_m));
+  min_boundary_distance_m_ = std::min(min_boundary_distance_m_, query_.boundary_distance_m);
+  if (was_inside_ && !query_.inside) ++corridor_exits_;
+  was_inside_ = query_.inside;
+
+  const double t_end = t_s + dt_s;
+  if (at_end()) {
+    if (standing_at_end_since_s_ < 0.0) standing_at_end_since_s_ = t_end;
+  } else {
+    standing_at_end_since_s_ = -1.0;
+  }
+  if (t_end >= next_track_s_) {
+    track_.push_back({t_end - start_s_, y.east_m, y.north_m, y.yaw_rad, y.speed_mps, m.steering_angle_rad,
+                      query_.station_m, query_.lateral_offset_m, query_.boundary_distance_m, query_.inside});
+    next_track_s_ += o_.track_period_s;
+    if (next_track_s_ < t_end) next_track_s_ = t_end + o_.track_period_s;
+  }
+}
+
+bool Bench::at_end() const {
+  return query_.station_m >= corridor_.length_m() - o_.end_tolerance_m && query_.inside &&
+         std::abs(plant_.state().speed_mps) < o_.standing_speed_mps;
+}
+
+double Bench::standing_at_end_s() const {
+  return standing_at_end_since_s_ < 0.0 ? 0.0 : world_s_ - standing_at_end_since_s_;
+}
+
+nlohmann::json Bench::summary() const {
+  const auto& x = plant_.state();
+  const double t = time_s();
+  nlohmann::json faults = nlohmann::json::array();
+  int injected = 0;
+  for (const auto& f : o_.faults.faults()) {
+    faults.push_back(f.to_string());
+    if (f.at_s <= t) ++injected;
+  }
+  const auto& a = adapter_.counters();
+  const auto& g = receiver_.counters();
+  return {
+      {"route", corridor_.route().source},
+      {"route_length_m", corridor_.length_m()},
+      {"time_s", t},
+      {"distance_m", distance_m_},
+      {"station_m", query_.station_m},
+      {"reached_end", at_end()},
+      {"standing_at_end_s", standing_at_end_s()},
+      {"final", {{"east_m", x.east_m}, {"north_m", x.north_m}, {"yaw_rad", x.yaw_rad}, {"speed_mps", x.speed_mps}}},
+      {"max_abs_lateral_offset_m", max_abs_lateral_offset_m_},
+      {"min_boundary_distance_m", std::isfinite(min_boundary_distance_m_) ? min_boundary_distance_m_ : query_.boundary_distance_m},
+      {"corridor_exits", corridor_exits_},
+      {"ecu", {{"mode", drivers::to_string(ecu_.mode())}, {"faults", faults_json(ecu_.faults())}}},
+      {"gps",
+       {{"device", gps_device()},
+        {"protocol", o_.gps.protocol},
+        {"epochs_sent", g.sent},
+        {"epochs_dropped", g.dropped},
+        {"no_fix_epochs", g.no_fix},
+        {"host_commands_acknowledged", g.acks},
+        {"bytes_sent", counters_.gps_bytes_sent},
+        {"bytes_unread", counters_.gps_bytes_unread}}},
+      {"can",
+       {{"spec", can_spec()},
+        {"adapter_open", adapter_.is_open()},
+        {"frames_to_bus", a.frames_to_bus},
+        {"frames_to_host", a.frames_to_host},
+        {"refused", a.refused},
+        {"estop_frames", counters_.estop_frames},
+        {"impaired_drops", bus_.impaired_drops()}}},
+      {"faults", faults},
+      {"faults_injected", injected},
+      {"lag_skips", counters_.lag_skips},
+  };
+}
+
+}  // namespace sleipnir::sim
