@@ -16,7 +16,10 @@
 #include "sleipnir/drivers/gps_receiver.hpp"
 #include "sleipnir/drivers/serial_port.hpp"
 #include "sleipnir/drivers/slcan.hpp"
+#include "sleipnir/control/autopilot.hpp"
 #include "sleipnir/navigation/rddf.hpp"
+#include "sleipnir/navigation/route_section.hpp"
+#include "sleipnir/navigation/speed_profile.hpp"
 #include "test_data.hpp"
 
 namespace sleipnir::sim {
@@ -158,6 +161,46 @@ TEST(Bench, AnEstopPauseDrillReachesTheHostAndStopsTheVehicle) {
   EXPECT_EQ(bench.ecu_mode(), EcuMode::paused);
   EXPECT_LT(bench.state().speed_mps, 0.05) << "PAUSE brakes to a stop";
   EXPECT_EQ(bench.summary()["faults_injected"].get<int>(), 1);
+}
+
+// The stack's Autopilot (perception none, as drive runs on the bench) on the bench's two devices,
+// both on one simulated clock: it drives the first 25 m of the shipped course to the end.
+TEST(Bench, TheAutopilotCompletesAShortCourseThroughThePtys) {
+  const navigation::Corridor corridor(navigation::route_section(course(), 0.0, 25.0));
+  core::SimClock clock;
+  Bench bench(corridor, clock);
+  SerialPortStream gps(Host::gps_options(bench));
+  const auto spec = bench.can_spec();
+  SlcanOptions o;
+  o.device = spec.substr(6, spec.find('@') - 6);
+  auto opening = std::async(std::launch::async, [&] { return std::make_unique<SlcanBus>(o, clock); });
+  while (opening.wait_for(std::chrono::milliseconds(1)) != std::future_status::ready) bench.step();
+  const auto can = opening.get();
+  const auto protocol = AtvProtocol::load((testing::project_root() / "config/atv.dbc").string());
+  const navigation::SpeedProfile profile(corridor, navigation::SpeedProfileOptions{});
+  control::AutopilotOptions ao;
+  ao.perception = "none";
+  control::Autopilot autopilot(corridor, profile, protocol, *can, gps, clock, control::CameraRig{}, ao);
+
+  const double limit_s = 3.0 * profile.time_s() + 20.0;
+  for (int k = 0; bench.standing_at_end_s() < 1.0 && bench.time_s() < limit_s; ++k) {
+    clock.advance(0.01);
+    bench.step();
+    std::this_thread::sleep_for(std::chrono::microseconds(400));  // the pty carries the bytes
+    if (k % 5 == 0) autopilot.step();                            // 20 Hz control
+    std::this_thread::sleep_for(std::chrono::microseconds(400));
+  }
+  const auto s = bench.summary();
+  RecordProperty("time_s", std::to_string(s["time_s"].get<double>()));
+  RecordProperty("distance_m", std::to_string(s["distance_m"].get<double>()));
+  RecordProperty("max_abs_lateral_offset_m", std::to_string(s["max_abs_lateral_offset_m"].get<double>()));
+  EXPECT_TRUE(s["reached_end"].get<bool>()) << s.dump(2);
+  EXPECT_EQ(s["corridor_exits"].get<int>(), 0);
+  EXPECT_LT(s["max_abs_lateral_offset_m"].get<double>(), 1.0);
+  EXPECT_GT(s["distance_m"].get<double>(), 20.0);
+  EXPECT_NEAR(s["station_m"].get<double>(), corridor.length_m(), 3.0);
+  EXPECT_FALSE(bench.ecu().faults().any()) << s["ecu"].dump();
+  EXPECT_TRUE(autopilot.status().follower.finished);
 }
 
 TEST(Bench, AReceiverNobodyReadsDropsItsBytesInsteadOfStalling) {
