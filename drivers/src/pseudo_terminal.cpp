@@ -45,9 +45,28 @@ StreamResult PseudoTerminal::read(std::span<std::uint8_t> out, double timeout_s)
   return {0, StreamStatus::kError};
 }
 
-bool PseudoTerminal::writable() const {
-  pollfd p{master_fd_, POLLOUT, 0};
-  return ::poll(&p, 1, 0) == 1 && (p.revents & POLLOUT) != 0;
+StreamResult PseudoTerminal::try_write(std::span<const std::uint8_t> bytes) {
+  const int flags = ::fcntl(master_fd_, F_GETFL);
+  ::fcntl(master_fd_, F_SETFL, flags | O_NONBLOCK);
+  std::size_t done = 0;
+  StreamResult result{0, StreamStatus::kOk};
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(master_fd_, bytes.data() + done, bytes.size() - done);
+    if (n > 0) {
+      done += static_cast<std::size_t>(n);
+    } else if (n < 0 && errno == EINTR) {
+      continue;
+    } else {
+      if (n < 0 && errno != EAGAIN) {
+        last_error_ = std::strerror(errno);
+        result.status = StreamStatus::kError;
+      }
+      break;
+    }
+  }
+  ::fcntl(master_fd_, F_SETFL, flags);
+  result.bytes = done;
+  return result;
 }
 
 StreamResult PseudoTerminal::write(std::span<const std::uint8_t> bytes) {

@@ -139,11 +139,9 @@ void Bench::substep(double t_s, double dt_s) {
   auto bytes = receiver_.step(t, truth);
   if (o_.faults.gps_dropped(t)) bytes.clear();  // faults hook: a dropout
   if (!bytes.empty()) {
-    if (gps_pty_.writable() && gps_pty_.write(bytes).status == drivers::StreamStatus::kOk) {
-      counters_.gps_bytes_sent += bytes.size();
-    } else {
-      counters_.gps_bytes_unread += bytes.size();
-    }
+    const auto r = gps_pty_.try_write(bytes);  // a receiver nobody reads drops its bytes, never stalls
+    counters_.gps_bytes_sent += r.bytes;
+    counters_.gps_bytes_unread += bytes.size() - r.bytes;
   }
 
   ecu_.set_wheel_speeds({x.speed_mps, x.speed_mps, x.speed_mps, x.speed_mps});

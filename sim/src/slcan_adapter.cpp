@@ -1,5 +1,6 @@
 #include "sleipnir/sim/slcan_adapter.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -33,12 +34,19 @@ SlcanAdapterEmulator::SlcanAdapterEmulator(drivers::ByteStream& host, drivers::C
   out_.reserve(1024);
 }
 
+SlcanAdapterEmulator::SlcanAdapterEmulator(drivers::PseudoTerminal& host, drivers::CanBus& bus)
+    : SlcanAdapterEmulator(static_cast<drivers::ByteStream&>(host), bus) {
+  pty_ = &host;
+}
+
 void SlcanAdapterEmulator::step() {
   std::array<std::uint8_t, 1024> buf{};
   for (;;) {
     const auto r = host_.read(buf, 0.0);
     if (r.status != drivers::StreamStatus::kOk || r.bytes == 0) break;
-    splitter_.feed(std::string_view(reinterpret_cast<const char*>(buf.data()), r.bytes), lines_);
+    // NUL bytes are line noise (a pty's slave reopened by a host shows one), never part of a command.
+    const auto end = std::remove(buf.begin(), buf.begin() + std::ptrdiff_t(r.bytes), std::uint8_t{0});
+    splitter_.feed(std::string_view(reinterpret_cast<const char*>(buf.data()), std::size_t(end - buf.begin())), lines_);
     if (r.bytes < buf.size()) break;
   }
   forward_bus_frames();  // what the bus delivered before these commands (a closed channel discards it)
@@ -47,7 +55,12 @@ void SlcanAdapterEmulator::step() {
   forward_bus_frames();
   if (!out_.empty()) {
     const auto* p = reinterpret_cast<const std::uint8_t*>(out_.data());
-    if (host_.write({p, out_.size()}).status != drivers::StreamStatus::kOk) ++counters_.host_write_errors;
+    const auto r = pty_ ? pty_->try_write({p, out_.size()}) : host_.write({p, out_.size()});
+    if (r.status != drivers::StreamStatus::kOk) ++counters_.host_write_errors;
+    if (r.bytes < out_.size()) {
+      counters_.host_bytes_dropped += out_.size() - r.bytes;
+      status_flags_ |= drivers::slcan_status::kRxFifoFull | drivers::slcan_status::kDataOverrun;
+    }
     out_.clear();
   }
 }
@@ -85,7 +98,13 @@ void SlcanAdapterEmulator::answer(const std::string& line) {
   }
   if (line == "V") return reply("V1013\r");
   if (line == "N") return reply("NSLEI\r");
-  if (line == "F") return reply(open_ ? "F00\r" : kRefuse);
+  if (line == "F") {
+    if (!open_) return reply(kRefuse);
+    char text[8];
+    std::snprintf(text, sizeof text, "F%02X\r", unsigned(status_flags_));
+    status_flags_ = 0;
+    return reply(text);
+  }
   if (line == "Z0" || line == "Z1") {
     if (open_) return reply(kRefuse);
     timestamps_ = line == "Z1";

@@ -5,6 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <poll.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <future>
@@ -60,7 +64,7 @@ TEST(SlcanAdapter, AnswersLikeALawicelAdapterCrAcceptsBelRefuses) {
       {"version, serial number and status", {{"V\r", "V1013\r"}, {"N\r", "NSLEI\r"}, {"F\r", "\a"}, {"S6\r", "\r"}, {"O\r", "\r"}, {"F\r", "F00\r"}}},
       {"unknown commands are refused", {{"Q\r", "\a"}, {"s031C\r", "\a"}, {"X\r", "\a"}}},
       {"timestamps only while closed", {{"Z1\r", "\r"}, {"S6\r", "\r"}, {"O\r", "\r"}, {"Z0\r", "\a"}}},
-      {"empty lines are ignored", {{"\r\r", ""}, {"S6\r\r", "\r"}}},
+      {"empty lines and NUL bytes are ignored", {{"\r\r", ""}, {"S6\r\r", "\r"}, {std::string("\0O\r", 3), "\r"}}},
   };
   for (const auto& c : cases) {
     LineRig rig;
@@ -185,6 +189,66 @@ TEST(SlcanAdapter, ListenOnlyOpensWithLAndRefusesTransmits) {
   while (bus.refused() == 0 && std::chrono::steady_clock::now() < deadline) bus.receive(got, 0.05);
   EXPECT_EQ(bus.refused(), 1u) << "... but counts the BEL";
   EXPECT_EQ(rig.peer->receive(got, 0.0), CanStatus::timeout) << "nothing was transmitted";
+}
+
+TEST(SlcanAdapter, AHostThatStopsReadingLosesFramesNotTheAdapter) {
+  core::SimClock clock;
+  MemoryCanNetwork net{clock};
+  auto adapter_node = net.attach("adapter"), peer = net.attach("peer");
+  PseudoTerminal pty;
+  SlcanAdapterEmulator adapter{pty, *adapter_node};
+  {  // a host opens the channel and dies without closing it
+    const int fd = ::open(pty.slave_path().c_str(), O_RDWR | O_NOCTTY);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::write(fd, "S6\rO\r", 6), 6);
+    ::close(fd);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < 200 && !adapter.is_open(); ++k) {
+    adapter.step();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(adapter.is_open());
+  for (int k = 0; k < 100; ++k) {  // 8000 frames, about 180 kB of lines: more than a pty holds
+    for (int i = 0; i < 80; ++i) peer->send(frame(0x123, {1, 2, 3, 4, 5, 6, 7, 8}));
+    adapter.step();
+  }
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5)) << "the adapter never waited";
+  EXPECT_GT(adapter.counters().host_bytes_dropped, 0u);
+  EXPECT_EQ(adapter.counters().frames_to_host, 8000u);
+
+  // A host that comes back and asks for the status flags learns of the overrun after the backlog.
+  const int fd = ::open(pty.slave_path().c_str(), O_RDWR | O_NOCTTY);
+  ASSERT_GE(fd, 0);
+  std::string seen;
+  const auto drain = [&](int idle_ms) {
+    for (;;) {
+      pollfd p{fd, POLLIN, 0};
+      if (::poll(&p, 1, idle_ms) != 1) return;
+      char buf[4096];
+      const ssize_t n = ::read(fd, buf, sizeof buf);
+      if (n <= 0) return;
+      seen.append(buf, std::size_t(n));
+    }
+  };
+  drain(50);
+  EXPECT_GT(seen.size(), 4000u) << "the backlog the pty held";
+  ASSERT_EQ(::write(fd, "F\r", 2), 2);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (seen.find("F09\r") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+    adapter.step();
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 5) == 1) {
+      char buf[4096];
+      const ssize_t n = ::read(fd, buf, sizeof buf);
+      if (n > 0) seen.append(buf, std::size_t(n));
+    }
+  }
+  ::close(fd);
+  EXPECT_NE(seen.find("F09\r"), std::string::npos)
+      << "receive FIFO full + data overrun; commands " << adapter.counters().commands << " refused "
+      << adapter.counters().refused << " malformed " << adapter.counters().malformed << " open " << adapter.is_open() << ", tail "
+      << seen.substr(seen.size() > 60 ? seen.size() - 60 : 0);
 }
 
 }  // namespace

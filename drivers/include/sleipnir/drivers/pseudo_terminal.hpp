@@ -18,9 +18,9 @@ class PseudoTerminal final : public ByteStream {
   PseudoTerminal& operator=(const PseudoTerminal&) = delete;
 
   const std::string& slave_path() const { return slave_path_; }
-  /// Whether the slave's input has room now, so a write does not wait for a reader (a device
-  /// whose host is not reading drops its bytes, as a UART does, instead of stalling).
-  bool writable() const;
+  /// Writes what the slave's input has room for now and never waits (write() waits for a reader):
+  /// for a device whose host may not be reading, which drops the rest as a UART would.
+  StreamResult try_write(std::span<const std::uint8_t> bytes);
 
   StreamResult read(std::span<std::uint8_t> out, double timeout_s) override;
   StreamResult write(std::span<const std::uint8_t> bytes) override;

@@ -9,12 +9,15 @@
 //   O / L           open the channel (L: listen only, nothing is transmitted); needs a bitrate
 //   C               close; refused when already closed
 //   V / N           "V1013" / "NSLEI": hardware+software version and serial number
-//   F               status flags "F00"; only while open
+//   F               status flags "Fxx" (00, or 09: lines to the host were lost), then cleared; only while open
 //   Z0 / Z1         millisecond timestamps off/on on received frames; only while closed
 //   t/T/r/R frame   transmit, answered "z" (standard) or "Z" (extended) as with auto-poll;
 //                   refused while closed, listen-only, malformed, or when the bus refuses it
-// An empty line (a host flushing the line with CRs) is ignored. Every frame the bus delivers
-// while open is written to the host as an slcan line. step() never blocks: call it often.
+// An empty line (a host flushing the line with CRs) and NUL bytes (line noise) are ignored. Every frame the bus delivers
+// while open is written to the host as an slcan line. step() never blocks: call it often. On a
+// pseudo-terminal, what the host does not read (a host that died with the channel open) is
+// dropped once the pty is full, counted, and reported in the status flags, as an adapter's
+// receive FIFO overflows.
 
 #include <cstdint>
 #include <optional>
@@ -23,6 +26,7 @@
 
 #include "sleipnir/drivers/byte_stream.hpp"
 #include "sleipnir/drivers/can_bus.hpp"
+#include "sleipnir/drivers/pseudo_terminal.hpp"
 #include "sleipnir/drivers/slcan.hpp"
 
 namespace sleipnir::sim {
@@ -35,6 +39,7 @@ struct SlcanAdapterCounters {
   std::uint64_t malformed = 0;       // of those, frames that did not parse (also refused)
   std::uint64_t bus_dropped = 0;     // bus frames discarded while the channel was closed
   std::uint64_t host_write_errors = 0;
+  std::uint64_t host_bytes_dropped = 0;  // not written: the host did not read them
 };
 
 class SlcanAdapterEmulator {
@@ -42,6 +47,8 @@ class SlcanAdapterEmulator {
   /// `host` is the adapter's USB line (the master of a pty), `bus` its node on the CAN bus;
   /// both must outlive the emulator.
   SlcanAdapterEmulator(drivers::ByteStream& host, drivers::CanBus& bus);
+  /// On the master of a pty: writes never wait for the host (what does not fit is dropped).
+  SlcanAdapterEmulator(drivers::PseudoTerminal& host, drivers::CanBus& bus);
 
   /// Answers what the host wrote and forwards the bus's frames; never waits.
   void step();
@@ -59,6 +66,8 @@ class SlcanAdapterEmulator {
   void forward_bus_frames();
 
   drivers::ByteStream& host_;
+  drivers::PseudoTerminal* pty_ = nullptr;  // set when host_ is a pty: writes never wait
+  std::uint8_t status_flags_ = 0;           // slcan_status bits since the last "F"
   drivers::CanBus& bus_;
   drivers::SlcanLineSplitter splitter_;
   std::vector<std::string> lines_;
