@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <future>
@@ -13,6 +14,7 @@
 
 #include "sleipnir/core/params.hpp"
 #include "sleipnir/drivers/atv_link.hpp"
+#include "sleipnir/drivers/can_bus.hpp"
 #include "sleipnir/drivers/gps_receiver.hpp"
 #include "sleipnir/drivers/serial_port.hpp"
 #include "sleipnir/drivers/slcan.hpp"
@@ -201,6 +203,61 @@ TEST(Bench, TheAutopilotCompletesAShortCourseThroughThePtys) {
   EXPECT_NEAR(s["station_m"].get<double>(), corridor.length_m(), 3.0);
   EXPECT_FALSE(bench.ecu().faults().any()) << s["ecu"].dump();
   EXPECT_TRUE(autopilot.status().follower.finished);
+}
+
+// The same in real time, as `sleipnir sim bench` and `sleipnir drive` run: the bench on its own
+// thread stepping every millisecond, the Autopilot at 20 Hz, both on the steady clock; 8 m of course.
+TEST(Bench, InRealTimeTheAutopilotCompletesAFewMetres) {
+  const navigation::Corridor corridor(navigation::route_section(course(), 0.0, 8.0));
+  core::SteadyClock clock;
+  Bench bench(corridor, clock);
+  std::atomic<bool> stop{false}, world_done{false};
+  std::thread world([&] {  // until it has stood 0.5 s at the end
+    while (!stop && bench.standing_at_end_s() < 0.5) {
+      bench.step();
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    world_done = true;
+  });
+  struct JoinOnExit {
+    std::atomic<bool>& stop;
+    std::thread& thread;
+    ~JoinOnExit() {
+      stop = true;
+      if (thread.joinable()) thread.join();
+    }
+  } join_world{stop, world};
+  {
+    SerialPortStream gps(Host::gps_options(bench));
+    const auto spec = bench.can_spec();
+    auto can = open_can_bus(spec, clock);
+    const auto protocol = AtvProtocol::load((testing::project_root() / "config/atv.dbc").string());
+    const navigation::SpeedProfile profile(corridor, navigation::SpeedProfileOptions{});
+    control::AutopilotOptions ao;
+    ao.perception = "none";
+    control::Autopilot autopilot(corridor, profile, protocol, *can, gps, clock, control::CameraRig{}, ao);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    auto next = std::chrono::steady_clock::now();
+    while (!autopilot.status().follower.finished && std::chrono::steady_clock::now() < deadline) {
+      autopilot.step();
+      next += std::chrono::milliseconds(50);
+      std::this_thread::sleep_until(next);
+    }
+    EXPECT_TRUE(autopilot.status().follower.finished);
+    while (!world_done && std::chrono::steady_clock::now() < deadline) {  // the stack holds the vehicle at the end
+      autopilot.step();
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    stop = true;
+    world.join();
+  }
+  const auto s = bench.summary();
+  RecordProperty("time_s", std::to_string(s["time_s"].get<double>()));
+  EXPECT_TRUE(s["reached_end"].get<bool>()) << s.dump(2);
+  EXPECT_EQ(s["corridor_exits"].get<int>(), 0);
+  EXPECT_GT(s["distance_m"].get<double>(), 5.0);
+  EXPECT_FALSE(bench.ecu().faults().any()) << s["ecu"].dump();
+  EXPECT_EQ(s["lag_skips"].get<int>(), 0);
 }
 
 TEST(Bench, AReceiverNobodyReadsDropsItsBytesInsteadOfStalling) {
