@@ -155,5 +155,27 @@ TEST(PseudoTerminal, NmeaCaptureThroughLibserialDecodesAsFromTheFile) {
   expect_same_fixes(through_pty, from_file);
 }
 
+TEST(PseudoTerminal, TryWriteFillsWhatNobodyReadsAndNeverWaits) {
+  PseudoTerminal pty;
+  const std::vector<std::uint8_t> chunk(1000, 'x');
+  std::size_t written = 0;
+  StreamResult r;
+  for (int k = 0; k < 1000; ++k) {  // at most 1 MB; a pty holds far less
+    r = pty.try_write(chunk);
+    written += r.bytes;
+    if (r.bytes < chunk.size()) break;
+  }
+  EXPECT_EQ(r.status, StreamStatus::kOk) << "full is not an error";
+  EXPECT_LT(r.bytes, chunk.size()) << "the pty filled up";
+  EXPECT_GT(written, 4000u);
+  EXPECT_EQ(pty.try_write(chunk).bytes, 0u);
+
+  SerialPortStream port({pty.slave_path(), 115200});  // a reader comes: room again
+  std::vector<std::uint8_t> buf(65536);
+  for (int k = 0; k < 200 && port.read(buf, 0.01).bytes > 0; ++k) {
+  }
+  EXPECT_EQ(pty.try_write(chunk).bytes, chunk.size());
+}
+
 }  // namespace
 }  // namespace sleipnir::drivers
