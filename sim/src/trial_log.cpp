@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <Eigen/Core>
@@ -275,10 +276,18 @@ ReplayResult replay_trial(const TrialLog& log, const navigation::Corridor& corri
 
   ReplayResult result;
   std::size_t rx = 0, reads = 0, frame = 0, byte = 0;
-  for (const auto& cycle : log.cycles) {
+  const bool live = log.manifest.clock == "system";
+  for (std::size_t k = 0; k < log.cycles.size(); ++k) {
+    const auto& cycle = log.cycles[k];
     const double t = cycle.command.t_s;
-    // Everything the stack had received by this cycle, in the order it came.
-    while (rx < log.can_rx.size() && log.can_rx[rx].time_s <= t) {
+    // The stack reads the GPS and the bus inside its cycle, so every GPS read logged before the
+    // next cycle began was this cycle's (in lock-step it carries the cycle's own time; on the
+    // vehicle a little more, the clock running while the cycle does). A CAN frame carries its
+    // receive stamp: in lock-step the bus's arrival time, at or before the cycle that read it; on
+    // the vehicle (slcan, SocketCAN) the time the driver read it, inside that cycle.
+    const double next_t = k + 1 < log.cycles.size() ? log.cycles[k + 1].command.t_s : std::numeric_limits<double>::infinity();
+    auto read_by_this_cycle = [&](double rx_s) { return live ? rx_s < next_t : rx_s <= t; };
+    while (rx < log.can_rx.size() && read_by_this_cycle(log.can_rx[rx].time_s)) {
       clock.set(log.can_rx[rx].time_s);
       recorded_side->send(log.can_rx[rx].frame);
       ++rx;
@@ -301,7 +310,7 @@ ReplayResult replay_trial(const TrialLog& log, const navigation::Corridor& corri
       ++frame;
       ++result.frames;
     }
-    while (reads < log.gps_reads.size() && log.gps_reads[reads].first <= t) {
+    while (reads < log.gps_reads.size() && log.gps_reads[reads].first < next_t) {
       const std::size_t n = log.gps_reads[reads].second;
       gps.push(std::span<const std::uint8_t>(log.gps_bytes.data() + byte, n));
       byte += n;

@@ -1,0 +1,285 @@
+// The bench test of issue 8: `sleipnir drive` in real time against the emulated GPS receiver and
+// actuator ECU (`sleipnir sim bench`) through pseudo-terminals, the GPS on its serial line and the
+// CAN bus through an slcan adapter, the way a team tests on a bench before the vehicle. Two
+// processes on the steady clock, as on the vehicle: a short course driven to its end, the run
+// recorded and replayed; a drive stopped by Ctrl-C; e-stop DISABLE; the camera going away.
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "run_command.hpp"
+
+extern char** environ;
+
+namespace {
+
+using sleipnir::testing::run_command;
+namespace fs = std::filesystem;
+
+const std::string kBin = SLEIPNIR_BINARY;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("sleipnir-drive-bench-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+/// The first two waypoints of the shipped course: 35 m east at 10 mph.
+fs::path short_route(const fs::path& dir) {
+  std::ifstream in("routes/site_visit.rddf");
+  std::string a, b;
+  std::getline(in, a);
+  std::getline(in, b);
+  const fs::path p = dir / "short.rddf";
+  std::ofstream(p) << a << "\n" << b << "\n";
+  return p;
+}
+
+std::string read_all(const fs::path& p) {
+  std::stringstream ss;
+  ss << std::ifstream(p).rdbuf();
+  return ss.str();
+}
+
+/// `sleipnir sim bench` in the background; its JSON summary is read when it ends.
+class BenchProcess {
+ public:
+  /// The bench ends when the vehicle has stood 2 s at the end of the route, or after duration_s.
+  BenchProcess(const fs::path& dir, const fs::path& route, double duration_s, const std::string& extra = "")
+      : config_(dir / "drive.yaml") {
+    const std::string cmd = kBin + " sim bench --route " + route.string() + " --write-config " + config_.string() +
+                            " --duration " + std::to_string(duration_s) + " --json " + extra + " 2>" +
+                            (dir / "bench.err").string();
+    pipe_ = ::popen(cmd.c_str(), "r");
+    for (int i = 0; i < 200 && !fs::exists(config_); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ~BenchProcess() {
+    if (pipe_) finish();
+  }
+  bool ready() const { return pipe_ && fs::exists(config_); }
+  const fs::path& config() const { return config_; }
+  /// Waits for the bench to end.
+  nlohmann::json finish() {
+    std::string out;
+    char buf[4096];
+    std::size_t n = 0;
+    while ((n = std::fread(buf, 1, sizeof buf, pipe_)) > 0) out.append(buf, n);
+    ::pclose(pipe_);
+    pipe_ = nullptr;
+    return nlohmann::json::parse(out, nullptr, false);
+  }
+
+ private:
+  fs::path config_;
+  FILE* pipe_ = nullptr;
+};
+
+/// `sleipnir drive` as a child we can signal: stdout and stderr go to files in `dir`.
+struct DriveProcess {
+  pid_t pid = -1;
+  DriveProcess(const fs::path& dir, const std::string& args) {
+    const std::string cmd = "exec " + kBin + " drive " + args + " >" + (dir / "drive.out").string() + " 2>" +
+                            (dir / "drive.err").string();
+    const char* argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
+    if (::posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) pid = -1;
+  }
+  int wait() {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+};
+
+/// The JSON summary: the last line of the output that is an object (stderr's lines come before it).
+nlohmann::json last_json(const std::string& output) {
+  std::istringstream in(output);
+  std::string line;
+  nlohmann::json j;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.front() == '{') j = nlohmann::json::parse(line, nullptr, false);
+  }
+  return j;
+}
+
+bool logged(const nlohmann::json& summary, const std::string& cause) {
+  for (const auto& e : summary["supervisor_log"])
+    if (e["cause"] == cause) return true;
+  return false;
+}
+
+TEST(DriveBench, DrivesAShortCourseToItsEndAndTheRecordingReplays) {
+  const auto dir = temp_dir("course");
+  const auto route = short_route(dir);
+  BenchProcess bench(dir, route, 60.0);
+  ASSERT_TRUE(bench.ready()) << read_all(dir / "bench.err");
+  const auto r = run_command("timeout 90 " + kBin + " drive --config " + bench.config().string() + " --route " + route.string() +
+                             " --json --out " + (dir / "out").string() + " --record " + (dir / "log").string());
+  const auto b = bench.finish();
+  ASSERT_EQ(r.exit_code, 0) << r.output << read_all(dir / "bench.err");
+  const auto d = last_json(r.output);
+  ASSERT_TRUE(d.is_object()) << r.output;
+  EXPECT_TRUE(d["completed"].get<bool>()) << d.dump(2);
+  EXPECT_EQ(d["end_reason"], "route complete");
+  EXPECT_EQ(d["send_failures"], 0);
+  EXPECT_LE(d["cycle_overruns"].get<int>(), d["cycles"].get<int>() / 20) << "the 20 Hz loop keeps its rate";
+  EXPECT_GT(d["gps_fixes"].get<int>(), 50) << "10 Hz NCT fixes over the serial line";
+  EXPECT_TRUE(logged(d, "none")) << "the supervisor let the vehicle run: " << d["supervisor_log"].dump();
+  EXPECT_EQ(d["corridor_exits"], 0);
+
+  // The emulated vehicle's truth: at the end, standing, never outside the corridor.
+  ASSERT_TRUE(b.is_object()) << read_all(dir / "bench.err");
+  EXPECT_TRUE(b["reached_end"].get<bool>()) << b.dump(2);
+  EXPECT_EQ(b["corridor_exits"], 0);
+  EXPECT_LT(b["max_abs_lateral_offset_m"].get<double>(), 0.5);
+  EXPECT_GT(b["distance_m"].get<double>(), 30.0);
+  EXPECT_EQ(b["can"]["frames_to_bus"], d["can_frames_sent"]) << "every frame drive sent crossed the slcan line";
+  EXPECT_TRUE(fs::file_size(dir / "out/track.png") > 5000);
+
+  // The log replays on the bench: a control cycle for each of the vehicle's, commands close to its.
+  const auto rep = run_command(kBin + " replay " + (dir / "log").string() + " --json --out " + (dir / "replay").string() +
+                               "");
+  ASSERT_EQ(rep.exit_code, 0) << rep.output;
+  const auto j = last_json(rep.output);
+  EXPECT_EQ(j["clock"], "system");
+  EXPECT_EQ(j["cycles"], d["cycles"]);
+  EXPECT_GT(j["final_station_m"].get<double>(), 30.0);
+  // Cycle by cycle (the replay's track.csv against the log's control.csv, by time): a live stack
+  // read its clock a little later inside each cycle than the cycle's time, so commands agree to
+  // within a thousandth, save where an event fell right at a deadline in one run and not the other.
+  std::map<std::string, std::array<double, 3>> logged_cmd;
+  {
+    std::ifstream in(dir / "log/control.csv");
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::string t, sa, sb, sc;
+      std::getline(ss, t, ',');
+      std::getline(ss, sa, ',');
+      std::getline(ss, sb, ',');
+      std::getline(ss, sc, ',');
+      logged_cmd[t] = {std::stod(sa), std::stod(sb), std::stod(sc)};
+    }
+  }
+  std::ifstream in(dir / "replay/track.csv");
+  std::string line;
+  std::getline(in, line);
+  int compared = 0, close = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; f.size() < 9 && std::getline(ss, x, ',');) f.push_back(x);
+    const auto it = logged_cmd.find(f[0]);
+    ASSERT_NE(it, logged_cmd.end()) << "a replayed cycle at a time the log has: " << f[0];
+    ++compared;
+    const auto& [steer, throttle, brake] = it->second;
+    if (std::abs(std::stod(f[6]) - steer) < 1e-3 && std::abs(std::stod(f[7]) - throttle) < 1e-3 &&
+        std::abs(std::stod(f[8]) - brake) < 1e-3) {
+      ++close;
+    }
+  }
+  EXPECT_GT(compared, 200);
+  EXPECT_GE(close, compared * 95 / 100) << close << " of " << compared << " cycles within 0.001: " << j.dump(2);
+}
+
+TEST(DriveBench, CtrlCBringsTheVehicleToAControlledStop) {
+  const auto dir = temp_dir("sigint");
+  const fs::path route = "routes/site_visit.rddf";
+  BenchProcess bench(dir, route, 16.0);
+  ASSERT_TRUE(bench.ready()) << read_all(dir / "bench.err");
+  DriveProcess drive(dir, "--config " + bench.config().string() + " --route " + route.string() + " --json");
+  ASSERT_GT(drive.pid, 0);
+  std::this_thread::sleep_for(std::chrono::seconds(7));  // under way at about 3.5 m/s
+  ::kill(drive.pid, SIGINT);
+  const auto t0 = std::chrono::steady_clock::now();
+  const int code = drive.wait();
+  const double exit_after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto d = nlohmann::json::parse(read_all(dir / "drive.out"), nullptr, false);
+  EXPECT_EQ(code, 3) << read_all(dir / "drive.err");
+  ASSERT_TRUE(d.is_object()) << read_all(dir / "drive.err");
+  EXPECT_EQ(d["end_reason"], "interrupted (SIGINT)");
+  EXPECT_FALSE(d["completed"].get<bool>());
+  EXPECT_TRUE(logged(d, "operator_stop")) << d["supervisor_log"].dump();
+  EXPECT_EQ(d["supervisor_state"], "stopped");
+  EXPECT_LT(exit_after_s, 5.0) << "a stop from 3.5 m/s at 2 m/s^2, then standing";
+  const auto b = bench.finish();
+  ASSERT_TRUE(b.is_object()) << read_all(dir / "bench.err");
+  EXPECT_FALSE(b["reached_end"].get<bool>());
+  EXPECT_GT(b["distance_m"].get<double>(), 10.0) << "it was under way when interrupted";
+  EXPECT_DOUBLE_EQ(b["final"]["speed_mps"].get<double>(), 0.0);
+  std::string err = read_all(dir / "drive.err");
+  EXPECT_NE(err.find("drive: interrupted (SIGINT): stopping"), std::string::npos) << err;
+  EXPECT_NE(err.find("stopping: operator stop: interrupted (SIGINT)"), std::string::npos) << "the status line says why: " << err;
+}
+
+TEST(DriveBench, EstopDisableEndsTheRunForGood) {
+  const auto dir = temp_dir("disable");
+  const auto route = short_route(dir);
+  BenchProcess bench(dir, route, 14.0, "--faults estop_disable@6");
+  ASSERT_TRUE(bench.ready()) << read_all(dir / "bench.err");
+  const auto r = run_command("timeout 60 " + kBin + " drive --config " + bench.config().string() + " --route " + route.string() +
+                             " --json");
+  const auto b = bench.finish();
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  const auto d = last_json(r.output);
+  ASSERT_TRUE(d.is_object()) << r.output;
+  EXPECT_EQ(d["end_reason"], "stopped for good: e-stop DISABLE");
+  EXPECT_EQ(d["supervisor_state"], "disabled");
+  ASSERT_TRUE(b.is_object());
+  EXPECT_FALSE(b["reached_end"].get<bool>());
+  EXPECT_DOUBLE_EQ(b["final"]["speed_mps"].get<double>(), 0.0);
+}
+
+TEST(DriveBench, TheCameraGoingAwayStopsTheVehicle) {
+  // A folder of 3 s of frames for a small mirror box: when it ends, the supervisor's camera
+  // watchdog stops the vehicle; the run then ends by --duration.
+  const auto dir = temp_dir("camera");
+  const auto route = short_route(dir);
+  fs::create_directories(dir / "frames");
+  cv::RNG rng(7);
+  for (int i = 0; i < 30; ++i) {
+    cv::Mat f(256, 320, CV_8UC1);
+    rng.fill(f, cv::RNG::UNIFORM, 40, 200);
+    ASSERT_TRUE(cv::imwrite((dir / "frames" / cv::format("%03d.png", i)).string(), f));
+  }
+  std::ofstream(dir / "rig.yaml") << "%YAML:1.0\n---\nrig: mirror_box\nframe_width: 320\nframe_height: 256\n"
+                                     "fx: 300.\nfy: 300.\ncx: 160.\ncy: 64.\nbaseline_m: 0.30\n";
+  BenchProcess bench(dir, route, 12.0);
+  ASSERT_TRUE(bench.ready()) << read_all(dir / "bench.err");
+  std::string cfg = read_all(bench.config());
+  cfg = cfg.substr(0, cfg.find("camera:"));
+  cfg += "camera:\n  source: \"folder:" + (dir / "frames").string() + "\"\n  rate_hz: 10\nperception:\n  rig:\n    file: \"" +
+         (dir / "rig.yaml").string() + "\"\ncontrol:\n  autopilot:\n    perception: \"dense\"\n";
+  std::ofstream(dir / "camera.yaml") << cfg;
+  const auto r = run_command("timeout 60 " + kBin + " drive --config " + (dir / "camera.yaml").string() + " --route " +
+                             route.string() + " --duration 8 --json");
+  bench.finish();
+  const auto d = last_json(r.output);
+  ASSERT_TRUE(d.is_object()) << r.output;
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_GE(d["frames_used"].get<int>() + d["frames_dropped"].get<int>(), 25) << "the folder played at 10 Hz";
+  EXPECT_TRUE(logged(d, "camera_timeout")) << d["supervisor_log"].dump();
+  EXPECT_NE(r.output.find("camera stopped: folder:"), std::string::npos) << r.output;
+  EXPECT_EQ(d["supervisor_state"], "stopped");
+}
+
+}  // namespace
