@@ -13,6 +13,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
@@ -66,23 +67,28 @@ struct DriveArgs {
 struct FrameMailbox {
   std::mutex mutex;
   std::optional<control::FrameResult> result;
-  drivers::CapturedFrame raw;  // as captured, for the log
   std::uint64_t captured = 0, dropped = 0, errors = 0;
-  std::string ended;  // why the camera stopped ("" while it runs)
+  std::string ended;       // why the camera stopped ("" while it runs)
+  std::string last_error;  // the last frame that failed
 };
 
+/// The camera thread: capture, rectify, match; the log gets each pair as perception saw it.
 void camera_loop(drivers::CameraSource& camera, const perception::RigInput& rig, control::StereoFrontEnd& front_end,
-                 FrameMailbox& box, const std::atomic<bool>& stop, bool keep_raw) {
+                 FrameMailbox& box, const std::atomic<bool>& stop, sim::TrialLogWriter* log) {
   drivers::CapturedFrame f;
   while (!stop.load()) {
     const auto st = camera.grab(f, 0.2);
     if (st == drivers::CameraStatus::kTimeout) continue;
-    if (st == drivers::CameraStatus::kEnd || st == drivers::CameraStatus::kError) {
+    if (st == drivers::CameraStatus::kEnd) {
       std::lock_guard lock(box.mutex);
-      if (st == drivers::CameraStatus::kError) ++box.errors;
-      if (st == drivers::CameraStatus::kEnd) {
-        box.ended = camera.name() + ": no more frames";
-        return;
+      box.ended = camera.name() + ": no more frames";
+      return;
+    }
+    if (st == drivers::CameraStatus::kError) {  // counted; the supervisor's camera watchdog decides
+      {
+        std::lock_guard lock(box.mutex);
+        ++box.errors;
+        box.last_error = camera.last_error();
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       continue;
@@ -92,6 +98,7 @@ void camera_loop(drivers::CameraSource& camera, const perception::RigInput& rig,
       cv::Mat reference, other;
       rig.rectify(f.image, f.second, reference, other, f.name);
       r = front_end.process(reference, other, f.t_s);
+      if (log) log->camera_frame(f.t_s, reference, other);
     } catch (const core::InputError& e) {  // a capture the rig cannot use: the camera is as good as gone
       std::lock_guard lock(box.mutex);
       box.ended = e.what();
@@ -100,7 +107,6 @@ void camera_loop(drivers::CameraSource& camera, const perception::RigInput& rig,
     std::lock_guard lock(box.mutex);
     if (box.result) ++box.dropped;
     box.result = std::move(r);
-    if (keep_raw) box.raw = f;
     ++box.captured;
   }
 }
@@ -114,7 +120,11 @@ std::string status_line(double t_s, const control::Autopilot& ap, const control:
                                  cmd.throttle, cmd.brake, st.gps_fixes);
   if (camera) line += fmt::format(" | cam {:.1f} fps", camera_fps);
   line += fmt::format(" | e-stop {} | {}", drivers::to_string(st.estop), control::to_string(sup.state));
-  if (sup.state != control::SupervisorState::kRunning && !st.supervisor_reason.empty()) line += ": " + st.supervisor_reason;
+  if (!std::isnan(sup.resume_in_s)) {
+    line += fmt::format(": every input fresh, resuming in {:.1f} s", sup.resume_in_s);
+  } else if (sup.state != control::SupervisorState::kRunning && !st.supervisor_reason.empty()) {
+    line += ": " + st.supervisor_reason;
+  }
   return line;
 }
 
@@ -168,7 +178,7 @@ void run_drive(const DriveArgs& a) {
   if (camera) {
     front_end.emplace(camera_rig, options.perception, options.dense, options.sparse, options.supervisor.black_mean_max);
     camera_thread = std::thread(camera_loop, std::ref(*camera), std::cref(*rig), std::ref(*front_end), std::ref(mailbox),
-                                std::cref(stop_camera), log != nullptr);
+                                std::cref(stop_camera), log.get());
   }
 
   g_signals.store(0);
@@ -179,7 +189,7 @@ void run_drive(const DriveArgs& a) {
   auto next = std::chrono::steady_clock::now();
   std::vector<sim::ReplayCycle> cycles;
   std::string end_reason, camera_ended;
-  bool completed = false;
+  bool completed = false, camera_end_reported = false;
   double stop_requested_s = -1.0, standing_since_s = -1.0, next_status_s = 0.0, last_frame_count_s = 0.0;
   std::uint64_t overruns = 0, frames_used = 0, frames_at_last_status = 0;
   double camera_fps = 0.0;
@@ -195,21 +205,18 @@ void run_drive(const DriveArgs& a) {
 
     if (camera) {
       std::optional<control::FrameResult> frame;
-      drivers::CapturedFrame raw;
       {
         std::lock_guard lock(mailbox.mutex);
         frame.swap(mailbox.result);
-        if (frame && log) raw = std::move(mailbox.raw);
         if (!mailbox.ended.empty() && camera_ended.empty()) camera_ended = mailbox.ended;
       }
       if (frame) {
-        if (log) log->camera_frame(raw.t_s, raw.image, raw.second);
         autopilot.on_frame(*frame);
         ++frames_used;
       }
-      if (!camera_ended.empty() && end_reason.empty()) {
+      if (!camera_ended.empty() && !camera_end_reported) {
         std::cerr << "drive: camera stopped: " << camera_ended << "\n";
-        end_reason = "camera stopped: " + camera_ended;
+        camera_end_reported = true;
       }
     }
 
@@ -295,6 +302,8 @@ void run_drive(const DriveArgs& a) {
       {"frames_used", frames_used},
       {"frames_dropped", mailbox.dropped},
       {"camera_errors", mailbox.errors},
+      {"camera_last_error", mailbox.last_error},
+      {"camera_stopped", camera_ended},
       {"supervisor_state", control::to_string(st.supervisor.state)},
       {"supervisor_log", sup_log},
   };
@@ -303,7 +312,7 @@ void run_drive(const DriveArgs& a) {
     m.clock = "system";
     m.config_yaml = config_text(a.config);
     m.rig = camera_rig;
-    m.camera_layout = rig && !rig->mirror_box() ? "pair" : "mirror_box";
+    m.camera_layout = "pair";  // the rectified pairs perception matched (rig.transposed for the mirror box's)
     m.versions = sim::build_versions();
     log->finish(m);
     summary["log"] = a.record;

@@ -32,6 +32,7 @@ camera:
 perception:
   rig:
     file: "config/rig_mirror_box.yaml"  # rig calibration (rig: mirror_box or two_cameras), relative to the project
+    scale: 1.0  # [0.1, 1.0]: the rectified pair is resized by this before matching (0.5: the trials' resolution)
     mount:
       x_m: 1.0  # m, [-20.0, 20.0]: camera forward of the rear-axle origin
       y_m: 0.0  # m, [-20.0, 20.0]: camera left of the origin

@@ -26,6 +26,7 @@ camera:
 perception:
   rig:
     file: "config/rig_mirror_box.yaml"
+    scale: 0.5              # match at 640 x 512, as the site-visit trials do (about 107 ms a frame, BENCHMARKS.md)
     mount:                  # the upper virtual camera on the ATV (rear-axle origin, body x forward)
       x_m: 1.0
       y_m: 0.0

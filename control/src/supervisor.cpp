@@ -277,6 +277,9 @@ SupervisorDecision Supervisor::update(double now_s, double speed_mps) {
       d.hold_brake = true;
       break;
   }
+  if ((state_ == S::kStopping || state_ == S::kStopped) && !std::isnan(clear_since_s_)) {
+    d.resume_in_s = std::max(0.0, o_.recover_s - (now_s - clear_since_s_));
+  }
   d.request_fault_reset = state_ == S::kStopped && ecu_faulted(feedback_) && stands &&
                           stop_condition(now_s, true).cause == SupervisorCause::kNone;
   decision_ = d;

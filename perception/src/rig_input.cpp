@@ -1,18 +1,23 @@
 #include "sleipnir/perception/rig_input.hpp"
 
-#include <opencv2/core/persistence.hpp>
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
 
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/core/paths.hpp"
 #include "sleipnir/perception/calibration.hpp"
 #include "sleipnir/perception/mirror_box.hpp"
+#include "rig_file.hpp"
 
 namespace sleipnir::perception {
 
 const core::ParamTable<RigOptions>& RigOptions::params() {
   static const auto t = core::ParamTable<RigOptions>()
       .add("file", &RigOptions::file, "rig calibration (rig: mirror_box or two_cameras), relative to the project")
-      .nest("mount", &RigOptions::mount);
+      .nest("mount", &RigOptions::mount)
+      .add("scale", &RigOptions::scale, "", 0.1, 1.0, "the rectified pair is resized by this before matching (0.5: the trials' resolution)");
   return t;
 }
 
@@ -29,17 +34,7 @@ RigInput& RigInput::operator=(RigInput&&) noexcept = default;
 RigInput RigInput::load(const RigOptions& o) {
   RigOptions::params().validate(o, "perception.rig");
   const std::string path = core::resolve_project_file(o.file).string();
-  std::string kind;
-  {
-    cv::FileStorage fs;
-    try {
-      fs.open(path, cv::FileStorage::READ);
-    } catch (const cv::Exception& e) {
-      throw core::InputError(path, "", std::string("not an OpenCV YAML file: ") + e.what());
-    }
-    if (!fs.isOpened()) throw core::InputError(path, "", "cannot open the rig file");
-    kind = std::string(fs["rig"]);
-  }
+  const std::string kind = std::string(detail::open_rig_storage(path)["rig"]);
   RigInput r;
   r.mount_ = o.mount;
   if (kind == "mirror_box") {
@@ -55,6 +50,17 @@ RigInput RigInput::load(const RigOptions& o) {
     r.remap_ = std::make_unique<Remap>(rig);
   } else {
     throw core::InputError(path, "rig", "expected 'rig: mirror_box' or 'rig: two_cameras', not '" + kind + "'");
+  }
+  r.scale_ = o.scale;
+  if (o.scale != 1.0) {
+    // Pixel centres: x_scaled + 0.5 = (x + 0.5) * scale.
+    auto& g = r.geometry_;
+    g.width_px = std::max(16, int(std::lround(g.width_px * o.scale)));
+    g.height_px = std::max(16, int(std::lround(g.height_px * o.scale)));
+    g.fx_px *= o.scale;
+    g.fy_px *= o.scale;
+    g.cx_px = (g.cx_px + 0.5) * o.scale - 0.5;
+    g.cy_px = (g.cy_px + 0.5) * o.scale - 0.5;
   }
   return r;
 }
@@ -74,6 +80,11 @@ void RigInput::rectify(const cv::Mat& image, const cv::Mat& second, cv::Mat& ref
   } else {
     if (second.empty()) throw core::InputError(source, "", "a two-camera rig needs a left and a right image");
     remap_->rectifier.apply(image, second, reference, other);
+  }
+  if (scale_ != 1.0) {
+    const cv::Size size(geometry_.width_px, geometry_.height_px);
+    cv::resize(reference, reference, size, 0.0, 0.0, cv::INTER_AREA);
+    cv::resize(other, other, size, 0.0, 0.0, cv::INTER_AREA);
   }
 }
 

@@ -2,7 +2,8 @@
 // actuator ECU (`sleipnir sim bench`) through pseudo-terminals, the GPS on its serial line and the
 // CAN bus through an slcan adapter, the way a team tests on a bench before the vehicle. Two
 // processes on the steady clock, as on the vehicle: a short course driven to its end, the run
-// recorded and replayed; a drive stopped by Ctrl-C; e-stop DISABLE; the camera going away.
+// recorded and replayed; a GPS dropout and a CAN loss ridden out; a drive stopped by Ctrl-C;
+// e-stop DISABLE; the camera going away.
 
 #include <signal.h>
 #include <spawn.h>
@@ -231,6 +232,40 @@ TEST(DriveBench, CtrlCBringsTheVehicleToAControlledStop) {
   EXPECT_NE(err.find("stopping: operator stop: interrupted (SIGINT)"), std::string::npos) << "the status line says why: " << err;
 }
 
+/// The first entry of the supervisor's log with `cause` going to `to`, at or after t_s; -1 if none.
+double first_entry(const nlohmann::json& summary, const std::string& cause, const std::string& to, double after_s = 0.0) {
+  for (const auto& e : summary["supervisor_log"])
+    if (e["cause"] == cause && e["to"] == to && e["t_s"].get<double>() >= after_s) return e["t_s"].get<double>();
+  return -1.0;
+}
+
+TEST(DriveBench, StopsForAGpsDropoutAndACanLossAndRecoversToFinish) {
+  // Drills on the bench's clock (drive starts a few tenths of a second later): the receiver goes
+  // quiet for 1.5 s, later the CAN line drops every frame for 0.5 s (the ECU latches a fault).
+  const auto dir = temp_dir("drills");
+  const auto route = short_route(dir);
+  BenchProcess bench(dir, route, 60.0, "--faults gps_dropout@5+1.5,can_loss@13+0.5");
+  ASSERT_TRUE(bench.ready()) << read_all(dir / "bench.err");
+  const auto r = run_command("timeout 90 " + kBin + " drive --config " + bench.config().string() + " --route " + route.string() +
+                             " --json");
+  const auto b = bench.finish();
+  const auto d = last_json(r.output);
+  ASSERT_TRUE(d.is_object()) << r.output;
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(d["end_reason"], "route complete");
+  const double gps_stop = first_entry(d, "gps_timeout", "stopping");
+  ASSERT_GT(gps_stop, 4.0) << d["supervisor_log"].dump();
+  const double gps_resume = first_entry(d, "none", "running", gps_stop);
+  EXPECT_GT(gps_resume, gps_stop) << "it resumed once the fixes came back: " << d["supervisor_log"].dump();
+  const double can_stop = first_entry(d, "can_timeout", "stopping", gps_resume);
+  ASSERT_GT(can_stop, gps_resume) << d["supervisor_log"].dump();
+  EXPECT_GT(first_entry(d, "none", "running", can_stop), can_stop)
+      << "the ECU's latched fault was reset over slcan and the vehicle went on: " << d["supervisor_log"].dump();
+  ASSERT_TRUE(b.is_object());
+  EXPECT_TRUE(b["reached_end"].get<bool>()) << b.dump(2);
+  EXPECT_EQ(b["faults_injected"], 2);
+}
+
 TEST(DriveBench, EstopDisableEndsTheRunForGood) {
   const auto dir = temp_dir("disable");
   const auto route = short_route(dir);
@@ -271,7 +306,7 @@ TEST(DriveBench, TheCameraGoingAwayStopsTheVehicle) {
          (dir / "rig.yaml").string() + "\"\ncontrol:\n  autopilot:\n    perception: \"dense\"\n";
   std::ofstream(dir / "camera.yaml") << cfg;
   const auto r = run_command("timeout 60 " + kBin + " drive --config " + (dir / "camera.yaml").string() + " --route " +
-                             route.string() + " --duration 8 --json");
+                             route.string() + " --duration 8 --json --record " + (dir / "log").string());
   bench.finish();
   const auto d = last_json(r.output);
   ASSERT_TRUE(d.is_object()) << r.output;
@@ -280,6 +315,20 @@ TEST(DriveBench, TheCameraGoingAwayStopsTheVehicle) {
   EXPECT_TRUE(logged(d, "camera_timeout")) << d["supervisor_log"].dump();
   EXPECT_NE(r.output.find("camera stopped: folder:"), std::string::npos) << r.output;
   EXPECT_EQ(d["supervisor_state"], "stopped");
+
+  // The log holds each pair as perception matched it (the mirror box's transposed views), and replays.
+  std::ifstream frames(dir / "log/frames.csv");
+  std::string line;
+  int logged_frames = -1;
+  while (std::getline(frames, line)) ++logged_frames;
+  EXPECT_EQ(logged_frames, d["frames_used"].get<int>() + d["frames_dropped"].get<int>());
+  const cv::Mat first = cv::imread((dir / "log/frames/000000_left.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(first.size(), cv::Size(128, 320)) << "the upper view, transposed";
+  const auto rep = run_command(kBin + " replay " + (dir / "log").string() + " --json --out " + (dir / "replay").string());
+  ASSERT_EQ(rep.exit_code, 0) << rep.output;
+  const auto j = last_json(rep.output);
+  EXPECT_EQ(j["frames"].get<int>(), logged_frames);
+  EXPECT_EQ(j["cycles"], d["cycles"]);
 }
 
 }  // namespace

@@ -446,3 +446,23 @@ TEST(Supervisor, AnOperatorStopIsAControlledStopThatNeverResumes) {
 
 }  // namespace
 }  // namespace sleipnir::control
+
+namespace sleipnir::control {
+namespace {
+
+TEST(Supervisor, SaysHowLongUntilItResumesOnceEveryInputIsFresh) {
+  Bench b;
+  b.gps = false;
+  b.run_until(1.0);
+  EXPECT_TRUE(std::isnan(b.last.resume_in_s)) << "a stop condition holds: no resumption to count down to";
+  b.gps = true;
+  b.run_until(1.3);
+  EXPECT_EQ(b.last.state, S::kStopped);
+  EXPECT_NEAR(b.last.resume_in_s, b.o.recover_s - 0.3, 0.06);
+  b.run_until(2.5);
+  EXPECT_EQ(b.last.state, S::kRunning);
+  EXPECT_TRUE(std::isnan(b.last.resume_in_s));
+}
+
+}  // namespace
+}  // namespace sleipnir::control

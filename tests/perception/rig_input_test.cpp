@@ -47,6 +47,30 @@ TEST(RigInput, TheMirrorBoxSplitsItsFrameIntoTheTransposedPair) {
   EXPECT_EQ(cv::norm(other, lower_t, cv::NORM_INF), 0.0);
 }
 
+TEST(RigInput, AScaledRigGivesTheSmallerPairWithItsGeometry) {
+  RigOptions o;
+  o.scale = 0.5;
+  const auto full = RigInput::load(RigOptions{});
+  const auto half = RigInput::load(o);
+  EXPECT_EQ(half.capture_size(), full.capture_size()) << "the camera still delivers its whole frame";
+  EXPECT_EQ(half.geometry().width_px, 256);
+  EXPECT_EQ(half.geometry().height_px, 640);
+  EXPECT_DOUBLE_EQ(half.geometry().fx_px, full.geometry().fx_px / 2);
+  EXPECT_DOUBLE_EQ(half.geometry().cx_px, (full.geometry().cx_px + 0.5) / 2 - 0.5);
+  EXPECT_DOUBLE_EQ(half.geometry().baseline_m, full.geometry().baseline_m);
+  // Same range from the same point: Z = f B / d with f and d both halved.
+  const double d_full = 24.0;
+  EXPECT_NEAR(half.geometry().depth_m(d_full / 2), full.geometry().depth_m(d_full), 1e-9);
+
+  cv::Mat upper(512, 1280, CV_8UC1, cv::Scalar(100)), lower(512, 1280, CV_8UC1, cv::Scalar(50));
+  cv::Mat a, b;
+  half.rectify(compose_mirror_frame(upper, lower), {}, a, b, "frame");
+  EXPECT_EQ(a.size(), cv::Size(256, 640));
+  EXPECT_EQ(b.size(), a.size());
+  EXPECT_EQ(a.at<std::uint8_t>(10, 10), 100);
+  EXPECT_EQ(b.at<std::uint8_t>(10, 10), 50);
+}
+
 TEST(RigInput, ACaptureOfTheWrongSizeOrKindIsRefusedNamingIt) {
   const auto rig = RigInput::load(RigOptions{});
   cv::Mat a, b;

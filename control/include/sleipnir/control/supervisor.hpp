@@ -103,6 +103,8 @@ struct SupervisorDecision {
   double speed_cap_mps = 0.0;       // the guidance speed may not exceed this (+inf while running)
   bool hold_brake = true;           // stopped/disabled: throttle closed, at least stop_brake applied
   bool request_fault_reset = false; // ask the ECU to clear its latched faults (heartbeat FaultReset)
+  /// Stopping or stopped with no stop condition left: seconds until it resumes (NaN otherwise).
+  double resume_in_s = std::numeric_limits<double>::quiet_NaN();
   bool stop_commanded() const { return state == SupervisorState::kStopping || state == SupervisorState::kStopped ||
                                        state == SupervisorState::kDisabled; }
 };
@@ -187,7 +189,7 @@ class Supervisor {
   // the state
   SupervisorState state_ = SupervisorState::kStopped;
   SupervisorDecision decision_;
-  double clear_since_s_ = std::numeric_limits<double>::quiet_NaN();  // no stop condition since
+  double clear_since_s_ = std::numeric_limits<double>::quiet_NaN();  // no stop condition since (NaN: one holds)
   double stop_entry_s_ = 0.0, stop_entry_speed_mps_ = 0.0;
   SupervisorCause logged_cause_ = SupervisorCause::kNone;
   std::vector<SupervisorEvent> log_;

@@ -5,6 +5,9 @@
 //     lower views, unmirrored and transposed (rows are the vertical epipolar lines);
 //   - `rig: two_cameras` (written by `sleipnir stereo calibrate`): a left and a right image,
 //     remapped by the calibration's rectification.
+// `scale` below 1 matches a smaller pair than the sensor gives (the site-visit trials run the
+// 1280 x 1024 mirror box at 0.5: dense matching in about a quarter of the time), the geometry
+// scaled with it.
 
 #include <memory>
 #include <string>
@@ -20,6 +23,7 @@ namespace sleipnir::perception {
 struct RigOptions {
   std::string file = "config/rig_mirror_box.yaml";  // the calibration, relative to the project folder
   RigMountParams mount;                             // the reference camera on the vehicle
+  double scale = 1.0;                               // the rectified pair is resized by this before matching
 
   static const core::ParamTable<RigOptions>& params();
 };
@@ -33,7 +37,7 @@ class RigInput {
   RigInput& operator=(RigInput&&) noexcept;
 
   bool mirror_box() const { return mirror_box_; }
-  /// The geometry of the pair rectify() gives (transposed for the mirror box).
+  /// The geometry of the pair rectify() gives (transposed for the mirror box; scaled).
   const RectifiedStereo& geometry() const { return geometry_; }
   bool transposed() const { return mirror_box_; }
   const CameraMount& mount() const { return mount_; }
@@ -41,7 +45,8 @@ class RigInput {
   cv::Size capture_size() const { return capture_size_; }
 
   /// The rectified pair of one capture: the mirror box's frame (second empty) or a left and right
-  /// image. Throws core::InputError naming `source` for a capture of the wrong kind or size.
+  /// image, resized by `scale` (area averaging). Throws core::InputError naming `source` for a
+  /// capture of the wrong kind or size.
   void rectify(const cv::Mat& image, const cv::Mat& second, cv::Mat& reference, cv::Mat& other,
                const std::string& source) const;
 
@@ -52,6 +57,7 @@ class RigInput {
   RectifiedStereo geometry_;
   CameraMount mount_;
   cv::Size capture_size_;
+  double scale_ = 1.0;
   std::unique_ptr<Remap> remap_;  // two cameras only
 };
 

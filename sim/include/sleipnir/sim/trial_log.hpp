@@ -61,6 +61,8 @@ class TrialLogWriter {
   drivers::ByteStream& tap_gps(drivers::ByteStream& inner, const core::Clock& clock);
   drivers::CanBus& tap_can(drivers::CanBus& inner, const core::Clock& clock);
   /// A camera frame as the camera delivered it: the mirror box's raw frame (right empty) or a pair.
+  /// It may be called from another thread than the taps and control_cycle (a camera thread), but
+  /// from one thread only.
   void camera_frame(double t_s, const cv::Mat& left_or_raw, const cv::Mat& right = {});
   void control_cycle(const control::ActuatorCommand& cmd, const std::string& mode);
   void finish(const TrialLogManifest& manifest);
