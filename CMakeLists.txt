@@ -2,8 +2,9 @@ cmake_minimum_required(VERSION 3.25)
 project(sleipnir VERSION 0.1.0 LANGUAGES C CXX)
 
 # sleipnir: GPS waypoint driving with stereo vision for an off-road vehicle.
-# One library target per code folder; dependencies point one way:
-#   core <- drivers, perception <- navigation <- control <- sim <- apps
+# One library target per code folder; dependencies point one way (docs/ARCHITECTURE.md):
+#   core <- drivers, perception <- navigation <- control <- record, report <- vehicle
+#   control <- sim;  sim, record, report, vehicle <- eval;  vehicle <- apps (vehicle commands), eval <- apps
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -31,8 +32,8 @@ endif()
 
 include(cmake/Dependencies.cmake)
 include(cmake/SleipnirLibrary.cmake)
+include(cmake/CheckLayering.cmake)
 
-add_compile_definitions(SLEIPNIR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(SLEIPNIR_BUILD_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   # Coverage and sanitizers in every library the fuzz targets (fuzz/*_fuzz.cpp) reach.
@@ -45,8 +46,15 @@ add_subdirectory(drivers)
 add_subdirectory(perception)
 add_subdirectory(navigation)
 add_subdirectory(control)
+add_subdirectory(record)
+add_subdirectory(report)
+add_subdirectory(vehicle)
 add_subdirectory(sim)
+add_subdirectory(eval)
 add_subdirectory(apps)
+sleipnir_check_no_dependency(sleipnir_vehicle sleipnir_sim sleipnir_eval)
+sleipnir_check_no_dependency(sleipnir_record sleipnir_sim sleipnir_eval sleipnir_vehicle)
+sleipnir_check_no_dependency(sleipnir_report sleipnir_sim sleipnir_eval sleipnir_vehicle sleipnir_record)
 
 if(SLEIPNIR_BUILD_TESTS)
   enable_testing()

@@ -21,10 +21,6 @@
 #include "sleipnir/drivers/can_options.hpp"
 #include "sleipnir/drivers/candump.hpp"
 #include "sleipnir/drivers/dbc.hpp"
-#include "sleipnir/sim/ecu_drill.hpp"
-
-#include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 
 namespace sleipnir::apps {
 
@@ -71,8 +67,8 @@ int record(const std::string& bus_spec, const std::string& out_path, const std::
   drivers::CanFrame f;
   while (!g_stop && (count <= 0 || n < count) && (duration_s <= 0 || clock.now_s() < duration_s)) {
     const auto st = bus->receive(f, 0.1);
-    if (st == drivers::CanStatus::timeout) continue;
-    if (st != drivers::CanStatus::ok) {
+    if (st == drivers::CanStatus::kTimeout) continue;
+    if (st != drivers::CanStatus::kOk) {
       std::cerr << "sleipnir can record: " << bus->name() << ": " << drivers::to_string(st) << "\n";
       return 1;
     }
@@ -112,7 +108,7 @@ int decode(const std::string& path, const std::string& dbc_path) {
     const auto st = dbc.decode(f, values);
     if (!st) {
       j["data"] = hex_data(f);
-      if (st.code == drivers::DbcCode::unknown_message) {
+      if (st.code == drivers::DbcCode::kUnknownMessage) {
         j["unknown"] = true;
         ++unknown[hex_id(f)];
       } else {
@@ -136,7 +132,7 @@ int decode(const std::string& path, const std::string& dbc_path) {
     j["signals"] = signals;
     if (atv) {
       const auto d = atv->decode(f);
-      if (d.status != drivers::AtvStatus::unknown_message) j["integrity"] = drivers::to_string(d.status);
+      if (d.status != drivers::AtvStatus::kUnknownMessage) j["integrity"] = drivers::to_string(d.status);
     }
     std::cout << j.dump() << "\n";
     ++decoded;
@@ -174,7 +170,7 @@ int play(const std::string& path, const std::string& bus_spec, double speed, boo
                                    std::chrono::duration<double>((r->time_s - *first_s) / speed));
       std::this_thread::sleep_until(due);
       const auto st = bus->send(r->frame);
-      if (st == drivers::CanStatus::ok) {
+      if (st == drivers::CanStatus::kOk) {
         ++sent;
       } else {
         ++failed;
@@ -189,48 +185,9 @@ int play(const std::string& path, const std::string& bus_spec, double speed, boo
   return failed == 0 && bad_lines == 0 ? 0 : 1;
 }
 
-int drill(const std::string& out_dir, const std::string& dbc_path, bool json) {
-  const auto protocol = drivers::AtvProtocol::load(core::resolve_project_file(dbc_path).string());
-  const auto d = sim::run_ecu_drill(protocol);
-  std::filesystem::create_directories(out_dir);
-  const std::string png = out_dir + "/drill.png", log = out_dir + "/drill.log";
-  cv::imwrite(png, sim::plot_ecu_drill(d));
-  {
-    std::ofstream out(log);
-    drivers::CandumpWriter w(out);
-    for (const auto& f : d.frames) w.write(f, "can0", f.timestamp_s);
-  }
-  nlohmann::ordered_json events = nlohmann::ordered_json::array();
-  bool ok = true;
-  for (const auto& e : d.events) {
-    nlohmann::ordered_json j{{"t_s", e.t_s}, {"event", e.what}};
-    if (e.expects_stop) {
-      j["detect_s"] = e.detect_s;
-      j["brake90_s"] = e.brake90_s;
-      ok = ok && e.detect_s >= 0 && e.brake90_s >= 0;
-    }
-    events.push_back(j);
-    if (!json) {
-      std::cout << std::fixed;
-      std::cout.precision(3);
-      std::cout << e.t_s << " s  " << e.what;
-      if (e.expects_stop) std::cout << ": stopping after " << e.detect_s << " s, 90 % brake after " << e.brake90_s << " s";
-      std::cout << "\n";
-    }
-  }
-  nlohmann::ordered_json summary{{"events", events}, {"frames", d.frames.size()}, {"picture", png}, {"log", log}};
-  std::ofstream(out_dir + "/summary.json") << summary.dump(2) << "\n";
-  if (json) {
-    std::cout << summary.dump() << "\n";
-  } else {
-    std::cout << d.frames.size() << " frames in " << log << "; picture " << png << "\n";
-  }
-  return ok ? 0 : 3;
-}
-
 }  // namespace
 
-void register_can(CLI::App& app) {
+CLI::App* register_can(CLI::App& app) {
   auto* can = app.add_subcommand("can", "CAN bus tools: record, decode and play candump logs; the actuator ECU fail-safe drill");
   can->require_subcommand(1);
   static drivers::CanOptions defaults;
@@ -261,14 +218,8 @@ void register_can(CLI::App& app) {
   pl->add_option("--speed", play_speed, "time scale: 2 plays twice as fast")->check(CLI::PositiveNumber);
   pl->add_flag("--loop", play_loop, "start again at the end until Ctrl-C");
   pl->callback([] { exit_code = play(play_file, play_bus, play_speed, play_loop); });
+  return can;
 
-  auto* dr = can->add_subcommand("drill", "Run the actuator ECU's fail-safe drill in lock-step simulation and draw it");
-  static std::string drill_out = "can-drill", drill_dbc = defaults.dbc;
-  static bool drill_json = false;
-  dr->add_option("--out", drill_out, "folder for drill.png, drill.log (candump) and summary.json")->capture_default_str();
-  dr->add_option("--dbc", drill_dbc, "DBC file")->capture_default_str();
-  dr->add_flag("--json", drill_json, "print the summary as one JSON object");
-  dr->callback([] { exit_code = drill(drill_out, drill_dbc, drill_json); });
 }
 
 }  // namespace sleipnir::apps

@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "config_registry.hpp"
 
 namespace sleipnir::apps {
 
@@ -49,13 +48,13 @@ void write_yaml(const KeyNode& node, int depth, std::ostream& out) {
 
 }  // namespace
 
-void register_config(CLI::App& app) {
+void register_config(CLI::App& app, std::vector<core::ParamInfo> (*parameters)()) {
   auto* cmd = app.add_subcommand("config", "List every configuration parameter with its unit, default and range");
   static bool json = false, yaml = false;
   cmd->add_flag("--json", json, "One JSON object per parameter");
   cmd->add_flag("--yaml", yaml, "One documented YAML configuration file of the defaults (config/sleipnir.yaml)");
-  cmd->callback([] {
-    const auto params = all_parameters();
+  cmd->callback([parameters] {
+    const auto params = parameters();
     if (yaml) {
       KeyNode root;
       for (const auto& p : params) {

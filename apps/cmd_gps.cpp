@@ -11,8 +11,6 @@
 #include <optional>
 
 #include <GeographicLib/LocalCartesian.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
 #include "sleipnir/core/clock.hpp"
@@ -22,6 +20,8 @@
 #include "sleipnir/drivers/gps_receiver.hpp"
 #include "sleipnir/drivers/gpsd_capture.hpp"
 #include "sleipnir/drivers/serial_port.hpp"
+#include "sleipnir/report/track_plot.hpp"
+#include "sleipnir/vehicle/vehicle_config.hpp"
 
 namespace sleipnir::apps {
 
@@ -33,60 +33,29 @@ void print_problems(const drivers::GpsDecodeSummary& s, const std::string& sourc
   for (const auto& p : s.problems) std::cerr << source << ":byte " << p.offset << ": " << p.reason << "\n";
 }
 
-/// The decoded track on a local ENU plane around its first fix: 3D fixes green, 2D orange, a
-/// line between consecutive fixes less than 5 s apart, a scale bar and north up.
+/// The decoded track on a local ENU plane around its first fix (report::plot_track): 3D fixes
+/// green, 2D orange, a line between consecutive fixes less than 5 s apart, metre axes, north up.
 void write_track_png(const std::vector<drivers::GpsFix>& fixes, const std::string& title, const std::string& path) {
-  std::vector<std::pair<cv::Point2d, const drivers::GpsFix*>> pts;
+  std::vector<report::TrackPoint> track;
   std::optional<GeographicLib::LocalCartesian> local;
+  const drivers::GpsFix* previous = nullptr;
   for (const auto& f : fixes) {
     if (!f.has_position()) continue;
     if (!local) local.emplace(*f.latitude_deg, *f.longitude_deg, 0.0);
-    double e = 0, n = 0, u = 0;
-    local->Forward(*f.latitude_deg, *f.longitude_deg, 0.0, e, n, u);
-    pts.push_back({{e, n}, &f});
+    report::TrackPoint p;
+    double up = 0.0;
+    local->Forward(*f.latitude_deg, *f.longitude_deg, 0.0, p.east_m, p.north_m, up);
+    p.colour = f.mode == drivers::FixMode::k3D ? cv::Scalar(40, 160, 40) : cv::Scalar(0, 140, 255);
+    p.joined = previous && previous->time_of_day_s && f.time_of_day_s && std::abs(*f.time_of_day_s - *previous->time_of_day_s) < 5.0;
+    track.push_back(p);
+    previous = &f;
   }
-  if (pts.empty()) throw core::InputError(path, "", "no fix with a position to draw");
-  double min_e = pts[0].first.x, max_e = min_e, min_n = pts[0].first.y, max_n = min_n;
-  for (const auto& [p, f] : pts) {
-    min_e = std::min(min_e, p.x), max_e = std::max(max_e, p.x);
-    min_n = std::min(min_n, p.y), max_n = std::max(max_n, p.y);
-  }
-  const int size_px = 800, margin_px = 60;
-  const double span_m = std::max({max_e - min_e, max_n - min_n, 2.0});
-  const double px_per_m = (size_px - 2 * margin_px) / span_m;
-  const double ce = 0.5 * (min_e + max_e), cn = 0.5 * (min_n + max_n);
-  auto to_px = [&](const cv::Point2d& p) {
-    return cv::Point(static_cast<int>(size_px / 2 + (p.x - ce) * px_per_m), static_cast<int>(size_px / 2 - (p.y - cn) * px_per_m));
-  };
-  cv::Mat img(size_px, size_px, CV_8UC3, cv::Scalar(255, 255, 255));
-  for (std::size_t i = 1; i < pts.size(); ++i) {
-    const auto *a = pts[i - 1].second, *b = pts[i].second;
-    if (a->time_of_day_s && b->time_of_day_s && std::abs(*b->time_of_day_s - *a->time_of_day_s) < 5.0) {
-      cv::line(img, to_px(pts[i - 1].first), to_px(pts[i].first), cv::Scalar(180, 180, 180), 1, cv::LINE_AA);
-    }
-  }
-  for (const auto& [p, f] : pts) {
-    const cv::Scalar colour = f->mode == drivers::FixMode::k3D ? cv::Scalar(40, 160, 40) : cv::Scalar(0, 140, 255);
-    cv::circle(img, to_px(p), 3, colour, cv::FILLED, cv::LINE_AA);
-  }
-  // Scale bar: the largest 1-2-5 length that fits in a quarter of the picture.
-  double bar_m = 0.01;
-  for (double decade = 0.01; decade < 1e6; decade *= 10.0) {
-    for (const double m : {1.0, 2.0, 5.0}) {
-      if (m * decade * px_per_m <= size_px / 4.0) bar_m = m * decade;
-    }
-  }
-  const int bar_px = static_cast<int>(bar_m * px_per_m);
-  cv::line(img, {margin_px, size_px - 30}, {margin_px + bar_px, size_px - 30}, cv::Scalar(0, 0, 0), 2);
-  char label[64];
-  std::snprintf(label, sizeof label, "%g m", bar_m);
-  cv::putText(img, label, {margin_px, size_px - 38}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::arrowedLine(img, {size_px - 40, 90}, {size_px - 40, 40}, cv::Scalar(0, 0, 0), 2, cv::LINE_AA, 0, 0.3);
-  cv::putText(img, "N", {size_px - 47, 110}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, title, {10, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, std::to_string(pts.size()) + " fixes: green 3D, orange 2D; grey: consecutive fixes", {10, 44},
-              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-  if (!cv::imwrite(path, img)) throw core::InputError(path, "", "cannot write the PNG");
+  if (track.empty()) throw core::InputError(path, "", "no fix with a position to draw");
+  report::TrackPlotOptions o;
+  o.max_size_px = 640;
+  o.title = title;
+  o.subtitle = std::to_string(track.size()) + " fixes: green 3D, orange 2D; grey: consecutive fixes";
+  report::write_png(path, report::plot_track(nullptr, track, o));
 }
 
 struct GpsCommandArgs {
@@ -104,9 +73,9 @@ struct GpsCommandArgs {
 /// Defaults, then the config file's sections, then what the command line says.
 void load_options(const GpsCommandArgs& a, drivers::GpsDecoderOptions& dec, drivers::SerialPortOptions* serial) {
   if (!a.config.empty()) {
-    const auto cfg = core::ConfigFile::load(a.config);
-    dec = cfg.section<drivers::GpsDecoderOptions>("gps.decoder");
-    if (serial) *serial = cfg.section<drivers::SerialPortOptions>("gps.serial");
+    const auto cfg = vehicle::vehicle_config(core::ConfigFile::load(a.config));
+    dec = cfg.gps.decoder;
+    if (serial) *serial = cfg.gps.serial;
   }
   if (!a.protocol.empty()) dec.protocol = a.protocol;
   if (serial && !a.device.empty()) serial->device = a.device;
@@ -123,7 +92,7 @@ void register_gps(CLI::App& app) {
   auto* decode = gps->add_subcommand("decode", "Decode a capture (gpsd .log or raw receiver bytes) to TPV JSON lines");
   decode->add_option("FILE", args.file, "capture file")->required();
   decode->add_option("--protocol", args.protocol, "auto (default), nmea or navcom")->check(protocols);
-  decode->add_option("--config", args.config, "YAML file with gps.decoder settings (config/gps.yaml)");
+  decode->add_option("--config", args.config, "configuration file (config/sleipnir.yaml or a part of it): gps.decoder");
   decode->add_flag("--problems", args.problems, "list refused sentences/frames on stderr (source:byte N: reason)");
   decode->add_option("--png", args.png, "also draw the decoded track (ENU metres around the first fix) into this PNG");
   decode->callback([] {

@@ -9,8 +9,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
-#include "stack_config.hpp"
-#include "sleipnir/core/params.hpp"
+#include "sleipnir/eval/sim_config.hpp"
+#include "sleipnir/report/depth_plot.hpp"
+#include "sleipnir/report/track_plot.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
 #include "sleipnir/sim/world_file.hpp"
 
@@ -31,17 +32,13 @@ sim::World default_world(const sim::WorldOptions& options) {
                          sim::box(11.0, 3.2, 0.8, 0.6, 0.6, 0.4), sim::post(22.0, 2.5)});
 }
 
-void write_png(const std::filesystem::path& p, const cv::Mat& m) {
-  if (!cv::imwrite(p.string(), m)) throw std::runtime_error("cannot write " + p.string());
-}
-
 void run(const RenderArgs& a) {
-  const core::ConfigFile config = load_config(a.config);
-  sim::StereoCameraOptions cam = config.section<sim::StereoCameraOptions>("sim.camera");
+  const auto config = eval::sim_config(vehicle::load_config_file(a.config));
+  sim::StereoCameraOptions cam = config.sim.camera;
   if (!a.layout.empty()) cam.layout = a.layout;
   // A scene file brings its own world options; without one, the configuration's sim.world applies.
   const sim::World world =
-      a.scene.empty() ? default_world(config.section<sim::WorldOptions>("sim.world")) : sim::load_world(a.scene);
+      a.scene.empty() ? default_world(config.sim.world) : sim::load_world(a.scene);
   const sim::StereoRenderer renderer(cam);
   sim::VehiclePose pose;
   pose.east_m = a.east_m;
@@ -52,24 +49,24 @@ void run(const RenderArgs& a) {
   const std::filesystem::path out(a.out);
   std::filesystem::create_directories(out);
   if (renderer.mirror_box()) {
-    write_png(out / "frame.png", f.frame);
+    report::write_png((out / "frame.png").string(), f.frame);
   } else {
     cv::Mat both;
     cv::hconcat(f.left, f.right, both);
-    write_png(out / "frame.png", both);
+    report::write_png((out / "frame.png").string(), both);
   }
-  write_png(out / "left.png", f.left);
-  write_png(out / "right.png", f.right);
+  report::write_png((out / "left.png").string(), f.left);
+  report::write_png((out / "right.png").string(), f.right);
   // Depth picture in the reference camera's upright view (the mirror box's transpose undone).
   const double max_d = renderer.geometry().disparity_px(2.0);
-  cv::Mat depth = sim::colorize_disparity(f.truth.disparity, max_d);
+  cv::Mat depth = report::colour_disparity(f.truth.disparity, max_d);
   if (renderer.mirror_box()) cv::transpose(depth, depth);
   for (const auto& b : f.boxes) {
     cv::Rect r = b.box_px;
     if (renderer.mirror_box()) r = cv::Rect(r.y, r.x, r.height, r.width);
     cv::rectangle(depth, r, cv::Scalar(255, 255, 255), 2);
   }
-  write_png(out / "depth.png", depth);
+  report::write_png((out / "depth.png").string(), depth);
 
   const auto& obs = world.obstacles();
   if (a.json) {

@@ -11,12 +11,13 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "estimated_track.hpp"
-#include "output_files.hpp"
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/core/files.hpp"
 #include "sleipnir/navigation/rddf.hpp"
-#include "sleipnir/sim/trial_log.hpp"
-#include "stack_config.hpp"
+#include "sleipnir/record/log.hpp"
+#include "sleipnir/record/replay.hpp"
+#include "sleipnir/report/estimated_track.hpp"
+#include "sleipnir/vehicle/vehicle_config.hpp"
 
 namespace sleipnir::apps {
 
@@ -32,23 +33,26 @@ struct ReplayArgs {
 
 void run_replay(const ReplayArgs& a) {
   const fs::path dir = a.dir;
-  const auto log = sim::TrialLog::read(dir);
+  const auto log = record::Log::read(dir);
   const navigation::Corridor corridor(navigation::load_rddf((dir / "route.rddf").string()));
   const auto file = log.manifest.config_yaml.empty()
                         ? core::ConfigFile()
                         : core::ConfigFile::parse(log.manifest.config_yaml, (dir / "manifest.json").string() + ":config_yaml");
-  const auto cfg = StackConfig::from(file);
-  auto options = cfg.site_visit.autopilot;
-  if (log.manifest.overrides.contains("perception")) options.perception = log.manifest.overrides["perception"].get<std::string>();
-  const navigation::SpeedProfile profile(corridor, cfg.speed_profile);
+  const auto cfg = vehicle::vehicle_config(file);
+  auto options = cfg.autopilot();
+  if (log.manifest.overrides.contains("perception")) {
+    options.perception = control::parse_perception(log.manifest.overrides["perception"].get<std::string>(),
+                                                   (dir / "manifest.json").string() + ":overrides.perception");
+  }
+  const navigation::SpeedProfile profile(corridor, cfg.navigation.speed_profile);
 
-  const auto r = sim::replay_trial(log, corridor, profile, options);
+  const auto r = record::replay_log(log, corridor, profile, options);
 
   const fs::path out = a.out.empty() ? dir / "replay" : fs::path(a.out);
   fs::create_directories(out);
   const std::string title = fmt::format("replay of {}: {} cycles, {} frames, commands {}", dir.filename().string(),
                                         r.cycles.size(), r.frames, r.identical() ? "identical to the log" : "DIFFER from the log");
-  const auto track = write_estimated_track(out, corridor, r.cycles, title, "replayed estimate");
+  const auto track = report::write_estimated_track(out, corridor, r.cycles, title, "replayed estimate");
   const bool recorded = !log.cycles.empty();
   nlohmann::json summary{
       {"log", dir.string()},
@@ -73,7 +77,7 @@ void run_replay(const ReplayArgs& a) {
       {"time_s", r.cycles.empty() ? 0.0 : r.cycles.back().command.t_s},
       {"final_station_m", track.final_station_m},
   };
-  write_text(out / "summary.json", summary.dump(2) + "\n");
+  core::write_text(out / "summary.json", summary.dump(2) + "\n");
 
   if (a.json) {
     std::cout << summary.dump() << "\n";

@@ -7,12 +7,12 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "output_files.hpp"
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/core/files.hpp"
 #include "sleipnir/navigation/corridor.hpp"
 #include "sleipnir/navigation/route_export.hpp"
 #include "sleipnir/navigation/speed_profile.hpp"
-#include "stack_config.hpp"
+#include "sleipnir/vehicle/vehicle_config.hpp"
 
 namespace sleipnir::apps {
 
@@ -25,8 +25,8 @@ struct RouteArgs {
 
 void route_info(const RouteArgs& a) {
   const navigation::Corridor corridor(navigation::load_rddf(a.file));
-  const auto cfg = StackConfig::from(load_config(a.config));
-  const navigation::SpeedProfile profile(corridor, cfg.speed_profile);
+  const auto cfg = vehicle::vehicle_config(vehicle::load_config_file(a.config));
+  const navigation::SpeedProfile profile(corridor, cfg.navigation.speed_profile);
   const auto& wps = corridor.route().waypoints;
   double lat0 = 90, lat1 = -90, lon0 = 180, lon1 = -180, off0 = 1e300, off1 = 0, v0 = 1e300, v1 = 0;
   for (std::size_t i = 0; i < wps.size(); ++i) {
@@ -60,7 +60,7 @@ void route_info(const RouteArgs& a) {
             << fmt::format("  offset          {:.2f} .. {:.2f} m\n", off0, off1)
             << fmt::format("  speed limit     {:.2f} .. {:.2f} m/s\n", v0, v1)
             << fmt::format("  estimated time  {:.1f} s (speed profile, vehicle limit {:.1f} m/s)\n", profile.time_s(),
-                           cfg.speed_profile.max_speed_mps);
+                           cfg.navigation.speed_profile.max_speed_mps);
 }
 
 void route_export(const RouteArgs& a) {
@@ -68,9 +68,9 @@ void route_export(const RouteArgs& a) {
   if (a.kml.empty() && a.geojson.empty() && a.gpx.empty()) {
     throw core::InputError("route export", "", "name at least one of --kml, --geojson, --gpx");
   }
-  if (!a.kml.empty()) write_text(a.kml, navigation::to_kml(corridor));
-  if (!a.geojson.empty()) write_text(a.geojson, navigation::to_geojson(corridor));
-  if (!a.gpx.empty()) write_text(a.gpx, navigation::to_gpx(corridor));
+  if (!a.kml.empty()) core::write_text(a.kml, navigation::to_kml(corridor));
+  if (!a.geojson.empty()) core::write_text(a.geojson, navigation::to_geojson(corridor));
+  if (!a.gpx.empty()) core::write_text(a.gpx, navigation::to_gpx(corridor));
 }
 
 }  // namespace

@@ -16,20 +16,19 @@
 #include <thread>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include "commands.hpp"
-#include "output_files.hpp"
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/core/files.hpp"
 #include "sleipnir/core/paths.hpp"
-#include "sleipnir/navigation/route_export.hpp"
-#include "sleipnir/navigation/route_section.hpp"
+#include "sleipnir/eval/campaign.hpp"
+#include "sleipnir/eval/sim_config.hpp"
+#include "sleipnir/eval/trial_report.hpp"
 #include "sleipnir/navigation/rddf.hpp"
-#include "sleipnir/sim/site_visit_report.hpp"
+#include "sleipnir/navigation/route_section.hpp"
+#include "sleipnir/record/log.hpp"
+#include "sleipnir/report/campaign_html.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
-#include "sleipnir/sim/trial_log.hpp"
-#include "sleipnir/sim/track_plot.hpp"
-#include "stack_config.hpp"
 
 namespace sleipnir::apps {
 
@@ -89,43 +88,6 @@ class ProgressBar {
   std::mutex mutex_;
 };
 
-void write_single_trial(const std::filesystem::path& out, const navigation::Corridor& corridor,
-                        const navigation::SpeedProfile& profile, const sim::SiteVisitResult& r, bool transposed) {
-  nlohmann::json summary = r.summary.to_json();
-  summary["route"] = corridor.route().source;
-  summary["route_length_m"] = corridor.length_m();
-  summary["planned_time_s"] = profile.time_s();
-  write_text(out / "summary.json", summary.dump(2) + "\n");
-
-  std::vector<sim::TrackSample> track;
-  for (const auto& s : r.track) track.push_back(s.truth);
-  sim::TrackPlotOptions plot;
-  plot.title = fmt::format("{}: {}, {:.1f} m in {:.1f} s, collisions {}, min clearance {:.2f} m, exits {}",
-                           std::filesystem::path(corridor.route().source).filename().string(),
-                           r.summary.succeeded() ? "succeeded" : "FAILED", r.summary.route.distance_m,
-                           r.summary.route.time_s, r.summary.collisions, r.summary.min_clearance_m,
-                           r.summary.route.corridor_exits);
-  for (const auto& o : r.summary.obstacles) plot.obstacles.push_back({{o.east_m, o.north_m}, o.radius_m, to_string(o.kind)});
-  cv::imwrite((out / "track.png").string(), sim::plot_track(corridor, track, plot));
-  sim::write_trial_pictures(out, corridor, r, transposed);
-
-  navigation::TrackLine line{"driven track", {}, "ff0000"};
-  for (const auto& t : track) line.points_enu.emplace_back(t.east_m, t.north_m);
-  write_text(out / "track.kml", navigation::to_kml(corridor, {line}));
-
-  std::string csv =
-      "t_s,east_m,north_m,yaw_rad,speed_mps,steering_angle_rad,station_m,lateral_offset_m,boundary_distance_m,inside,"
-      "est_east_m,est_north_m,est_yaw_rad,clearance_m,mode,reason\n";
-  for (const auto& s : r.track) {
-    const auto& t = s.truth;
-    csv += fmt::format("{:.3f},{:.3f},{:.3f},{:.4f},{:.3f},{:.4f},{:.2f},{:.3f},{:.3f},{},{:.3f},{:.3f},{:.4f},{:.3f},{},\"{}\"\n",
-                       t.t_s, t.east_m, t.north_m, t.yaw_rad, t.speed_mps, t.steering_angle_rad, t.station_m,
-                       t.lateral_offset_m, t.boundary_distance_m, int(t.inside), s.est_east_m, s.est_north_m,
-                       s.est_yaw_rad, std::isfinite(s.clearance_m) ? s.clearance_m : -1.0, s.mode, csv_quoted(s.reason));
-  }
-  write_text(out / "track.csv", csv);
-}
-
 void run_sim(const SimArgs& a) {
   if (!a.record.empty() && a.trials != 1) {
     throw core::InputError("--record", "", "logs one trial; run it with --trials 1 and the trial's --seed");
@@ -137,12 +99,12 @@ void run_sim(const SimArgs& a) {
       ? navigation::Corridor(navigation::route_section(full, a.from_station_m,
                                                        a.distance_m >= 0.0 ? a.distance_m : full.length_m()))
       : std::move(full);
-  auto cfg = StackConfig::from(load_config(a.config));
-  auto options = cfg.site_visit;
+  const auto cfg = eval::sim_config(vehicle::load_config_file(a.config));
+  auto options = cfg.site_visit();
   if (a.cans >= 0) options.obstacles.cans = a.cans;
-  if (!a.perception.empty()) options.autopilot.perception = a.perception;
+  if (!a.perception.empty()) options.autopilot.perception = control::parse_perception(a.perception, "--perception");
   if (!a.faults.empty()) options.faults = sim::FaultSchedule::parse(a.faults, "--faults");
-  const navigation::SpeedProfile profile(corridor, cfg.speed_profile);
+  const navigation::SpeedProfile profile(corridor, cfg.vehicle.navigation.speed_profile);
   const bool transposed = options.camera.layout == "mirror_box";
 
   const std::filesystem::path out = a.out.empty() ? fresh_out_dir() : a.out;
@@ -150,32 +112,30 @@ void run_sim(const SimArgs& a) {
   if (!a.quiet) {
     std::cerr << fmt::format("sim: {} ({} waypoints, {:.1f} m), {} trial(s), {} can(s), perception {}, report in {}/\n",
                              corridor.route().source, corridor.route().waypoints.size(), corridor.length_m(), a.trials,
-                             options.obstacles.cans, options.autopilot.perception, out.string());
+                             options.obstacles.cans, control::to_string(options.autopilot.perception), out.string());
   }
   ProgressBar bar(a.quiet);
 
   if (a.trials == 1) {
     const auto seed = std::uint32_t(a.seed);
-    const auto cans = sim::place_cans(corridor, options.obstacles, seed);
-    std::unique_ptr<sim::TrialLogWriter> log;
+    const auto cans = eval::place_cans(corridor, options.obstacles, seed);
+    std::unique_ptr<record::LogWriter> log;
     if (!a.record.empty()) {
-      log = std::make_unique<sim::TrialLogWriter>(a.record, navigation::format_rddf(corridor.route()), 57600);
+      log = std::make_unique<record::LogWriter>(a.record, navigation::format_rddf(corridor.route()), 57600);
     }
-    const auto r = sim::run_site_visit(corridor, profile, cans, options, seed, [&](double f, double t) {
+    const auto r = eval::run_site_visit(corridor, profile, cans, options, seed, [&](double f, double t) {
       bar.show(f, fmt::format("t = {:.1f} s", t));
     }, log.get());
     if (log) {
-      sim::TrialLogManifest m;
+      const sim::StereoRenderer camera(eval::trial_camera(options, seed));
+      auto m = record::LogManifest::for_run("simulation", vehicle::config_text(a.config),
+                                            {camera.geometry(), options.camera.mount, camera.mirror_box()},
+                                            options.camera.layout);
       m.seed = seed;
-      m.config_yaml = config_text(a.config);
       if (!a.perception.empty()) m.overrides["perception"] = a.perception;
-      const sim::StereoRenderer camera(sim::trial_camera(options, seed));
-      m.rig = {camera.geometry(), options.camera.mount, camera.mirror_box()};
-      m.camera_layout = options.camera.layout;
-      m.versions = sim::build_versions();
       log->finish(m);
     }
-    write_single_trial(out, corridor, profile, r, transposed);
+    eval::write_trial_report(out, corridor, profile, r, transposed);
     const auto& s = r.summary;
     if (a.json) {
       std::cout << nlohmann::json::parse(std::ifstream(out / "summary.json")).dump() << "\n";
@@ -192,37 +152,21 @@ void run_sim(const SimArgs& a) {
   }
 
   // A campaign: trials seed, seed+1, ... across the cores; each writes its pictures when done.
-  const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
-  std::vector<sim::SiteVisitSummary> summaries(std::size_t(a.trials));
-  std::atomic<int> next{0}, done{0};
-  std::mutex error_mutex;
-  std::string error;
-  auto worker = [&] {
-    for (int i = next++; i < a.trials; i = next++) {
-      try {
-        const auto seed = std::uint32_t(a.seed + i);
-        const auto cans = sim::place_cans(corridor, options.obstacles, seed);
-        const auto r = sim::run_site_visit(corridor, profile, cans, options, seed);
-        sim::write_trial_pictures(out, corridor, r, transposed);
-        summaries[std::size_t(i)] = r.summary;
-      } catch (const std::exception& e) {
-        std::lock_guard lock(error_mutex);
-        if (error.empty()) error = e.what();
-      }
-      const int d = ++done;
-      bar.show(double(d) / a.trials, fmt::format("{}/{} trials", d, a.trials));
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < std::min(jobs, a.trials); ++j) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  if (!error.empty()) throw std::runtime_error(error);
+  eval::CampaignOptions campaign;
+  campaign.first_seed = std::uint32_t(a.seed);
+  campaign.trials = a.trials;
+  campaign.jobs = a.jobs;
+  campaign.pictures = out;
+  campaign.transposed_camera = transposed;
+  const auto summaries = eval::run_campaign(corridor, profile, options, campaign, [&](int done, int trials) {
+    bar.show(double(done) / trials, fmt::format("{}/{} trials", done, trials));
+  });
 
-  auto summary = sim::campaign_summary(summaries);
+  auto summary = eval::campaign_summary(summaries);
   summary["route"] = corridor.route().source;
   summary["first_seed"] = a.seed;
-  write_text(out / "summary.json", summary.dump(2) + "\n");
-  sim::write_report_html(out, summary);
+  core::write_text(out / "summary.json", summary.dump(2) + "\n");
+  report::write_campaign_html(out, summary);
   if (a.json) {
     nlohmann::json brief = summary;
     brief.erase("per_trial");
@@ -253,8 +197,10 @@ void register_sim(CLI::App& app) {
   sim->add_option("--trials", args.trials, "number of trials (seeds seed, seed+1, ...)")->check(CLI::Range(1, 100000));
   sim->add_option("--seed", args.seed, "seed of the first trial (can positions, noise)")->capture_default_str();
   sim->add_option("--cans", args.cans, "trash cans per trial (default: the configuration's)")->check(CLI::Range(0, 20));
+  std::vector<std::string> perception_words;
+  for (const auto& [word, value] : control::perception_words()) perception_words.push_back(word);
   sim->add_option("--perception", args.perception, "stereo matcher in the loop: dense, sparse or none")
-      ->check(CLI::IsMember({"dense", "sparse", "none"}));
+      ->check(CLI::IsMember(perception_words));
   sim->add_option("--faults", args.faults,
                   "injected faults, TYPE@AT[+DURATION][:VALUE],... e.g. gps_dropout@20+5,estop_pause@50,estop_run@55 "
                   "(sim/faults.hpp; replaces the configuration's sim.faults)");
@@ -269,5 +215,7 @@ void register_sim(CLI::App& app) {
   register_sim_table2(*sim);
   register_sim_bench(*sim);
 }
+
+std::vector<core::ParamInfo> sim_parameters() { return eval::SimConfig::params().describe(eval::SimConfig{}); }
 
 }  // namespace sleipnir::apps

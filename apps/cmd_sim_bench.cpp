@@ -16,12 +16,12 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "output_files.hpp"
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/core/files.hpp"
 #include "sleipnir/core/paths.hpp"
 #include "sleipnir/navigation/rddf.hpp"
+#include "sleipnir/eval/sim_config.hpp"
 #include "sleipnir/sim/bench.hpp"
-#include "stack_config.hpp"
 
 namespace sleipnir::apps {
 
@@ -44,7 +44,7 @@ extern "C" void request_stop(int) { stop_requested = 1; }
 void write_atomically(const std::filesystem::path& path, const std::string& text) {
   auto tmp = path;
   tmp += ".tmp";
-  write_text(tmp, text);
+  core::write_text(tmp, text);
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw core::InputError(path.string(), "", "cannot write file: " + ec.message());
@@ -62,14 +62,8 @@ std::string track_csv(const sim::Bench& bench) {
 
 void run_bench(const BenchArgs& a) {
   const navigation::Corridor corridor(navigation::load_rddf(core::resolve_project_file(a.route).string()));
-  const core::ConfigFile file = load_config(a.config);
-  const StackConfig cfg = StackConfig::from(file);
-  auto o = file.section<sim::BenchOptions>("sim.bench");
-  o.antenna_height_m = cfg.site_visit.antenna_height_m;
-  o.vehicle = cfg.vehicle;
-  o.gps = cfg.site_visit.gps;
-  o.ecu = cfg.site_visit.ecu;
-  o.faults = a.faults.empty() ? cfg.site_visit.faults : sim::FaultSchedule::parse(a.faults, "--faults");
+  auto o = eval::sim_config(vehicle::load_config_file(a.config)).bench();
+  if (!a.faults.empty()) o.faults = sim::FaultSchedule::parse(a.faults, "--faults");
 
   core::SteadyClock clock;
   sim::Bench bench(corridor, clock, o);
@@ -109,8 +103,8 @@ void run_bench(const BenchArgs& a) {
   if (!a.out.empty()) {
     const std::filesystem::path out(a.out);
     std::filesystem::create_directories(out);
-    write_text(out / "summary.json", summary.dump(2) + "\n");
-    write_text(out / "track.csv", track_csv(bench));
+    core::write_text(out / "summary.json", summary.dump(2) + "\n");
+    core::write_text(out / "track.csv", track_csv(bench));
   }
   if (a.json) {
     std::cout << summary.dump() << std::endl;

@@ -11,10 +11,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.hpp"
-#include "output_files.hpp"
 #include "sleipnir/core/error.hpp"
-#include "sleipnir/sim/table2.hpp"
-#include "stack_config.hpp"
+#include "sleipnir/core/files.hpp"
+#include "sleipnir/eval/sim_config.hpp"
+#include "sleipnir/eval/table2.hpp"
 
 namespace sleipnir::apps {
 
@@ -29,35 +29,34 @@ struct Table2Args {
 };
 
 void run_table2_command(const Table2Args& a) {
-  const core::ConfigFile file = load_config(a.config);
-  const StackConfig cfg = StackConfig::from(file);
-  sim::Table2Setup setup;
-  setup.camera = cfg.site_visit.camera;
-  setup.world = cfg.site_visit.world;
-  setup.perception = a.perception.empty() ? cfg.site_visit.autopilot.perception : a.perception;
+  const auto cfg = eval::sim_config(vehicle::load_config_file(a.config));
+  eval::Table2Setup setup;
+  setup.camera = cfg.sim.camera;
+  setup.world = cfg.sim.world;
+  setup.perception = a.perception.empty() ? control::to_string(cfg.vehicle.control.autopilot.perception) : a.perception;
   if (setup.perception == "none") setup.perception = "dense";
-  setup.dense = cfg.site_visit.autopilot.dense;
-  setup.sparse = cfg.site_visit.autopilot.sparse;
-  setup.table2 = file.section<sim::Table2Options>("sim.table2");
+  setup.dense = cfg.vehicle.perception.dense_stereo;
+  setup.sparse = cfg.vehicle.perception.sparse_stereo;
+  setup.table2 = cfg.sim.table2;
   if (a.camera_scale > 0.0) setup.table2.camera_scale = a.camera_scale;
 
   if (!a.ranges_m.empty() && !a.images.empty()) {
     throw core::InputError("sim table2", "--ranges", "give either --ranges or --images, not both");
   }
-  const auto images = !a.ranges_m.empty() ? sim::table2_custom(a.ranges_m)
-                      : !a.images.empty() ? sim::table2_select(a.images)
-                                          : sim::folsom_table2();
-  const auto keep = a.out.empty() ? std::vector<int>{} : sim::table2_picture_images(images);
-  const sim::Table2Result r = sim::run_table2(images, setup, keep);
+  const auto images = !a.ranges_m.empty() ? eval::table2_custom(a.ranges_m)
+                      : !a.images.empty() ? eval::table2_select(a.images)
+                                          : eval::folsom_table2();
+  const auto keep = a.out.empty() ? std::vector<int>{} : eval::table2_picture_images(images);
+  const eval::Table2Result r = eval::run_table2(images, setup, keep);
 
   const std::string md = r.markdown();
   const nlohmann::json j = r.to_json();
   if (!a.out.empty()) {
     const std::filesystem::path out(a.out);
     std::filesystem::create_directories(out);
-    write_text(out / "table2.md", md);
-    write_text(out / "table2.json", j.dump(2) + "\n");
-    const cv::Mat picture = sim::table2_picture(r, setup.camera.layout == "mirror_box");
+    core::write_text(out / "table2.md", md);
+    core::write_text(out / "table2.json", j.dump(2) + "\n");
+    const cv::Mat picture = eval::table2_picture(r, setup.camera.layout == "mirror_box");
     if (!picture.empty() && !cv::imwrite((out / "table2.png").string(), picture)) {
       throw core::InputError((out / "table2.png").string(), "", "cannot write file");
     }

@@ -23,8 +23,9 @@
 #include "sleipnir/perception/calibration.hpp"
 #include "sleipnir/perception/mirror_box.hpp"
 #include "sleipnir/perception/sparse_stereo.hpp"
-#include "sleipnir/perception/sparse_stereo_viz.hpp"
 #include "sleipnir/perception/stereo_metrics.hpp"
+#include "sleipnir/report/depth_plot.hpp"
+#include "sleipnir/report/sparse_stereo_plot.hpp"
 
 namespace sleipnir::apps {
 
@@ -148,15 +149,15 @@ void run_stereo(const StereoArgs& a) {
       err = p::evaluate_points(pts, gt, mask);
     }
     if (!a.out.empty()) write_disparity_png(a.out, matcher.rasterize(res, left.cols, left.rows).disparity);
-    if (!a.viz.empty()) cv::imwrite(a.viz, p::draw_polylines_by_range(left, res, a.max_disparity));
-    if (!a.viz_segments.empty()) cv::imwrite(a.viz_segments, p::draw_segments(left, res.left_features, o.features.diameter_px));
+    if (!a.viz.empty()) cv::imwrite(a.viz, report::draw_polylines_by_range(left, res, a.max_disparity));
+    if (!a.viz_segments.empty()) cv::imwrite(a.viz_segments, report::draw_segments(left, res.left_features, o.features.diameter_px));
   } else {
     cv::setNumThreads(a.threads);
     dense = opencv_disparity(a.method, left, right, a.max_disparity, a.repeat, ms);
     points = cv::countNonZero(dense == dense);  // NaN != NaN
     if (!gt.empty()) err = p::evaluate_dense(dense, gt, mask);
     if (!a.out.empty()) write_disparity_png(a.out, dense);
-    if (!a.viz.empty()) cv::imwrite(a.viz, p::colour_disparity(dense, a.max_disparity));
+    if (!a.viz.empty()) cv::imwrite(a.viz, report::colour_disparity(dense, a.max_disparity));
   }
   j["ms"] = ms;
   j["points"] = points;

@@ -10,7 +10,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
-#include "stack_config.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/core/params.hpp"
 #include "sleipnir/core/paths.hpp"
@@ -24,6 +23,9 @@
 #include "sleipnir/perception/contour_scene.hpp"
 #include "sleipnir/perception/cutting_surface.hpp"
 #include "sleipnir/perception/dense_stereo.hpp"
+#include "sleipnir/report/track_plot.hpp"
+#include "sleipnir/report/vfh_figure.hpp"
+#include "sleipnir/vehicle/vehicle_config.hpp"
 
 namespace sleipnir::apps {
 
@@ -76,61 +78,6 @@ perception::ContourScene synthetic_scene(const std::string& name) {
   return s;
 }
 
-// Fig. 9(c): contour, obstacles, polar histogram with the chosen direction and speed.
-cv::Mat figure(const perception::ContourMap& map, const cv::Mat& bands, int band_count,
-               const perception::CuttingSurfaceTables& tables, const navigation::PolarHistogram& h,
-               const navigation::VfhResult& r, const navigation::VfhOptions& vo, double speed_mps, double max_speed_mps) {
-  const int w = tables.width(), ht = tables.height();
-  const cv::Mat contour = perception::render_contour_map(map, bands, band_count);
-  cv::Mat obstacles(ht, w, CV_8UC3, cv::Scalar(0, 0, 0));
-  for (int v = 0; v < ht; ++v)
-    for (int u = 0; u < w; ++u)
-      if (map.classes.at<std::uint8_t>(v, u) == std::uint8_t(perception::ContourClass::kObstacle))
-        obstacles.at<cv::Vec3b>(v, u) = {255, 255, 255};
-  cv::Mat hist(ht, w, CV_8UC3, cv::Scalar(30, 30, 30));
-  // Logarithmic value axis: the thresholds and the peaks both stay readable.
-  double peak = 10.0 * vo.threshold_high;
-  for (double v : h.values()) peak = std::max(peak, v);
-  const double top = std::log10(1.0 + peak);
-  auto y_of = [&](double value) {
-    return int(ht - 1 - std::min(1.0, std::log10(1.0 + std::max(0.0, value)) / top) * (ht - 40));
-  };
-  for (int u = 0; u < w; ++u) {
-    const int k = h.sector_of(tables.column_azimuth_rad(u));
-    const bool blocked = r.masked.empty() ? true : r.masked[std::size_t(k)] != 0;
-    const cv::Scalar colour = blocked ? cv::Scalar(60, 60, 200) : cv::Scalar(60, 180, 60);
-    cv::line(hist, {u, ht - 1}, {u, y_of(h.value(k))}, colour);
-  }
-  cv::line(hist, {0, y_of(vo.threshold_high)}, {w - 1, y_of(vo.threshold_high)}, cv::Scalar(0, 200, 255));
-  cv::line(hist, {0, y_of(vo.threshold_low)}, {w - 1, y_of(vo.threshold_low)}, cv::Scalar(0, 120, 160));
-  if (r.found) {
-    // The chosen direction as a vertical line at its image column; the speed as a horizontal line.
-    int best_u = 0;
-    double best = 1e9;
-    for (int u = 0; u < w; ++u) {
-      const double e = std::abs(core::wrap_angle_rad(tables.column_azimuth_rad(u) - r.direction_rad));
-      if (e < best) {
-        best = e;
-        best_u = u;
-      }
-    }
-    cv::line(hist, {best_u, 0}, {best_u, ht - 1}, cv::Scalar(255, 255, 255), 2);
-  }
-  const int speed_y = int(ht - 1 - std::clamp(speed_mps / max_speed_mps, 0.0, 1.0) * (ht - 20));
-  cv::line(hist, {0, speed_y}, {w - 1, speed_y}, cv::Scalar(255, 255, 0), 2);
-  cv::Mat out;
-  cv::hconcat(std::vector<cv::Mat>{contour, obstacles, hist}, out);
-  const auto label = [&](const std::string& s, int x) {
-    cv::putText(out, s, {x + 8, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-  };
-  label("contour (range bands, obstacles red)", 0);
-  label("obstacle contour", w);
-  label(r.found ? fmt::format("polar histogram: heading {:+.1f} deg, {:.1f} m/s", core::rad_to_deg(r.direction_rad), speed_mps)
-                : std::string("polar histogram: no valley, stop"),
-        2 * w);
-  return out;
-}
-
 }  // namespace
 
 void register_vfh(CLI::App& app) {
@@ -154,12 +101,13 @@ void register_vfh(CLI::App& app) {
       throw core::InputError("vfh", "", "give exactly one of --disparity, --synthetic or --left with --right");
     }
     const auto rig = perception::load_contour_rig(core::resolve_project_file(a.rig_path).string());
-    const core::ConfigFile cfg = load_config(a.config_path);  // the shipped config/sleipnir.yaml by default
-    const auto selector_opts = cfg.section<navigation::HeadingSelectorOptions>("navigation.vfh");
-    const auto image_opts = cfg.section<navigation::ImageVfhOptions>("navigation.vfh_image");
-    const auto contour_opts = cfg.section<perception::CuttingSurfaceOptions>("perception.contour");
+    const core::ConfigFile file = vehicle::load_config_file(a.config_path);  // config/sleipnir.yaml by default
+    const auto cfg = vehicle::vehicle_config(file);
+    const auto& selector_opts = cfg.navigation.vfh;
+    const auto& image_opts = cfg.navigation.vfh_image;
+    const auto& contour_opts = cfg.perception.contour;
     const navigation::VfhOptions vo = image_opts.apply(selector_opts.vfh);
-    vo.validate(cfg.source());
+    vo.validate(file.source());
 
     perception::DisparityImage img;
     if (!a.synthetic.empty()) {
@@ -172,7 +120,7 @@ void register_vfh(CLI::App& app) {
         throw core::InputError(a.left_path, "", fmt::format("image is {}x{} but the rig is {}x{}", left.cols, left.rows,
                                                             rig.stereo.width_px, rig.stereo.height_px));
       }
-      perception::DenseStereoMatcher matcher(cfg.section<perception::DenseStereoOptions>("perception.dense_stereo"));
+      perception::DenseStereoMatcher matcher(cfg.perception.dense_stereo);
       matcher.compute(left, right, rig.stereo, img);
     } else {
       img.disparity = read_disparity(a.disparity_path, a.disparity_scale, rig.stereo.width_px, rig.stereo.height_px);
@@ -244,8 +192,8 @@ void register_vfh(CLI::App& app) {
       }
     }
     if (!a.viz_path.empty()) {
-      const cv::Mat pic = figure(map, bands, contour_opts.range_band_count, tables, h, r, vo, speed, so.max_speed_mps);
-      if (!cv::imwrite(a.viz_path, pic)) throw core::InputError(a.viz_path, "", "cannot write the picture");
+      const cv::Mat pic = report::vfh_figure(map, bands, contour_opts.range_band_count, tables, h, r, vo, speed, so.max_speed_mps);
+      report::write_png(a.viz_path, pic);
     }
     exit_code = r.found ? 0 : 3;
   });

@@ -1,42 +1,36 @@
 // sleipnir: GPS waypoint driving with stereo vision for an off-road vehicle.
-// Thin: it parses the command line and hands each subcommand to the modules.
-
-#include <exception>
-#include <iostream>
+// Thin: it parses the command line and hands each subcommand to the modules. Built twice: as
+// `sleipnir`, every command; with SLEIPNIR_VEHICLE_ONLY as `sleipnir-vehicle`, the vehicle's
+// commands alone, which link no simulator code.
 
 #include "commands.hpp"
-#include "sleipnir/core/error.hpp"
-
-namespace sleipnir::apps {
-int exit_code = 0;
-}
 
 int main(int argc, char** argv) {
+  namespace apps = sleipnir::apps;
   CLI::App app{"sleipnir: GPS route-corridor driving with stereo obstacle avoidance"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "sleipnir 0.1.0");
 
-  sleipnir::apps::register_route(app);
-  sleipnir::apps::register_sim(app);
-  sleipnir::apps::register_config(app);
-  sleipnir::apps::register_gps(app);
-  sleipnir::apps::register_can(app);
-  sleipnir::apps::register_stereo(app);
-  sleipnir::apps::register_vfh(app);
-  sleipnir::apps::register_render(app);
-  sleipnir::apps::register_replay(app);
-  sleipnir::apps::register_drive(app);
-
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const sleipnir::core::InputError& e) {
-    std::cerr << "sleipnir: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "sleipnir: error: " << e.what() << "\n";
-    return 1;
-  }
-  return sleipnir::apps::exit_code;
+  apps::register_route(app);
+#ifndef SLEIPNIR_VEHICLE_ONLY
+  apps::register_sim(app);
+  apps::register_config(app, apps::sim_parameters);
+#else
+  apps::register_config(app, apps::vehicle_parameters);
+#endif
+  apps::register_gps(app);
+  auto* can = apps::register_can(app);
+#ifndef SLEIPNIR_VEHICLE_ONLY
+  apps::register_can_drill(*can);
+#else
+  (void)can;
+#endif
+  apps::register_stereo(app);
+  apps::register_vfh(app);
+#ifndef SLEIPNIR_VEHICLE_ONLY
+  apps::register_render(app);
+#endif
+  apps::register_replay(app);
+  apps::register_drive(app);
+  return apps::run_program(app, argc, argv);
 }

@@ -7,13 +7,14 @@
 
 #include "sleipnir/drivers/memory_can_bus.hpp"
 #include "sleipnir/sim/actuator_ecu.hpp"
+#include "sleipnir/core/paths.hpp"
 
 namespace {
 using namespace sleipnir;
 using namespace sleipnir::drivers;
 
 void BM_EcuLockStepSecond(benchmark::State& state) {
-  static const AtvProtocol protocol = AtvProtocol::load(std::string(SLEIPNIR_SOURCE_DIR) + "/config/atv.dbc");
+  static const AtvProtocol protocol = AtvProtocol::load(sleipnir::core::source_dir().string() + "/config/atv.dbc");
   core::SimClock clock;
   MemoryCanNetwork net(clock);
   auto ecu_node = net.attach("ecu"), computer = net.attach("computer"), estop = net.attach("estop");
@@ -31,9 +32,9 @@ void BM_EcuLockStepSecond(benchmark::State& state) {
         enc.encode(ThrottleCommand{0.3}, f), computer->send(f);
         enc.encode(BrakeCommand{0.0}, f), computer->send(f);
       }
-      if (ms % 100 == 0) estop_enc.encode(EstopStatus{EstopState::run}, f), estop->send(f);
+      if (ms % 100 == 0) estop_enc.encode(EstopStatus{EstopState::kRun}, f), estop->send(f);
       ecu.step(t);
-      while (computer->receive(f, 0.0) == CanStatus::ok) benchmark::DoNotOptimize(f);
+      while (computer->receive(f, 0.0) == CanStatus::kOk) benchmark::DoNotOptimize(f);
     }
   }
   benchmark::DoNotOptimize(ecu.measured());

@@ -16,7 +16,7 @@
 #include "sleipnir/drivers/memory_can_bus.hpp"
 #include "sleipnir/navigation/rddf.hpp"
 #include "sleipnir/sim/gps_emulator.hpp"
-#include "sleipnir/sim/site_visit.hpp"
+#include "sleipnir/eval/site_visit.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
 
 namespace {
@@ -33,7 +33,7 @@ struct Stack {
   drivers::MemoryCanNetwork bus{clock};
   std::unique_ptr<drivers::CanBus> computer = bus.attach("computer");
   drivers::MemoryStream gps_line{"bench-gps"};
-  sim::SiteVisitOptions options;
+  eval::SiteVisitOptions options;
   std::unique_ptr<sim::StereoRenderer> renderer;
   std::unique_ptr<control::Autopilot> autopilot;
   sim::StereoFrame frame;
@@ -41,7 +41,7 @@ struct Stack {
   explicit Stack(double camera_scale, const std::string& perception = "dense")
       : corridor(navigation::load_rddf(core::resolve_project_file("routes/site_visit.rddf").string())),
         profile(corridor, {}) {
-    options.autopilot.perception = perception;
+    options.autopilot.perception = control::parse_perception(perception, "bench");
     auto cam = options.camera;
     cam.width_px = int(cam.width_px * camera_scale) / 2 * 2;
     cam.height_px = int(cam.height_px * camera_scale) / 2 * 2;

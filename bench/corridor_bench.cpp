@@ -8,13 +8,14 @@
 
 #include "sleipnir/navigation/corridor.hpp"
 #include "sleipnir/navigation/speed_profile.hpp"
+#include "sleipnir/core/paths.hpp"
 
 namespace {
 
 using sleipnir::navigation::Corridor;
 
 std::string race_file() {
-  const auto p = std::filesystem::path(SLEIPNIR_SOURCE_DIR).parent_path() / "shared/data/routes/dgc2004/RDDF.txt";
+  const auto p = sleipnir::core::source_dir().parent_path() / "shared/data/routes/dgc2004/RDDF.txt";
   return std::filesystem::exists(p) ? p.string() : std::string();
 }
 

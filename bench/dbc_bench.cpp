@@ -9,12 +9,13 @@
 #include "sleipnir/drivers/atv_protocol.hpp"
 #include "sleipnir/drivers/candump.hpp"
 #include "sleipnir/drivers/slcan.hpp"
+#include "sleipnir/core/paths.hpp"
 
 namespace {
 using namespace sleipnir::drivers;
 
 const AtvProtocol& protocol() {
-  static const AtvProtocol p = AtvProtocol::load(std::string(SLEIPNIR_SOURCE_DIR) + "/config/atv.dbc");
+  static const AtvProtocol p = AtvProtocol::load(sleipnir::core::source_dir().string() + "/config/atv.dbc");
   return p;
 }
 
@@ -24,7 +25,7 @@ CanFrame feedback_frame() {
   fb.throttle = 0.4;
   fb.brake = 0.1;
   fb.faults.counter = true;
-  fb.mode = EcuMode::active;
+  fb.mode = EcuMode::kActive;
   CanFrame f;
   protocol().encode(fb, 5, f);
   return f;

@@ -16,6 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "sleipnir/perception/dense_stereo.hpp"
+#include "sleipnir/core/paths.hpp"
 
 namespace {
 
@@ -31,7 +32,7 @@ struct Pair {
 
 std::filesystem::path data_dir() {
   if (const char* e = std::getenv("SLEIPNIR_SHARED_DATA"); e && *e) return e;
-  return std::filesystem::path(SLEIPNIR_SOURCE_DIR).parent_path() / "shared" / "data";
+  return sleipnir::core::source_dir().parent_path() / "shared" / "data";
 }
 
 const Pair& load(const std::string& name) {

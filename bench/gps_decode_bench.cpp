@@ -15,6 +15,7 @@
 #include "sleipnir/drivers/gps_decoder.hpp"
 #include "sleipnir/drivers/gpsd_capture.hpp"
 #include "sleipnir/sim/gps_emulator.hpp"
+#include "sleipnir/core/paths.hpp"
 
 namespace {
 
@@ -38,7 +39,7 @@ std::vector<std::uint8_t> emulated(const std::string& protocol, std::size_t min_
 
 std::filesystem::path shared_gps_dir() {
   if (const char* env = std::getenv("SLEIPNIR_SHARED_DATA"); env && *env) return std::filesystem::path(env) / "gps/gpsd";
-  return std::filesystem::path(SLEIPNIR_SOURCE_DIR).parent_path() / "shared/data/gps/gpsd";
+  return sleipnir::core::source_dir().parent_path() / "shared/data/gps/gpsd";
 }
 
 std::vector<std::uint8_t> real_nmea() {

@@ -8,12 +8,13 @@
 
 #include "sleipnir/navigation/rddf.hpp"
 #include "sleipnir/sim/bench.hpp"
+#include "sleipnir/core/paths.hpp"
 
 namespace {
 using namespace sleipnir;
 
 void BM_BenchWorldSecond(benchmark::State& state) {
-  const navigation::Corridor corridor(navigation::load_rddf(std::string(SLEIPNIR_SOURCE_DIR) + "/routes/site_visit.rddf"));
+  const navigation::Corridor corridor(navigation::load_rddf(sleipnir::core::source_dir().string() + "/routes/site_visit.rddf"));
   core::SimClock clock;
   sim::Bench bench(corridor, clock);
   for (auto _ : state) {

@@ -33,7 +33,7 @@ void BM_SlcanAdapterCycle(benchmark::State& state) {
     for (std::uint32_t id = 0x200; id < 0x204; ++id) ecu->send(feedback(id));
     adapter.step();
     benchmark::DoNotOptimize(usb.take_written());
-    while (ecu->receive(f, 0.0) == CanStatus::ok) benchmark::DoNotOptimize(f);
+    while (ecu->receive(f, 0.0) == CanStatus::kOk) benchmark::DoNotOptimize(f);
   }
   state.counters["frames_per_s"] = benchmark::Counter(8.0 * double(state.iterations()), benchmark::Counter::kIsRate);
 }

@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sleipnir/perception/sparse_stereo.hpp"
+#include "sleipnir/core/paths.hpp"
 
 namespace {
 
@@ -22,7 +23,7 @@ namespace p = sleipnir::perception;
 
 std::string shared_stereo(const std::string& name) {
   const char* env = std::getenv("SLEIPNIR_SHARED_DATA");
-  const std::string root = env && *env ? env : std::string(SLEIPNIR_SOURCE_DIR) + "/../shared/data";
+  const std::string root = env && *env ? env : sleipnir::core::source_dir().string() + "/../shared/data";
   return root + "/stereo/aloe/" + name;
 }
 

@@ -7,7 +7,7 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
-#include "sleipnir/sim/table2.hpp"
+#include "sleipnir/eval/table2.hpp"
 
 namespace {
 
@@ -15,12 +15,12 @@ using namespace sleipnir;
 
 void table2_row(benchmark::State& state, const std::string& perception) {
   cv::setNumThreads(1);
-  sim::Table2Setup setup;
+  eval::Table2Setup setup;
   setup.perception = perception;
-  const auto rows = sim::table2_select({8});
+  const auto rows = eval::table2_select({8});
   double error_pct = 0.0;
   for (auto _ : state) {
-    const auto r = sim::run_table2(rows, setup);
+    const auto r = eval::run_table2(rows, setup);
     const auto e = r.cans[1].error_pct();
     error_pct = e ? *e : 1e9;
     benchmark::DoNotOptimize(error_pct);

@@ -123,7 +123,7 @@ navigation:
     gps_speed_sigma_mps: 0.3  # m/s, [0.001, 10.0]: GPS speed noise
     wheel_speed_sigma_mps: 0.1  # m/s, [0.001, 10.0]: wheel speed noise
     accel_sigma_mps2: 2.0  # m/s^2, [0.01, 50.0]: process noise on speed
-    yaw_rate_sigma_rps: 0.2  # rad/s, [0.001, 10.0]: process noise on heading
+    yaw_rate_sigma_radps: 0.2  # rad/s, [0.001, 10.0]: process noise on heading
   vfh:
     blocked_deviation_rad: 1.0  # rad, [0.1, 3.2]: VFH's best direction farther than this from the target counts as blocked (OMPL takes over)
     vfh_return_deviation_rad: 0.35  # rad, [0.0, 3.2]: back from the OMPL path to VFH when VFH's direction is this close to the target
@@ -239,7 +239,7 @@ sim:
   vehicle:
     wheelbase_m: 1.3  # m, [0.5, 5.0]: front to rear axle
     max_steering_angle_rad: 0.52  # rad, [0.1, 0.8]: front wheel angle limit
-    steering_rate_rps: 0.8  # rad/s, [0.05, 5.0]: steering actuator slew rate
+    steering_rate_radps: 0.8  # rad/s, [0.05, 5.0]: steering actuator slew rate
     throttle_time_constant_s: 0.25  # s, [0.0, 2.0]: first-order lag of the throttle
     brake_time_constant_s: 0.15  # s, [0.0, 2.0]: first-order lag of the brake
     max_drive_accel_mps2: 2.5  # m/s^2, [0.1, 10.0]: acceleration at full throttle from rest
@@ -354,3 +354,4 @@ sim:
     end_tolerance_m: 3.0  # m, [0.1, 50.0]: reached the end: this close to the route's last station
     standing_speed_mps: 0.05  # m/s, [0.0, 1.0]: standing: slower than this
     track_period_s: 0.1  # s, [0.01, 10.0]: period of the truth samples in track.csv
+  faults: []  # a list: injected faults, each TYPE@AT[+DURATION][:VALUE] (sim/faults.hpp); --faults replaces them

@@ -21,7 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (error.empty()) std::abort();
       continue;
     }
-    if (parsed.kind != SlcanLine::Kind::frame) continue;
+    if (parsed.kind != SlcanLine::Kind::kFrame) continue;
     std::string encoded = encode_slcan_frame(parsed.frame);
     encoded.pop_back();  // the CR
     SlcanLine again;

@@ -4,5 +4,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 werror=OFF
 [ "${CI:-}" = "true" ] && werror=ON
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DSLEIPNIR_WERROR="$werror" "$@" >/dev/null
+launcher=()
+# A compiler cache, when the machine has one, makes rebuilds after a pull or a branch switch quick.
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DSLEIPNIR_WERROR="$werror" "${launcher[@]}" "$@" >/dev/null
 cmake --build build --parallel "$(nproc)"

@@ -2,7 +2,7 @@
 add_library(sleipnir_test_support INTERFACE)
 target_include_directories(sleipnir_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
-foreach(folder core drivers perception navigation control sim apps)
+foreach(folder core drivers perception navigation control record report vehicle sim eval apps)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
   if(NOT test_sources)
     continue()
@@ -10,9 +10,12 @@ foreach(folder core drivers perception navigation control sim apps)
   set(target ${folder}_tests)
   add_executable(${target} ${test_sources})
   if(folder STREQUAL "apps")
-    target_link_libraries(${target} PRIVATE sleipnir::sim)
+    target_link_libraries(${target} PRIVATE sleipnir::eval)
     add_dependencies(${target} sleipnir)
     target_compile_definitions(${target} PRIVATE SLEIPNIR_BINARY="$<TARGET_FILE:sleipnir>")
+  elseif(folder MATCHES "^(record|vehicle)$")
+    # The log's and the drive loop's tests drive them against the simulator's world.
+    target_link_libraries(${target} PRIVATE sleipnir::${folder} sleipnir::eval)
   else()
     target_link_libraries(${target} PRIVATE sleipnir::${folder})
   endif()
@@ -21,3 +24,10 @@ foreach(folder core drivers perception navigation control sim apps)
   gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                        PROPERTIES LABELS ${folder})
 endforeach()
+
+# The vehicle's program holds no simulator code: nm finds no sleipnir::sim:: or sleipnir::eval::
+# symbol in sleipnir-vehicle (and finds them in sleipnir, so the check can tell).
+add_test(NAME Architecture.VehicleProgramHoldsNoSimulatorCode
+         COMMAND ${CMAKE_COMMAND} -DVEHICLE=$<TARGET_FILE:sleipnir-vehicle> -DFULL=$<TARGET_FILE:sleipnir>
+                 -P ${PROJECT_SOURCE_DIR}/cmake/CheckNoSimulatorSymbols.cmake)
+set_tests_properties(Architecture.VehicleProgramHoldsNoSimulatorCode PROPERTIES LABELS apps)

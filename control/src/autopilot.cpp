@@ -11,10 +11,15 @@ namespace sleipnir::control {
 const core::ParamTable<AutopilotOptions>& AutopilotOptions::params() {
   using O = AutopilotOptions;
   static const auto t = core::ParamTable<O>()
-      .add("perception", &O::perception, "stereo matcher of the obstacle pipeline", {"dense", "sparse", "none"})
-      .add("heading_unknown_speed_mps", &O::heading_unknown_speed_mps, "m/s", 0.3, 5.0,
+      .add(SLEIPNIR_PARAM(perception), "stereo matcher of the obstacle pipeline", perception_words())
+      .add(SLEIPNIR_PARAM(heading_unknown_speed_mps), "m/s", 0.3, 5.0,
            "crawl speed, straight ahead, until the GPS track gives a heading");
   return t;
+}
+
+AutopilotOptions lock_step(AutopilotOptions options) {
+  options.avoidance.planner.time_budget_s = std::max(options.avoidance.planner.time_budget_s, 10.0);
+  return options;
 }
 
 namespace {
@@ -42,9 +47,9 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
       follower_(corridor, profile, options_.follower),
       avoidance_(options_.avoidance),
       link_(protocol, can),
-      supervisor_(options_.supervisor, options_.perception != "none"),
+      supervisor_(options_.supervisor, options_.perception != Perception::kNone),
       front_end_(rig, options_.perception, options_.dense, options_.sparse, options_.supervisor.black_mean_max) {
-  if (options_.perception != "none") {
+  if (options_.perception != Perception::kNone) {
     tables_ = perception::CuttingSurfaceTables(upright(rig_), rig_.mount, options_.contour);
   }
 }
@@ -52,18 +57,18 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
 Autopilot::~Autopilot() = default;
 
 void Autopilot::on_stereo_pair(const cv::Mat& left, const cv::Mat& right, double t_s) {
-  if (options_.perception == "none") return;
+  if (options_.perception == Perception::kNone) return;
   on_frame(front_end_.process(left, right, t_s));
 }
 
 void Autopilot::on_frame(const FrameResult& frame) {
-  if (options_.perception == "none") return;
+  if (options_.perception == Perception::kNone) return;
   supervisor_.on_camera_frame(frame.t_s, frame.health);
   if (frame.disparity) observe(*frame.disparity);
 }
 
 void Autopilot::on_disparity(const perception::DisparityImage& disparity) {
-  if (options_.perception == "none") return;
+  if (options_.perception == Perception::kNone) return;
   supervisor_.on_camera_frame(disparity.t_s, FrameHealth::kGood);
   observe(disparity);
 }
@@ -173,6 +178,18 @@ ActuatorCommand Autopilot::step() {
   cmd.t_s = now;
   send_commands(cmd, safety.request_fault_reset);
   return cmd;
+}
+
+CycleRecord Autopilot::cycle_record(const ActuatorCommand& command) const {
+  CycleRecord c;
+  c.command = command;
+  c.pose = status_.pose;
+  c.mode = !status_.pose           ? "no pose"
+           : !status_.heading_known ? "crawl"
+           : status_.decision       ? navigation::to_string(status_.decision->mode)
+                                    : "route";
+  if (status_.decision) c.reason = status_.decision->reason;
+  return c;
 }
 
 }  // namespace sleipnir::control

@@ -8,11 +8,11 @@ namespace sleipnir::control {
 const core::ParamTable<PursuitOptions>& PursuitOptions::params() {
   using O = PursuitOptions;
   static const auto t = core::ParamTable<O>()
-      .add("lookahead_min_m", &O::lookahead_min_m, "m", 0.5, 20.0, "lookahead at standstill")
-      .add("lookahead_gain_s", &O::lookahead_gain_s, "s", 0.0, 3.0, "lookahead added per m/s of speed")
-      .add("lookahead_max_m", &O::lookahead_max_m, "m", 1.0, 50.0, "longest lookahead")
-      .add("wheelbase_m", &O::wheelbase_m, "m", 0.5, 5.0, "front to rear axle")
-      .add("max_steering_angle_rad", &O::max_steering_angle_rad, "rad", 0.1, 0.8, "front wheel angle limit");
+      .add(SLEIPNIR_PARAM(lookahead_min_m), "m", 0.5, 20.0, "lookahead at standstill")
+      .add(SLEIPNIR_PARAM(lookahead_gain_s), "s", 0.0, 3.0, "lookahead added per m/s of speed")
+      .add(SLEIPNIR_PARAM(lookahead_max_m), "m", 1.0, 50.0, "longest lookahead")
+      .add(SLEIPNIR_PARAM(wheelbase_m), "m", 0.5, 5.0, "front to rear axle")
+      .add(SLEIPNIR_PARAM(max_steering_angle_rad), "rad", 0.1, 0.8, "front wheel angle limit");
   return t;
 }
 

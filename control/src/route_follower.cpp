@@ -7,13 +7,13 @@ namespace sleipnir::control {
 const core::ParamTable<RouteFollowerOptions>& RouteFollowerOptions::params() {
   using O = RouteFollowerOptions;
   static const auto t = core::ParamTable<O>()
-      .add("speed_preview_s", &O::speed_preview_s, "s", 0.0, 5.0, "the speed target is read this far ahead at current speed")
-      .add("speed_preview_min_m", &O::speed_preview_min_m, "m", 0.1, 10.0, "shortest speed preview (lets the vehicle start from rest)")
-      .add("progress_window_back_m", &O::progress_window_back_m, "m", 1.0, 200.0, "station search window behind the last station")
-      .add("progress_window_ahead_m", &O::progress_window_ahead_m, "m", 1.0, 500.0, "station search window ahead of the last station")
-      .add("finish_tolerance_m", &O::finish_tolerance_m, "m", 0.1, 20.0, "distance from the end station that counts as finished")
-      .nest("pursuit", &O::pursuit)
-      .nest("speed", &O::speed);
+      .add(SLEIPNIR_PARAM(speed_preview_s), "s", 0.0, 5.0, "the speed target is read this far ahead at current speed")
+      .add(SLEIPNIR_PARAM(speed_preview_min_m), "m", 0.1, 10.0, "shortest speed preview (lets the vehicle start from rest)")
+      .add(SLEIPNIR_PARAM(progress_window_back_m), "m", 1.0, 200.0, "station search window behind the last station")
+      .add(SLEIPNIR_PARAM(progress_window_ahead_m), "m", 1.0, 500.0, "station search window ahead of the last station")
+      .add(SLEIPNIR_PARAM(finish_tolerance_m), "m", 0.1, 20.0, "distance from the end station that counts as finished")
+      .nest(SLEIPNIR_PARAM(pursuit))
+      .nest(SLEIPNIR_PARAM(speed));
   return t;
 }
 

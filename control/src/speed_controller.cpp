@@ -8,14 +8,14 @@ namespace sleipnir::control {
 const core::ParamTable<SpeedControllerOptions>& SpeedControllerOptions::params() {
   using O = SpeedControllerOptions;
   static const auto t = core::ParamTable<O>()
-      .add("kp_per_mps", &O::kp_per_mps, "1/(m/s)", 0.0, 5.0, "proportional effort per m/s of speed error")
-      .add("ki_per_m", &O::ki_per_m, "1/m", 0.0, 5.0, "integral effort per metre of accumulated error")
-      .add("integral_limit", &O::integral_limit, "", 0.0, 1.0, "anti-windup bound on the integral effort")
-      .add("accel_ff_per_mps2", &O::accel_ff_per_mps2, "1/(m/s^2)", 0.0, 2.0, "feed-forward effort per m/s^2 of reference acceleration")
-      .add("max_accel_mps2", &O::max_accel_mps2, "m/s^2", 0.1, 5.0, "rate limit on a rising speed reference")
-      .add("max_decel_mps2", &O::max_decel_mps2, "m/s^2", 0.1, 8.0, "rate limit on a falling speed reference")
-      .add("brake_deadband", &O::brake_deadband, "", 0.0, 0.5, "small negative efforts coast instead of braking")
-      .add("hold_brake", &O::hold_brake, "", 0.0, 1.0, "brake held when stopped with a zero target");
+      .add(SLEIPNIR_PARAM(kp_per_mps), "1/(m/s)", 0.0, 5.0, "proportional effort per m/s of speed error")
+      .add(SLEIPNIR_PARAM(ki_per_m), "1/m", 0.0, 5.0, "integral effort per metre of accumulated error")
+      .add(SLEIPNIR_PARAM(integral_limit), "", 0.0, 1.0, "anti-windup bound on the integral effort")
+      .add(SLEIPNIR_PARAM(accel_ff_per_mps2), "1/(m/s^2)", 0.0, 2.0, "feed-forward effort per m/s^2 of reference acceleration")
+      .add(SLEIPNIR_PARAM(max_accel_mps2), "m/s^2", 0.1, 5.0, "rate limit on a rising speed reference")
+      .add(SLEIPNIR_PARAM(max_decel_mps2), "m/s^2", 0.1, 8.0, "rate limit on a falling speed reference")
+      .add(SLEIPNIR_PARAM(brake_deadband), "", 0.0, 0.5, "small negative efforts coast instead of braking")
+      .add(SLEIPNIR_PARAM(hold_brake), "", 0.0, 1.0, "brake held when stopped with a zero target");
   return t;
 }
 

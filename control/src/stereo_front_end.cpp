@@ -2,7 +2,27 @@
 
 #include <utility>
 
+#include "sleipnir/core/error.hpp"
+
 namespace sleipnir::control {
+
+const std::vector<std::pair<std::string, Perception>>& perception_words() {
+  static const std::vector<std::pair<std::string, Perception>> words{
+      {"dense", Perception::kDense}, {"sparse", Perception::kSparse}, {"none", Perception::kNone}};
+  return words;
+}
+
+const char* to_string(Perception p) {
+  for (const auto& [word, value] : perception_words())
+    if (value == p) return word.c_str();
+  return "?";
+}
+
+Perception parse_perception(const std::string& word, const std::string& source) {
+  for (const auto& [w, value] : perception_words())
+    if (w == word) return value;
+  throw core::InputError(source, "", "'" + word + "' is not dense, sparse or none");
+}
 
 perception::DisparityImage untranspose(const perception::DisparityImage& t) {
   perception::DisparityImage up;
@@ -16,12 +36,12 @@ perception::DisparityImage untranspose(const perception::DisparityImage& t) {
   return up;
 }
 
-StereoFrontEnd::StereoFrontEnd(const CameraRig& rig, const std::string& perception,
+StereoFrontEnd::StereoFrontEnd(const CameraRig& rig, Perception perception,
                                const perception::DenseStereoOptions& dense, const perception::SparseStereoOptions& sparse,
                                double black_mean_max)
     : rig_(rig), black_mean_max_(black_mean_max) {
-  if (perception == "dense") dense_ = std::make_unique<perception::DenseStereoMatcher>(dense);
-  if (perception == "sparse") sparse_ = std::make_unique<perception::SparseStereo>(sparse);
+  if (perception == Perception::kDense) dense_ = std::make_unique<perception::DenseStereoMatcher>(dense);
+  if (perception == Perception::kSparse) sparse_ = std::make_unique<perception::SparseStereo>(sparse);
 }
 
 StereoFrontEnd::~StereoFrontEnd() = default;

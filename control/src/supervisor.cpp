@@ -11,27 +11,27 @@ const core::ParamTable<SupervisorOptions>& SupervisorOptions::params() {
   using O = SupervisorOptions;
   static const auto t =
       core::ParamTable<O>()
-          .add("gps_deadline_s", &O::gps_deadline_s, "s", 0.05, 10.0, "no GPS fix with a position for longer: controlled stop")
-          .add("camera_deadline_s", &O::camera_deadline_s, "s", 0.05, 10.0,
+          .add(SLEIPNIR_PARAM(gps_deadline_s), "s", 0.05, 10.0, "no GPS fix with a position for longer: controlled stop")
+          .add(SLEIPNIR_PARAM(camera_deadline_s), "s", 0.05, 10.0,
                "no good camera frame for longer: controlled stop (when perception uses a camera)")
-          .add("camera_degraded_s", &O::camera_degraded_s, "s", 0.05, 10.0, "no good camera frame for longer: degraded (slow)")
-          .add("can_deadline_s", &O::can_deadline_s, "s", 0.02, 5.0, "no ActuatorFeedback from the ECU for longer: controlled stop")
-          .add("estop_deadline_s", &O::estop_deadline_s, "s", 0.05, 10.0, "no e-stop receiver report for longer: controlled stop")
-          .add("watch_camera", &O::watch_camera, "watch the camera when the autopilot's perception uses one")
-          .add("gps_max_hdop", &O::gps_max_hdop, "", 0.5, 50.0, "a higher HDOP is poor GPS quality: degraded")
-          .add("gps_min_satellites", &O::gps_min_satellites, "", 0, 64, "fewer satellites used is poor GPS quality: degraded")
-          .add("gps_jump_rejections", &O::gps_jump_rejections, "fixes", 1, 100,
+          .add(SLEIPNIR_PARAM(camera_degraded_s), "s", 0.05, 10.0, "no good camera frame for longer: degraded (slow)")
+          .add(SLEIPNIR_PARAM(can_deadline_s), "s", 0.02, 5.0, "no ActuatorFeedback from the ECU for longer: controlled stop")
+          .add(SLEIPNIR_PARAM(estop_deadline_s), "s", 0.05, 10.0, "no e-stop receiver report for longer: controlled stop")
+          .add(SLEIPNIR_PARAM(watch_camera), "watch the camera when the autopilot's perception uses one")
+          .add(SLEIPNIR_PARAM(gps_max_hdop), "", 0.5, 50.0, "a higher HDOP is poor GPS quality: degraded")
+          .add(SLEIPNIR_PARAM(gps_min_satellites), "", 0, 64, "fewer satellites used is poor GPS quality: degraded")
+          .add(SLEIPNIR_PARAM(gps_jump_rejections), "fixes", 1, 100,
                "fixes in a row that localization rejected (or a restart at a fix) that make a GPS position jump; "
                "fewer are an outlier")
-          .add("gps_jump_hold_s", &O::gps_jump_hold_s, "s", 0.0, 60.0, "a GPS position jump stops the vehicle this long")
-          .add("degraded_speed_mps", &O::degraded_speed_mps, "m/s", 0.2, 10.0, "speed cap while degraded")
-          .add("stop_decel_mps2", &O::stop_decel_mps2, "m/s^2", 0.2, 8.0, "deceleration limit of the controlled stop's speed ramp")
-          .add("stopped_speed_mps", &O::stopped_speed_mps, "m/s", 0.01, 1.0, "at or below this speed the vehicle stands")
-          .add("stop_brake", &O::stop_brake, "fraction", 0.0, 1.0, "brake held while stopped or disabled")
-          .add("recover_s", &O::recover_s, "s", 0.0, 60.0, "no stop condition for this long before driving resumes")
-          .add("stop_margin_s", &O::stop_margin_s, "s", 0.0, 10.0,
+          .add(SLEIPNIR_PARAM(gps_jump_hold_s), "s", 0.0, 60.0, "a GPS position jump stops the vehicle this long")
+          .add(SLEIPNIR_PARAM(degraded_speed_mps), "m/s", 0.2, 10.0, "speed cap while degraded")
+          .add(SLEIPNIR_PARAM(stop_decel_mps2), "m/s^2", 0.2, 8.0, "deceleration limit of the controlled stop's speed ramp")
+          .add(SLEIPNIR_PARAM(stopped_speed_mps), "m/s", 0.01, 1.0, "at or below this speed the vehicle stands")
+          .add(SLEIPNIR_PARAM(stop_brake), "fraction", 0.0, 1.0, "brake held while stopped or disabled")
+          .add(SLEIPNIR_PARAM(recover_s), "s", 0.0, 60.0, "no stop condition for this long before driving resumes")
+          .add(SLEIPNIR_PARAM(stop_margin_s), "s", 0.0, 10.0,
                "allowance for actuator lag in the deadline of a controlled stop (speed / decel + margin)")
-          .add("black_mean_max", &O::black_mean_max, "grey levels", 0.0, 255.0,
+          .add(SLEIPNIR_PARAM(black_mean_max), "grey levels", 0.0, 255.0,
                "a camera frame whose mean grey level is at most this is black");
   return t;
 }
@@ -119,19 +119,19 @@ void Supervisor::on_can_feedback(double t_s, const drivers::ActuatorFeedback& fe
 void Supervisor::on_estop(double t_s, drivers::EstopState state) {
   last_estop_s_ = t_s;
   estop_ = state;
-  if (state == drivers::EstopState::disable) disable_seen_ = true;
+  if (state == drivers::EstopState::kDisable) disable_seen_ = true;
 }
 
 namespace {
 // "Older than the deadline", with a nanosecond's allowance for sums of simulation steps.
 bool past(double age_s, double deadline_s) { return age_s > deadline_s + 1e-9; }
-bool ecu_faulted(const drivers::ActuatorFeedback& f) { return f.mode == drivers::EcuMode::fault || f.faults.any(); }
+bool ecu_faulted(const drivers::ActuatorFeedback& f) { return f.mode == drivers::EcuMode::kFault || f.faults.any(); }
 }  // namespace
 
 Supervisor::Condition Supervisor::stop_condition(double now_s, bool ignore_ecu_fault) const {
   using C = SupervisorCause;
   if (operator_stop_) return {C::kOperatorStop, 0.0};
-  if (estop_ != drivers::EstopState::run && std::isfinite(last_estop_s_)) return {C::kEstopPause, 0.0};
+  if (estop_ != drivers::EstopState::kRun && std::isfinite(last_estop_s_)) return {C::kEstopPause, 0.0};
   if (past(now_s - last_estop_s_, o_.estop_deadline_s)) return {C::kEstopTimeout, now_s - last_estop_s_};
   if (past(now_s - last_feedback_s_, o_.can_deadline_s)) return {C::kCanTimeout, now_s - last_feedback_s_};
   if (feedback_.driver_override) return {C::kDriverOverride, 0.0};
@@ -212,7 +212,7 @@ SupervisorDecision Supervisor::update(double now_s, double speed_mps) {
   using S = SupervisorState;
   const bool stands = speed_mps <= o_.stopped_speed_mps;
 
-  if (disable_seen_ || feedback_.mode == drivers::EcuMode::disabled) {
+  if (disable_seen_ || feedback_.mode == drivers::EcuMode::kDisabled) {
     enter(S::kDisabled, {disable_seen_ ? SupervisorCause::kEstopDisable : SupervisorCause::kEcuDisabled, 0.0}, now_s,
           speed_mps);
   } else {
@@ -284,6 +284,15 @@ SupervisorDecision Supervisor::update(double now_s, double speed_mps) {
                           stop_condition(now_s, true).cause == SupervisorCause::kNone;
   decision_ = d;
   return d;
+}
+
+nlohmann::json to_json(const std::vector<SupervisorEvent>& log) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& e : log) {
+    out.push_back({{"t_s", e.t_s}, {"from", to_string(e.from)}, {"to", to_string(e.to)}, {"cause", to_string(e.cause)},
+                   {"reason", e.reason}});
+  }
+  return out;
 }
 
 }  // namespace sleipnir::control

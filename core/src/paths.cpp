@@ -4,11 +4,11 @@
 
 namespace sleipnir::core {
 
+std::filesystem::path source_dir() { return SLEIPNIR_SOURCE_DIR; }
+
 std::filesystem::path project_dir() {
   if (const char* home = std::getenv("SLEIPNIR_HOME"); home && *home) return home;
-#ifdef SLEIPNIR_SOURCE_DIR
-  if (std::filesystem::exists(std::filesystem::path(SLEIPNIR_SOURCE_DIR) / "routes")) return SLEIPNIR_SOURCE_DIR;
-#endif
+  if (std::filesystem::exists(source_dir() / "routes")) return source_dir();
   return std::filesystem::current_path();
 }
 

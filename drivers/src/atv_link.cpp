@@ -10,13 +10,13 @@ AtvSendStatus AtvLink::send_cycle(const Heartbeat& hb, const SteeringCommand& st
   for (int i = 0; i < 4; ++i) {
     // Encode with the counter it will carry, but only advance counters once all four are good.
     const DbcStatus st = protocol_.encode(messages[i], 0, frames[i]);
-    if (!st) return AtvSendStatus{st, CanStatus::ok};
+    if (!st) return AtvSendStatus{st, CanStatus::kOk};
   }
   AtvSendStatus out;
   for (int i = 0; i < 4; ++i) {
     encoder_.encode(messages[i], frames[i]);
     const CanStatus s = bus_.send(frames[i]);
-    if (s != CanStatus::ok) {
+    if (s != CanStatus::kOk) {
       out.bus = s;
       return out;
     }
@@ -26,18 +26,18 @@ AtvSendStatus AtvLink::send_cycle(const Heartbeat& hb, const SteeringCommand& st
 
 void AtvLink::poll() {
   CanFrame f;
-  while (bus_.receive(f, 0.0) == CanStatus::ok) {
+  while (bus_.receive(f, 0.0) == CanStatus::kOk) {
     if (f.error) {
       ++counters_.error_frames;
       continue;
     }
     const AtvDecoded d = protocol_.decode(f);
     switch (d.status) {
-      case AtvStatus::unknown_message: ++counters_.other_ids; continue;
-      case AtvStatus::wrong_length: ++counters_.wrong_length; continue;
-      case AtvStatus::bad_checksum: ++counters_.bad_checksum; continue;
-      case AtvStatus::out_of_range: ++counters_.out_of_range; continue;
-      case AtvStatus::ok: break;
+      case AtvStatus::kUnknownMessage: ++counters_.other_ids; continue;
+      case AtvStatus::kWrongLength: ++counters_.wrong_length; continue;
+      case AtvStatus::kBadChecksum: ++counters_.bad_checksum; continue;
+      case AtvStatus::kOutOfRange: ++counters_.out_of_range; continue;
+      case AtvStatus::kOk: break;
     }
     if (const auto* fb = std::get_if<ActuatorFeedback>(&d.message)) {
       if (d.counter && !feedback_counter_.accept(*d.counter)) ++counters_.bad_counter;

@@ -9,31 +9,31 @@ namespace sleipnir::drivers {
 
 const char* to_string(EstopState s) {
   switch (s) {
-    case EstopState::disable: return "DISABLE";
-    case EstopState::pause: return "PAUSE";
-    case EstopState::run: return "RUN";
+    case EstopState::kDisable: return "DISABLE";
+    case EstopState::kPause: return "PAUSE";
+    case EstopState::kRun: return "RUN";
   }
   return "?";
 }
 
 const char* to_string(EcuMode m) {
   switch (m) {
-    case EcuMode::standby: return "STANDBY";
-    case EcuMode::active: return "ACTIVE";
-    case EcuMode::fault: return "FAULT";
-    case EcuMode::paused: return "PAUSED";
-    case EcuMode::disabled: return "DISABLED";
+    case EcuMode::kStandby: return "STANDBY";
+    case EcuMode::kActive: return "ACTIVE";
+    case EcuMode::kFault: return "FAULT";
+    case EcuMode::kPaused: return "PAUSED";
+    case EcuMode::kDisabled: return "DISABLED";
   }
   return "?";
 }
 
 const char* to_string(AtvStatus s) {
   switch (s) {
-    case AtvStatus::ok: return "ok";
-    case AtvStatus::unknown_message: return "unknown message";
-    case AtvStatus::wrong_length: return "wrong length";
-    case AtvStatus::bad_checksum: return "bad checksum";
-    case AtvStatus::out_of_range: return "out of range";
+    case AtvStatus::kOk: return "ok";
+    case AtvStatus::kUnknownMessage: return "unknown message";
+    case AtvStatus::kWrongLength: return "wrong length";
+    case AtvStatus::kBadChecksum: return "bad checksum";
+    case AtvStatus::kOutOfRange: return "out of range";
   }
   return "?";
 }
@@ -71,7 +71,7 @@ AtvProtocol::Layout AtvProtocol::resolve(const char* message, std::initializer_l
   if (checksum) {
     l.checksum = index(checksum);
     const auto& s = l.message->signals[std::size_t(l.checksum)];
-    if (s.length != 8 || s.start_bit % 8 != 0 || s.order != ByteOrder::little_endian || s.is_signed || s.factor != 1.0) {
+    if (s.length != 8 || s.start_bit % 8 != 0 || s.order != ByteOrder::kLittleEndian || s.is_signed || s.factor != 1.0) {
       throw core::InputError(dbc_.source(), "", std::string("signal '") + checksum + "' must be one whole unsigned byte");
     }
     l.checksum_byte = s.start_bit / 8;
@@ -199,24 +199,24 @@ AtvDecoded AtvProtocol::decode(const CanFrame& f) const {
   if (!m || index == layouts_.size()) return d;
   const Layout& l = layouts_[index];
   if (f.dlc < m->length) {
-    d.status = AtvStatus::wrong_length;
+    d.status = AtvStatus::kWrongLength;
     return d;
   }
   const std::span<const std::uint8_t> data(f.data.data(), std::size_t(m->length));
   std::array<double, 64> physical{};
   dbc_.decode(f, std::span<double>(physical));
-  d.status = AtvStatus::ok;
+  d.status = AtvStatus::kOk;
   Fields fields{};
   for (std::size_t k = 0; k < field_count(index); ++k) {
     const auto& s = m->signals[std::size_t(l.signal[k])];
     fields[k] = physical[std::size_t(l.signal[k])];
     const double slack = std::abs(s.factor) * 0.5;
-    if (s.has_range() && (fields[k] < s.min - slack || fields[k] > s.max + slack)) d.status = AtvStatus::out_of_range;
+    if (s.has_range() && (fields[k] < s.min - slack || fields[k] > s.max + slack)) d.status = AtvStatus::kOutOfRange;
   }
   d.message = message_from(index, fields);
   if (l.counter >= 0) d.counter = std::uint8_t(std::llround(physical[std::size_t(l.counter)]));
   if (l.checksum_byte >= 0 && data[std::size_t(l.checksum_byte)] != atv_checksum(f.id, f.extended, data, l.checksum_byte)) {
-    d.status = AtvStatus::bad_checksum;
+    d.status = AtvStatus::kBadChecksum;
   }
   return d;
 }

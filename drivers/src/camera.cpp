@@ -22,10 +22,10 @@ namespace fs = std::filesystem;
 const core::ParamTable<CameraOptions>& CameraOptions::params() {
   using O = CameraOptions;
   static const auto t = core::ParamTable<O>()
-      .add("source", &O::source, "none, device:N, device:N+M (two cameras), /dev/videoN or folder:DIR")
-      .add("rate_hz", &O::rate_hz, "Hz", 0.5, 120.0, "frames per second asked of a device; pace of a folder without frames.csv")
-      .add("width_px", &O::width_px, "px", 16, 8192, "frame width asked of a capture device")
-      .add("height_px", &O::height_px, "px", 16, 8192, "frame height asked of a capture device");
+      .add(SLEIPNIR_PARAM(source), "none, device:N, device:N+M (two cameras), /dev/videoN or folder:DIR")
+      .add(SLEIPNIR_PARAM(rate_hz), "Hz", 0.5, 120.0, "frames per second asked of a device; pace of a folder without frames.csv")
+      .add(SLEIPNIR_PARAM(width_px), "px", 16, 8192, "frame width asked of a capture device")
+      .add(SLEIPNIR_PARAM(height_px), "px", 16, 8192, "frame height asked of a capture device");
   return t;
 }
 

@@ -40,12 +40,12 @@ bool is_valid(const CanFrame& f) {
 
 const char* to_string(CanStatus s) {
   switch (s) {
-    case CanStatus::ok: return "ok";
-    case CanStatus::timeout: return "timeout";
-    case CanStatus::bus_off: return "bus off";
-    case CanStatus::invalid: return "invalid frame";
-    case CanStatus::io_error: return "i/o error";
-    case CanStatus::closed: return "closed";
+    case CanStatus::kOk: return "ok";
+    case CanStatus::kTimeout: return "timeout";
+    case CanStatus::kBusOff: return "bus off";
+    case CanStatus::kInvalid: return "invalid frame";
+    case CanStatus::kIoError: return "i/o error";
+    case CanStatus::kClosed: return "closed";
   }
   return "?";
 }

@@ -20,7 +20,7 @@ namespace {
 /// The data bit (byte * 8 + bit-in-byte) of the signal's i-th bit counted from the least
 /// significant one.
 int bit_position(const DbcSignal& s, int i) {
-  if (s.order == ByteOrder::little_endian) return s.start_bit + i;
+  if (s.order == ByteOrder::kLittleEndian) return s.start_bit + i;
   // Motorola: start_bit is the MSB; walk towards the LSB in sawtooth order.
   int pos = s.start_bit;
   for (int k = s.length - 1; k > i; --k) pos = (pos % 8 == 0) ? pos + 15 : pos - 1;
@@ -61,7 +61,7 @@ struct PayloadWords {
 std::int64_t raw_from_words(const DbcSignal& s, const PayloadWords& w) {
   const std::uint64_t mask = s.length >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << s.length) - 1;
   std::uint64_t raw = 0;
-  if (s.order == ByteOrder::little_endian) {
+  if (s.order == ByteOrder::kLittleEndian) {
     raw = s.start_bit + s.length <= 64 ? (w.le >> s.start_bit) & mask : 0;
   } else {
     // Motorola: the MSB's position counted from the word's top bit (byte 0 bit 7 is 0).
@@ -119,18 +119,18 @@ std::string DbcStatus::message_text() const {
   const std::string sig = signal ? signal->name : "?";
   const std::string unit = signal && !signal->unit.empty() ? " " + signal->unit : "";
   switch (code) {
-    case DbcCode::ok: return "ok";
-    case DbcCode::out_of_range:
+    case DbcCode::kOk: return "ok";
+    case DbcCode::kOutOfRange:
       return sig + " = " + number_text(value) + unit + " is out of range [" + number_text(signal->min) + ", " +
              number_text(signal->max) + "]";
-    case DbcCode::not_representable:
+    case DbcCode::kNotRepresentable:
       return sig + " = " + number_text(value) + unit + " does not fit its " + std::to_string(signal->length) + " bits";
-    case DbcCode::not_finite: return sig + " is not a finite number";
-    case DbcCode::unknown_signal: return "no such signal in " + (message ? message->name : std::string("?"));
-    case DbcCode::wrong_length:
+    case DbcCode::kNotFinite: return sig + " is not a finite number";
+    case DbcCode::kUnknownSignal: return "no such signal in " + (message ? message->name : std::string("?"));
+    case DbcCode::kWrongLength:
       return (message ? message->name : std::string("?")) + " needs " + std::to_string(message ? message->length : 0) +
              " bytes, the frame has " + number_text(value);
-    case DbcCode::unknown_message: return "no message with this id in the DBC";
+    case DbcCode::kUnknownMessage: return "no message with this id in the DBC";
   }
   return "?";
 }
@@ -145,23 +145,23 @@ DbcStatus encode_one(const DbcMessage& m, const DbcSignal& s, double physical, C
   st.signal = &s;
   st.value = physical;
   if (!std::isfinite(physical)) {
-    st.code = DbcCode::not_finite;
+    st.code = DbcCode::kNotFinite;
     return st;
   }
   // The range check allows half a step of rounding slack, so a value read back from the wire
   // at the limit encodes again.
   const double slack = std::abs(s.factor) * 0.5;
   if (s.has_range() && (physical < s.min - slack || physical > s.max + slack)) {
-    st.code = DbcCode::out_of_range;
+    st.code = DbcCode::kOutOfRange;
     return st;
   }
   const double raw_d = std::round((physical - s.offset) / s.factor);
   if (raw_d < double(s.raw_min()) || raw_d > double(s.raw_max())) {
-    st.code = DbcCode::not_representable;
+    st.code = DbcCode::kNotRepresentable;
     return st;
   }
   s.insert_raw(std::span(out.data.data(), std::size_t(m.length)), std::int64_t(raw_d));
-  return DbcStatus{DbcCode::ok, &m, nullptr, 0.0};
+  return DbcStatus{DbcCode::kOk, &m, nullptr, 0.0};
 }
 
 double default_physical(const DbcSignal& s) {
@@ -181,7 +181,7 @@ void start_frame(const DbcMessage& m, CanFrame& out) {
 DbcStatus Dbc::encode(const DbcMessage& m, std::span<const DbcValue> values, CanFrame& out) {
   start_frame(m, out);
   for (const auto& v : values) {
-    if (m.signal_index(v.signal) < 0) return DbcStatus{DbcCode::unknown_signal, &m, nullptr, v.physical};
+    if (m.signal_index(v.signal) < 0) return DbcStatus{DbcCode::kUnknownSignal, &m, nullptr, v.physical};
   }
   for (const auto& s : m.signals) {
     double phys = default_physical(s);
@@ -191,17 +191,17 @@ DbcStatus Dbc::encode(const DbcMessage& m, std::span<const DbcValue> values, Can
     const DbcStatus st = encode_one(m, s, phys, out);
     if (!st) return st;
   }
-  return DbcStatus{DbcCode::ok, &m, nullptr, 0.0};
+  return DbcStatus{DbcCode::kOk, &m, nullptr, 0.0};
 }
 
 DbcStatus Dbc::encode(const DbcMessage& m, std::span<const double> physical, CanFrame& out) {
   start_frame(m, out);
-  if (physical.size() != m.signals.size()) return DbcStatus{DbcCode::unknown_signal, &m, nullptr, double(physical.size())};
+  if (physical.size() != m.signals.size()) return DbcStatus{DbcCode::kUnknownSignal, &m, nullptr, double(physical.size())};
   for (std::size_t i = 0; i < m.signals.size(); ++i) {
     const DbcStatus st = encode_one(m, m.signals[i], physical[i], out);
     if (!st) return st;
   }
-  return DbcStatus{DbcCode::ok, &m, nullptr, 0.0};
+  return DbcStatus{DbcCode::kOk, &m, nullptr, 0.0};
 }
 
 DbcStatus Dbc::decode(const CanFrame& f, std::vector<double>& physical) const {
@@ -212,9 +212,9 @@ DbcStatus Dbc::decode(const CanFrame& f, std::vector<double>& physical) const {
 
 DbcStatus Dbc::decode(const CanFrame& f, std::span<double> physical) const {
   const DbcMessage* m = find(f.id, f.extended);
-  if (!m || f.error || f.remote) return DbcStatus{DbcCode::unknown_message, nullptr, nullptr, 0.0};
-  if (f.dlc < m->length) return DbcStatus{DbcCode::wrong_length, m, nullptr, double(f.dlc)};
-  if (physical.size() < m->signals.size()) return DbcStatus{DbcCode::unknown_signal, m, nullptr, double(physical.size())};
+  if (!m || f.error || f.remote) return DbcStatus{DbcCode::kUnknownMessage, nullptr, nullptr, 0.0};
+  if (f.dlc < m->length) return DbcStatus{DbcCode::kWrongLength, m, nullptr, double(f.dlc)};
+  if (physical.size() < m->signals.size()) return DbcStatus{DbcCode::kUnknownSignal, m, nullptr, double(physical.size())};
   const PayloadWords words(std::span<const std::uint8_t>(f.data.data(), f.dlc));
   std::optional<std::int64_t> mux;
   for (const auto& s : m->signals) {
@@ -228,7 +228,7 @@ DbcStatus Dbc::decode(const CanFrame& f, std::span<double> physical) const {
       physical[i] = double(raw_from_words(s, words)) * s.factor + s.offset;
     }
   }
-  return DbcStatus{DbcCode::ok, m, nullptr, 0.0};
+  return DbcStatus{DbcCode::kOk, m, nullptr, 0.0};
 }
 
 const DbcMessage* Dbc::find(std::uint32_t id, bool extended) const {
@@ -479,7 +479,7 @@ void parse_signal(Cursor& c, Builder& b) {
   const char order = c.peek();
   if (order == '0' || order == '1') c.accept(order);
   if (order != '0' && order != '1') c.fail("signal '" + s.name + "': byte order must be 0 (Motorola) or 1 (Intel)");
-  s.order = order == '1' ? ByteOrder::little_endian : ByteOrder::big_endian;
+  s.order = order == '1' ? ByteOrder::kLittleEndian : ByteOrder::kBigEndian;
   const char sign = c.peek();
   if (sign != '+' && sign != '-') c.fail("signal '" + s.name + "': expected '+' (unsigned) or '-' (signed)" + c.found());
   c.accept(sign);

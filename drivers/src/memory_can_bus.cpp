@@ -96,24 +96,24 @@ void MemoryCanNetwork::detach(MemoryCanNode* node) {
 MemoryCanNode::~MemoryCanNode() { net_.detach(this); }
 
 CanStatus MemoryCanNode::send(const CanFrame& frame) {
-  if (!is_valid(frame) || frame.error) return CanStatus::invalid;
+  if (!is_valid(frame) || frame.error) return CanStatus::kInvalid;
   {
     std::lock_guard lock(mutex_);
-    if (health_.bus_off) return CanStatus::bus_off;
+    if (health_.bus_off) return CanStatus::kBusOff;
     ++health_.tx_frames;
   }
   net_.deliver(this, frame);
-  return CanStatus::ok;
+  return CanStatus::kOk;
 }
 
 CanStatus MemoryCanNode::receive(CanFrame& out, double /*timeout_s*/) {
   net_.release_due();
   std::lock_guard lock(mutex_);
-  if (queue_.empty()) return CanStatus::timeout;
+  if (queue_.empty()) return CanStatus::kTimeout;
   out = queue_.front();
   queue_.pop_front();
   if (!out.error) ++health_.rx_frames;
-  return CanStatus::ok;
+  return CanStatus::kOk;
 }
 
 void MemoryCanNode::set_filters(const std::vector<CanFilter>& filters) {

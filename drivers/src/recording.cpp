@@ -32,13 +32,13 @@ RecordingCanBus::RecordingCanBus(CanBus& inner, const core::Clock& clock, std::o
 
 CanStatus RecordingCanBus::send(const CanFrame& frame) {
   const CanStatus s = inner_.send(frame);
-  if (s == CanStatus::ok) tx_.write(frame, interface_, clock_.now_s());
+  if (s == CanStatus::kOk) tx_.write(frame, interface_, clock_.now_s());
   return s;
 }
 
 CanStatus RecordingCanBus::receive(CanFrame& out, double timeout_s) {
   const CanStatus s = inner_.receive(out, timeout_s);
-  if (s == CanStatus::ok) rx_.write(out, interface_, out.timestamp_s);
+  if (s == CanStatus::kOk) rx_.write(out, interface_, out.timestamp_s);
   return s;
 }
 

@@ -80,11 +80,11 @@ bool parse_slcan_line(std::string_view line, SlcanLine& out, std::string& error)
   out = SlcanLine{};
   out.text = std::string(line);
   if (line == "\a") {
-    out.kind = SlcanLine::Kind::nack;
+    out.kind = SlcanLine::Kind::kNack;
     return true;
   }
   if (line.empty()) {
-    out.kind = SlcanLine::Kind::ack;
+    out.kind = SlcanLine::Kind::kAck;
     return true;
   }
   const char c = line[0];
@@ -121,25 +121,25 @@ bool parse_slcan_line(std::string_view line, SlcanLine& out, std::string& error)
               std::to_string(line.size());
       return false;
     }
-    out.kind = SlcanLine::Kind::frame;
+    out.kind = SlcanLine::Kind::kFrame;
     return true;
   }
   if (c == 'z' || c == 'Z') {
-    out.kind = SlcanLine::Kind::tx_ack;
+    out.kind = SlcanLine::Kind::kTxAck;
     return true;
   }
   if (c == 'F' && line.size() == 3) {
     std::uint32_t v = 0;
     if (!parse_hex(line, 1, 2, v, error)) return false;
-    out.kind = SlcanLine::Kind::status;
+    out.kind = SlcanLine::Kind::kStatus;
     out.status_flags = std::uint8_t(v);
     return true;
   }
   if (c == 'O' || c == 'C' || c == 'L' || (c == 'S' && line.size() == 2) || c == 's') {
-    out.kind = SlcanLine::Kind::command;
+    out.kind = SlcanLine::Kind::kCommand;
     return true;
   }
-  out.kind = SlcanLine::Kind::other;
+  out.kind = SlcanLine::Kind::kOther;
   return true;
 }
 
@@ -205,8 +205,8 @@ void SlcanBus::command(const std::string& cmd, bool must_ack) {
       SlcanLine parsed;
       std::string error;
       if (!parse_slcan_line(line, parsed, error)) continue;
-      if (parsed.kind == SlcanLine::Kind::ack) return;
-      if (parsed.kind == SlcanLine::Kind::nack) {
+      if (parsed.kind == SlcanLine::Kind::kAck) return;
+      if (parsed.kind == SlcanLine::Kind::kNack) {
         if (!must_ack) return;
         throw std::runtime_error(name() + ": adapter refused '" + cmd + "' (answered BEL)");
       }
@@ -225,11 +225,11 @@ void SlcanBus::command(const std::string& cmd, bool must_ack) {
 }
 
 CanStatus SlcanBus::send(const CanFrame& frame) {
-  if (!is_valid(frame) || frame.error) return CanStatus::invalid;
-  if (!port_) return CanStatus::closed;
-  if (!port_->write(encode_slcan_frame(frame))) return CanStatus::io_error;
+  if (!is_valid(frame) || frame.error) return CanStatus::kInvalid;
+  if (!port_) return CanStatus::kClosed;
+  if (!port_->write(encode_slcan_frame(frame))) return CanStatus::kIoError;
   ++health_.tx_frames;
-  return CanStatus::ok;
+  return CanStatus::kOk;
 }
 
 bool SlcanBus::handle_line(const std::string& line, CanFrame& out) {
@@ -240,13 +240,13 @@ bool SlcanBus::handle_line(const std::string& line, CanFrame& out) {
     return false;
   }
   switch (parsed.kind) {
-    case SlcanLine::Kind::frame:
+    case SlcanLine::Kind::kFrame:
       parsed.frame.timestamp_s = clock_.now_s();
       if (!passes_filters(filters_, parsed.frame)) return false;
       out = parsed.frame;
       ++health_.rx_frames;
       return true;
-    case SlcanLine::Kind::status: {
+    case SlcanLine::Kind::kStatus: {
       // The adapter's error flags become an error frame, as SocketCAN reports controller problems.
       const std::uint8_t s = parsed.status_flags;
       if (s == 0) return false;
@@ -265,10 +265,10 @@ bool SlcanBus::handle_line(const std::string& line, CanFrame& out) {
       out = e;
       return true;
     }
-    case SlcanLine::Kind::nack:
+    case SlcanLine::Kind::kNack:
       ++refused_;
       return false;
-    case SlcanLine::Kind::command:
+    case SlcanLine::Kind::kCommand:
       ++peer_commands_;
       return false;
     default:
@@ -277,20 +277,20 @@ bool SlcanBus::handle_line(const std::string& line, CanFrame& out) {
 }
 
 CanStatus SlcanBus::receive(CanFrame& out, double timeout_s) {
-  if (!port_) return CanStatus::closed;
+  if (!port_) return CanStatus::kClosed;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   for (;;) {
     while (next_line_ < lines_.size()) {
-      if (handle_line(lines_[next_line_++], out)) return CanStatus::ok;
+      if (handle_line(lines_[next_line_++], out)) return CanStatus::kOk;
     }
     lines_.clear();
     next_line_ = 0;
     const double left = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
     std::string bytes;
     const int n = port_->read_some(bytes, left > 0.0 ? left : 0.0);
-    if (n < 0) return CanStatus::io_error;
+    if (n < 0) return CanStatus::kIoError;
     splitter_.feed(bytes, lines_);
-    if (n == 0 && left <= 0.0) return CanStatus::timeout;
+    if (n == 0 && left <= 0.0) return CanStatus::kTimeout;
   }
 }
 

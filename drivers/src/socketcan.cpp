@@ -63,29 +63,29 @@ SocketCanBus::~SocketCanBus() {
 }
 
 CanStatus SocketCanBus::send(const CanFrame& frame) {
-  if (!is_valid(frame) || frame.error) return CanStatus::invalid;
-  if (fd_ < 0) return CanStatus::closed;
-  if (health_.bus_off) return CanStatus::bus_off;
+  if (!is_valid(frame) || frame.error) return CanStatus::kInvalid;
+  if (fd_ < 0) return CanStatus::kClosed;
+  if (health_.bus_off) return CanStatus::kBusOff;
   can_frame f{};
   f.can_id = frame.id | (frame.extended ? CAN_EFF_FLAG : 0u) | (frame.remote ? CAN_RTR_FLAG : 0u);
   f.can_dlc = frame.dlc;
   std::memcpy(f.data, frame.data.data(), 8);
   const ssize_t n = ::write(fd_, &f, sizeof f);
   if (n != ssize_t(sizeof f)) {
-    if (errno == ENOBUFS || errno == EAGAIN) return CanStatus::timeout;
-    if (errno == ENETDOWN) return CanStatus::bus_off;
-    return CanStatus::io_error;
+    if (errno == ENOBUFS || errno == EAGAIN) return CanStatus::kTimeout;
+    if (errno == ENETDOWN) return CanStatus::kBusOff;
+    return CanStatus::kIoError;
   }
   ++health_.tx_frames;
-  return CanStatus::ok;
+  return CanStatus::kOk;
 }
 
 CanStatus SocketCanBus::receive(CanFrame& out, double timeout_s) {
-  if (fd_ < 0) return CanStatus::closed;
+  if (fd_ < 0) return CanStatus::kClosed;
   pollfd p{fd_, POLLIN, 0};
   const int r = ::poll(&p, 1, timeout_s <= 0 ? 0 : int(std::ceil(timeout_s * 1000.0)));
-  if (r == 0) return CanStatus::timeout;
-  if (r < 0) return errno == EINTR ? CanStatus::timeout : CanStatus::io_error;
+  if (r == 0) return CanStatus::kTimeout;
+  if (r < 0) return errno == EINTR ? CanStatus::kTimeout : CanStatus::kIoError;
   can_frame f{};
   iovec iov{&f, sizeof f};
   alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval))];
@@ -95,7 +95,7 @@ CanStatus SocketCanBus::receive(CanFrame& out, double timeout_s) {
   msg.msg_control = control;
   msg.msg_controllen = sizeof control;
   const ssize_t n = ::recvmsg(fd_, &msg, 0);
-  if (n < ssize_t(sizeof f)) return CanStatus::io_error;
+  if (n < ssize_t(sizeof f)) return CanStatus::kIoError;
   last_kernel_time_s_ = 0.0;
   for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
     if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMP) {
@@ -120,7 +120,7 @@ CanStatus SocketCanBus::receive(CanFrame& out, double timeout_s) {
   } else {
     ++health_.rx_frames;
   }
-  return CanStatus::ok;
+  return CanStatus::kOk;
 }
 
 void SocketCanBus::set_filters(const std::vector<CanFilter>& filters) {

@@ -8,10 +8,10 @@ const core::ParamTable<CorridorViewOptions>& CorridorViewOptions::params() {
   using O = CorridorViewOptions;
   static const auto t =
       core::ParamTable<O>()
-          .add("lookahead_m", &O::lookahead_m, "m", 1.0, 100.0, "target point this far ahead along the centerline")
-          .add("station_window_back_m", &O::station_window_back_m, "m", 0.0, 500.0,
+          .add(SLEIPNIR_PARAM(lookahead_m), "m", 1.0, 100.0, "target point this far ahead along the centerline")
+          .add(SLEIPNIR_PARAM(station_window_back_m), "m", 0.0, 500.0,
                "corridor segments this far behind the vehicle's station count for inside")
-          .add("station_window_ahead_m", &O::station_window_ahead_m, "m", 1.0, 1000.0,
+          .add(SLEIPNIR_PARAM(station_window_ahead_m), "m", 1.0, 1000.0,
                "corridor segments this far ahead of the vehicle's station count for inside");
   return t;
 }

@@ -63,7 +63,7 @@ void GpsLocalization::predict(State& x, Covariance& P, double dt, double t_s) co
   x(kYaw) = core::wrap_angle_rad(yaw + v * curvature * dt);
   if (odometry) x(kV) = v;
   Covariance Q = Covariance::Zero();
-  const double a = options_.accel_sigma_mps2, w = options_.yaw_rate_sigma_rps;
+  const double a = options_.accel_sigma_mps2, w = options_.yaw_rate_sigma_radps;
   Q(kE, kE) = Q(kN, kN) = 0.25 * a * a * dt * dt * dt * dt + 1e-6 * dt;
   Q(kYaw, kYaw) = w * w * dt * dt;
   Q(kV, kV) = odometry ? options_.wheel_speed_sigma_mps * options_.wheel_speed_sigma_mps : a * a * dt * dt;
@@ -186,7 +186,7 @@ std::optional<Pose2D> GpsLocalization::pose(double t_s) const {
   p.yaw_rad = x(kYaw);
   p.speed_mps = x(kV);
   const bool odometry = t_s - odometry_t_s_ <= options_.odometry_timeout_s;
-  p.yaw_rate_rps = odometry ? x(kV) * std::tan(steering_rad_) / options_.wheelbase_m : 0.0;
+  p.yaw_rate_radps = odometry ? x(kV) * std::tan(steering_rad_) / options_.wheelbase_m : 0.0;
   return p;
 }
 

@@ -14,20 +14,20 @@ const core::ParamTable<HeadingSelectorOptions>& HeadingSelectorOptions::params()
   using O = HeadingSelectorOptions;
   static const auto t =
       core::ParamTable<O>()
-          .add("blocked_deviation_rad", &O::blocked_deviation_rad, "rad", 0.1, 3.2,
+          .add(SLEIPNIR_PARAM(blocked_deviation_rad), "rad", 0.1, 3.2,
                "VFH's best direction farther than this from the target counts as blocked (OMPL takes over)")
-          .add("vfh_return_deviation_rad", &O::vfh_return_deviation_rad, "rad", 0.0, 3.2,
+          .add(SLEIPNIR_PARAM(vfh_return_deviation_rad), "rad", 0.0, 3.2,
                "back from the OMPL path to VFH when VFH's direction is this close to the target")
-          .add("corridor_sample_m", &O::corridor_sample_m, "m", 0.1, 5.0,
+          .add(SLEIPNIR_PARAM(corridor_sample_m), "m", 0.1, 5.0,
                "spacing of the corridor-boundary samples entered into the histogram as obstacles")
-          .add("corridor_margin_m", &O::corridor_margin_m, "m", 0.0, 5.0,
+          .add(SLEIPNIR_PARAM(corridor_margin_m), "m", 0.0, 5.0,
                "corridor-boundary samples are enlarged by the vehicle's half-width plus this")
-          .add("path_lookahead_m", &O::path_lookahead_m, "m", 0.5, 20.0, "carrot distance along the OMPL path")
-          .add("path_max_offset_m", &O::path_max_offset_m, "m", 0.2, 20.0, "replan when farther than this from the path")
+          .add(SLEIPNIR_PARAM(path_lookahead_m), "m", 0.5, 20.0, "carrot distance along the OMPL path")
+          .add(SLEIPNIR_PARAM(path_max_offset_m), "m", 0.2, 20.0, "replan when farther than this from the path")
           .nest("histogram", &O::vfh)
-          .nest("grid", &O::grid)
-          .nest("speed", &O::speed)
-          .nest("planner", &O::planner);
+          .nest(SLEIPNIR_PARAM(grid))
+          .nest(SLEIPNIR_PARAM(speed))
+          .nest(SLEIPNIR_PARAM(planner));
   return t;
 }
 

@@ -8,9 +8,9 @@ const core::ParamTable<ImageVfhOptions>& ImageVfhOptions::params() {
   using O = ImageVfhOptions;
   static const auto t =
       core::ParamTable<O>()
-          .add("sectors", &O::sectors, "", 36, 4320, "polar sectors over 360 degrees for a single image")
-          .add("threshold_low_px", &O::threshold_low_px, "px", 0.0, 1e9, "hysteresis: a sector below this summed disparity is free")
-          .add("threshold_high_px", &O::threshold_high_px, "px", 0.0, 1e9, "hysteresis: a sector above this summed disparity is blocked");
+          .add(SLEIPNIR_PARAM(sectors), "", 36, 4320, "polar sectors over 360 degrees for a single image")
+          .add(SLEIPNIR_PARAM(threshold_low_px), "px", 0.0, 1e9, "hysteresis: a sector below this summed disparity is free")
+          .add(SLEIPNIR_PARAM(threshold_high_px), "px", 0.0, 1e9, "hysteresis: a sector above this summed disparity is blocked");
   return t;
 }
 

@@ -10,17 +10,17 @@ const core::ParamTable<ObstacleGridOptions>& ObstacleGridOptions::params() {
   using O = ObstacleGridOptions;
   static const auto t =
       core::ParamTable<O>()
-          .add("cell_m", &O::cell_m, "m", 0.05, 2.0, "grid cell side")
-          .add("size_m", &O::size_m, "m", 5.0, 500.0, "side of the square the grid covers around the vehicle")
-          .add("decay_time_s", &O::decay_time_s, "s", 0.1, 600.0, "certainty falls by 1/e every this many seconds")
-          .add("hit_increment", &O::hit_increment, "", 0.0, 1.0, "certainty added to a cell holding obstacle cells in a frame")
-          .add("miss_decrement", &O::miss_decrement, "", 0.0, 1.0, "certainty removed from a cell seen as ground in a frame")
-          .add("ground_stride_px", &O::ground_stride_px, "px", 1, 64, "ground pixels are sampled every this many pixels")
-          .add("min_pixels_per_hit", &O::min_pixels_per_hit, "px", 1, 10000,
+          .add(SLEIPNIR_PARAM(cell_m), "m", 0.05, 2.0, "grid cell side")
+          .add(SLEIPNIR_PARAM(size_m), "m", 5.0, 500.0, "side of the square the grid covers around the vehicle")
+          .add(SLEIPNIR_PARAM(decay_time_s), "s", 0.1, 600.0, "certainty falls by 1/e every this many seconds")
+          .add(SLEIPNIR_PARAM(hit_increment), "", 0.0, 1.0, "certainty added to a cell holding obstacle cells in a frame")
+          .add(SLEIPNIR_PARAM(miss_decrement), "", 0.0, 1.0, "certainty removed from a cell seen as ground in a frame")
+          .add(SLEIPNIR_PARAM(ground_stride_px), "px", 1, 64, "ground pixels are sampled every this many pixels")
+          .add(SLEIPNIR_PARAM(min_pixels_per_hit), "px", 1, 10000,
                "obstacle pixels a cell must receive in one frame to count as hit (isolated mismatches do not)")
-          .add("max_range_m", &O::max_range_m, "m", 1.0, 200.0, "obstacle cells farther than this are not entered")
-          .add("active_radius_m", &O::active_radius_m, "m", 1.0, 100.0, "cells within this distance make the polar histogram")
-          .add("min_certainty", &O::min_certainty, "", 0.0, 1.0, "cells below this certainty are not obstacles");
+          .add(SLEIPNIR_PARAM(max_range_m), "m", 1.0, 200.0, "obstacle cells farther than this are not entered")
+          .add(SLEIPNIR_PARAM(active_radius_m), "m", 1.0, 100.0, "cells within this distance make the polar histogram")
+          .add(SLEIPNIR_PARAM(min_certainty), "", 0.0, 1.0, "cells below this certainty are not obstacles");
   return t;
 }
 

@@ -25,21 +25,21 @@ const core::ParamTable<OmplPlannerOptions>& OmplPlannerOptions::params() {
   using O = OmplPlannerOptions;
   static const auto t =
       core::ParamTable<O>()
-          .add("state_space", &O::state_space, "car-like curves: dubins (forward only) or reeds_shepp (may reverse)",
+          .add(SLEIPNIR_PARAM(state_space), "car-like curves: dubins (forward only) or reeds_shepp (may reverse)",
                {"dubins", "reeds_shepp"})
-          .add("planner", &O::planner, "asymptotically optimal planner", {"rrtstar", "bitstar"})
-          .add("time_budget_s", &O::time_budget_s, "s", 0.005, 10.0, "planning time per call")
-          .add("turning_radius_m", &O::turning_radius_m, "m", 0.5, 50.0, "turning radius of the curves (above the vehicle's tightest, for tracking headroom)")
-          .add("planning_radius_m", &O::planning_radius_m, "m", 2.0, 100.0, "half-side of the planning window around the vehicle")
-          .add("goal_tolerance_m", &O::goal_tolerance_m, "m", 0.1, 20.0, "a path ends within this distance of the goal")
-          .add("clearance_m", &O::clearance_m, "m", 0.0, 10.0, "least distance from the path to an occupied cell")
-          .add("raster_cell_m", &O::raster_cell_m, "m", 0.05, 2.0, "resolution of the validity raster")
-          .add("max_edge_m", &O::max_edge_m, "m", 0.5, 200.0,
+          .add(SLEIPNIR_PARAM(planner), "asymptotically optimal planner", {"rrtstar", "bitstar"})
+          .add(SLEIPNIR_PARAM(time_budget_s), "s", 0.005, 10.0, "planning time per call")
+          .add(SLEIPNIR_PARAM(turning_radius_m), "m", 0.5, 50.0, "turning radius of the curves (above the vehicle's tightest, for tracking headroom)")
+          .add(SLEIPNIR_PARAM(planning_radius_m), "m", 2.0, 100.0, "half-side of the planning window around the vehicle")
+          .add(SLEIPNIR_PARAM(goal_tolerance_m), "m", 0.1, 20.0, "a path ends within this distance of the goal")
+          .add(SLEIPNIR_PARAM(clearance_m), "m", 0.0, 10.0, "least distance from the path to an occupied cell")
+          .add(SLEIPNIR_PARAM(raster_cell_m), "m", 0.05, 2.0, "resolution of the validity raster")
+          .add(SLEIPNIR_PARAM(max_edge_m), "m", 0.5, 200.0,
                "RRT*'s longest tree edge (long edges find a narrow gap sooner in a 100 ms budget)")
-          .add("max_iterations", &O::max_iterations, "", 10, 1000000,
+          .add(SLEIPNIR_PARAM(max_iterations), "", 10, 1000000,
                "planner iterations per call (reproducible; the time budget bounds them on a slow computer)")
-          .add("goal_bias", &O::goal_bias, "", 0.0, 1.0, "share of the samples drawn at the goal point")
-          .add("path_step_m", &O::path_step_m, "m", 0.05, 5.0, "spacing of the returned path's poses");
+          .add(SLEIPNIR_PARAM(goal_bias), "", 0.0, 1.0, "share of the samples drawn at the goal point")
+          .add(SLEIPNIR_PARAM(path_step_m), "m", 0.05, 5.0, "spacing of the returned path's poses");
   return t;
 }
 

@@ -8,14 +8,14 @@ namespace sleipnir::navigation {
 const core::ParamTable<SpeedProfileOptions>& SpeedProfileOptions::params() {
   using O = SpeedProfileOptions;
   static const auto t = core::ParamTable<O>()
-      .add("max_speed_mps", &O::max_speed_mps, "m/s", 0.5, 15.0, "vehicle speed limit for autonomous driving")
-      .add("max_lateral_accel_mps2", &O::max_lateral_accel_mps2, "m/s^2", 0.2, 6.0, "lateral acceleration allowed on the centerline's curvature")
-      .add("max_accel_mps2", &O::max_accel_mps2, "m/s^2", 0.1, 4.0, "acceleration of the forward pass")
-      .add("max_decel_mps2", &O::max_decel_mps2, "m/s^2", 0.1, 6.0, "deceleration of the backward pass (braking ahead of lower limits)")
-      .add("sample_spacing_m", &O::sample_spacing_m, "m", 0.05, 10.0, "along-track spacing of the profile's samples")
-      .add("curvature_window_m", &O::curvature_window_m, "m", 0.5, 50.0, "half-chord of the three-point circle that measures curvature")
-      .add("start_speed_mps", &O::start_speed_mps, "m/s", 0.0, 15.0, "speed at the first waypoint")
-      .add("finish_speed_mps", &O::finish_speed_mps, "m/s", 0.0, 15.0, "speed at the last waypoint");
+      .add(SLEIPNIR_PARAM(max_speed_mps), "m/s", 0.5, 15.0, "vehicle speed limit for autonomous driving")
+      .add(SLEIPNIR_PARAM(max_lateral_accel_mps2), "m/s^2", 0.2, 6.0, "lateral acceleration allowed on the centerline's curvature")
+      .add(SLEIPNIR_PARAM(max_accel_mps2), "m/s^2", 0.1, 4.0, "acceleration of the forward pass")
+      .add(SLEIPNIR_PARAM(max_decel_mps2), "m/s^2", 0.1, 6.0, "deceleration of the backward pass (braking ahead of lower limits)")
+      .add(SLEIPNIR_PARAM(sample_spacing_m), "m", 0.05, 10.0, "along-track spacing of the profile's samples")
+      .add(SLEIPNIR_PARAM(curvature_window_m), "m", 0.5, 50.0, "half-chord of the three-point circle that measures curvature")
+      .add(SLEIPNIR_PARAM(start_speed_mps), "m/s", 0.0, 15.0, "speed at the first waypoint")
+      .add(SLEIPNIR_PARAM(finish_speed_mps), "m/s", 0.0, 15.0, "speed at the last waypoint");
   return t;
 }
 

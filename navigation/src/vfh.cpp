@@ -14,17 +14,17 @@ const core::ParamTable<VfhOptions>& VfhOptions::params() {
   using O = VfhOptions;
   static const auto t =
       core::ParamTable<O>()
-          .add("sectors", &O::sectors, "", 8, 1440, "polar histogram sectors over 360 degrees")
-          .add("threshold_low", &O::threshold_low, "", 0.0, 1e6, "binary histogram hysteresis: a sector below this becomes free")
-          .add("threshold_high", &O::threshold_high, "", 0.0, 1e6, "binary histogram hysteresis: a sector above this becomes blocked")
-          .add("vehicle_half_width_m", &O::vehicle_half_width_m, "m", 0.1, 5.0, "half the vehicle's width (obstacle enlargement)")
-          .add("safety_margin_m", &O::safety_margin_m, "m", 0.0, 5.0, "added to the half-width for the obstacle enlargement")
-          .add("min_turn_radius_m", &O::min_turn_radius_m, "m", 0.5, 50.0, "tightest turning radius (histogram masking)")
-          .add("lateral_accel_mps2", &O::lateral_accel_mps2, "m/s^2", 0.1, 10.0, "turning radius at speed v: max(min radius, v^2 / this)")
-          .add("wide_valley_rad", &O::wide_valley_rad, "rad", 0.05, 6.3, "s_max: valleys wider than this are wide")
-          .add("mu_target", &O::mu_target, "", 0.0, 100.0, "cost weight of the deviation from the target direction (mu1)")
-          .add("mu_heading", &O::mu_heading, "", 0.0, 100.0, "cost weight of the deviation from the heading (mu2)")
-          .add("mu_previous", &O::mu_previous, "", 0.0, 100.0, "cost weight of the deviation from the previous choice (mu3)");
+          .add(SLEIPNIR_PARAM(sectors), "", 8, 1440, "polar histogram sectors over 360 degrees")
+          .add(SLEIPNIR_PARAM(threshold_low), "", 0.0, 1e6, "binary histogram hysteresis: a sector below this becomes free")
+          .add(SLEIPNIR_PARAM(threshold_high), "", 0.0, 1e6, "binary histogram hysteresis: a sector above this becomes blocked")
+          .add(SLEIPNIR_PARAM(vehicle_half_width_m), "m", 0.1, 5.0, "half the vehicle's width (obstacle enlargement)")
+          .add(SLEIPNIR_PARAM(safety_margin_m), "m", 0.0, 5.0, "added to the half-width for the obstacle enlargement")
+          .add(SLEIPNIR_PARAM(min_turn_radius_m), "m", 0.5, 50.0, "tightest turning radius (histogram masking)")
+          .add(SLEIPNIR_PARAM(lateral_accel_mps2), "m/s^2", 0.1, 10.0, "turning radius at speed v: max(min radius, v^2 / this)")
+          .add(SLEIPNIR_PARAM(wide_valley_rad), "rad", 0.05, 6.3, "s_max: valleys wider than this are wide")
+          .add(SLEIPNIR_PARAM(mu_target), "", 0.0, 100.0, "cost weight of the deviation from the target direction (mu1)")
+          .add(SLEIPNIR_PARAM(mu_heading), "", 0.0, 100.0, "cost weight of the deviation from the heading (mu2)")
+          .add(SLEIPNIR_PARAM(mu_previous), "", 0.0, 100.0, "cost weight of the deviation from the previous choice (mu3)");
   return t;
 }
 

@@ -10,12 +10,12 @@ const core::ParamTable<VfhSpeedOptions>& VfhSpeedOptions::params() {
   using O = VfhSpeedOptions;
   static const auto t =
       core::ParamTable<O>()
-          .add("max_speed_mps", &O::max_speed_mps, "m/s", 0.1, 30.0, "highest speed the selector commands")
-          .add("brake_decel_mps2", &O::brake_decel_mps2, "m/s^2", 0.1, 10.0, "braking used to stop before an obstacle")
-          .add("standoff_m", &O::standoff_m, "m", 0.0, 20.0, "distance kept from the nearest obstacle in the chosen direction")
-          .add("lateral_accel_mps2", &O::lateral_accel_mps2, "m/s^2", 0.1, 10.0, "lateral acceleration allowed in turns")
-          .add("turn_lookahead_m", &O::turn_lookahead_m, "m", 0.5, 50.0, "distance over which a heading change is made")
-          .add("narrow_valley_fraction", &O::narrow_valley_fraction, "", 0.0, 1.0,
+          .add(SLEIPNIR_PARAM(max_speed_mps), "m/s", 0.1, 30.0, "highest speed the selector commands")
+          .add(SLEIPNIR_PARAM(brake_decel_mps2), "m/s^2", 0.1, 10.0, "braking used to stop before an obstacle")
+          .add(SLEIPNIR_PARAM(standoff_m), "m", 0.0, 20.0, "distance kept from the nearest obstacle in the chosen direction")
+          .add(SLEIPNIR_PARAM(lateral_accel_mps2), "m/s^2", 0.1, 10.0, "lateral acceleration allowed in turns")
+          .add(SLEIPNIR_PARAM(turn_lookahead_m), "m", 0.5, 50.0, "distance over which a heading change is made")
+          .add(SLEIPNIR_PARAM(narrow_valley_fraction), "", 0.0, 1.0,
                "speed fraction in the narrowest valley (1 in a wide one)");
   return t;
 }

@@ -169,24 +169,4 @@ ContourStatus quantise_range(const DisparityImage& img, const CuttingSurfaceTabl
   return ContourStatus::kOk;
 }
 
-cv::Mat render_contour_map(const ContourMap& map, const cv::Mat& range_bands, int band_count) {
-  cv::Mat scaled(range_bands.size(), CV_8UC1);
-  for (int v = 0; v < range_bands.rows; ++v)
-    for (int u = 0; u < range_bands.cols; ++u) {
-      const int b = range_bands.at<std::uint8_t>(v, u);
-      scaled.at<std::uint8_t>(v, u) = b == 255 ? 0 : std::uint8_t(255 - 200 * b / std::max(1, band_count - 1));
-    }
-  cv::Mat out;
-  cv::applyColorMap(scaled, out, cv::COLORMAP_SUMMER);  // near bands bright, as the paper's green range image
-  for (int v = 0; v < out.rows; ++v)
-    for (int u = 0; u < out.cols; ++u) {
-      const auto c = ContourClass(map.classes.at<std::uint8_t>(v, u));
-      auto& px = out.at<cv::Vec3b>(v, u);
-      if (c == ContourClass::kUnknown) px = {0, 0, 0};
-      if (c == ContourClass::kObstacle) px = {0, 0, 255};
-      if (c == ContourClass::kOverhead) px = {255, 80, 0};
-    }
-  return out;
-}
-
 }  // namespace sleipnir::perception

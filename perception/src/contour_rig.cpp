@@ -8,30 +8,31 @@ namespace sleipnir::perception {
 const core::ParamTable<RigStereoParams>& RigStereoParams::params() {
   using O = RigStereoParams;
   static const auto t = core::ParamTable<O>()
-                            .add("width_px", &O::width_px, "px", 0, 100000, "rectified image width")
-                            .add("height_px", &O::height_px, "px", 0, 100000, "rectified image height")
-                            .add("fx_px", &O::fx_px, "px", 0.0, 1e6, "focal length along rows")
-                            .add("fy_px", &O::fy_px, "px", 0.0, 1e6, "focal length along columns")
-                            .add("cx_px", &O::cx_px, "px", -1e5, 1e5, "principal point column")
-                            .add("cy_px", &O::cy_px, "px", -1e5, 1e5, "principal point row")
-                            .add("baseline_m", &O::baseline_m, "m", 0.0, 100.0, "right camera's offset along +x");
+                            .add(SLEIPNIR_PARAM(width_px), "px", 0, 100000, "rectified image width")
+                            .add(SLEIPNIR_PARAM(height_px), "px", 0, 100000, "rectified image height")
+                            .add(SLEIPNIR_PARAM(fx_px), "px", 0.0, 1e6, "focal length along rows")
+                            .add(SLEIPNIR_PARAM(fy_px), "px", 0.0, 1e6, "focal length along columns")
+                            .add(SLEIPNIR_PARAM(cx_px), "px", -1e5, 1e5, "principal point column")
+                            .add(SLEIPNIR_PARAM(cy_px), "px", -1e5, 1e5, "principal point row")
+                            .add(SLEIPNIR_PARAM(baseline_m), "m", 0.0, 100.0, "right camera's offset along +x");
   return t;
 }
 
 const core::ParamTable<RigMountParams>& RigMountParams::params() {
   using O = RigMountParams;
   static const auto t = core::ParamTable<O>()
-                            .add("x_m", &O::x_m, "m", -20.0, 20.0, "camera forward of the rear-axle origin")
-                            .add("y_m", &O::y_m, "m", -20.0, 20.0, "camera left of the origin")
-                            .add("height_m", &O::height_m, "m", 0.0, 20.0, "camera height above the ground")
-                            .add("pitch_rad", &O::pitch_rad, "rad", -1.5, 1.5, "optical axis below the horizon")
-                            .add("yaw_rad", &O::yaw_rad, "rad", -3.2, 3.2, "optical axis left of body x")
-                            .add("roll_rad", &O::roll_rad, "rad", -1.5, 1.5, "roll about the optical axis");
+                            .add(SLEIPNIR_PARAM(x_m), "m", -20.0, 20.0, "camera forward of the rear-axle origin")
+                            .add(SLEIPNIR_PARAM(y_m), "m", -20.0, 20.0, "camera left of the origin")
+                            .add(SLEIPNIR_PARAM(height_m), "m", 0.0, 20.0, "camera height above the ground")
+                            .add(SLEIPNIR_PARAM(pitch_rad), "rad", -1.5, 1.5, "optical axis below the horizon")
+                            .add(SLEIPNIR_PARAM(yaw_rad), "rad", -3.2, 3.2, "optical axis left of body x")
+                            .add(SLEIPNIR_PARAM(roll_rad), "rad", -1.5, 1.5, "roll about the optical axis");
   return t;
 }
 
 const core::ParamTable<ContourRig>& ContourRig::params() {
-  static const auto t = core::ParamTable<ContourRig>().nest("stereo", &ContourRig::stereo).nest("mount", &ContourRig::mount);
+  using O = ContourRig;
+  static const auto t = core::ParamTable<O>().nest(SLEIPNIR_PARAM(stereo)).nest(SLEIPNIR_PARAM(mount));
   return t;
 }
 

@@ -18,15 +18,15 @@ const core::ParamTable<CuttingSurfaceOptions>& CuttingSurfaceOptions::params() {
   using O = CuttingSurfaceOptions;
   static const auto t =
       core::ParamTable<O>()
-          .add("obstacle_height_m", &O::obstacle_height_m, "m", 0.02, 3.0,
+          .add(SLEIPNIR_PARAM(obstacle_height_m), "m", 0.02, 3.0,
                "cutting surface above the ground: points higher than this are obstacles")
-          .add("overhead_clearance_m", &O::overhead_clearance_m, "m", 0.1, 20.0,
+          .add(SLEIPNIR_PARAM(overhead_clearance_m), "m", 0.1, 20.0,
                "cutting surface too high to hit: points above it are passed underneath")
-          .add("obstacle_max_range_m", &O::obstacle_max_range_m, "m", 1.0, 1000.0,
+          .add(SLEIPNIR_PARAM(obstacle_max_range_m), "m", 1.0, 1000.0,
                "the obstacle volume ends at this horizontal range from the camera (farther points are not obstacles)")
-          .add("range_band_m", &O::range_band_m, "m", 0.1, 100.0, "width of each band of the quantised range image")
-          .add("range_band_count", &O::range_band_count, "", 1, 32, "number of range bands (the last is open-ended)")
-          .add("min_obstacle_extent_m", &O::min_obstacle_extent_m, "m", 0.0, 5.0,
+          .add(SLEIPNIR_PARAM(range_band_m), "m", 0.1, 100.0, "width of each band of the quantised range image")
+          .add(SLEIPNIR_PARAM(range_band_count), "", 1, 32, "number of range bands (the last is open-ended)")
+          .add(SLEIPNIR_PARAM(min_obstacle_extent_m), "m", 0.0, 5.0,
                "a column's run of obstacle pixels spanning less than this height at its range is a mismatch (0: keep all)");
   return t;
 }

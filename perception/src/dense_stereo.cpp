@@ -45,19 +45,19 @@ const core::ParamTable<DenseStereoOptions>& DenseStereoOptions::params() {
   using O = DenseStereoOptions;
   static const auto t =
       core::ParamTable<O>()
-          .add("cost", &O::cost, "window comparison: sad (mean absolute difference) or zncc", {"sad", "zncc"})
-          .add("min_disparity_px", &O::min_disparity_px, "px", 0, 1024, "smallest disparity searched")
-          .add("num_disparities", &O::num_disparities, "", 2, 1024, "number of disparities searched")
-          .add("window_px", &O::window_px, "px", 3, 51, "correlation window side (odd)")
-          .add("texture_min_grey", &O::texture_min_grey, "grey", 0.0, 100.0,
+          .add(SLEIPNIR_PARAM(cost), "window comparison: sad (mean absolute difference) or zncc", {"sad", "zncc"})
+          .add(SLEIPNIR_PARAM(min_disparity_px), "px", 0, 1024, "smallest disparity searched")
+          .add(SLEIPNIR_PARAM(num_disparities), "", 2, 1024, "number of disparities searched")
+          .add(SLEIPNIR_PARAM(window_px), "px", 3, 51, "correlation window side (odd)")
+          .add(SLEIPNIR_PARAM(texture_min_grey), "grey", 0.0, 100.0,
                "windows with a grey-level standard deviation below this are bland and left unknown")
-          .add("min_confidence", &O::min_confidence, "", 0.0, 1.0,
+          .add(SLEIPNIR_PARAM(min_confidence), "", 0.0, 1.0,
                "matches whose confidence (best minus competing correlation peak) is below this are left unknown")
-          .add("left_strip", &O::left_strip,
+          .add(SLEIPNIR_PARAM(left_strip),
                "search the image's left strip over the disparities that fit there (else it stays unknown, as in StereoBM)")
-          .add("lr_max_diff_px", &O::lr_max_diff_px, "px", -1, 16, "left-right check tolerance; -1 disables it")
-          .add("subpixel", &O::subpixel, "parabola fit through the correlation peak and its neighbours")
-          .add("band_rows", &O::band_rows, "rows", 8, 4096, "rows per processing band (bounds cost-volume memory)");
+          .add(SLEIPNIR_PARAM(lr_max_diff_px), "px", -1, 16, "left-right check tolerance; -1 disables it")
+          .add(SLEIPNIR_PARAM(subpixel), "parabola fit through the correlation peak and its neighbours")
+          .add(SLEIPNIR_PARAM(band_rows), "rows", 8, 4096, "rows per processing band (bounds cost-volume memory)");
   return t;
 }
 

@@ -6,11 +6,12 @@
 namespace sleipnir::perception {
 
 const core::ParamTable<PolylineOptions>& PolylineOptions::params() {
-  static const auto t = core::ParamTable<PolylineOptions>()
-      .add("max_disparity_jump_px", &PolylineOptions::max_disparity_jump_px, "px", 0.0, 100.0,
+  using O = PolylineOptions;
+  static const auto t = core::ParamTable<O>()
+      .add(SLEIPNIR_PARAM(max_disparity_jump_px), "px", 0.0, 100.0,
            "neighbouring fields whose known disparities differ by more do not join")
-      .add("min_vertices", &PolylineOptions::min_vertices, "", 1, 1000, "shorter chains are dropped")
-      .add("simplify_tolerance_m", &PolylineOptions::simplify_tolerance_m, "m", 0.0, 10.0,
+      .add(SLEIPNIR_PARAM(min_vertices), "", 1, 1000, "shorter chains are dropped")
+      .add(SLEIPNIR_PARAM(simplify_tolerance_m), "m", 0.0, 10.0,
            "drop vertex B when |AB| + |BC| - |AC| is below this");
   return t;
 }
@@ -22,12 +23,12 @@ bool Polyline::has_disparity() const {
 namespace {
 
 int part_polarity(const FieldFeature& f, PolylineRun run) {
-  const float c = run == PolylineRun::across ? f.contrast_l : f.contrast_p;
+  const float c = run == PolylineRun::kAcross ? f.contrast_l : f.contrast_p;
   return c > 0 ? 1 : (c < 0 ? -1 : 0);
 }
 
 bool fits_run(const FieldFeature& f, PolylineRun run) {
-  return run == PolylineRun::across ? has_stereo_component(f.type) : has_parallel_component(f.type);
+  return run == PolylineRun::kAcross ? has_stereo_component(f.type) : has_parallel_component(f.type);
 }
 
 struct Grower {
@@ -69,7 +70,7 @@ struct Grower {
       if (!compatible(idx, j, run, pol)) return;
       // Distance of the neighbour's edge from the line's continuation, plus a preference for
       // keeping the same field type.
-      const double dev = run == PolylineRun::across ? std::fabs(fm.edge_x(rr, cc) - fm.edge_x(r, c))
+      const double dev = run == PolylineRun::kAcross ? std::fabs(fm.edge_x(rr, cc) - fm.edge_x(r, c))
                                                     : std::fabs(fm.edge_y(rr, cc) - fm.edge_y(r, c));
       if (dev > reach) return;
       const double cost = dev + (fm.fields[std::size_t(j)].type == want ? 0.0 : 0.25 * reach);
@@ -78,7 +79,7 @@ struct Grower {
         best = j;
       }
     };
-    if (run == PolylineRun::across) {
+    if (run == PolylineRun::kAcross) {
       const double reach = 1.0 * g.spacing_x_px;
       for (int dc = -1; dc <= 1; ++dc) consider(r + step, c + dc, reach);
     } else {
@@ -123,7 +124,7 @@ std::vector<Polyline> grow_polylines(const FeatureMap& features, const std::vect
   Grower g{features, disparity_px, options, used};
   std::vector<Polyline> out;
   // Lines across the epipolar line first (they carry the stereo), then those along it.
-  for (PolylineRun run : {PolylineRun::across, PolylineRun::along}) {
+  for (PolylineRun run : {PolylineRun::kAcross, PolylineRun::kAlong}) {
     for (std::size_t i = 0; i < features.fields.size(); ++i) {
       if (used[i] || !fits_run(features.fields[i], run)) continue;
       Polyline p = g.grow(int(i), run);
@@ -131,7 +132,7 @@ std::vector<Polyline> grow_polylines(const FeatureMap& features, const std::vect
         out.push_back(std::move(p));
       } else {
         for (const auto& v : p.vertices) used[std::size_t(v.field)] = 0;  // may still join a line of the other run
-        if (run == PolylineRun::across) continue;
+        if (run == PolylineRun::kAcross) continue;
       }
     }
   }

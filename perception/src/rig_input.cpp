@@ -14,10 +14,11 @@
 namespace sleipnir::perception {
 
 const core::ParamTable<RigOptions>& RigOptions::params() {
-  static const auto t = core::ParamTable<RigOptions>()
-      .add("file", &RigOptions::file, "rig calibration (rig: mirror_box or two_cameras), relative to the project")
-      .nest("mount", &RigOptions::mount)
-      .add("scale", &RigOptions::scale, "", 0.1, 1.0, "the rectified pair is resized by this before matching (0.5: the trials' resolution)");
+  using O = RigOptions;
+  static const auto t = core::ParamTable<O>()
+      .add(SLEIPNIR_PARAM(file), "rig calibration (rig: mirror_box or two_cameras), relative to the project")
+      .nest(SLEIPNIR_PARAM(mount))
+      .add(SLEIPNIR_PARAM(scale), "", 0.1, 1.0, "the rectified pair is resized by this before matching (0.5: the trials' resolution)");
   return t;
 }
 

@@ -9,19 +9,20 @@
 namespace sleipnir::perception {
 
 const core::ParamTable<DetailOptions>& DetailOptions::params() {
-  static const auto t = core::ParamTable<DetailOptions>()
-      .add("fovea_left", &DetailOptions::fovea_left, "", 0.0, 1.0, "fovea's left edge, share of the image width")
-      .add("fovea_right", &DetailOptions::fovea_right, "", 0.0, 1.0, "fovea's right edge, share of the image width")
-      .add("fovea_top", &DetailOptions::fovea_top, "", 0.0, 1.0, "fovea's top edge, share of the image height")
-      .add("fovea_bottom", &DetailOptions::fovea_bottom, "", 0.0, 1.0, "fovea's bottom edge, share of the image height")
-      .add("fovea_diameter_px", &DetailOptions::fovea_diameter_px, "px", 5, 101, "receptive field diameter in the fovea")
-      .add("fovea_spacing_px", &DetailOptions::fovea_spacing_px, "px", 1, 101, "grid spacing in the fovea")
-      .add("periphery_diameter_px", &DetailOptions::periphery_diameter_px, "px", 5, 101, "field diameter outside the fovea")
-      .add("periphery_spacing_px", &DetailOptions::periphery_spacing_px, "px", 1, 101, "grid spacing outside the fovea")
-      .add("fast_diameter_px", &DetailOptions::fast_diameter_px, "px", 5, 101, "periphery field diameter at speed")
-      .add("fast_spacing_px", &DetailOptions::fast_spacing_px, "px", 1, 101, "periphery grid spacing at speed")
-      .add("fast_speed_mps", &DetailOptions::fast_speed_mps, "m/s", 0.0, 50.0, "at or above this speed the periphery coarsens")
-      .add("parallel", &DetailOptions::parallel, "fovea and periphery on two threads");
+  using O = DetailOptions;
+  static const auto t = core::ParamTable<O>()
+      .add(SLEIPNIR_PARAM(fovea_left), "", 0.0, 1.0, "fovea's left edge, share of the image width")
+      .add(SLEIPNIR_PARAM(fovea_right), "", 0.0, 1.0, "fovea's right edge, share of the image width")
+      .add(SLEIPNIR_PARAM(fovea_top), "", 0.0, 1.0, "fovea's top edge, share of the image height")
+      .add(SLEIPNIR_PARAM(fovea_bottom), "", 0.0, 1.0, "fovea's bottom edge, share of the image height")
+      .add(SLEIPNIR_PARAM(fovea_diameter_px), "px", 5, 101, "receptive field diameter in the fovea")
+      .add(SLEIPNIR_PARAM(fovea_spacing_px), "px", 1, 101, "grid spacing in the fovea")
+      .add(SLEIPNIR_PARAM(periphery_diameter_px), "px", 5, 101, "field diameter outside the fovea")
+      .add(SLEIPNIR_PARAM(periphery_spacing_px), "px", 1, 101, "grid spacing outside the fovea")
+      .add(SLEIPNIR_PARAM(fast_diameter_px), "px", 5, 101, "periphery field diameter at speed")
+      .add(SLEIPNIR_PARAM(fast_spacing_px), "px", 1, 101, "periphery grid spacing at speed")
+      .add(SLEIPNIR_PARAM(fast_speed_mps), "m/s", 0.0, 50.0, "at or above this speed the periphery coarsens")
+      .add(SLEIPNIR_PARAM(parallel), "fovea and periphery on two threads");
   return t;
 }
 

@@ -7,41 +7,42 @@ namespace sleipnir::perception {
 
 const char* to_string(FeatureType t) {
   switch (t) {
-    case FeatureType::none: return "none";
-    case FeatureType::plus_l: return "+L";
-    case FeatureType::minus_l: return "-L";
-    case FeatureType::plus_p: return "+P";
-    case FeatureType::minus_p: return "-P";
-    case FeatureType::plus_c: return "+C";
-    case FeatureType::minus_c: return "-C";
+    case FeatureType::kNone: return "none";
+    case FeatureType::kPlusL: return "+L";
+    case FeatureType::kMinusL: return "-L";
+    case FeatureType::kPlusP: return "+P";
+    case FeatureType::kMinusP: return "-P";
+    case FeatureType::kPlusC: return "+C";
+    case FeatureType::kMinusC: return "-C";
   }
   return "?";
 }
 
 int polarity(FeatureType t) {
   switch (t) {
-    case FeatureType::plus_l:
-    case FeatureType::plus_p:
-    case FeatureType::plus_c: return 1;
-    case FeatureType::minus_l:
-    case FeatureType::minus_p:
-    case FeatureType::minus_c: return -1;
-    case FeatureType::none: return 0;
+    case FeatureType::kPlusL:
+    case FeatureType::kPlusP:
+    case FeatureType::kPlusC: return 1;
+    case FeatureType::kMinusL:
+    case FeatureType::kMinusP:
+    case FeatureType::kMinusC: return -1;
+    case FeatureType::kNone: return 0;
   }
   return 0;
 }
 
 const core::ParamTable<FeatureOptions>& FeatureOptions::params() {
-  static const auto t = core::ParamTable<FeatureOptions>()
-      .add("diameter_px", &FeatureOptions::diameter_px, "px", 5, 101, "receptive field diameter D (paper: 21)")
-      .add("spacing_px", &FeatureOptions::spacing_px, "px", 1, 101, "distance between field centres along a grid row (16 for D 21 is the paper's Fig. 2 density)")
-      .add("grid", &FeatureOptions::grid, "tiling of the fields", {"hexagonal", "rectangular"})
-      .add("min_contrast", &FeatureOptions::min_contrast, "grey levels", 0.0, 255.0, "edges weaker than this are no feature")
-      .add("two_d_ratio", &FeatureOptions::two_d_ratio, "", 0.0, 1.0,
+  using O = FeatureOptions;
+  static const auto t = core::ParamTable<O>()
+      .add(SLEIPNIR_PARAM(diameter_px), "px", 5, 101, "receptive field diameter D (paper: 21)")
+      .add(SLEIPNIR_PARAM(spacing_px), "px", 1, 101, "distance between field centres along a grid row (16 for D 21 is the paper's Fig. 2 density)")
+      .add(SLEIPNIR_PARAM(grid), "tiling of the fields", {"hexagonal", "rectangular"})
+      .add(SLEIPNIR_PARAM(min_contrast), "grey levels", 0.0, 255.0, "edges weaker than this are no feature")
+      .add(SLEIPNIR_PARAM(two_d_ratio), "", 0.0, 1.0,
            "a field is C (both orientations) when its weaker contrast is at least this share of the stronger")
-      .add("max_offset_share", &FeatureOptions::max_offset_share, "", 0.1, 2.0,
+      .add(SLEIPNIR_PARAM(max_offset_share), "", 0.1, 2.0,
            "an edge counts in a field only within this share of the spacing from the centre (avoids double lines)")
-      .add("decimation", &FeatureOptions::decimation, "", 1, 4,
+      .add(SLEIPNIR_PARAM(decimation), "", 1, 4,
            "fields of diameter D / n on the image reduced n times (the paper decimated its large filters for speed)");
   return t;
 }
@@ -91,22 +92,22 @@ FieldFeature classify_field(const EdgeEstimate& normal, const EdgeEstimate& alon
   if (l && p) {
     const double weak = std::min(std::fabs(cl), std::fabs(cp)), strong = std::max(std::fabs(cl), std::fabs(cp));
     if (weak >= two_d_ratio * strong) {
-      f.type = cl > 0 ? FeatureType::plus_c : FeatureType::minus_c;
+      f.type = cl > 0 ? FeatureType::kPlusC : FeatureType::kMinusC;
       return f;
     }
     if (std::fabs(cl) >= std::fabs(cp)) {
-      f.type = cl > 0 ? FeatureType::plus_l : FeatureType::minus_l;
+      f.type = cl > 0 ? FeatureType::kPlusL : FeatureType::kMinusL;
       f.contrast_p = 0.0f;
       f.offset_y_px = 0.0f;
     } else {
-      f.type = cp > 0 ? FeatureType::plus_p : FeatureType::minus_p;
+      f.type = cp > 0 ? FeatureType::kPlusP : FeatureType::kMinusP;
       f.contrast_l = 0.0f;
       f.offset_x_px = 0.0f;
     }
     return f;
   }
-  if (l) f.type = cl > 0 ? FeatureType::plus_l : FeatureType::minus_l;
-  if (p) f.type = cp > 0 ? FeatureType::plus_p : FeatureType::minus_p;
+  if (l) f.type = cl > 0 ? FeatureType::kPlusL : FeatureType::kMinusL;
+  if (p) f.type = cp > 0 ? FeatureType::kPlusP : FeatureType::kMinusP;
   return f;
 }
 

@@ -23,11 +23,12 @@ constexpr int kTypeMatch[7][7] = {
 int type_match_score(FeatureType a, FeatureType b) { return kTypeMatch[int(a)][int(b)]; }
 
 const core::ParamTable<IsolatedStereoOptions>& IsolatedStereoOptions::params() {
-  static const auto t = core::ParamTable<IsolatedStereoOptions>()
-      .add("window_cols", &IsolatedStereoOptions::window_cols, "fields", 1, 15, "window width along the epipolar line (paper: 5)")
-      .add("window_rows", &IsolatedStereoOptions::window_rows, "fields", 1, 15, "window height (paper: 3)")
-      .add("contrast_weight", &IsolatedStereoOptions::contrast_weight, "", 0.0, 50.0, "W of eq. (1) (paper: 3)")
-      .add("max_disparity_px", &IsolatedStereoOptions::max_disparity_px, "px", 1.0, 1024.0,
+  using O = IsolatedStereoOptions;
+  static const auto t = core::ParamTable<O>()
+      .add(SLEIPNIR_PARAM(window_cols), "fields", 1, 15, "window width along the epipolar line (paper: 5)")
+      .add(SLEIPNIR_PARAM(window_rows), "fields", 1, 15, "window height (paper: 3)")
+      .add(SLEIPNIR_PARAM(contrast_weight), "", 0.0, 50.0, "W of eq. (1) (paper: 3)")
+      .add(SLEIPNIR_PARAM(max_disparity_px), "px", 1.0, 1024.0,
            "largest disparity searched; the window slides over ceil(this / spacing) + 1 positions");
   return t;
 }
@@ -45,7 +46,7 @@ double window_score(const FeatureMap& from, const FeatureMap& to, int row, int c
       if (c < 0 || c >= g.cols) continue;
       const FieldFeature& a = from.fields[std::size_t(g.index(r, c))];
       const int ct = c + dir * shift;
-      FeatureType bt = FeatureType::none;
+      FeatureType bt = FeatureType::kNone;
       float bs = 0.0f;
       if (ct >= 0 && ct < g.cols) {
         const FieldFeature& b = to.fields[std::size_t(g.index(r, ct))];

@@ -7,19 +7,20 @@
 namespace sleipnir::perception {
 
 const core::ParamTable<RefinementOptions>& RefinementOptions::params() {
-  static const auto t = core::ParamTable<RefinementOptions>()
-      .add("enabled", &RefinementOptions::enabled, "refine each isolated match along the epipolar line (past the paper)")
-      .add("radius_px", &RefinementOptions::radius_px, "px", 0, 64, "search +- this about the isolated disparity; 0 = the grid spacing")
-      .add("half_width_px", &RefinementOptions::half_width_px, "px", 1, 15, "correlation window half width")
-      .add("half_height_px", &RefinementOptions::half_height_px, "px", 0, 15, "correlation window half height")
-      .add("min_correlation", &RefinementOptions::min_correlation, "", -1.0, 1.0, "weaker correlation peaks are dropped")
-      .add("left_right_tolerance_px", &RefinementOptions::left_right_tolerance_px, "px", 0.0, 8.0,
+  using O = RefinementOptions;
+  static const auto t = core::ParamTable<O>()
+      .add(SLEIPNIR_PARAM(enabled), "refine each isolated match along the epipolar line (past the paper)")
+      .add(SLEIPNIR_PARAM(radius_px), "px", 0, 64, "search +- this about the isolated disparity; 0 = the grid spacing")
+      .add(SLEIPNIR_PARAM(half_width_px), "px", 1, 15, "correlation window half width")
+      .add(SLEIPNIR_PARAM(half_height_px), "px", 0, 15, "correlation window half height")
+      .add(SLEIPNIR_PARAM(min_correlation), "", -1.0, 1.0, "weaker correlation peaks are dropped")
+      .add(SLEIPNIR_PARAM(left_right_tolerance_px), "px", 0.0, 8.0,
            "the search back from the other view must land this close")
-      .add("edge_subpixel", &RefinementOptions::edge_subpixel, "re-measure L/C edges with fields centred on them")
-      .add("subpixel", &RefinementOptions::subpixel, "subpixel step: parabola through the correlation peak, or gradient (Gauss-Newton on the windows)", {"parabola", "gradient"})
-      .add("side_windows", &RefinementOptions::side_windows, "also match windows either side of the edge; at a depth step keep the nearer side")
-      .add("side_windows_reject", &RefinementOptions::side_windows_reject, "drop a match whose side windows disagree")
-      .add("side_shift_px", &RefinementOptions::side_shift_px, "px", 0, 10, "at a depth step the point moves this far onto the nearer side");
+      .add(SLEIPNIR_PARAM(edge_subpixel), "re-measure L/C edges with fields centred on them")
+      .add(SLEIPNIR_PARAM(subpixel), "subpixel step: parabola through the correlation peak, or gradient (Gauss-Newton on the windows)", {"parabola", "gradient"})
+      .add(SLEIPNIR_PARAM(side_windows), "also match windows either side of the edge; at a depth step keep the nearer side")
+      .add(SLEIPNIR_PARAM(side_windows_reject), "drop a match whose side windows disagree")
+      .add(SLEIPNIR_PARAM(side_shift_px), "px", 0, 10, "at a depth step the point moves this far onto the nearer side");
   return t;
 }
 
@@ -107,7 +108,7 @@ float gradient_subpixel(const cv::Mat& left, const cv::Mat& right, int x, int y,
 }
 
 struct WindowPeak {
-  RefineStatus status = RefineStatus::outside;
+  RefineStatus status = RefineStatus::kOutside;
   float disparity_px = 0.0f;
   float correlation = 0.0f;
 };
@@ -126,7 +127,7 @@ WindowPeak search_window(const cv::Mat& left, const cv::Mat& right, int x, int y
   constexpr int kMax = 2 * 64 + 3;
   if (hi - lo < 2 || hi - lo + 1 > kMax) return out;
   if (window_is_flat(left, wx, y, hw, hh)) {
-    out.status = RefineStatus::flat;
+    out.status = RefineStatus::kFlat;
     return out;
   }
   std::array<float, kMax> c{};
@@ -137,11 +138,11 @@ WindowPeak search_window(const cv::Mat& left, const cv::Mat& right, int x, int y
   }
   out.correlation = c[std::size_t(best - lo)];
   if (out.correlation < o.min_correlation) {
-    out.status = RefineStatus::weak;
+    out.status = RefineStatus::kWeak;
     return out;
   }
   if ((best == lo && lo > 0) || (best == hi && hi < int(max_disparity_px) && hi < dmax_image)) {
-    out.status = RefineStatus::at_search_edge;
+    out.status = RefineStatus::kAtSearchEdge;
     return out;
   }
   // Check back: from the right view's window, the best left window must be the one we started from.
@@ -157,7 +158,7 @@ WindowPeak search_window(const cv::Mat& left, const cv::Mat& right, int x, int y
     }
   }
   if (std::abs(back - best) > o.left_right_tolerance_px) {
-    out.status = RefineStatus::inconsistent;
+    out.status = RefineStatus::kInconsistent;
     return out;
   }
   float d = float(best);
@@ -168,7 +169,7 @@ WindowPeak search_window(const cv::Mat& left, const cv::Mat& right, int x, int y
   }
   if (o.subpixel == "gradient") d = gradient_subpixel(left, right, wx, y, d, hw, hh);
   out.disparity_px = d;
-  out.status = RefineStatus::ok;
+  out.status = RefineStatus::kOk;
   return out;
 }
 
@@ -189,14 +190,14 @@ RefinedDisparity refine_disparity(const cv::Mat& left, const cv::Mat& right, int
     const int off = o.half_width_px + 1;
     const WindowPeak a = search_window(left, right, x, y, -off, initial_px, max_disparity_px, radius_px, o);
     const WindowPeak b = search_window(left, right, x, y, +off, initial_px, max_disparity_px, radius_px, o);
-    const bool aok = a.status == RefineStatus::ok, bok = b.status == RefineStatus::ok;
+    const bool aok = a.status == RefineStatus::kOk, bok = b.status == RefineStatus::kOk;
     const bool agree = (!aok || std::fabs(a.disparity_px - centre.disparity_px) <= 1.0f) &&
                        (!bok || std::fabs(b.disparity_px - centre.disparity_px) <= 1.0f);
     if (o.side_windows_reject) {
-      const bool aflat = a.status == RefineStatus::flat, bflat = b.status == RefineStatus::flat;
+      const bool aflat = a.status == RefineStatus::kFlat, bflat = b.status == RefineStatus::kFlat;
       // Reject where the sides disagree, or where neither side matches though one has texture.
       if (!agree || (!aok && !bok && !aflat && !bflat)) {
-        out.status = RefineStatus::inconsistent;
+        out.status = RefineStatus::kInconsistent;
         return out;
       }
       // Only one side carries the centre's disparity and the other has texture that does not: the
@@ -204,20 +205,20 @@ RefinedDisparity refine_disparity(const cv::Mat& left, const cv::Mat& right, int
       if (aok && !bok && !bflat) out.x_shift_px = -o.side_shift_px;
       if (bok && !aok && !aflat) out.x_shift_px = o.side_shift_px;
     }
-    if (!(centre.status == RefineStatus::ok && agree)) {
+    if (!(centre.status == RefineStatus::kOk && agree)) {
       const WindowPeak* pick = nullptr;
       if (aok && bok) pick = a.disparity_px >= b.disparity_px ? &a : &b;
       else if (aok) pick = &a;
       else if (bok) pick = &b;
       if (!pick) return out;
-      out.status = RefineStatus::ok;
+      out.status = RefineStatus::kOk;
       out.disparity_px = pick->disparity_px;
       out.correlation = pick->correlation;
       out.x_shift_px = pick == &a ? -o.side_shift_px : o.side_shift_px;
       return out;  // off the edge: no edge re-measurement
     }
   }
-  if (out.status != RefineStatus::ok) return out;
+  if (out.status != RefineStatus::kOk) return out;
   float d = out.disparity_px;
   // Edges: the field centred on the left edge and the one centred where it lands in the right view.
   if (o.edge_subpixel && bank && std::isfinite(edge_x_px)) {

@@ -11,22 +11,23 @@
 namespace sleipnir::perception {
 
 const core::ParamTable<SparseStereoOptions>& SparseStereoOptions::params() {
-  static const auto t = core::ParamTable<SparseStereoOptions>()
-      .nest("features", &SparseStereoOptions::features)
-      .nest("matching", &SparseStereoOptions::matching)
-      .nest("refinement", &SparseStereoOptions::refinement)
-      .nest("polylines", &SparseStereoOptions::polylines)
-      .add("build_polylines", &SparseStereoOptions::build_polylines, "grow, match and fill polylines (II.C-II.E)")
-      .add("keep_rough", &SparseStereoOptions::keep_rough, "keep matches whose disparity is only the window's shift")
-      .add("coarse_to_fine", &SparseStereoOptions::coarse_to_fine,
+  using O = SparseStereoOptions;
+  static const auto t = core::ParamTable<O>()
+      .nest(SLEIPNIR_PARAM(features))
+      .nest(SLEIPNIR_PARAM(matching))
+      .nest(SLEIPNIR_PARAM(refinement))
+      .nest(SLEIPNIR_PARAM(polylines))
+      .add(SLEIPNIR_PARAM(build_polylines), "grow, match and fill polylines (II.C-II.E)")
+      .add(SLEIPNIR_PARAM(keep_rough), "keep matches whose disparity is only the window's shift")
+      .add(SLEIPNIR_PARAM(coarse_to_fine),
            "the paper's coarse grid as a prefilter: fine fields search only near its disparities")
-      .add("coarse_diameter_px", &SparseStereoOptions::coarse_diameter_px, "px", 5, 101, "the prefilter's field diameter")
-      .add("coarse_spacing_px", &SparseStereoOptions::coarse_spacing_px, "px", 1, 101, "the prefilter's grid spacing")
-      .add("coarse_margin_px", &SparseStereoOptions::coarse_margin_px, "px", 0.0, 256.0,
+      .add(SLEIPNIR_PARAM(coarse_diameter_px), "px", 5, 101, "the prefilter's field diameter")
+      .add(SLEIPNIR_PARAM(coarse_spacing_px), "px", 1, 101, "the prefilter's grid spacing")
+      .add(SLEIPNIR_PARAM(coarse_margin_px), "px", 0.0, 256.0,
            "fine search reaches this far beyond the coarse neighbours' disparities")
-      .add("threads", &SparseStereoOptions::threads, "", 1, 64, "bands of the grid matched in parallel")
-      .add("raster", &SparseStereoOptions::raster, "what the disparity image holds", {"points", "polylines"})
-      .add("raster_radius_px", &SparseStereoOptions::raster_radius_px, "px", 0, 20, "each point fills a (2 r + 1)^2 square");
+      .add(SLEIPNIR_PARAM(threads), "", 1, 64, "bands of the grid matched in parallel")
+      .add(SLEIPNIR_PARAM(raster), "what the disparity image holds", {"points", "polylines"})
+      .add(SLEIPNIR_PARAM(raster_radius_px), "px", 0, 20, "each point fills a (2 r + 1)^2 square");
   return t;
 }
 
@@ -228,7 +229,7 @@ SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& 
     s.confidence = m.mutual ? 0.9f : (m.partner >= 0 ? 0.6f : 0.3f);
     candidates.push_back(s);
   }
-  std::vector<RefineStatus> status(candidates.size(), RefineStatus::ok);
+  std::vector<RefineStatus> status(candidates.size(), RefineStatus::kOk);
   if (o.refinement.enabled) {
     const int radius = o.refinement.radius_px > 0 ? o.refinement.radius_px : grid.spacing_x_px;
     parallel_bands(int(candidates.size()), o.threads, [&](int b, int e) {
@@ -246,19 +247,19 @@ SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& 
   }
   SparseStereoStats st;
   for (const auto& f : res.left_features.fields) {
-    st.features_left += f.type != FeatureType::none;
+    st.features_left += f.type != FeatureType::kNone;
     st.stereo_features_left += has_stereo_component(f.type);
   }
   st.isolated_matches = int(candidates.size());
   for (std::size_t k = 0; k < candidates.size(); ++k) {
     st.mutual += res.isolated.left[std::size_t(candidates[k].field)].mutual;
     switch (status[k]) {
-      case RefineStatus::ok: res.matches.push_back(candidates[k]); break;
-      case RefineStatus::flat:
-      case RefineStatus::weak: ++st.weak; break;
-      case RefineStatus::inconsistent: ++st.inconsistent; break;
-      case RefineStatus::at_search_edge: ++st.at_search_edge; break;
-      case RefineStatus::outside: break;
+      case RefineStatus::kOk: res.matches.push_back(candidates[k]); break;
+      case RefineStatus::kFlat:
+      case RefineStatus::kWeak: ++st.weak; break;
+      case RefineStatus::kInconsistent: ++st.inconsistent; break;
+      case RefineStatus::kAtSearchEdge: ++st.at_search_edge; break;
+      case RefineStatus::kOutside: break;
     }
   }
   st.refined = o.refinement.enabled ? int(res.matches.size()) : 0;

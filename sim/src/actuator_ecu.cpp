@@ -12,19 +12,19 @@ const core::ParamTable<ActuatorEcuOptions>& ActuatorEcuOptions::params() {
   using O = ActuatorEcuOptions;
   static const auto t =
       core::ParamTable<O>()
-          .add("command_timeout_s", &O::command_timeout_s, "s", 0.01, 5.0, "a steering/throttle/brake command older than this is stale")
-          .add("heartbeat_timeout_s", &O::heartbeat_timeout_s, "s", 0.01, 5.0, "longest gap between the computer's heartbeats")
-          .add("estop_timeout_s", &O::estop_timeout_s, "s", 0.05, 10.0, "longest gap between e-stop receiver reports")
-          .add("feedback_period_s", &O::feedback_period_s, "s", 0.001, 1.0, "ActuatorFeedback and WheelSpeed period")
-          .add("fault_brake", &O::fault_brake, "fraction", 0.0, 1.0, "brake applied on a fault or DISABLE")
-          .add("hold_brake", &O::hold_brake, "fraction", 0.0, 1.0, "brake held in standby and PAUSE")
-          .add("steering_limit_rad", &O::steering_limit_rad, "rad", 0.05, 1.0, "mechanical steering stop")
-          .add("steering_time_constant_s", &O::steering_time_constant_s, "s", 0.001, 2.0, "steering actuator time constant")
-          .add("steering_rate_max_radps", &O::steering_rate_max_radps, "rad/s", 0.01, 20.0, "steering actuator speed limit")
-          .add("throttle_time_constant_s", &O::throttle_time_constant_s, "s", 0.001, 2.0, "throttle servo time constant")
-          .add("throttle_rate_max_per_s", &O::throttle_rate_max_per_s, "1/s", 0.01, 100.0, "throttle servo speed limit, travel per second")
-          .add("brake_time_constant_s", &O::brake_time_constant_s, "s", 0.001, 2.0, "brake actuator time constant")
-          .add("brake_rate_max_per_s", &O::brake_rate_max_per_s, "1/s", 0.01, 100.0, "brake actuator speed limit, force fraction per second");
+          .add(SLEIPNIR_PARAM(command_timeout_s), "s", 0.01, 5.0, "a steering/throttle/brake command older than this is stale")
+          .add(SLEIPNIR_PARAM(heartbeat_timeout_s), "s", 0.01, 5.0, "longest gap between the computer's heartbeats")
+          .add(SLEIPNIR_PARAM(estop_timeout_s), "s", 0.05, 10.0, "longest gap between e-stop receiver reports")
+          .add(SLEIPNIR_PARAM(feedback_period_s), "s", 0.001, 1.0, "ActuatorFeedback and WheelSpeed period")
+          .add(SLEIPNIR_PARAM(fault_brake), "fraction", 0.0, 1.0, "brake applied on a fault or DISABLE")
+          .add(SLEIPNIR_PARAM(hold_brake), "fraction", 0.0, 1.0, "brake held in standby and PAUSE")
+          .add(SLEIPNIR_PARAM(steering_limit_rad), "rad", 0.05, 1.0, "mechanical steering stop")
+          .add(SLEIPNIR_PARAM(steering_time_constant_s), "s", 0.001, 2.0, "steering actuator time constant")
+          .add(SLEIPNIR_PARAM(steering_rate_max_radps), "rad/s", 0.01, 20.0, "steering actuator speed limit")
+          .add(SLEIPNIR_PARAM(throttle_time_constant_s), "s", 0.001, 2.0, "throttle servo time constant")
+          .add(SLEIPNIR_PARAM(throttle_rate_max_per_s), "1/s", 0.01, 100.0, "throttle servo speed limit, travel per second")
+          .add(SLEIPNIR_PARAM(brake_time_constant_s), "s", 0.001, 2.0, "brake actuator time constant")
+          .add(SLEIPNIR_PARAM(brake_rate_max_per_s), "1/s", 0.01, 100.0, "brake actuator speed limit, force fraction per second");
   return t;
 }
 
@@ -43,7 +43,7 @@ ActuatorEcu::ActuatorEcu(const drivers::AtvProtocol& protocol, drivers::CanBus& 
 
 void ActuatorEcu::step(double now_s) {
   drivers::CanFrame f;
-  while (bus_.receive(f, 0.0) == drivers::CanStatus::ok) handle(f, now_s);
+  while (bus_.receive(f, 0.0) == drivers::CanStatus::kOk) handle(f, now_s);
   check_deadlines(now_s);
   update_mode(now_s);
   move_actuators(now_s);
@@ -52,7 +52,7 @@ void ActuatorEcu::step(double now_s) {
 
 void ActuatorEcu::handle(const drivers::CanFrame& f, double now_s) {
   const drivers::AtvDecoded d = protocol_.decode(f);
-  if (d.status == drivers::AtvStatus::unknown_message) return;
+  if (d.status == drivers::AtvStatus::kUnknownMessage) return;
   // Only commands are checked; the ECU's own feedback and wheel speed are not for it.
   drivers::RollingCounterCheck* counter = nullptr;
   if (std::holds_alternative<drivers::SteeringCommand>(d.message)) counter = &steering_counter_;
@@ -62,12 +62,12 @@ void ActuatorEcu::handle(const drivers::CanFrame& f, double now_s) {
   const bool is_estop = std::holds_alternative<drivers::EstopStatus>(d.message);
   if (!counter && !is_estop) return;
 
-  if (d.status == drivers::AtvStatus::wrong_length || d.status == drivers::AtvStatus::bad_checksum) {
+  if (d.status == drivers::AtvStatus::kWrongLength || d.status == drivers::AtvStatus::kBadChecksum) {
     if (!is_estop) faults_.checksum = true;
     return;
   }
   if (is_estop) {
-    if (d.status != drivers::AtvStatus::ok) return;  // an e-stop value we cannot read changes nothing
+    if (d.status != drivers::AtvStatus::kOk) return;  // an e-stop value we cannot read changes nothing
     estop_ = std::get<drivers::EstopStatus>(d.message).state;
     estop_heard_ = true;
     estop_rx_s_ = now_s;
@@ -77,7 +77,7 @@ void ActuatorEcu::handle(const drivers::CanFrame& f, double now_s) {
     faults_.counter = true;
     return;
   }
-  if (d.status == drivers::AtvStatus::out_of_range) {
+  if (d.status == drivers::AtvStatus::kOutOfRange) {
     faults_.command_range = true;
     return;
   }
@@ -112,7 +112,7 @@ bool past(double age_s, double timeout_s) { return age_s > timeout_s + 1e-9; }
 void ActuatorEcu::check_deadlines(double now_s) {
   if (estop_heard_ && estop_rx_s_ && past(now_s - *estop_rx_s_, options_.estop_timeout_s)) {
     faults_.estop_timeout = true;
-    estop_ = EstopState::pause;
+    estop_ = EstopState::kPause;
   }
   if (active_since_s_) {
     // A command not seen since driving began is as old as the drive.
@@ -122,7 +122,7 @@ void ActuatorEcu::check_deadlines(double now_s) {
     if (past(age(heartbeat_rx_s_), options_.heartbeat_timeout_s)) faults_.heartbeat_timeout = true;
   }
   if (fault_reset_ && (faults_.any() || internal_latched_) && !internal_fault_ && inputs_fresh(now_s) &&
-      estop_ == EstopState::run) {
+      estop_ == EstopState::kRun) {
     faults_ = drivers::EcuFaults{};
     internal_latched_ = false;
     steering_counter_.reset();
@@ -134,22 +134,22 @@ void ActuatorEcu::check_deadlines(double now_s) {
 }
 
 void ActuatorEcu::update_mode(double now_s) {
-  if (estop_heard_ && estop_ == EstopState::disable) disabled_ = true;
+  if (estop_heard_ && estop_ == EstopState::kDisable) disabled_ = true;
   EcuMode next;
   if (disabled_) {
-    next = EcuMode::disabled;
+    next = EcuMode::kDisabled;
   } else if (faults_.any() || internal_latched_) {
-    next = EcuMode::fault;
-  } else if (estop_ != EstopState::run) {
-    next = EcuMode::paused;
+    next = EcuMode::kFault;
+  } else if (estop_ != EstopState::kRun) {
+    next = EcuMode::kPaused;
   } else if (!autonomy_request_) {
-    next = EcuMode::standby;
+    next = EcuMode::kStandby;
   } else {
-    next = EcuMode::active;
+    next = EcuMode::kActive;
   }
-  if (next == EcuMode::active && mode_ != EcuMode::active) active_since_s_ = now_s;
-  if (next == EcuMode::standby || next == EcuMode::paused) active_since_s_.reset();  // no deadlines while not driving
-  const bool stopping = next == EcuMode::fault || next == EcuMode::paused || next == EcuMode::disabled;
+  if (next == EcuMode::kActive && mode_ != EcuMode::kActive) active_since_s_ = now_s;
+  if (next == EcuMode::kStandby || next == EcuMode::kPaused) active_since_s_.reset();  // no deadlines while not driving
+  const bool stopping = next == EcuMode::kFault || next == EcuMode::kPaused || next == EcuMode::kDisabled;
   if (stopping && !stop_since_s_) stop_since_s_ = now_s;
   if (!stopping) stop_since_s_.reset();
   mode_ = next;
@@ -160,17 +160,17 @@ void ActuatorEcu::move_actuators(double now_s) {
   last_step_s_ = now_s;
   double steer = measured_.steering_angle_rad, throttle = 0.0, brake = options_.hold_brake;
   switch (mode_) {
-    case EcuMode::active:
+    case EcuMode::kActive:
       steer = std::clamp(steering_target_rad_, -options_.steering_limit_rad, options_.steering_limit_rad);
       throttle = throttle_target_;
       brake = brake_target_;
       break;
-    case EcuMode::fault:
-    case EcuMode::disabled:
+    case EcuMode::kFault:
+    case EcuMode::kDisabled:
       brake = options_.fault_brake;
       break;
-    case EcuMode::paused:
-    case EcuMode::standby:
+    case EcuMode::kPaused:
+    case EcuMode::kStandby:
       brake = options_.hold_brake;
       break;
   }

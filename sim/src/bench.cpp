@@ -16,25 +16,27 @@ const core::ParamTable<BenchOptions>& BenchOptions::params() {
   using O = BenchOptions;
   static const auto t =
       core::ParamTable<O>()
-          .add("physics_dt_s", &O::physics_dt_s, "s", 0.0005, 0.05, "plant, ECU and receiver substep")
-          .add("estop_period_s", &O::estop_period_s, "s", 0.01, 1.0, "period of the e-stop receiver's EstopStatus")
-          .add("gps_baud", &O::gps_baud, "bit/s", 4800, 115200, "GPS baud written into drive's gps.serial (a pty has none)")
-          .add("can_bitrate_bps", &O::can_bitrate_bps, "bit/s", 10000, 1000000, "CAN bitrate written into drive's can.bus")
-          .add("max_lag_s", &O::max_lag_s, "s", 0.01, 10.0, "a world further behind the clock skips ahead instead of catching up")
-          .add("end_tolerance_m", &O::end_tolerance_m, "m", 0.1, 50.0, "reached the end: this close to the route's last station")
-          .add("standing_speed_mps", &O::standing_speed_mps, "m/s", 0.0, 1.0, "standing: slower than this")
-          .add("track_period_s", &O::track_period_s, "s", 0.01, 10.0, "period of the truth samples in track.csv");
+          .add(SLEIPNIR_PARAM(physics_dt_s), "s", 0.0005, 0.05, "plant, ECU and receiver substep")
+          .add(SLEIPNIR_PARAM(estop_period_s), "s", 0.01, 1.0, "period of the e-stop receiver's EstopStatus")
+          .add(SLEIPNIR_PARAM(gps_baud), "bit/s", 4800, 115200, "GPS baud written into drive's gps.serial (a pty has none)")
+          .add(SLEIPNIR_PARAM(can_bitrate_bps), "bit/s", 10000, 1000000, "CAN bitrate written into drive's can.bus")
+          .add(SLEIPNIR_PARAM(max_lag_s), "s", 0.01, 10.0, "a world further behind the clock skips ahead instead of catching up")
+          .add(SLEIPNIR_PARAM(end_tolerance_m), "m", 0.1, 50.0, "reached the end: this close to the route's last station")
+          .add(SLEIPNIR_PARAM(standing_speed_mps), "m/s", 0.0, 1.0, "standing: slower than this")
+          .add(SLEIPNIR_PARAM(track_period_s), "s", 0.01, 10.0, "period of the truth samples in track.csv");
   return t;
 }
 
 namespace {
 
-VehicleState start_state(const navigation::Corridor& corridor) {
-  VehicleState s;
-  s.east_m = corridor.waypoint_enu(0).x();
-  s.north_m = corridor.waypoint_enu(0).y();
-  s.yaw_rad = corridor.heading_at_station_rad(0.0);
-  return s;
+VehicleWorldOptions world_options(const BenchOptions& o) {
+  VehicleWorldOptions w;
+  w.antenna_height_m = o.antenna_height_m;
+  w.vehicle = o.vehicle;
+  w.gps = o.gps;
+  w.ecu = o.ecu;
+  w.faults = o.faults;
+  return w;
 }
 
 nlohmann::json faults_json(const drivers::EcuFaults& f) {
@@ -51,21 +53,15 @@ Bench::Bench(const navigation::Corridor& corridor, const core::Clock& clock, Ben
       protocol_(drivers::AtvProtocol::load()),
       bus_(clock),
       adapter_node_(bus_.attach("adapter")),
-      ecu_node_(bus_.attach("ecu")),
-      estop_node_(bus_.attach("estop")),
       adapter_(can_pty_, *adapter_node_),
-      ecu_(protocol_, *ecu_node_, o_.ecu),
-      estop_encoder_(protocol_),
-      receiver_(corridor.to_geodetic(Eigen::Vector2d::Zero()), o_.gps),
-      plant_(o_.vehicle, start_state(corridor)),
+      world_(corridor, bus_, protocol_, world_options(o_)),
       min_boundary_distance_m_(std::numeric_limits<double>::infinity()) {
   if (!drivers::slcan_bitrate_command(o_.can_bitrate_bps)) {
     throw core::InputError("sim.bench", "can_bitrate_bps",
                            fmt::format("slcan has no bitrate {}; use one of {}", o_.can_bitrate_bps, drivers::slcan_bitrates_text()));
   }
-  schedule_receiver_faults(o_.faults, receiver_);  // faults hook: the receiver's no-fix spells
   start_s_ = world_s_ = next_estop_s_ = next_track_s_ = clock_.now_s();
-  query_ = corridor_.query_near_station({plant_.state().east_m, plant_.state().north_m}, 0.0, 40.0);
+  query_ = corridor_.query_near_station({world_.state().east_m, world_.state().north_m}, 0.0, 40.0);
   track_.reserve(4096);
 }
 
@@ -112,48 +108,29 @@ void Bench::pump_gps_host() {
   for (;;) {
     const auto r = gps_pty_.read(buf, 0.0);
     if (r.status != drivers::StreamStatus::kOk || r.bytes == 0) return;
-    receiver_.receive_from_host({buf.data(), r.bytes});
+    world_.receive_from_host({buf.data(), r.bytes});
     counters_.gps_host_bytes += r.bytes;
     if (r.bytes < buf.size()) return;
   }
 }
 
 void Bench::substep(double t_s, double dt_s) {
-  const double t = t_s - start_s_;  // the fault schedule's time: from the bench's start
-  const auto& x = plant_.state();
   ++counters_.substeps;
-
-  if (t_s >= next_estop_s_) {
-    drivers::CanFrame f;
-    if (estop_encoder_.encode(drivers::EstopStatus{o_.faults.estop_at(t)}, f)) {  // faults hook: the e-stop
-      estop_node_->send(f);
-      ++counters_.estop_frames;
-    }
+  const bool estop_due = t_s >= next_estop_s_;
+  if (estop_due) {
     next_estop_s_ += o_.estop_period_s;
     if (next_estop_s_ < t_s) next_estop_s_ = t_s + o_.estop_period_s;
   }
-
-  GpsTruth truth{x.east_m, x.north_m, o_.antenna_height_m, x.speed_mps * std::cos(x.yaw_rad),
-                 x.speed_mps * std::sin(x.yaw_rad), 0.0};
-  truth.north_m += o_.faults.gps_offset_north_m(t);  // faults hook: a position jump
-  auto bytes = receiver_.step(t, truth);
-  if (o_.faults.gps_dropped(t)) bytes.clear();  // faults hook: a dropout
+  // The fault schedule's time counts from the bench's start.
+  const auto bytes = world_.step_inputs(t_s, t_s - start_s_, estop_due);
   if (!bytes.empty()) {
     const auto r = gps_pty_.try_write(bytes);  // a receiver nobody reads drops its bytes, never stalls
     counters_.gps_bytes_sent += r.bytes;
     counters_.gps_bytes_unread += bytes.size() - r.bytes;
   }
-
-  ecu_.set_wheel_speeds({x.speed_mps, x.speed_mps, x.speed_mps, x.speed_mps});
-  bus_.impair(o_.faults.can_at(t));              // faults hook: CAN loss or delay
-  ecu_.set_internal_fault(o_.faults.ecu_fault_at(t));  // faults hook: an ECU fault
-  ecu_.step(t_s);
-
-  const auto& m = ecu_.measured();
-  const double east0 = x.east_m, north0 = x.north_m;
-  plant_.step_applied(m.steering_angle_rad, m.throttle, m.brake, dt_s);
-  const auto& y = plant_.state();
-  distance_m_ += std::hypot(y.east_m - east0, y.north_m - north0);
+  distance_m_ += world_.step_plant(dt_s);
+  const auto& y = world_.state();
+  const auto& m = world_.ecu().measured();
 
   query_ = corridor_.query_near_station({y.east_m, y.north_m}, query_.station_m - 20.0, query_.station_m + 40.0);
   max_abs_lateral_offset_m_ = std::max(max_abs_lateral_offset_m_, std::abs(query_.lateral_offset_m));
@@ -177,7 +154,7 @@ void Bench::substep(double t_s, double dt_s) {
 
 bool Bench::at_end() const {
   return query_.station_m >= corridor_.length_m() - o_.end_tolerance_m && query_.inside &&
-         std::abs(plant_.state().speed_mps) < o_.standing_speed_mps;
+         std::abs(world_.state().speed_mps) < o_.standing_speed_mps;
 }
 
 double Bench::standing_at_end_s() const {
@@ -185,7 +162,7 @@ double Bench::standing_at_end_s() const {
 }
 
 nlohmann::json Bench::summary() const {
-  const auto& x = plant_.state();
+  const auto& x = world_.state();
   const double t = time_s();
   nlohmann::json faults = nlohmann::json::array();
   int injected = 0;
@@ -194,7 +171,7 @@ nlohmann::json Bench::summary() const {
     if (f.at_s <= t) ++injected;
   }
   const auto& a = adapter_.counters();
-  const auto& g = receiver_.counters();
+  const auto& g = world_.receiver().counters();
   return {
       {"route", corridor_.route().source},
       {"route_length_m", corridor_.length_m()},
@@ -207,7 +184,7 @@ nlohmann::json Bench::summary() const {
       {"max_abs_lateral_offset_m", max_abs_lateral_offset_m_},
       {"min_boundary_distance_m", std::isfinite(min_boundary_distance_m_) ? min_boundary_distance_m_ : query_.boundary_distance_m},
       {"corridor_exits", corridor_exits_},
-      {"ecu", {{"mode", drivers::to_string(ecu_.mode())}, {"faults", faults_json(ecu_.faults())}}},
+      {"ecu", {{"mode", drivers::to_string(world_.ecu().mode())}, {"faults", faults_json(world_.ecu().faults())}}},
       {"gps",
        {{"device", gps_device()},
         {"protocol", o_.gps.protocol},
@@ -223,7 +200,7 @@ nlohmann::json Bench::summary() const {
         {"frames_to_bus", a.frames_to_bus},
         {"frames_to_host", a.frames_to_host},
         {"refused", a.refused},
-        {"estop_frames", counters_.estop_frames},
+        {"estop_frames", world_.estop_frames()},
         {"impaired_drops", bus_.impaired_drops()}}},
       {"faults", faults},
       {"faults_injected", injected},

@@ -39,7 +39,7 @@ FaultTiming fault_timing(double control_rate_hz, const GpsEmulatorOptions& gps, 
   t.estop_period_s = 0.1;  // the e-stop receiver reports at 10 Hz (config/atv.dbc)
   t.ecu_feedback_period_s = ecu.feedback_period_s;
   t.gps_jump_margin_m = autopilot.localization.jump_margin_m;
-  t.camera_watched = autopilot.perception != "none" && autopilot.supervisor.watch_camera;
+  t.camera_watched = autopilot.perception != control::Perception::kNone && autopilot.supervisor.watch_camera;
   return t;
 }
 

@@ -261,12 +261,12 @@ bool FaultSchedule::ecu_fault_at(double t_s) const {
 }
 
 drivers::EstopState FaultSchedule::estop_at(double t_s) const {
-  auto state = drivers::EstopState::run;
+  auto state = drivers::EstopState::kRun;
   for (const auto& f : faults_) {
     if (f.at_s > t_s) break;
-    if (f.type == FaultType::kEstopDisable) return drivers::EstopState::disable;
-    if (f.type == FaultType::kEstopPause) state = drivers::EstopState::pause;
-    if (f.type == FaultType::kEstopRun) state = drivers::EstopState::run;
+    if (f.type == FaultType::kEstopDisable) return drivers::EstopState::kDisable;
+    if (f.type == FaultType::kEstopPause) state = drivers::EstopState::kPause;
+    if (f.type == FaultType::kEstopRun) state = drivers::EstopState::kRun;
   }
   return state;
 }

@@ -117,18 +117,18 @@ void SlcanAdapterEmulator::transmit(const std::string& line) {
   if (!open_ || listen_only_) return reply(kRefuse);
   drivers::SlcanLine parsed;
   std::string error;
-  if (!drivers::parse_slcan_line(line, parsed, error) || parsed.kind != drivers::SlcanLine::Kind::frame) {
+  if (!drivers::parse_slcan_line(line, parsed, error) || parsed.kind != drivers::SlcanLine::Kind::kFrame) {
     ++counters_.malformed;
     return reply(kRefuse);
   }
-  if (bus_.send(parsed.frame) != drivers::CanStatus::ok) return reply(kRefuse);
+  if (bus_.send(parsed.frame) != drivers::CanStatus::kOk) return reply(kRefuse);
   ++counters_.frames_to_bus;
   reply(parsed.frame.extended ? "Z\r" : "z\r");
 }
 
 void SlcanAdapterEmulator::forward_bus_frames() {
   drivers::CanFrame f;
-  while (bus_.receive(f, 0.0) == drivers::CanStatus::ok) {
+  while (bus_.receive(f, 0.0) == drivers::CanStatus::kOk) {
     if (!open_ || f.error) {
       ++counters_.bus_dropped;
       continue;

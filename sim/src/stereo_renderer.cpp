@@ -34,38 +34,40 @@ inline float gaussian_from_hash(std::uint64_t h) {
 }  // namespace
 
 const core::ParamTable<MountOptions>& MountOptions::params() {
+  using O = MountOptions;
   static const auto t =
-      core::ParamTable<MountOptions>()
-          .add("x_m", &MountOptions::x_m, "m", -5.0, 5.0, "reference camera forward of the body origin (rear axle)")
-          .add("y_m", &MountOptions::y_m, "m", -3.0, 3.0, "reference camera left of the body origin")
-          .add("height_m", &MountOptions::height_m, "m", 0.1, 5.0, "reference camera above the ground")
-          .add("pitch_rad", &MountOptions::pitch_rad, "rad", -1.0, 1.0, "optical axis below the horizon (positive looks down)")
-          .add("yaw_rad", &MountOptions::yaw_rad, "rad", -3.2, 3.2, "optical axis left of body x")
-          .add("roll_rad", &MountOptions::roll_rad, "rad", -1.0, 1.0, "rotation about the optical axis");
+      core::ParamTable<O>()
+          .add(SLEIPNIR_PARAM(x_m), "m", -5.0, 5.0, "reference camera forward of the body origin (rear axle)")
+          .add(SLEIPNIR_PARAM(y_m), "m", -3.0, 3.0, "reference camera left of the body origin")
+          .add(SLEIPNIR_PARAM(height_m), "m", 0.1, 5.0, "reference camera above the ground")
+          .add(SLEIPNIR_PARAM(pitch_rad), "rad", -1.0, 1.0, "optical axis below the horizon (positive looks down)")
+          .add(SLEIPNIR_PARAM(yaw_rad), "rad", -3.2, 3.2, "optical axis left of body x")
+          .add(SLEIPNIR_PARAM(roll_rad), "rad", -1.0, 1.0, "rotation about the optical axis");
   return t;
 }
 
 const core::ParamTable<StereoCameraOptions>& StereoCameraOptions::params() {
+  using O = StereoCameraOptions;
   static const auto t =
-      core::ParamTable<StereoCameraOptions>()
-          .add("layout", &StereoCameraOptions::layout, "mirror_box: one frame, upper/lower views; pair: two cameras",
+      core::ParamTable<O>()
+          .add(SLEIPNIR_PARAM(layout), "mirror_box: one frame, upper/lower views; pair: two cameras",
                {"mirror_box", "pair"})
-          .add("width_px", &StereoCameraOptions::width_px, "px", 16, 8192, "sensor frame width (each camera for a pair)")
-          .add("height_px", &StereoCameraOptions::height_px, "px", 16, 8192,
+          .add(SLEIPNIR_PARAM(width_px), "px", 16, 8192, "sensor frame width (each camera for a pair)")
+          .add(SLEIPNIR_PARAM(height_px), "px", 16, 8192,
                "sensor frame height (even for the mirror box; each camera for a pair)")
-          .add("focal_px", &StereoCameraOptions::focal_px, "px", 10.0, 20000.0, "focal length of each (virtual) view")
-          .add("baseline_m", &StereoCameraOptions::baseline_m, "m", 0.01, 5.0,
+          .add(SLEIPNIR_PARAM(focal_px), "px", 10.0, 20000.0, "focal length of each (virtual) view")
+          .add(SLEIPNIR_PARAM(baseline_m), "m", 0.01, 5.0,
                "distance between the two (virtual) cameras' centres")
-          .nest("mount", &StereoCameraOptions::mount)
-          .add("exposure_ev", &StereoCameraOptions::exposure_ev, "EV", -8.0, 8.0,
+          .nest(SLEIPNIR_PARAM(mount))
+          .add(SLEIPNIR_PARAM(exposure_ev), "EV", -8.0, 8.0,
                "exposure in stops relative to lit ground at exposure_target_dn")
-          .add("exposure_target_dn", &StereoCameraOptions::exposure_target_dn, "DN", 1.0, 255.0,
+          .add(SLEIPNIR_PARAM(exposure_target_dn), "DN", 1.0, 255.0,
                "grey level of sunlit ground of mean albedo at 0 EV")
-          .add("read_noise_dn", &StereoCameraOptions::read_noise_dn, "DN", 0.0, 50.0, "Gaussian read noise (std)")
-          .add("full_well_e", &StereoCameraOptions::full_well_e, "e-", 0.0, 1e7,
+          .add(SLEIPNIR_PARAM(read_noise_dn), "DN", 0.0, 50.0, "Gaussian read noise (std)")
+          .add(SLEIPNIR_PARAM(full_well_e), "e-", 0.0, 1e7,
                "electrons at full scale, for photon shot noise (0 = none)")
-          .add("seed", &StereoCameraOptions::seed, "", 0, 2147483647, "sensor noise seed")
-          .add("threads", &StereoCameraOptions::threads, "", 1, 256, "render threads");
+          .add(SLEIPNIR_PARAM(seed), "", 0, 2147483647, "sensor noise seed")
+          .add(SLEIPNIR_PARAM(threads), "", 1, 256, "render threads");
   return t;
 }
 
@@ -291,24 +293,6 @@ StereoFrame StereoRenderer::render(const World& world, const VehiclePose& pose_i
     out.boxes.push_back(b);
   }
   return out;
-}
-
-cv::Mat colorize_disparity(const cv::Mat& disparity, double max_disparity_px) {
-  CV_Assert(disparity.type() == CV_32FC1);
-  cv::Mat scaled(disparity.size(), CV_8UC1), nan_mask(disparity.size(), CV_8UC1);
-  for (int v = 0; v < disparity.rows; ++v) {
-    const float* d = disparity.ptr<float>(v);
-    auto* s = scaled.ptr<std::uint8_t>(v);
-    auto* k = nan_mask.ptr<std::uint8_t>(v);
-    for (int u = 0; u < disparity.cols; ++u) {
-      k[u] = std::isnan(d[u]) ? 255 : 0;
-      s[u] = std::isnan(d[u]) ? 0 : std::uint8_t(std::clamp(255.0 * d[u] / max_disparity_px, 0.0, 255.0));
-    }
-  }
-  cv::Mat color;
-  cv::applyColorMap(scaled, color, cv::COLORMAP_JET);
-  color.setTo(cv::Scalar(0, 0, 0), nan_mask);
-  return color;
 }
 
 }  // namespace sleipnir::sim

@@ -10,16 +10,16 @@ namespace sleipnir::sim {
 const core::ParamTable<VehicleModelOptions>& VehicleModelOptions::params() {
   using O = VehicleModelOptions;
   static const auto t = core::ParamTable<O>()
-      .add("wheelbase_m", &O::wheelbase_m, "m", 0.5, 5.0, "front to rear axle")
-      .add("max_steering_angle_rad", &O::max_steering_angle_rad, "rad", 0.1, 0.8, "front wheel angle limit")
-      .add("steering_rate_rps", &O::steering_rate_rps, "rad/s", 0.05, 5.0, "steering actuator slew rate")
-      .add("throttle_time_constant_s", &O::throttle_time_constant_s, "s", 0.0, 2.0, "first-order lag of the throttle")
-      .add("brake_time_constant_s", &O::brake_time_constant_s, "s", 0.0, 2.0, "first-order lag of the brake")
-      .add("max_drive_accel_mps2", &O::max_drive_accel_mps2, "m/s^2", 0.1, 10.0, "acceleration at full throttle from rest")
-      .add("max_brake_decel_mps2", &O::max_brake_decel_mps2, "m/s^2", 0.1, 10.0, "deceleration at full brake")
-      .add("top_speed_mps", &O::top_speed_mps, "m/s", 1.0, 40.0, "speed where the drive force fades to zero")
-      .add("rolling_decel_mps2", &O::rolling_decel_mps2, "m/s^2", 0.0, 2.0, "rolling resistance")
-      .add("drag_per_m", &O::drag_per_m, "1/m", 0.0, 0.1, "aerodynamic drag: deceleration = drag * v^2");
+      .add(SLEIPNIR_PARAM(wheelbase_m), "m", 0.5, 5.0, "front to rear axle")
+      .add(SLEIPNIR_PARAM(max_steering_angle_rad), "rad", 0.1, 0.8, "front wheel angle limit")
+      .add(SLEIPNIR_PARAM(steering_rate_radps), "rad/s", 0.05, 5.0, "steering actuator slew rate")
+      .add(SLEIPNIR_PARAM(throttle_time_constant_s), "s", 0.0, 2.0, "first-order lag of the throttle")
+      .add(SLEIPNIR_PARAM(brake_time_constant_s), "s", 0.0, 2.0, "first-order lag of the brake")
+      .add(SLEIPNIR_PARAM(max_drive_accel_mps2), "m/s^2", 0.1, 10.0, "acceleration at full throttle from rest")
+      .add(SLEIPNIR_PARAM(max_brake_decel_mps2), "m/s^2", 0.1, 10.0, "deceleration at full brake")
+      .add(SLEIPNIR_PARAM(top_speed_mps), "m/s", 1.0, 40.0, "speed where the drive force fades to zero")
+      .add(SLEIPNIR_PARAM(rolling_decel_mps2), "m/s^2", 0.0, 2.0, "rolling resistance")
+      .add(SLEIPNIR_PARAM(drag_per_m), "1/m", 0.0, 0.1, "aerodynamic drag: deceleration = drag * v^2");
   return t;
 }
 
@@ -32,7 +32,7 @@ double lag(double current, double target, double tau_s, double dt_s) {
 
 void VehicleModel::step(const control::ActuatorCommand& cmd, double dt) {
   const double steer_target = std::clamp(cmd.steering_angle_rad, -o_.max_steering_angle_rad, o_.max_steering_angle_rad);
-  const double max_step = o_.steering_rate_rps * dt;
+  const double max_step = o_.steering_rate_radps * dt;
   x_.steering_angle_rad += std::clamp(steer_target - x_.steering_angle_rad, -max_step, max_step);
   x_.throttle = lag(x_.throttle, std::clamp(cmd.throttle, 0.0, 1.0), o_.throttle_time_constant_s, dt);
   x_.brake = lag(x_.brake, std::clamp(cmd.brake, 0.0, 1.0), o_.brake_time_constant_s, dt);
@@ -56,11 +56,11 @@ void VehicleModel::integrate(double dt) {
   v_next = std::max(0.0, v_next - resist * dt);
   const double v_mid = 0.5 * (v + v_next);
 
-  x_.yaw_rate_rps = v_mid * std::tan(x_.steering_angle_rad) / o_.wheelbase_m;
-  const double yaw_mid = x_.yaw_rad + 0.5 * x_.yaw_rate_rps * dt;
+  x_.yaw_rate_radps = v_mid * std::tan(x_.steering_angle_rad) / o_.wheelbase_m;
+  const double yaw_mid = x_.yaw_rad + 0.5 * x_.yaw_rate_radps * dt;
   x_.east_m += v_mid * std::cos(yaw_mid) * dt;
   x_.north_m += v_mid * std::sin(yaw_mid) * dt;
-  x_.yaw_rad = core::wrap_angle_rad(x_.yaw_rad + x_.yaw_rate_rps * dt);
+  x_.yaw_rad = core::wrap_angle_rad(x_.yaw_rad + x_.yaw_rate_radps * dt);
   x_.speed_mps = v_next;
 }
 

@@ -201,32 +201,34 @@ Obstacle post(double east_m, double north_m, double radius_m, double height_m) {
 }
 
 const core::ParamTable<TerrainOptions>& TerrainOptions::params() {
+  using O = TerrainOptions;
   static const auto t =
-      core::ParamTable<TerrainOptions>()
-          .add("base_height_m", &TerrainOptions::base_height_m, "m", -1000.0, 9000.0, "ground height at the ENU origin")
-          .add("grade_east", &TerrainOptions::grade_east, "m/m", -0.3, 0.3, "constant slope dz/dx of the ground")
-          .add("grade_north", &TerrainOptions::grade_north, "m/m", -0.3, 0.3, "constant slope dz/dy of the ground")
-          .add("undulation_m", &TerrainOptions::undulation_m, "m", 0.0, 2.0, "amplitude of gentle rolling hills (0 = plane)")
-          .add("undulation_wavelength_m", &TerrainOptions::undulation_wavelength_m, "m", 5.0, 1000.0,
+      core::ParamTable<O>()
+          .add(SLEIPNIR_PARAM(base_height_m), "m", -1000.0, 9000.0, "ground height at the ENU origin")
+          .add(SLEIPNIR_PARAM(grade_east), "m/m", -0.3, 0.3, "constant slope dz/dx of the ground")
+          .add(SLEIPNIR_PARAM(grade_north), "m/m", -0.3, 0.3, "constant slope dz/dy of the ground")
+          .add(SLEIPNIR_PARAM(undulation_m), "m", 0.0, 2.0, "amplitude of gentle rolling hills (0 = plane)")
+          .add(SLEIPNIR_PARAM(undulation_wavelength_m), "m", 5.0, 1000.0,
                "horizontal scale of the rolling hills")
-          .add("albedo", &TerrainOptions::albedo, "", 0.02, 0.95, "mean diffuse reflectance of the ground")
-          .add("texture_contrast", &TerrainOptions::texture_contrast, "", 0.0, 1.5,
+          .add(SLEIPNIR_PARAM(albedo), "", 0.02, 0.95, "mean diffuse reflectance of the ground")
+          .add(SLEIPNIR_PARAM(texture_contrast), "", 0.0, 1.5,
                "standard deviation of log-albedo of the ground texture (all scales together)")
-          .add("texture_seed", &TerrainOptions::texture_seed, "", 0, 1000000, "seed of the ground texture");
+          .add(SLEIPNIR_PARAM(texture_seed), "", 0, 1000000, "seed of the ground texture");
   return t;
 }
 
 const core::ParamTable<WorldOptions>& WorldOptions::params() {
+  using O = WorldOptions;
   static const auto t =
-      core::ParamTable<WorldOptions>()
-          .nest("terrain", &WorldOptions::terrain)
-          .add("sun_azimuth_rad", &WorldOptions::sun_azimuth_rad, "rad", -2.0 * std::numbers::pi, 2.0 * std::numbers::pi,
+      core::ParamTable<O>()
+          .nest(SLEIPNIR_PARAM(terrain))
+          .add(SLEIPNIR_PARAM(sun_azimuth_rad), "rad", -2.0 * std::numbers::pi, 2.0 * std::numbers::pi,
                "direction towards the sun in plan, CCW from east")
-          .add("sun_elevation_rad", &WorldOptions::sun_elevation_rad, "rad", 0.0, std::numbers::pi / 2,
+          .add(SLEIPNIR_PARAM(sun_elevation_rad), "rad", 0.0, std::numbers::pi / 2,
                "sun above the horizon; low sun casts long shadows")
-          .add("ambient", &WorldOptions::ambient, "", 0.0, 2.0, "sky light relative to direct sun at normal incidence")
-          .add("sky_radiance", &WorldOptions::sky_radiance, "", 0.0, 5.0, "brightness of the sky (white in full sun = 1 + ambient)")
-          .add("visibility_m", &WorldOptions::visibility_m, "m", 10.0, 10000.0, "rays beyond this see the sky (no disparity)");
+          .add(SLEIPNIR_PARAM(ambient), "", 0.0, 2.0, "sky light relative to direct sun at normal incidence")
+          .add(SLEIPNIR_PARAM(sky_radiance), "", 0.0, 5.0, "brightness of the sky (white in full sun = 1 + ambient)")
+          .add(SLEIPNIR_PARAM(visibility_m), "m", 10.0, 10000.0, "rays beyond this see the sky (no disparity)");
   return t;
 }
 

@@ -17,17 +17,18 @@ struct ObstacleEntry {
   double albedo = 0.0;
 
   static const core::ParamTable<ObstacleEntry>& params() {
+    using O = ObstacleEntry;
     static const auto t =
-        core::ParamTable<ObstacleEntry>()
-            .add("kind", &ObstacleEntry::kind, "what the obstacle is", {"trash_can", "rock", "box", "post"})
-            .add("east_m", &ObstacleEntry::east_m, "m", -1e6, 1e6, "footprint centre, ENU east")
-            .add("north_m", &ObstacleEntry::north_m, "m", -1e6, 1e6, "footprint centre, ENU north")
-            .add("radius_m", &ObstacleEntry::radius_m, "m", 0.0, 20.0, "footprint radius (rock, post; 0 = default)")
-            .add("height_m", &ObstacleEntry::height_m, "m", 0.0, 20.0, "height (rock, box, post; 0 = default)")
-            .add("length_m", &ObstacleEntry::length_m, "m", 0.0, 40.0, "box length (0 = default)")
-            .add("width_m", &ObstacleEntry::width_m, "m", 0.0, 40.0, "box width (0 = default)")
-            .add("yaw_rad", &ObstacleEntry::yaw_rad, "rad", -7.0, 7.0, "box orientation, CCW from east")
-            .add("albedo", &ObstacleEntry::albedo, "", 0.0, 1.0, "diffuse reflectance (0 = default)");
+        core::ParamTable<O>()
+            .add(SLEIPNIR_PARAM(kind), "what the obstacle is", {"trash_can", "rock", "box", "post"})
+            .add(SLEIPNIR_PARAM(east_m), "m", -1e6, 1e6, "footprint centre, ENU east")
+            .add(SLEIPNIR_PARAM(north_m), "m", -1e6, 1e6, "footprint centre, ENU north")
+            .add(SLEIPNIR_PARAM(radius_m), "m", 0.0, 20.0, "footprint radius (rock, post; 0 = default)")
+            .add(SLEIPNIR_PARAM(height_m), "m", 0.0, 20.0, "height (rock, box, post; 0 = default)")
+            .add(SLEIPNIR_PARAM(length_m), "m", 0.0, 40.0, "box length (0 = default)")
+            .add(SLEIPNIR_PARAM(width_m), "m", 0.0, 40.0, "box width (0 = default)")
+            .add(SLEIPNIR_PARAM(yaw_rad), "rad", -7.0, 7.0, "box orientation, CCW from east")
+            .add(SLEIPNIR_PARAM(albedo), "", 0.0, 1.0, "diffuse reflectance (0 = default)");
     return t;
   }
 

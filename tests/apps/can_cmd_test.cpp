@@ -40,7 +40,7 @@ TEST(CanDecode, EveryFrameBecomesAJsonLineWithUnitsAndUnknownIdsAreListed) {
     CanFrame f;
     enc.encode(SteeringCommand{-0.25}, f);
     w.write(f, "can0", 1700000000.5);
-    enc.encode(EstopStatus{EstopState::pause}, f);
+    enc.encode(EstopStatus{EstopState::kPause}, f);
     w.write(f, "can0", 1700000000.52);
     w.write(make_can_frame(0x7A0, {0xAB}), "can0", 1700000000.53);
     out << "(1700000000.540000) can0 100#ZZ\n";  // a corrupt line

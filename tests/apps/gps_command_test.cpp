@@ -81,8 +81,7 @@ TEST(GpsCommand, DecodeDrawsTheTrack) {
   ASSERT_EQ(run("gps decode --png " + png + " " + log.string()).rc, 0);
   const cv::Mat img = cv::imread(png);
   ASSERT_FALSE(img.empty());
-  EXPECT_EQ(img.cols, 800);
-  // Fix markers are drawn in green: some pixels must be (40, 160, 40).
+  // The track plot on metre axes (report/track_plot.hpp); 3D fix markers are green (40, 160, 40).
   cv::Mat green;
   cv::inRange(img, cv::Scalar(30, 150, 30), cv::Scalar(50, 170, 50), green);
   EXPECT_GT(cv::countNonZero(green), 200);
@@ -97,7 +96,7 @@ TEST(GpsCommand, WrongProtocolFindsNothingAndSaysSo) {
 
 TEST(GpsCommand, ShippedConfigLoadsAndBadConfigIsRefusedWithItsLine) {
   SLEIPNIR_REQUIRE_SHARED_DATA(log, "gps/gpsd/tr737A+.log");
-  EXPECT_EQ(run("gps decode --config " + (testing::project_root() / "config/gps.yaml").string() + " " + log.string()).rc, 0);
+  EXPECT_EQ(run("gps decode --config " + (testing::project_root() / "config/sleipnir.yaml").string() + " " + log.string()).rc, 0);
   const std::string bad = ::testing::TempDir() + "/bad_gps.yaml";
   std::ofstream(bad) << "gps:\n  decoder:\n    navcom:\n      velocity_lsb_mps: 5\n";
   const auto out = run("gps decode --config " + bad + " " + log.string());

@@ -120,7 +120,7 @@ TEST(SimBenchCmd, WritesDrivesConfigNamingLiveDevicesAndSummarizesTheRun) {
     drivers::SlcanBus can(o, clock);
     drivers::CanFrame f;
     const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(400);
-    while (std::chrono::steady_clock::now() < until) frames += can.receive(f, 0.05) == drivers::CanStatus::ok;
+    while (std::chrono::steady_clock::now() < until) frames += can.receive(f, 0.05) == drivers::CanStatus::kOk;
   }
   EXPECT_GE(frames, 20) << "feedback and wheel speed at 50 Hz, e-stop at 10 Hz";
 

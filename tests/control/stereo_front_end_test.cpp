@@ -37,7 +37,7 @@ double median_disparity(const perception::DisparityImage& d) {
 }
 
 TEST(StereoFrontEnd, MatchesAGoodPairAndStampsIt) {
-  StereoFrontEnd fe(rig(120, 80, false), "dense", {}, {}, 10.0);
+  StereoFrontEnd fe(rig(120, 80, false), Perception::kDense, {}, {}, 10.0);
   cv::Mat l, r;
   shifted_pair(120, 80, 7, l, r, 1);
   const auto out = fe.process(l, r, 12.5);
@@ -48,7 +48,7 @@ TEST(StereoFrontEnd, MatchesAGoodPairAndStampsIt) {
 }
 
 TEST(StereoFrontEnd, AFrozenOrBlackFrameIsReportedAndNotMatched) {
-  StereoFrontEnd fe(rig(120, 80, false), "dense", {}, {}, 10.0);
+  StereoFrontEnd fe(rig(120, 80, false), Perception::kDense, {}, {}, 10.0);
   cv::Mat l, r;
   shifted_pair(120, 80, 5, l, r, 2);
   ASSERT_TRUE(fe.process(l, r, 1.0).disparity);
@@ -64,7 +64,7 @@ TEST(StereoFrontEnd, AFrozenOrBlackFrameIsReportedAndNotMatched) {
 
 TEST(StereoFrontEnd, AMirrorBoxPairComesBackUpright) {
   // The transposed pair is 80 rows x 120 columns; upright it is 120 rows x 80 columns.
-  StereoFrontEnd fe(rig(120, 80, true), "dense", {}, {}, 10.0);
+  StereoFrontEnd fe(rig(120, 80, true), Perception::kDense, {}, {}, 10.0);
   cv::Mat l, r;
   shifted_pair(120, 80, 6, l, r, 4);
   const auto out = fe.process(l, r, 0.0);
@@ -76,7 +76,7 @@ TEST(StereoFrontEnd, AMirrorBoxPairComesBackUpright) {
 }
 
 TEST(StereoFrontEnd, WithoutPerceptionFramesAreOnlyChecked) {
-  StereoFrontEnd fe(rig(120, 80, false), "none", {}, {}, 10.0);
+  StereoFrontEnd fe(rig(120, 80, false), Perception::kNone, {}, {}, 10.0);
   cv::Mat l, r;
   shifted_pair(120, 80, 6, l, r, 5);
   const auto out = fe.process(l, r, 0.0);

@@ -28,12 +28,12 @@ struct Bench {
   bool gps = true, gps_fix = true, camera = true, feedback = true, estop_reports = true;
   double hdop = 0.9;
   FrameHealth frame = FrameHealth::kGood;
-  EstopState estop = EstopState::run;
+  EstopState estop = EstopState::kRun;
   drivers::ActuatorFeedback fb;
   SupervisorDecision last;
 
   explicit Bench(SupervisorOptions opts = {}, bool camera_present = true) : o(opts), sup(opts, camera_present) {
-    fb.mode = EcuMode::active;
+    fb.mode = EcuMode::kActive;
   }
   static bool every(double t_s, double period_s) {
     const double k = t_s / period_s;
@@ -183,7 +183,7 @@ TEST(Supervisor, ControlledStopRampsAtTheDecelerationLimitThenHoldsTheBrake) {
   Bench b;
   b.speed_mps = 5.0;
   b.run_until(3.0);
-  b.estop = EstopState::pause;
+  b.estop = EstopState::kPause;
   double prev_cap = 5.0, prev_t = -1.0;
   bool ramp_seen = false;
   b.run_until(6.0, [&] {
@@ -217,12 +217,12 @@ TEST(Supervisor, ControlledStopRampsAtTheDecelerationLimitThenHoldsTheBrake) {
 TEST(Supervisor, PauseStopsAndRunResumes) {
   Bench b;
   b.run_until(3.0);
-  b.estop = EstopState::pause;
+  b.estop = EstopState::kPause;
   b.run_until(4.0);
   EXPECT_EQ(b.last.state, S::kStopped);
   EXPECT_EQ(b.last.cause, C::kEstopPause);
   EXPECT_EQ(b.sup.reason(), "e-stop PAUSE");
-  b.estop = EstopState::run;
+  b.estop = EstopState::kRun;
   b.run_until(4.0 + b.o.recover_s + 0.2);
   EXPECT_EQ(b.last.state, S::kRunning);
 }
@@ -231,13 +231,13 @@ TEST(Supervisor, DisableStopsForGood) {
   Bench b;
   b.speed_mps = 4.0;
   b.run_until(3.0);
-  b.estop = EstopState::disable;
+  b.estop = EstopState::kDisable;
   b.run_until(3.2);
   EXPECT_EQ(b.last.state, S::kDisabled);
   EXPECT_TRUE(b.last.hold_brake);
   EXPECT_EQ(b.last.speed_cap_mps, 0.0);
   b.speed_mps = 0.0;
-  b.estop = EstopState::run;  // RUN after DISABLE changes nothing
+  b.estop = EstopState::kRun;  // RUN after DISABLE changes nothing
   b.run_until(10.0);
   EXPECT_EQ(b.last.state, S::kDisabled);
   EXPECT_EQ(b.last.cause, C::kEstopDisable);
@@ -247,7 +247,7 @@ TEST(Supervisor, DisableStopsForGood) {
 TEST(Supervisor, EcuDisabledModeIsDisabledToo) {
   Bench b;
   b.run_until(3.0);
-  b.fb.mode = EcuMode::disabled;
+  b.fb.mode = EcuMode::kDisabled;
   b.run_until(3.2);
   EXPECT_EQ(b.last.state, S::kDisabled);
   EXPECT_EQ(b.last.cause, C::kEcuDisabled);
@@ -311,7 +311,7 @@ TEST(Supervisor, EcuFaultAsksForTheResetOnlyStandingWithEverythingElseFresh) {
   Bench b;
   b.speed_mps = 4.0;
   b.run_until(3.0);
-  b.fb.mode = EcuMode::fault;
+  b.fb.mode = EcuMode::kFault;
   b.fb.faults.command_timeout = true;
   b.run_until(3.1);
   EXPECT_EQ(b.last.state, S::kStopping);
@@ -327,7 +327,7 @@ TEST(Supervisor, EcuFaultAsksForTheResetOnlyStandingWithEverythingElseFresh) {
   b.run_until(4.2);
   EXPECT_TRUE(b.last.request_fault_reset);
   // The ECU clears its fault: recover_s later the vehicle runs.
-  b.fb.mode = EcuMode::active;
+  b.fb.mode = EcuMode::kActive;
   b.fb.faults = {};
   b.run_until(4.3);
   EXPECT_FALSE(b.last.request_fault_reset);

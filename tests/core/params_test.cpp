@@ -8,7 +8,8 @@ namespace {
 struct Inner {
   int count = 3;
   static const ParamTable<Inner>& params() {
-    static const auto t = ParamTable<Inner>().add("count", &Inner::count, "", 1, 10, "how many");
+    using O = Inner;
+    static const auto t = ParamTable<O>().add(SLEIPNIR_PARAM(count), "", 1, 10, "how many");
     return t;
   }
 };
@@ -19,11 +20,12 @@ struct Opts {
   std::string mode = "fast";
   Inner inner;
   static const ParamTable<Opts>& params() {
-    static const auto t = ParamTable<Opts>()
-                              .add("gain", &Opts::gain, "1/s", 0.0, 2.0, "loop gain")
-                              .add("enabled", &Opts::enabled, "switch")
-                              .add("mode", &Opts::mode, "speed", {"fast", "slow"})
-                              .nest("inner", &Opts::inner);
+    using O = Opts;
+    static const auto t = ParamTable<O>()
+                              .add(SLEIPNIR_PARAM(gain), "1/s", 0.0, 2.0, "loop gain")
+                              .add(SLEIPNIR_PARAM(enabled), "switch")
+                              .add(SLEIPNIR_PARAM(mode), "speed", {"fast", "slow"})
+                              .nest(SLEIPNIR_PARAM(inner));
     return t;
   }
 };

@@ -30,16 +30,16 @@ TEST(AtvProtocol, EveryMessageRoundTripsThroughTheDbc) {
   fb.faults.heartbeat_timeout = true;
   fb.faults.command_range = true;
   fb.driver_override = true;
-  fb.mode = EcuMode::fault;
+  fb.mode = EcuMode::kFault;
   const AtvMessage messages[] = {SteeringCommand{0.1234}, ThrottleCommand{0.5},   BrakeCommand{1.0},
                                  Heartbeat{true, false},  fb,                      WheelSpeed{1.5, -1.5, 29.999, -30.0},
-                                 EstopStatus{EstopState::run}};
+                                 EstopStatus{EstopState::kRun}};
   for (const auto& msg : messages) {
     CanFrame f;
     ASSERT_TRUE(protocol().encode(msg, 7, f)) << msg.index();
     EXPECT_EQ(f.id, protocol().message_of(msg).id);
     const AtvDecoded d = protocol().decode(f);
-    ASSERT_EQ(d.status, AtvStatus::ok) << msg.index();
+    ASSERT_EQ(d.status, AtvStatus::kOk) << msg.index();
     ASSERT_EQ(d.message.index(), msg.index());
     if (msg.index() != 5) {
       EXPECT_EQ(d.counter, 7) << msg.index();
@@ -55,15 +55,15 @@ TEST(AtvProtocol, EveryMessageRoundTripsThroughTheDbc) {
   EXPECT_NEAR(back.brake, 0.75, 0.0005);
   EXPECT_EQ(back.faults, fb.faults);
   EXPECT_TRUE(back.driver_override);
-  EXPECT_EQ(back.mode, EcuMode::fault);
+  EXPECT_EQ(back.mode, EcuMode::kFault);
   protocol().encode(WheelSpeed{1.5, -1.5, 29.999, -30.0}, 0, f);
   const auto w = std::get<WheelSpeed>(protocol().decode(f).message);
   EXPECT_DOUBLE_EQ(w.front_right_mps, -1.5);
   EXPECT_NEAR(w.rear_left_mps, 29.999, 1e-9);
-  protocol().encode(EstopStatus{EstopState::pause}, 3, f);
+  protocol().encode(EstopStatus{EstopState::kPause}, 3, f);
   EXPECT_TRUE(f.extended);
   EXPECT_EQ(f.id, 0x18FF0A50u);
-  EXPECT_EQ(std::get<EstopStatus>(protocol().decode(f).message).state, EstopState::pause);
+  EXPECT_EQ(std::get<EstopStatus>(protocol().decode(f).message).state, EstopState::kPause);
 }
 
 TEST(AtvProtocol, EncodingRefusesOutOfRangeCommandsNamingTheSignal) {
@@ -83,13 +83,13 @@ TEST(AtvProtocol, AnyCorruptedByteIsCaughtByTheChecksum) {
     for (int bit = 0; bit < 8; ++bit) {
       CanFrame bad = good;
       bad.data[std::size_t(byte)] ^= std::uint8_t(1u << bit);
-      EXPECT_EQ(protocol().decode(bad).status, AtvStatus::bad_checksum) << "byte " << byte << " bit " << bit;
+      EXPECT_EQ(protocol().decode(bad).status, AtvStatus::kBadChecksum) << "byte " << byte << " bit " << bit;
     }
   }
   // A frame moved to another id (a throttle frame carrying steering bytes) fails too.
   CanFrame moved = good;
   moved.id = 0x101;
-  EXPECT_EQ(protocol().decode(moved).status, AtvStatus::bad_checksum);
+  EXPECT_EQ(protocol().decode(moved).status, AtvStatus::kBadChecksum);
 }
 
 TEST(AtvProtocol, DecodeFlagsOutOfRangeShortAndForeignFrames) {
@@ -98,9 +98,9 @@ TEST(AtvProtocol, DecodeFlagsOutOfRangeShortAndForeignFrames) {
   f.data[0] = 0xFF;  // raw 0x7FFF: +3.28 rad, outside [-0.6, 0.6]
   f.data[1] = 0x7F;
   f.data[3] = atv_checksum(f.id, false, std::span(f.data.data(), 4), 3);
-  EXPECT_EQ(protocol().decode(f).status, AtvStatus::out_of_range);
-  EXPECT_EQ(protocol().decode(make_can_frame(0x100, {0, 0})).status, AtvStatus::wrong_length);
-  EXPECT_EQ(protocol().decode(make_can_frame(0x555, {0, 0})).status, AtvStatus::unknown_message);
+  EXPECT_EQ(protocol().decode(f).status, AtvStatus::kOutOfRange);
+  EXPECT_EQ(protocol().decode(make_can_frame(0x100, {0, 0})).status, AtvStatus::kWrongLength);
+  EXPECT_EQ(protocol().decode(make_can_frame(0x555, {0, 0})).status, AtvStatus::kUnknownMessage);
 }
 
 TEST(RollingCounter, AcceptsEachNextValueAndWraps) {

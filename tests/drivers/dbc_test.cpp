@@ -85,7 +85,7 @@ TEST(Dbc, RefusesOutOfRangeValuesNamingTheSignal) {
   const DbcValue too_far[] = {{"SteeringAngleCmd", 0.61}};
   DbcStatus st = Dbc::encode(steer, too_far, f);
   ASSERT_FALSE(st);
-  EXPECT_EQ(st.code, DbcCode::out_of_range);
+  EXPECT_EQ(st.code, DbcCode::kOutOfRange);
   EXPECT_EQ(st.message_text(), "SteeringAngleCmd = 0.61 rad is out of range [-0.6, 0.6]");
 
   const DbcValue negative_throttle[] = {{"ThrottleCmd", -0.01}};
@@ -95,11 +95,11 @@ TEST(Dbc, RefusesOutOfRangeValuesNamingTheSignal) {
 
   const DbcValue nan[] = {{"BrakeCmd", std::nan("")}};
   st = Dbc::encode(*dbc.find("BrakeCommand"), nan, f);
-  EXPECT_EQ(st.code, DbcCode::not_finite);
+  EXPECT_EQ(st.code, DbcCode::kNotFinite);
   EXPECT_EQ(st.message_text(), "BrakeCmd is not a finite number");
 
   const DbcValue unknown[] = {{"SteeringAngle", 0.1}};
-  EXPECT_EQ(Dbc::encode(steer, unknown, f).code, DbcCode::unknown_signal);
+  EXPECT_EQ(Dbc::encode(steer, unknown, f).code, DbcCode::kUnknownSignal);
 }
 
 TEST(Dbc, RangeWiderThanTheBitsIsRefusedAsNotRepresentable) {
@@ -112,7 +112,7 @@ TEST(Dbc, RangeWiderThanTheBitsIsRefusedAsNotRepresentable) {
   EXPECT_TRUE(Dbc::encode(dbc.messages()[0], v15, f));
   const DbcValue v16[] = {{"Level", 16}};
   const DbcStatus st = Dbc::encode(dbc.messages()[0], v16, f);
-  EXPECT_EQ(st.code, DbcCode::not_representable);
+  EXPECT_EQ(st.code, DbcCode::kNotRepresentable);
   EXPECT_EQ(st.message_text(), "Level = 16 does not fit its 4 bits");
 }
 
@@ -171,9 +171,9 @@ TEST(Dbc, DecodeReportsShortFramesAndUnknownIds) {
   const Dbc dbc = atv_dbc();
   std::vector<double> v;
   DbcStatus st = dbc.decode(make_can_frame(0x100, {1, 2}), v);
-  EXPECT_EQ(st.code, DbcCode::wrong_length);
+  EXPECT_EQ(st.code, DbcCode::kWrongLength);
   EXPECT_EQ(st.message_text(), "SteeringCommand needs 4 bytes, the frame has 2");
-  EXPECT_EQ(dbc.decode(make_can_frame(0x7AB, {1}), v).code, DbcCode::unknown_message);
+  EXPECT_EQ(dbc.decode(make_can_frame(0x7AB, {1}), v).code, DbcCode::kUnknownMessage);
 }
 
 struct BadDbc {

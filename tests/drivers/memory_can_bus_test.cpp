@@ -14,19 +14,19 @@ TEST(MemoryCanBus, EveryOtherNodeReceivesInOrderStampedOnTheClock) {
   auto b = net.attach("ecu");
   auto c = net.attach("logger");
   EXPECT_EQ(a->name(), "memory:computer");
-  ASSERT_EQ(a->send(make_can_frame(0x100, {1})), CanStatus::ok);
+  ASSERT_EQ(a->send(make_can_frame(0x100, {1})), CanStatus::kOk);
   clock.advance(0.02);
-  ASSERT_EQ(a->send(make_can_frame(0x101, {2})), CanStatus::ok);
+  ASSERT_EQ(a->send(make_can_frame(0x101, {2})), CanStatus::kOk);
   CanFrame f;
-  EXPECT_EQ(a->receive(f, 0.0), CanStatus::timeout) << "a node does not hear itself";
+  EXPECT_EQ(a->receive(f, 0.0), CanStatus::kTimeout) << "a node does not hear itself";
   for (auto* node : {b.get(), c.get()}) {
-    ASSERT_EQ(node->receive(f, 0.0), CanStatus::ok);
+    ASSERT_EQ(node->receive(f, 0.0), CanStatus::kOk);
     EXPECT_EQ(f.id, 0x100u);
     EXPECT_DOUBLE_EQ(f.timestamp_s, 10.0);
-    ASSERT_EQ(node->receive(f, 0.0), CanStatus::ok);
+    ASSERT_EQ(node->receive(f, 0.0), CanStatus::kOk);
     EXPECT_EQ(f.id, 0x101u);
     EXPECT_DOUBLE_EQ(f.timestamp_s, 10.02);
-    EXPECT_EQ(node->receive(f, 0.0), CanStatus::timeout);
+    EXPECT_EQ(node->receive(f, 0.0), CanStatus::kTimeout);
   }
   EXPECT_EQ(a->health().tx_frames, 2u);
   EXPECT_EQ(b->health().rx_frames, 2u);
@@ -45,7 +45,7 @@ TEST(MemoryCanBus, FiltersSelectByIdMaskAndFormat) {
   tx->send(make_can_frame(0x18FF0A50, {}, true));
   std::vector<std::uint32_t> got;
   CanFrame f;
-  while (rx->receive(f, 0.0) == CanStatus::ok) got.push_back(f.id);
+  while (rx->receive(f, 0.0) == CanStatus::kOk) got.push_back(f.id);
   EXPECT_EQ(got, (std::vector<std::uint32_t>{0x201, 0x20F, 0x18FF0A50}));
 }
 
@@ -54,11 +54,11 @@ TEST(MemoryCanBus, RefusesMalformedFrames) {
   MemoryCanNetwork net(clock);
   auto a = net.attach("a");
   CanFrame f = make_can_frame(0x800, {});
-  EXPECT_EQ(a->send(f), CanStatus::invalid);
+  EXPECT_EQ(a->send(f), CanStatus::kInvalid);
   f = make_can_frame(0x100, {});
   f.dlc = 9;
-  EXPECT_EQ(a->send(f), CanStatus::invalid);
-  EXPECT_EQ(a->send(make_can_frame(0x1FFFFFFF, {}, true)), CanStatus::ok);
+  EXPECT_EQ(a->send(f), CanStatus::kInvalid);
+  EXPECT_EQ(a->send(make_can_frame(0x1FFFFFFF, {}, true)), CanStatus::kOk);
 }
 
 TEST(MemoryCanBus, BusOffIsReportedAndStopsTransmission) {
@@ -68,14 +68,14 @@ TEST(MemoryCanBus, BusOffIsReportedAndStopsTransmission) {
   auto b = net.attach("b");
   net.set_bus_off(true);
   EXPECT_TRUE(a->health().bus_off);
-  EXPECT_EQ(a->send(make_can_frame(0x100, {})), CanStatus::bus_off);
+  EXPECT_EQ(a->send(make_can_frame(0x100, {})), CanStatus::kBusOff);
   CanFrame f;
-  ASSERT_EQ(b->receive(f, 0.0), CanStatus::ok);
+  ASSERT_EQ(b->receive(f, 0.0), CanStatus::kOk);
   EXPECT_TRUE(f.error);
   EXPECT_EQ(f.id & can_error::kBusOff, can_error::kBusOff);
   EXPECT_EQ(b->health().error_frames, 1u);
   net.set_bus_off(false);
-  EXPECT_EQ(a->send(make_can_frame(0x100, {})), CanStatus::ok);
+  EXPECT_EQ(a->send(make_can_frame(0x100, {})), CanStatus::kOk);
 }
 
 TEST(MemoryCanBus, AFullQueueDropsTheOldestAndCountsIt) {

@@ -28,7 +28,7 @@ TEST(SlcanCodec, ParsesFramesAnswersAndStatus) {
   SlcanLine l;
   std::string err;
   ASSERT_TRUE(parse_slcan_line("t1234DEADBEEF", l, err)) << err;
-  EXPECT_EQ(l.kind, SlcanLine::Kind::frame);
+  EXPECT_EQ(l.kind, SlcanLine::Kind::kFrame);
   EXPECT_EQ(l.frame, make_can_frame(0x123, {0xDE, 0xAD, 0xBE, 0xEF}));
   ASSERT_TRUE(parse_slcan_line("t1234DEADBEEF1A2B", l, err)) << "with the adapter's timestamp: " << err;
   EXPECT_EQ(l.frame.dlc, 4);
@@ -39,16 +39,16 @@ TEST(SlcanCodec, ParsesFramesAnswersAndStatus) {
   EXPECT_TRUE(l.frame.remote);
   EXPECT_EQ(l.frame.dlc, 8);
   ASSERT_TRUE(parse_slcan_line("", l, err));
-  EXPECT_EQ(l.kind, SlcanLine::Kind::ack);
+  EXPECT_EQ(l.kind, SlcanLine::Kind::kAck);
   ASSERT_TRUE(parse_slcan_line("\a", l, err));
-  EXPECT_EQ(l.kind, SlcanLine::Kind::nack);
+  EXPECT_EQ(l.kind, SlcanLine::Kind::kNack);
   ASSERT_TRUE(parse_slcan_line("z", l, err));
-  EXPECT_EQ(l.kind, SlcanLine::Kind::tx_ack);
+  EXPECT_EQ(l.kind, SlcanLine::Kind::kTxAck);
   ASSERT_TRUE(parse_slcan_line("F88", l, err));
-  EXPECT_EQ(l.kind, SlcanLine::Kind::status);
+  EXPECT_EQ(l.kind, SlcanLine::Kind::kStatus);
   EXPECT_EQ(l.status_flags, slcan_status::kBusError | slcan_status::kDataOverrun);
   ASSERT_TRUE(parse_slcan_line("S6", l, err));
-  EXPECT_EQ(l.kind, SlcanLine::Kind::command);
+  EXPECT_EQ(l.kind, SlcanLine::Kind::kCommand);
 }
 
 TEST(SlcanCodec, RefusesMalformedFramesSayingWhere) {
@@ -119,23 +119,23 @@ TEST(SlcanBus, OpensWithBitrateAndChannelCommandsAndExchangesFrames) {
   EXPECT_EQ(adapter.received, (std::vector<std::string>{"C", "S5", "O"}));
   EXPECT_EQ(bus->name(), "slcan:" + adapter.pty.device() + "@250000");
 
-  ASSERT_EQ(bus->send(make_can_frame(0x100, {0x01, 0x02})), CanStatus::ok);
-  ASSERT_EQ(bus->send(make_can_frame(0x18FF0A50, {0x02, 0x00, 0x99}, true)), CanStatus::ok);
+  ASSERT_EQ(bus->send(make_can_frame(0x100, {0x01, 0x02})), CanStatus::kOk);
+  ASSERT_EQ(bus->send(make_can_frame(0x18FF0A50, {0x02, 0x00, 0x99}, true)), CanStatus::kOk);
   EXPECT_EQ(adapter.pty.read_line(1000), "t1002" "0102");
   EXPECT_EQ(adapter.pty.read_line(1000), "T18FF0A503020099");
-  EXPECT_EQ(bus->send(make_can_frame(0x800, {})), CanStatus::invalid);
+  EXPECT_EQ(bus->send(make_can_frame(0x800, {})), CanStatus::kInvalid);
 
   // The adapter acknowledges the transmits, reports a frame, a bad line, its error flags, and
   // refuses something: only the frame and the error frame come out of receive().
   adapter.pty.write("z\rz\rt2008" "0102030405060708\rtXYZ\rF88\r\a");
   CanFrame f;
-  ASSERT_EQ(bus->receive(f, 1.0), CanStatus::ok);
+  ASSERT_EQ(bus->receive(f, 1.0), CanStatus::kOk);
   EXPECT_EQ(f, make_can_frame(0x200, {1, 2, 3, 4, 5, 6, 7, 8}));
   EXPECT_DOUBLE_EQ(f.timestamp_s, 42.0) << "stamped on the bus's clock";
-  ASSERT_EQ(bus->receive(f, 1.0), CanStatus::ok);
+  ASSERT_EQ(bus->receive(f, 1.0), CanStatus::kOk);
   EXPECT_TRUE(f.error);
   EXPECT_EQ(f.id, can_error::kController | can_error::kBusError);
-  EXPECT_EQ(bus->receive(f, 0.05), CanStatus::timeout);
+  EXPECT_EQ(bus->receive(f, 0.05), CanStatus::kTimeout);
   const CanBusHealth h = bus->health();
   EXPECT_EQ(h.rx_frames, 1u);
   EXPECT_EQ(h.error_frames, 1u);
@@ -145,7 +145,7 @@ TEST(SlcanBus, OpensWithBitrateAndChannelCommandsAndExchangesFrames) {
 
   bus->set_filters({{0x300, 0x7FF, false}});
   adapter.pty.write("t2000\rt3001FF\r");
-  ASSERT_EQ(bus->receive(f, 1.0), CanStatus::ok);
+  ASSERT_EQ(bus->receive(f, 1.0), CanStatus::kOk);
   EXPECT_EQ(f.id, 0x300u);
   bus.reset();
   EXPECT_EQ(adapter.pty.read_line(1000), "C") << "closing the bus closes the channel";
@@ -230,10 +230,10 @@ TEST(SlcanBus, ExchangesFramesBothWaysWithPythonCan) {
   j = next_json();
   ASSERT_TRUE(j.contains("ready")) << j.dump();
 
-  for (const auto& f : from_us) ASSERT_EQ(bus.send(f), CanStatus::ok);
+  for (const auto& f : from_us) ASSERT_EQ(bus.send(f), CanStatus::kOk);
   std::vector<std::string> got;
   CanFrame f;
-  while (got.size() < from_python.size() && bus.receive(f, 5.0) == CanStatus::ok) got.push_back(to_string(f));
+  while (got.size() < from_python.size() && bus.receive(f, 5.0) == CanStatus::kOk) got.push_back(to_string(f));
   EXPECT_EQ(got, from_python);
   for (const auto& sent : from_us) {
     j = next_json();

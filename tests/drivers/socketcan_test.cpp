@@ -41,24 +41,24 @@ TEST(SocketCan, FramesGoBetweenTwoSocketsOnVcan) {
   REQUIRE_VCAN0();
   core::SimClock clock(7.0);
   SocketCanBus a("vcan0", clock), b("vcan0", clock);
-  ASSERT_EQ(a.send(make_can_frame(0x123, {1, 2, 3})), CanStatus::ok);
-  ASSERT_EQ(a.send(make_can_frame(0x18FF0A50, {9}, true)), CanStatus::ok);
+  ASSERT_EQ(a.send(make_can_frame(0x123, {1, 2, 3})), CanStatus::kOk);
+  ASSERT_EQ(a.send(make_can_frame(0x18FF0A50, {9}, true)), CanStatus::kOk);
   CanFrame r = make_can_frame(0x100, {});
   r.remote = true;
   r.dlc = 2;
-  ASSERT_EQ(a.send(r), CanStatus::ok);
+  ASSERT_EQ(a.send(r), CanStatus::kOk);
   CanFrame f;
-  ASSERT_EQ(b.receive(f, 1.0), CanStatus::ok);
+  ASSERT_EQ(b.receive(f, 1.0), CanStatus::kOk);
   EXPECT_EQ(f, make_can_frame(0x123, {1, 2, 3}));
   EXPECT_DOUBLE_EQ(f.timestamp_s, 7.0);
   EXPECT_GT(b.last_kernel_time_s(), 1.0e9) << "the kernel's receive time (SO_TIMESTAMP)";
-  ASSERT_EQ(b.receive(f, 1.0), CanStatus::ok);
+  ASSERT_EQ(b.receive(f, 1.0), CanStatus::kOk);
   EXPECT_TRUE(f.extended);
   EXPECT_EQ(f.id, 0x18FF0A50u);
-  ASSERT_EQ(b.receive(f, 1.0), CanStatus::ok);
+  ASSERT_EQ(b.receive(f, 1.0), CanStatus::kOk);
   EXPECT_TRUE(f.remote);
-  EXPECT_EQ(b.receive(f, 0.05), CanStatus::timeout);
-  EXPECT_EQ(a.send(make_can_frame(0x800, {})), CanStatus::invalid);
+  EXPECT_EQ(b.receive(f, 0.05), CanStatus::kTimeout);
+  EXPECT_EQ(a.send(make_can_frame(0x800, {})), CanStatus::kInvalid);
 }
 
 TEST(SocketCan, KernelFiltersSelectByIdMaskAndFormat) {
@@ -72,7 +72,7 @@ TEST(SocketCan, KernelFiltersSelectByIdMaskAndFormat) {
   a.send(make_can_frame(0x20F, {}));
   std::vector<std::uint32_t> got;
   CanFrame f;
-  while (b.receive(f, 0.1) == CanStatus::ok) got.push_back(f.id);
+  while (b.receive(f, 0.1) == CanStatus::kOk) got.push_back(f.id);
   EXPECT_EQ(got, (std::vector<std::uint32_t>{0x201, 0x20F}));
 }
 

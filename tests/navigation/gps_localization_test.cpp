@@ -65,7 +65,7 @@ TEST(GpsLocalization, TracksACircleAtControlRateBetweenTenHertzFixes) {
   EXPECT_LT(worst_m, 0.5);
   EXPECT_LT(worst_yaw, 0.05);
   EXPECT_EQ(loc.status(15.0).health, LocalizationHealth::kOk);
-  EXPECT_NEAR(loc.pose(15.0)->yaw_rate_rps, c.speed_mps / c.radius_m, 1e-9);
+  EXPECT_NEAR(loc.pose(15.0)->yaw_rate_radps, c.speed_mps / c.radius_m, 1e-9);
 }
 
 TEST(GpsLocalization, HeadingHeldWhileStandingStillDespiteNoisyTrack) {

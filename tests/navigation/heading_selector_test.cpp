@@ -25,8 +25,8 @@ struct Vehicle {
     const double dv = std::clamp(d.speed_mps - pose.speed_mps, -2.0 * dt, 1.0 * dt);
     pose.speed_mps = std::max(0.0, pose.speed_mps + dv);
     const double max_rate = pose.speed_mps / min_turn_radius_m;
-    pose.yaw_rate_rps = std::clamp(2.0 * core::wrap_angle_rad(d.heading_rad - pose.yaw_rad), -max_rate, max_rate);
-    pose.yaw_rad = core::wrap_angle_rad(pose.yaw_rad + pose.yaw_rate_rps * dt);
+    pose.yaw_rate_radps = std::clamp(2.0 * core::wrap_angle_rad(d.heading_rad - pose.yaw_rad), -max_rate, max_rate);
+    pose.yaw_rad = core::wrap_angle_rad(pose.yaw_rad + pose.yaw_rate_radps * dt);
     pose.east_m += pose.speed_mps * std::cos(pose.yaw_rad) * dt;
     pose.north_m += pose.speed_mps * std::sin(pose.yaw_rad) * dt;
     pose.t_s += dt;

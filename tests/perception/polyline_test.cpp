@@ -32,7 +32,7 @@ TEST(Polylines, RectangleGivesItsSidesAtOneDisparity) {
   // The two sides across the epipolar line: long polylines at x = 70 (+) and x = 160 (-), all at d = 8.
   int sides = 0;
   for (const auto& p : res.polylines) {
-    if (p.run != PolylineRun::across || p.vertices.size() < 12) continue;
+    if (p.run != PolylineRun::kAcross || p.vertices.size() < 12) continue;
     const double x = p.vertices[p.vertices.size() / 2].x_px;
     const bool at_left_side = std::fabs(x - 69.5) < 1.0, at_right_side = std::fabs(x - 159.5) < 1.0;
     ASSERT_TRUE(at_left_side || at_right_side) << "a long across polyline at x = " << x;
@@ -46,7 +46,7 @@ TEST(Polylines, RectangleGivesItsSidesAtOneDisparity) {
   EXPECT_EQ(sides, 2);
   // The top and bottom run along the epipolar line and carry no stereo of their own.
   int along = 0;
-  for (const auto& p : res.polylines) along += p.run == PolylineRun::along && p.vertices.size() >= 12;
+  for (const auto& p : res.polylines) along += p.run == PolylineRun::kAlong && p.vertices.size() >= 12;
   EXPECT_EQ(along, 2);
 }
 
@@ -61,7 +61,7 @@ TEST(Polylines, DepthStepSplitsTheEdge) {
   const auto res = SparseStereo(synthetic_options()).compute(left, right, RectifiedStereo{});
   bool far_line = false, near_line = false;
   for (const auto& p : res.polylines) {
-    if (p.run != PolylineRun::across || p.vertices.size() < 6) continue;
+    if (p.run != PolylineRun::kAcross || p.vertices.size() < 6) continue;
     if (std::fabs(p.vertices.front().x_px - 69.5) > 1.5) continue;
     float lo = 1e9f, hi = -1e9f;
     for (const auto& v : p.vertices) {

@@ -58,21 +58,21 @@ TEST(ReceptiveField, OrientationSelectivity) {
   EXPECT_GT(std::fabs(rv.odd_normal), 100.0);
   EXPECT_NEAR(rv.odd_along, 0.0, 1e-3);
   const auto fv = classify_field(bank.edge_normal(rv), bank.edge_along(rv), o.min_contrast, o.two_d_ratio, 8.0);
-  EXPECT_EQ(fv.type, FeatureType::plus_l);
+  EXPECT_EQ(fv.type, FeatureType::kPlusL);
   // The same edge turned parallel to the epipolar line drives the along pair only.
   const cv::Mat h = step_image(64, 31.6, 200, 40, false);
   const auto rh = bank.respond(h, 32, 32);
   EXPECT_NEAR(rh.odd_normal, 0.0, 1e-3);
   EXPECT_GT(std::fabs(rh.odd_along), 100.0);
   const auto fh = classify_field(bank.edge_normal(rh), bank.edge_along(rh), o.min_contrast, o.two_d_ratio, 8.0);
-  EXPECT_EQ(fh.type, FeatureType::minus_p);
+  EXPECT_EQ(fh.type, FeatureType::kMinusP);
   // A diagonal edge has both components: a two-dimensional feature.
   cv::Mat d(64, 64, CV_32FC1);
   for (int y = 0; y < 64; ++y)
     for (int x = 0; x < 64; ++x) d.at<float>(y, x) = (x + y > 64) ? 210.0f : 30.0f;
   const auto rd = bank.respond(d, 32, 32);
   const auto fd = classify_field(bank.edge_normal(rd), bank.edge_along(rd), o.min_contrast, o.two_d_ratio, 8.0);
-  EXPECT_EQ(fd.type, FeatureType::plus_c);
+  EXPECT_EQ(fd.type, FeatureType::kPlusC);
 }
 
 struct PhaseCase {

@@ -11,7 +11,7 @@ using T = FeatureType;
 
 // Table 1 of the paper, transcribed row by row (none, +L, -L, +P, -P, +C, -C).
 TEST(TypeMatchScore, IsTableOneCaseByCase) {
-  const T types[7] = {T::none, T::plus_l, T::minus_l, T::plus_p, T::minus_p, T::plus_c, T::minus_c};
+  const T types[7] = {T::kNone, T::kPlusL, T::kMinusL, T::kPlusP, T::kMinusP, T::kPlusC, T::kMinusC};
   const int expected[7][7] = {{2, 1, 1, 1, 1, 1, 1}, {1, 5, 0, 0, 0, 0, 0}, {1, 0, 5, 0, 0, 0, 0}, {1, 0, 0, 3, 0, 1, 1},
                               {1, 0, 0, 0, 3, 1, 1}, {1, 0, 0, 1, 1, 5, 0}, {1, 0, 0, 1, 1, 0, 5}};
   for (int a = 0; a < 7; ++a) {
@@ -34,14 +34,14 @@ struct ScoreCase {
 // Equation (1): Type_match - W |S_u - S_l| / 255 with W = 3.
 TEST(PointMatchScore, IsEquationOneCaseByCase) {
   const ScoreCase cases[] = {
-      {"same line, same contrast", T::plus_l, 120, T::plus_l, 120, 5.0},
-      {"same line, contrast differs by 100", T::plus_l, 200, T::plus_l, 100, 5.0 - 3.0 * 100 / 255},
-      {"opposite polarity lines", T::plus_l, 200, T::minus_l, -200, 0.0 - 3.0 * 400 / 255},
-      {"no feature in either", T::none, 0, T::none, 0, 2.0},
-      {"no feature against a line", T::none, 0, T::minus_l, -255, 1.0 - 3.0},
-      {"parallel lines", T::plus_p, 50, T::plus_p, 80, 3.0 - 3.0 * 30 / 255},
-      {"corner against parallel", T::plus_c, 90, T::minus_p, -90, 1.0 - 3.0 * 180 / 255},
-      {"line against corner", T::plus_l, 90, T::plus_c, 90, 0.0},
+      {"same line, same contrast", T::kPlusL, 120, T::kPlusL, 120, 5.0},
+      {"same line, contrast differs by 100", T::kPlusL, 200, T::kPlusL, 100, 5.0 - 3.0 * 100 / 255},
+      {"opposite polarity lines", T::kPlusL, 200, T::kMinusL, -200, 0.0 - 3.0 * 400 / 255},
+      {"no feature in either", T::kNone, 0, T::kNone, 0, 2.0},
+      {"no feature against a line", T::kNone, 0, T::kMinusL, -255, 1.0 - 3.0},
+      {"parallel lines", T::kPlusP, 50, T::kPlusP, 80, 3.0 - 3.0 * 30 / 255},
+      {"corner against parallel", T::kPlusC, 90, T::kMinusP, -90, 1.0 - 3.0 * 180 / 255},
+      {"line against corner", T::kPlusL, 90, T::kPlusC, 90, 0.0},
   };
   for (const auto& c : cases) EXPECT_NEAR(point_match_score(c.a, c.sa, c.b, c.sb, 3.0), c.expected, 1e-9) << c.name;
 }
@@ -59,7 +59,7 @@ FeatureMap lines(int rows, int cols, std::initializer_list<std::tuple<int, float
   for (const auto& [col, contrast, offset] : columns) {
     for (int r = 0; r < rows; ++r) {
       FieldFeature& f = fm.fields[std::size_t(fm.grid.index(r, col))];
-      f.type = contrast > 0 ? T::plus_l : T::minus_l;
+      f.type = contrast > 0 ? T::kPlusL : T::kMinusL;
       f.contrast_l = contrast;
       f.offset_x_px = offset;
     }

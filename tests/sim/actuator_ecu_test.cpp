@@ -38,7 +38,7 @@ struct Rig {
   ThrottleCommand throttle{0.0};
   BrakeCommand brake{0.0};
   Heartbeat heartbeat{true, false};
-  EstopState estop = EstopState::run;
+  EstopState estop = EstopState::kRun;
   long tick_ms = 0;
   std::vector<ActuatorFeedback> feedback;
   std::vector<double> feedback_times_s;
@@ -75,9 +75,9 @@ struct Rig {
     }
     ecu.step(now());
     CanFrame f;
-    while (computer->receive(f, 0.0) == CanStatus::ok) {
+    while (computer->receive(f, 0.0) == CanStatus::kOk) {
       const auto d = protocol().decode(f);
-      if (d.status == AtvStatus::ok && std::holds_alternative<ActuatorFeedback>(d.message)) {
+      if (d.status == AtvStatus::kOk && std::holds_alternative<ActuatorFeedback>(d.message)) {
         feedback.push_back(std::get<ActuatorFeedback>(d.message));
         feedback_times_s.push_back(f.timestamp_s);
       }
@@ -103,7 +103,7 @@ struct Rig {
     throttle.throttle = 0.3;
     steering.angle_rad = 0.2;
     run_for(1.0);
-    ASSERT_EQ(ecu.mode(), EcuMode::active);
+    ASSERT_EQ(ecu.mode(), EcuMode::kActive);
     ASSERT_NEAR(ecu.measured().throttle, 0.3, 1e-3);
   }
   /// The brake at `fraction` or more and the throttle back to idle (within 2 % of travel).
@@ -115,7 +115,7 @@ TEST(ActuatorEcu, FollowsCommandsThroughItsDynamicsAndReportsAt50Hz) {
   rig.steering.angle_rad = 0.3;
   rig.throttle.throttle = 0.5;
   rig.run_for(0.1);  // standby -> active on the first heartbeat with the e-stop at RUN
-  EXPECT_EQ(rig.ecu.mode(), EcuMode::active);
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::kActive);
   rig.run_for(0.9);
   EXPECT_NEAR(rig.ecu.measured().steering_angle_rad, 0.3, 1e-3);
   EXPECT_NEAR(rig.ecu.measured().throttle, 0.5, 1e-3);
@@ -133,7 +133,7 @@ TEST(ActuatorEcu, FollowsCommandsThroughItsDynamicsAndReportsAt50Hz) {
     EXPECT_NEAR(rig.feedback_times_s[i] - rig.feedback_times_s[i - 1], 0.020, 1e-9);
   }
   EXPECT_NEAR(rig.feedback.back().steering_angle_rad, 0.3, 1e-3);
-  EXPECT_EQ(rig.feedback.back().mode, EcuMode::active);
+  EXPECT_EQ(rig.feedback.back().mode, EcuMode::kActive);
 }
 
 TEST(ActuatorEcu, StaysInStandbyHoldingTheBrakeUntilAsked) {
@@ -141,7 +141,7 @@ TEST(ActuatorEcu, StaysInStandbyHoldingTheBrakeUntilAsked) {
   rig.heartbeat.autonomy_request = false;
   rig.throttle.throttle = 0.8;
   rig.run_for(0.5);
-  EXPECT_EQ(rig.ecu.mode(), EcuMode::standby);
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::kStandby);
   EXPECT_NEAR(rig.ecu.measured().throttle, 0.0, 1e-9);
   EXPECT_NEAR(rig.ecu.measured().brake, rig.ecu.options().hold_brake, 1e-6);
   EXPECT_FALSE(rig.ecu.faults().any()) << "commands are not required while not driving";
@@ -173,7 +173,7 @@ TEST_P(ActuatorEcuFailSafe, CutsThrottleBrakesAndReports) {
   // Detected on the first 1 ms step after the rule is broken.
   EXPECT_GE(detect_s - fault_s, 0.0);
   EXPECT_LE(detect_s - fault_s, 0.001 + 1e-9);
-  EXPECT_EQ(rig.ecu.mode(), EcuMode::fault);
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::kFault);
   const double fault_brake = rig.ecu.options().fault_brake;
   const double brake_s = rig.run_until([&] { return rig.braking(0.9 * fault_brake); }, 2.0);
   ASSERT_FALSE(std::isnan(brake_s)) << "never braked";
@@ -184,7 +184,7 @@ TEST_P(ActuatorEcuFailSafe, CutsThrottleBrakesAndReports) {
   rig.run_for(0.1);
   ASSERT_FALSE(rig.feedback.empty());
   EXPECT_TRUE(c.reported(rig.feedback.back().faults)) << "the fault is in the feedback frame";
-  EXPECT_EQ(rig.feedback.back().mode, EcuMode::fault);
+  EXPECT_EQ(rig.feedback.back().mode, EcuMode::kFault);
   RecordProperty("fault_to_detect_ms", std::to_string(std::lround((detect_s - fault_s) * 1000)));
   RecordProperty("fault_to_brake90_ms", std::to_string(std::lround((brake_s - fault_s) * 1000)));
   std::printf("  %-18s fault -> detected %5.1f ms, -> 90%% brake %5.1f ms (simulated clock)\n", c.name,
@@ -248,17 +248,17 @@ TEST(ActuatorEcu, StaleCommandIsDetectedExactlyAtItsDeadline) {
 TEST(ActuatorEcu, PauseBrakesToAStopAndRunResumes) {
   Rig rig;
   rig.drive();
-  rig.estop = EstopState::pause;
+  rig.estop = EstopState::kPause;
   const double pause_s = rig.now();
-  const double stopped_s = rig.run_until([&] { return rig.ecu.mode() == EcuMode::paused; }, 0.2);
+  const double stopped_s = rig.run_until([&] { return rig.ecu.mode() == EcuMode::kPaused; }, 0.2);
   EXPECT_LE(stopped_s - pause_s, 0.1 + 1e-9) << "e-stop reports come every 100 ms";
   rig.run_for(0.5);
   EXPECT_NEAR(rig.ecu.measured().throttle, 0.0, 1e-3);
   EXPECT_NEAR(rig.ecu.measured().brake, rig.ecu.options().hold_brake, 1e-3);
   EXPECT_FALSE(rig.ecu.faults().any()) << "PAUSE is not a fault";
-  rig.estop = EstopState::run;
+  rig.estop = EstopState::kRun;
   rig.run_for(0.6);
-  EXPECT_EQ(rig.ecu.mode(), EcuMode::active);
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::kActive);
   EXPECT_NEAR(rig.ecu.measured().throttle, 0.3, 1e-3);
   EXPECT_NEAR(rig.ecu.measured().brake, 0.0, 1e-3);
 }
@@ -266,14 +266,14 @@ TEST(ActuatorEcu, PauseBrakesToAStopAndRunResumes) {
 TEST(ActuatorEcu, DisableStopsAndStaysDisabled) {
   Rig rig;
   rig.drive();
-  rig.estop = EstopState::disable;
+  rig.estop = EstopState::kDisable;
   rig.run_for(0.5);
-  EXPECT_EQ(rig.ecu.mode(), EcuMode::disabled);
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::kDisabled);
   EXPECT_NEAR(rig.ecu.measured().brake, rig.ecu.options().fault_brake, 1e-3);
-  rig.estop = EstopState::run;
+  rig.estop = EstopState::kRun;
   rig.heartbeat.fault_reset = true;
   rig.run_for(1.0);
-  EXPECT_EQ(rig.ecu.mode(), EcuMode::disabled) << "DISABLE is final until the ECU is power-cycled";
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::kDisabled) << "DISABLE is final until the ECU is power-cycled";
   EXPECT_NEAR(rig.ecu.measured().throttle, 0.0, 1e-9);
 }
 
@@ -282,15 +282,15 @@ TEST(ActuatorEcu, LatchedFaultClearsOnlyOnResetWithFreshInputs) {
   rig.drive();
   rig.send_heartbeat = false;
   rig.run_for(0.5);
-  ASSERT_EQ(rig.ecu.mode(), EcuMode::fault);
+  ASSERT_EQ(rig.ecu.mode(), EcuMode::kFault);
   rig.send_heartbeat = true;
   rig.run_for(0.5);
-  EXPECT_EQ(rig.ecu.mode(), EcuMode::fault) << "the heartbeat returning does not clear the fault by itself";
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::kFault) << "the heartbeat returning does not clear the fault by itself";
   rig.heartbeat.fault_reset = true;
   rig.run_for(0.1);
   rig.heartbeat.fault_reset = false;
   rig.run_for(0.5);
-  EXPECT_EQ(rig.ecu.mode(), EcuMode::active);
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::kActive);
   EXPECT_FALSE(rig.ecu.faults().any());
   EXPECT_NEAR(rig.ecu.measured().throttle, 0.3, 1e-3);
 }
@@ -302,21 +302,21 @@ TEST(ActuatorEcu, InjectedInternalFaultBrakesAndLatchesUntilResetAfterItClears) 
   const double braked = rig.run_until([&] { return rig.braking(0.9); }, 1.0);
   ASSERT_FALSE(std::isnan(braked));
   EXPECT_LT(braked - 1.0, 0.3);
-  EXPECT_EQ(rig.ecu.mode(), EcuMode::fault);
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::kFault);
   ASSERT_FALSE(rig.feedback.empty());
-  EXPECT_EQ(rig.feedback.back().mode, EcuMode::fault);  // reported on CAN
+  EXPECT_EQ(rig.feedback.back().mode, EcuMode::kFault);  // reported on CAN
   rig.heartbeat.fault_reset = true;                    // no reset while the fault is there
   rig.run_for(0.2);
-  EXPECT_EQ(rig.ecu.mode(), EcuMode::fault);
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::kFault);
   rig.heartbeat.fault_reset = false;
   rig.ecu.set_internal_fault(false);
   rig.run_for(0.3);
-  EXPECT_EQ(rig.ecu.mode(), EcuMode::fault) << "cleared, but latched until a reset";
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::kFault) << "cleared, but latched until a reset";
   rig.heartbeat.fault_reset = true;
   rig.run_for(0.1);
   rig.heartbeat.fault_reset = false;
   rig.run_for(0.3);
-  EXPECT_EQ(rig.ecu.mode(), EcuMode::active);
+  EXPECT_EQ(rig.ecu.mode(), EcuMode::kActive);
   EXPECT_NEAR(rig.ecu.measured().throttle, 0.3, 1e-3);
 }
 
@@ -341,9 +341,9 @@ TEST(ActuatorEcu, WheelSpeedsGoOutAt50Hz) {
   int n = 0;
   CanFrame f;
   WheelSpeed last;
-  while (logger->receive(f, 0.0) == CanStatus::ok) {
+  while (logger->receive(f, 0.0) == CanStatus::kOk) {
     const auto d = protocol().decode(f);
-    if (d.status == AtvStatus::ok && std::holds_alternative<WheelSpeed>(d.message)) {
+    if (d.status == AtvStatus::kOk && std::holds_alternative<WheelSpeed>(d.message)) {
       ++n;
       last = std::get<WheelSpeed>(d.message);
     }

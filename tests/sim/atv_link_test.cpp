@@ -35,7 +35,7 @@ struct LinkRig {
       }
       if (now % 100 == 0) {
         CanFrame f;
-        estop_enc.encode(EstopStatus{EstopState::run}, f);
+        estop_enc.encode(EstopStatus{EstopState::kRun}, f);
         estop->send(f);
       }
       ecu.set_wheel_speeds({1.0, 1.0, 1.0, 1.0});
@@ -51,7 +51,7 @@ TEST(AtvLink, DrivesTheEcuAndReadsItsFeedback) {
   rig.run(1.0, -0.2, 0.4);
   ASSERT_TRUE(rig.link.feedback());
   const auto& fb = rig.link.feedback()->value;
-  EXPECT_EQ(fb.mode, EcuMode::active);
+  EXPECT_EQ(fb.mode, EcuMode::kActive);
   EXPECT_NEAR(fb.steering_angle_rad, -0.2, 1e-3);
   EXPECT_NEAR(fb.throttle, 0.4, 2e-3);
   EXPECT_FALSE(fb.faults.any());
@@ -59,7 +59,7 @@ TEST(AtvLink, DrivesTheEcuAndReadsItsFeedback) {
   ASSERT_TRUE(rig.link.wheel_speed());
   EXPECT_DOUBLE_EQ(rig.link.wheel_speed()->value.rear_left_mps, 1.0);
   ASSERT_TRUE(rig.link.estop());
-  EXPECT_EQ(rig.link.estop()->value.state, EstopState::run);
+  EXPECT_EQ(rig.link.estop()->value.state, EstopState::kRun);
   EXPECT_EQ(rig.link.counters().bad_checksum + rig.link.counters().bad_counter, 0u);
 }
 
@@ -82,13 +82,13 @@ TEST(AtvLink, CorruptFeedbackIsCountedNotBelieved) {
   auto other = rig.net.attach("noise");
   CanFrame f;
   ActuatorFeedback fake;
-  fake.mode = EcuMode::disabled;
+  fake.mode = EcuMode::kDisabled;
   protocol().encode(fake, 0, f);
   f.data[7] ^= 0x55;
   other->send(f);
   rig.link.poll();
   EXPECT_EQ(rig.link.counters().bad_checksum, 1u);
-  EXPECT_EQ(rig.link.feedback()->value.mode, EcuMode::active);
+  EXPECT_EQ(rig.link.feedback()->value.mode, EcuMode::kActive);
 }
 
 }  // namespace

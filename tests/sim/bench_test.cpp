@@ -113,10 +113,10 @@ TEST(Bench, TheStacksDriversReadTheReceiverAndDriveTheEcuThroughThePtys) {
   EXPECT_GE(fixes, 7) << "10 Hz for 1 s";
   EXPECT_LT(worst_m, 0.05) << "a noiseless receiver at rest reports where the vehicle is";
   ASSERT_TRUE(host.link->estop());
-  EXPECT_EQ(host.link->estop()->value.state, EstopState::run);
+  EXPECT_EQ(host.link->estop()->value.state, EstopState::kRun);
   ASSERT_TRUE(host.link->feedback());
-  EXPECT_EQ(host.link->feedback()->value.mode, EcuMode::active);
-  EXPECT_EQ(bench.ecu_mode(), EcuMode::active);
+  EXPECT_EQ(host.link->feedback()->value.mode, EcuMode::kActive);
+  EXPECT_EQ(bench.ecu_mode(), EcuMode::kActive);
   EXPECT_LT(bench.distance_m(), 0.01);
 
   // Steer left and open the throttle: the ECU's steering follows and the vehicle drives off.
@@ -159,8 +159,8 @@ TEST(Bench, AnEstopPauseDrillReachesTheHostAndStopsTheVehicle) {
   EXPECT_GT(moving_mps, 0.5);
   run(clock, bench, host, 3.0, 0.0, 0.5, [](const ReceivedFix&, const VehicleState&) {});
   ASSERT_TRUE(host.link->estop());
-  EXPECT_EQ(host.link->estop()->value.state, EstopState::pause);
-  EXPECT_EQ(bench.ecu_mode(), EcuMode::paused);
+  EXPECT_EQ(host.link->estop()->value.state, EstopState::kPause);
+  EXPECT_EQ(bench.ecu_mode(), EcuMode::kPaused);
   EXPECT_LT(bench.state().speed_mps, 0.05) << "PAUSE brakes to a stop";
   EXPECT_EQ(bench.summary()["faults_injected"].get<int>(), 1);
 }
@@ -181,7 +181,7 @@ TEST(Bench, TheAutopilotCompletesAShortCourseThroughThePtys) {
   const auto protocol = AtvProtocol::load((testing::project_root() / "config/atv.dbc").string());
   const navigation::SpeedProfile profile(corridor, navigation::SpeedProfileOptions{});
   control::AutopilotOptions ao;
-  ao.perception = "none";
+  ao.perception = control::Perception::kNone;
   control::Autopilot autopilot(corridor, profile, protocol, *can, gps, clock, control::CameraRig{}, ao);
 
   const double limit_s = 3.0 * profile.time_s() + 20.0;
@@ -234,7 +234,7 @@ TEST(Bench, InRealTimeTheAutopilotCompletesAFewMetres) {
     const auto protocol = AtvProtocol::load((testing::project_root() / "config/atv.dbc").string());
     const navigation::SpeedProfile profile(corridor, navigation::SpeedProfileOptions{});
     control::AutopilotOptions ao;
-    ao.perception = "none";
+    ao.perception = control::Perception::kNone;
     control::Autopilot autopilot(corridor, profile, protocol, *can, gps, clock, control::CameraRig{}, ao);
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
     auto next = std::chrono::steady_clock::now();

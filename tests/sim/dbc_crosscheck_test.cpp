@@ -42,12 +42,12 @@ void record_drive(const AtvProtocol& protocol, const std::string& path) {
       enc.encode(BrakeCommand{0.0}, f), computer->send(f);
     }
     if (ms % 100 == 0) {
-      estop_enc.encode(EstopStatus{ms >= 800 && ms < 1100 ? EstopState::pause : EstopState::run}, f);
+      estop_enc.encode(EstopStatus{ms >= 800 && ms < 1100 ? EstopState::kPause : EstopState::kRun}, f);
       estop->send(f);
     }
     ecu.set_wheel_speeds({3.0 * std::sin(t), -2.5, 29.0 * t / 2.0, -29.0 * t / 2.0});
     ecu.step(clock.now_s());
-    while (logger->receive(f, 0.0) == CanStatus::ok) writer.write(f, "can0", f.timestamp_s);
+    while (logger->receive(f, 0.0) == CanStatus::kOk) writer.write(f, "can0", f.timestamp_s);
   }
   // Every signal at both limits.
   double t = clock.now_s();
@@ -124,7 +124,7 @@ TEST(DbcCrossCheck, CandiedDecodesOurRecordedLogToTheSameValues) {
   // The drive produced every message (commands, heartbeat, e-stop, feedback and wheel speed).
   for (const auto& m : protocol.dbc().messages()) EXPECT_GT(per_message[m.name], 2) << m.name;
   EXPECT_EQ(frames, 85 * 4 + 20 + 2 * 100 + 66);  // computer, e-stop, ECU at 50 Hz, limit frames
-  EXPECT_EQ(modes, (std::set<int>{int(EcuMode::active), int(EcuMode::paused), int(EcuMode::fault)}));
+  EXPECT_EQ(modes, (std::set<int>{int(EcuMode::kActive), int(EcuMode::kPaused), int(EcuMode::kFault)}));
   std::printf("  candied agreed on %d frames, %d signal values\n", frames, signals);
 }
 

@@ -81,9 +81,9 @@ TEST(SlcanAdapter, BridgesFramesBothWaysOnlyWhileOpen) {
 
   EXPECT_EQ(rig.say("t1234DEADBEEF\rT18FF0A50102\r"), "z\rZ\r");
   CanFrame got;
-  ASSERT_EQ(rig.peer->receive(got, 0.0), CanStatus::ok);
+  ASSERT_EQ(rig.peer->receive(got, 0.0), CanStatus::kOk);
   EXPECT_EQ(got, frame(0x123, {0xDE, 0xAD, 0xBE, 0xEF}));
-  ASSERT_EQ(rig.peer->receive(got, 0.0), CanStatus::ok);
+  ASSERT_EQ(rig.peer->receive(got, 0.0), CanStatus::kOk);
   EXPECT_EQ(got, frame(0x18FF0A50, {0x02}, true));
 
   rig.peer->send(frame(0x7FF, {0x01, 0x02, 0x03}));
@@ -147,12 +147,12 @@ TEST(SlcanAdapter, TheRealSlcanBusOpensItAndFramesPassBothWaysIntact) {
 
   const CanFrame out[] = {frame(0x123, {0xDE, 0xAD, 0xBE, 0xEF}), frame(0x18FF0A50, {1, 2, 3, 4, 5, 6, 7, 8}, true),
                           frame(0x000, {})};
-  for (const auto& f : out) ASSERT_EQ(bus.send(f), CanStatus::ok);
+  for (const auto& f : out) ASSERT_EQ(bus.send(f), CanStatus::kOk);
   std::vector<CanFrame> at_peer;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
   while (at_peer.size() < 3 && std::chrono::steady_clock::now() < deadline) {
     CanFrame f;
-    if (rig.peer->receive(f, 0.0) == CanStatus::ok) at_peer.push_back(f);
+    if (rig.peer->receive(f, 0.0) == CanStatus::kOk) at_peer.push_back(f);
     else std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   ASSERT_EQ(at_peer.size(), 3u);
@@ -163,7 +163,7 @@ TEST(SlcanAdapter, TheRealSlcanBusOpensItAndFramesPassBothWaysIntact) {
   for (const auto& f : in) rig.peer->send(f);
   for (const auto& expected : in) {
     CanFrame got;
-    ASSERT_EQ(bus.receive(got, 2.0), CanStatus::ok);
+    ASSERT_EQ(bus.receive(got, 2.0), CanStatus::kOk);
     EXPECT_EQ(got, expected);
     EXPECT_DOUBLE_EQ(got.timestamp_s, 3.5) << "stamped on the host's clock";
   }
@@ -182,13 +182,13 @@ TEST(SlcanAdapter, ListenOnlyOpensWithLAndRefusesTransmits) {
   EXPECT_TRUE(rig.adapter.listen_only());
   rig.peer->send(frame(0x321, {9}));
   CanFrame got;
-  ASSERT_EQ(bus.receive(got, 2.0), CanStatus::ok);
+  ASSERT_EQ(bus.receive(got, 2.0), CanStatus::kOk);
   EXPECT_EQ(got, frame(0x321, {9}));
-  ASSERT_EQ(bus.send(frame(0x100, {})), CanStatus::ok);  // the driver does not wait for the answer ...
+  ASSERT_EQ(bus.send(frame(0x100, {})), CanStatus::kOk);  // the driver does not wait for the answer ...
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
   while (bus.refused() == 0 && std::chrono::steady_clock::now() < deadline) bus.receive(got, 0.05);
   EXPECT_EQ(bus.refused(), 1u) << "... but counts the BEL";
-  EXPECT_EQ(rig.peer->receive(got, 0.0), CanStatus::timeout) << "nothing was transmitted";
+  EXPECT_EQ(rig.peer->receive(got, 0.0), CanStatus::kTimeout) << "nothing was transmitted";
 }
 
 TEST(SlcanAdapter, AHostThatStopsReadingLosesFramesNotTheAdapter) {

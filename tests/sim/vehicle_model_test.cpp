@@ -27,7 +27,7 @@ TEST(VehicleModel, ConstantSteeringDrivesACircleOfTheBicycleRadius) {
   // Centre of the circle is R to the left of the start (start heading east at the origin).
   const double r = std::hypot(m.state().east_m, m.state().north_m - R);
   EXPECT_NEAR(r, R, 0.01);
-  EXPECT_NEAR(m.state().yaw_rate_rps, 3.0 / R, 1e-3);
+  EXPECT_NEAR(m.state().yaw_rate_radps, 3.0 / R, 1e-3);
 }
 
 TEST(VehicleModel, SteeringRateAndAngleAreLimited) {
@@ -36,7 +36,7 @@ TEST(VehicleModel, SteeringRateAndAngleAreLimited) {
   control::ActuatorCommand c;
   c.steering_angle_rad = 2.0;
   m.step(c, 0.1);
-  EXPECT_NEAR(m.state().steering_angle_rad, o.steering_rate_rps * 0.1, 1e-12);
+  EXPECT_NEAR(m.state().steering_angle_rad, o.steering_rate_radps * 0.1, 1e-12);
   for (int i = 0; i < 100; ++i) m.step(c, 0.1);
   EXPECT_DOUBLE_EQ(m.state().steering_angle_rad, o.max_steering_angle_rad);
 }

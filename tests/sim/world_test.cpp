@@ -7,6 +7,7 @@
 
 #include "sleipnir/sim/stereo_renderer.hpp"
 #include "sleipnir/sim/world_file.hpp"
+#include "sleipnir/core/paths.hpp"
 
 namespace sleipnir::sim {
 namespace {
@@ -145,7 +146,7 @@ namespace {
 
 TEST(World, ShippedConfigDocumentsTheDefaults) {
   // config/sleipnir.yaml states every default; its sim.camera and sim.world must not drift from the code.
-  const auto config = core::ConfigFile::load(std::string(SLEIPNIR_SOURCE_DIR) + "/config/sleipnir.yaml");
+  const auto config = core::ConfigFile::load(sleipnir::core::source_dir().string() + "/config/sleipnir.yaml");
   const auto cam = config.section<StereoCameraOptions>("sim.camera");
   const auto world = config.section<WorldOptions>("sim.world");
   EXPECT_EQ(StereoCameraOptions::params().to_json(cam), StereoCameraOptions::params().to_json(StereoCameraOptions{}));

@@ -7,9 +7,11 @@
 
 #include <gtest/gtest.h>
 
+#include "sleipnir/core/paths.hpp"
+
 namespace sleipnir::testing {
 
-inline std::filesystem::path project_root() { return SLEIPNIR_SOURCE_DIR; }
+inline std::filesystem::path project_root() { return ::sleipnir::core::source_dir(); }
 
 inline std::filesystem::path shared_data_dir() {
   if (const char* env = std::getenv("SLEIPNIR_SHARED_DATA"); env && *env) return env;

@@ -30,7 +30,7 @@
 namespace sleipnir::control {
 
 struct AutopilotOptions {
-  std::string perception = "dense";           // dense | sparse | none (no camera: the corridor only)
+  Perception perception = Perception::kDense;
   double heading_unknown_speed_mps = 1.5;     // crawl straight ahead until the GPS track gives a heading
   drivers::GpsDecoderOptions gps_decoder;     // the receiver's protocol and framing limits (section gps.decoder)
   RouteFollowerOptions follower;
@@ -52,7 +52,7 @@ struct AutopilotStatus {
   navigation::LocalizationStatus localization;
   RouteFollowerStatus follower;
   std::optional<navigation::SteeringDecision> decision;  // empty without perception
-  drivers::EstopState estop = drivers::EstopState::pause;
+  drivers::EstopState estop = drivers::EstopState::kPause;
   std::optional<drivers::ActuatorFeedback> feedback;
   double wheel_speed_mps = 0.0;
   std::uint64_t gps_fixes = 0, control_cycles_sent = 0, send_failures = 0;
@@ -60,6 +60,20 @@ struct AutopilotStatus {
   SupervisorDecision supervisor;   // the safety supervisor's state, cause and limits this cycle
   std::string supervisor_reason;   // the reason of its last state change
 };
+
+/// One control cycle as logs and reports keep it: the command sent, the pose the stack believed,
+/// and what steered it: "no pose", "crawl" (no heading yet), "route" (no obstacle pipeline) or the
+/// avoidance decision's mode ("vfh", "ompl_path", "stop") with its reason.
+struct CycleRecord {
+  ActuatorCommand command;
+  std::optional<navigation::Pose2D> pose;
+  std::string mode, reason;
+};
+
+/// The options for a lock-step run (a trial, a replay): the simulated clock does not move while
+/// the planner thinks, so its wall-clock budget is lifted and its iteration cap alone decides,
+/// which makes every run the same.
+AutopilotOptions lock_step(AutopilotOptions options);
 
 class Autopilot {
  public:
@@ -85,6 +99,8 @@ class Autopilot {
 
   /// One control cycle at the clock's time: reads GPS and CAN, decides, sends the commands.
   ActuatorCommand step();
+  /// The cycle step() just ran, with `command` (what it returned).
+  CycleRecord cycle_record(const ActuatorCommand& command) const;
 
   const AutopilotStatus& status() const { return status_; }
   const navigation::GpsLocalization& localization() const { return localization_; }

@@ -8,6 +8,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -27,6 +29,15 @@ struct CameraRig {
   bool transposed = false;
 };
 
+/// Which stereo matcher feeds the obstacle pipeline: Marti's dense area correlation, Folsom's
+/// sparse non-pixel stereo, or none (no camera: the corridor alone).
+enum class Perception : std::uint8_t { kDense, kSparse, kNone };
+/// The words a configuration and a command line use: "dense", "sparse", "none".
+const std::vector<std::pair<std::string, Perception>>& perception_words();
+const char* to_string(Perception p);
+/// Throws core::InputError naming `source` for a word that is not one of perception_words().
+Perception parse_perception(const std::string& word, const std::string& source);
+
 /// What one stereo pair gave.
 struct FrameResult {
   double t_s = 0.0;                                        // capture time on the stack's clock
@@ -36,8 +47,8 @@ struct FrameResult {
 
 class StereoFrontEnd {
  public:
-  /// `perception`: "dense", "sparse" or "none" (every frame is only checked).
-  StereoFrontEnd(const CameraRig& rig, const std::string& perception, const perception::DenseStereoOptions& dense,
+  /// With Perception::kNone every frame is only checked.
+  StereoFrontEnd(const CameraRig& rig, Perception perception, const perception::DenseStereoOptions& dense,
                  const perception::SparseStereoOptions& sparse, double black_mean_max);
   ~StereoFrontEnd();
   StereoFrontEnd(StereoFrontEnd&&) noexcept;

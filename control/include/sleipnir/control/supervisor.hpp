@@ -117,6 +117,9 @@ struct SupervisorEvent {
   std::string reason;  // e.g. "no GPS fix for 0.55 s (deadline 0.50 s)"
 };
 
+/// The log as JSON: one object (t_s, from, to, cause, reason) per state change.
+nlohmann::json to_json(const std::vector<SupervisorEvent>& log);
+
 /// The longest a controlled stop from `speed_mps` may take once its cause is detected: the ramp at
 /// the deceleration limit plus the actuators' allowance.
 double stop_duration_limit_s(const SupervisorOptions& o, double speed_mps);
@@ -179,7 +182,7 @@ class Supervisor {
   double last_feedback_s_ = -std::numeric_limits<double>::infinity();
   drivers::ActuatorFeedback feedback_;
   double last_estop_s_ = -std::numeric_limits<double>::infinity();
-  drivers::EstopState estop_ = drivers::EstopState::pause;
+  drivers::EstopState estop_ = drivers::EstopState::kPause;
   bool disable_seen_ = false;
   bool localization_degraded_ = false;
   std::string localization_reason_;

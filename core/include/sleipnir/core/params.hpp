@@ -7,16 +7,22 @@
 //   struct PursuitOptions {
 //     double lookahead_min_m = 2.0;
 //     static const core::ParamTable<PursuitOptions>& params() {
-//       static const auto t = core::ParamTable<PursuitOptions>()
-//           .add("lookahead_min_m", &PursuitOptions::lookahead_min_m, "m", 0.5, 20.0, "shortest lookahead");
+//       using O = PursuitOptions;
+//       static const auto t = core::ParamTable<O>()
+//           .add(SLEIPNIR_PARAM(lookahead_min_m), "m", 0.5, 20.0, "shortest lookahead");
 //       return t;
 //     }
 //   };
+//
+// SLEIPNIR_PARAM(field) writes the field's name once: the YAML key is the field's name (as
+// Ceres's OPTION_GE does), and `O` names the options struct in the table's scope.
 
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -24,6 +30,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include "sleipnir/core/error.hpp"
+
+/// A parameter's YAML key and its field, the name written once: `.add(SLEIPNIR_PARAM(gain_m), ...)`
+/// is `.add("gain_m", &O::gain_m, ...)`; the table's function says `using O = TheOptions;`.
+#define SLEIPNIR_PARAM(field) #field, &O::field
 
 namespace sleipnir::core {
 
@@ -67,18 +77,65 @@ class ParamTable {
     entries_.push_back({std::move(key), "", std::move(doc), 0, 0, std::move(allowed), field});
     return *this;
   }
-  /// A nested options struct under its own YAML key.
+  /// An enum parameter written as one of its words (`words` pairs each word with its value).
+  template <class E>
+    requires std::is_enum_v<E>
+  ParamTable& add(std::string key, E Options::*field, std::string doc, std::vector<std::pair<std::string, E>> words) {
+    WordField w;
+    std::vector<std::string> allowed;
+    for (const auto& [word, value] : words) allowed.push_back(word);
+    w.get = [field, words](const Options& o) {
+      for (const auto& [word, value] : words)
+        if (o.*field == value) return word;
+      return std::string();
+    };
+    w.set = [field, words](Options& o, const std::string& word) {
+      for (const auto& [w2, value] : words)
+        if (w2 == word) o.*field = value;
+    };
+    entries_.push_back({std::move(key), "", std::move(doc), 0, 0, std::move(allowed), std::move(w)});
+    return *this;
+  }
+  /// A nested options struct under its own YAML key (`table` defaults to Sub::params()).
   template <class Sub>
-  ParamTable& nest(std::string key, Sub Options::*field) {
+  ParamTable& nest(std::string key, Sub Options::*field, const ParamTable<Sub>* table = nullptr) {
+    nested_.push_back(make_nested(std::move(key), field, table ? table : default_table<Sub>(), false));
+    return *this;
+  }
+  /// A struct whose sections sit at this table's own level (a root table that includes another
+  /// root's sections, as the simulator's configuration includes the vehicle's).
+  template <class Sub>
+  ParamTable& include(Sub Options::*field, const ParamTable<Sub>* table = nullptr) {
+    nested_.push_back(make_nested("", field, table ? table : default_table<Sub>(), true));
+    return *this;
+  }
+  /// A value a table cannot describe field by field (a list of faults, say): `parse` reads the
+  /// YAML node (throwing core::InputError with the file and line) into the field.
+  template <class T>
+  ParamTable& add_node(std::string key, T Options::*field, std::string doc,
+                       std::function<T(const YAML::Node&, const std::string& source)> parse) {
     Nested n;
     n.key = key;
-    n.apply = [field](const YAML::Node& node, Options& o, const std::string& src, const std::string& prefix) {
-      Sub::params().apply(node, o.*field, src, prefix);
+    n.apply = [field, parse](const YAML::Node& node, Options& o, const std::string& src, const std::string&) {
+      o.*field = parse(node, src);
     };
-    n.describe = [field](const Options& o, const std::string& prefix) { return Sub::params().describe(o.*field, prefix); };
-    n.to_json = [field](const Options& o) { return Sub::params().to_json(o.*field); };
+    n.describe = [key, doc](const Options&, const std::string& prefix) {
+      return std::vector<ParamInfo>{{prefix, "", doc, "[]", "a list"}};
+    };
+    n.to_json = [](const Options&) { return nlohmann::json::array(); };
+    n.has_key = [key](const std::string& k) { return k == key; };
+    n.custom = true;
     nested_.push_back(std::move(n));
     return *this;
+  }
+
+  /// True when `key` is one of this table's parameters or sections (an included table's too).
+  bool has_key(const std::string& key) const {
+    for (const auto& e : entries_)
+      if (e.key == key) return true;
+    for (const auto& n : nested_)
+      if (n.has_key(key)) return true;
+    return false;
   }
 
   /// Overrides `opts` with the keys of `node` (a YAML map). `source` names the file, `prefix`
@@ -102,9 +159,15 @@ class ParamTable {
         apply_entry(e, value, opts, source, full);
       }
       for (const auto& n : nested_) {
-        if (n.key != key) continue;
+        if (!n.has_key(key)) continue;
         found = true;
-        n.apply(value, opts, source, full);
+        if (n.included) {
+          YAML::Node one(YAML::NodeType::Map);
+          one.force_insert(kv.first, value);
+          n.apply(one, opts, source, prefix);
+        } else {
+          n.apply(value, opts, source, full);
+        }
       }
       if (!found) {
         throw InputError(source, detail::node_position(kv.first), "unknown parameter '" + full + "'; known: " + known_keys());
@@ -114,6 +177,8 @@ class ParamTable {
 
   /// Checks the values in `opts` against their ranges (for options built in code).
   void validate(const Options& opts, const std::string& source, const std::string& prefix = "") const {
+    for (const auto& n : nested_)
+      if (n.validate) n.validate(opts, source, n.included ? prefix : (prefix.empty() ? n.key : prefix + "." + n.key));
     for (const auto& e : entries_) {
       const std::string full = prefix.empty() ? e.key : prefix + "." + e.key;
       if (auto d = std::get_if<double Options::*>(&e.field)) check_range(e, opts.*(*d), source, "", full);
@@ -125,19 +190,19 @@ class ParamTable {
     std::vector<ParamInfo> out;
     for (const auto& e : entries_) {
       ParamInfo p{prefix.empty() ? e.key : prefix + "." + e.key, e.unit, e.doc, "", ""};
-      std::visit([&](auto field) { p.default_value = nlohmann::json(defaults.*field).dump(); }, e.field);
-      if (std::holds_alternative<std::string Options::*>(e.field)) {
+      p.default_value = value_json(e, defaults).dump();
+      if (std::holds_alternative<std::string Options::*>(e.field) || std::holds_alternative<WordField>(e.field)) {
         for (std::size_t i = 0; i < e.allowed.size(); ++i) {
           if (i) p.range += '|';
           p.range += e.allowed[i];
         }
-      } else if (!std::holds_alternative<bool Options::*>(e.field)) {
+      } else if (!std::holds_alternative<bool Options::*>(e.field)) {  // a number
         p.range = "[" + detail::number_text(e.min) + ", " + detail::number_text(e.max) + "]";
       }
       out.push_back(std::move(p));
     }
     for (const auto& n : nested_) {
-      auto sub = n.describe(defaults, prefix.empty() ? n.key : prefix + "." + n.key);
+      auto sub = n.describe(defaults, n.included ? prefix : (prefix.empty() ? n.key : prefix + "." + n.key));
       out.insert(out.end(), sub.begin(), sub.end());
     }
     return out;
@@ -145,13 +210,24 @@ class ParamTable {
 
   nlohmann::json to_json(const Options& opts) const {
     nlohmann::json j = nlohmann::json::object();
-    for (const auto& e : entries_) std::visit([&](auto field) { j[e.key] = opts.*field; }, e.field);
-    for (const auto& n : nested_) j[n.key] = n.to_json(opts);
+    for (const auto& e : entries_) j[e.key] = value_json(e, opts);
+    for (const auto& n : nested_) {
+      if (n.custom) continue;
+      if (n.included) {
+        j.update(n.to_json(opts));
+      } else {
+        j[n.key] = n.to_json(opts);
+      }
+    }
     return j;
   }
 
  private:
-  using Field = std::variant<double Options::*, int Options::*, bool Options::*, std::string Options::*>;
+  struct WordField {  // an enum, read and written as one of its words
+    std::function<std::string(const Options&)> get;
+    std::function<void(Options&, const std::string&)> set;
+  };
+  using Field = std::variant<double Options::*, int Options::*, bool Options::*, std::string Options::*, WordField>;
   struct Entry {
     std::string key, unit, doc;
     double min, max;
@@ -159,16 +235,64 @@ class ParamTable {
     Field field;
   };
   struct Nested {
-    std::string key;
+    std::string key;  // "" for an included table
+    bool included = false, custom = false;
     std::function<void(const YAML::Node&, Options&, const std::string&, const std::string&)> apply;
     std::function<std::vector<ParamInfo>(const Options&, const std::string&)> describe;
     std::function<nlohmann::json(const Options&)> to_json;
+    std::function<void(const Options&, const std::string&, const std::string&)> validate;
+    std::function<bool(const std::string&)> has_key;
+    std::function<std::string()> known;  // an included table's keys
   };
 
+  template <class Sub>
+  static const ParamTable<Sub>* default_table() {
+    if constexpr (requires { Sub::params(); }) {
+      return &Sub::params();
+    } else {
+      return nullptr;  // a group without its own params(): the caller passes its table
+    }
+  }
+
+  template <class Sub>
+  static Nested make_nested(std::string key, Sub Options::*field, const ParamTable<Sub>* table, bool included) {
+    Nested n;
+    n.key = key;
+    n.included = included;
+    n.apply = [field, table](const YAML::Node& node, Options& o, const std::string& src, const std::string& prefix) {
+      table->apply(node, o.*field, src, prefix);
+    };
+    n.describe = [field, table](const Options& o, const std::string& prefix) { return table->describe(o.*field, prefix); };
+    n.to_json = [field, table](const Options& o) { return table->to_json(o.*field); };
+    n.validate = [field, table](const Options& o, const std::string& src, const std::string& prefix) {
+      table->validate(o.*field, src, prefix);
+    };
+    if (included) {
+      n.has_key = [table](const std::string& k) { return table->has_key(k); };
+      n.known = [table] { return table->known_keys(); };
+    } else {
+      n.has_key = [key](const std::string& k) { return k == key; };
+    }
+    return n;
+  }
+
+  static nlohmann::json value_json(const Entry& e, const Options& o) {
+    if (auto w = std::get_if<WordField>(&e.field)) return w->get(o);
+    nlohmann::json j;
+    std::visit(
+        [&](const auto& field) {
+          if constexpr (!std::is_same_v<std::decay_t<decltype(field)>, WordField>) j = o.*field;
+        },
+        e.field);
+    return j;
+  }
+
+  template <class>
+  friend class ParamTable;
   std::string known_keys() const {
     std::string s;
     for (const auto& e : entries_) s += (s.empty() ? "" : ", ") + e.key;
-    for (const auto& n : nested_) s += (s.empty() ? "" : ", ") + n.key;
+    for (const auto& n : nested_) s += (s.empty() ? "" : ", ") + (n.included ? n.known() : n.key);
     return s;
   }
 
@@ -196,7 +320,7 @@ class ParamTable {
         opts.*(*i) = int(v);
       } else if (auto b = std::get_if<bool Options::*>(&e.field)) {
         opts.*(*b) = value.as<bool>();
-      } else if (auto s = std::get_if<std::string Options::*>(&e.field)) {
+      } else {  // a string or an enum's word
         const std::string v = value.as<std::string>();
         if (!e.allowed.empty()) {
           bool ok = false;
@@ -207,7 +331,8 @@ class ParamTable {
           }
           if (!ok) throw InputError(source, pos, "'" + full + "' = '" + v + "' is not one of: " + words);
         }
-        opts.*(*s) = v;
+        if (auto s = std::get_if<std::string Options::*>(&e.field)) opts.*(*s) = v;
+        if (auto w = std::get_if<WordField>(&e.field)) w->set(opts, v);
       }
     } catch (const YAML::BadConversion&) {
       const char* kind = std::holds_alternative<bool Options::*>(e.field) ? "true or false" : "a number";
@@ -235,6 +360,22 @@ class ConfigFile {
     Options o{};
     Options::params().apply(find(key), o, source_, key);
     return o;
+  }
+
+  /// The whole file read into a root table's struct (its sections nested in it): an unknown
+  /// section or key is refused with the file and line. Top-level sections named in `skip` belong
+  /// to another reader and are left alone.
+  template <class Root>
+  Root read(const ParamTable<Root>& table, const std::vector<std::string>& skip = {}) const {
+    YAML::Node node(YAML::NodeType::Map);
+    for (const auto& kv : root_) {
+      bool skipped = false;
+      for (const auto& k : skip) skipped = skipped || (kv.first.IsScalar() && kv.first.Scalar() == k);
+      if (!skipped) node.force_insert(kv.first, kv.second);
+    }
+    Root r{};
+    table.apply(node, r, source_, "");
+    return r;
   }
 
   const std::string& source() const { return source_; }

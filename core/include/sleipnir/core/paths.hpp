@@ -6,6 +6,9 @@
 
 namespace sleipnir::core {
 
+/// The source tree the program was built from (tests and benchmarks find their data beside it).
+std::filesystem::path source_dir();
+
 /// The folder holding `routes/` and `config/`: $SLEIPNIR_HOME if set, else the source tree the
 /// program was built from, else the current directory.
 std::filesystem::path project_dir();

@@ -21,8 +21,8 @@ struct Stamped {
 /// Why a control cycle did not fully go out.
 struct AtvSendStatus {
   DbcStatus encode;                  // a command the DBC refused (out of range), naming the signal
-  CanStatus bus = CanStatus::ok;     // the first bus failure
-  explicit operator bool() const { return bool(encode) && bus == CanStatus::ok; }
+  CanStatus bus = CanStatus::kOk;     // the first bus failure
+  explicit operator bool() const { return bool(encode) && bus == CanStatus::kOk; }
 };
 
 struct AtvLinkCounters {

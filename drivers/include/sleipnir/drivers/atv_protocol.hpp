@@ -20,9 +20,9 @@
 namespace sleipnir::drivers {
 
 /// The Grand Challenge e-stop receiver's states.
-enum class EstopState : std::uint8_t { disable = 0, pause = 1, run = 2 };
+enum class EstopState : std::uint8_t { kDisable = 0, kPause = 1, kRun = 2 };
 /// The actuator ECU's mode as it reports it.
-enum class EcuMode : std::uint8_t { standby = 0, active = 1, fault = 2, paused = 3, disabled = 4 };
+enum class EcuMode : std::uint8_t { kStandby = 0, kActive = 1, kFault = 2, kPaused = 3, kDisabled = 4 };
 
 const char* to_string(EstopState s);
 const char* to_string(EcuMode m);
@@ -58,13 +58,13 @@ struct ActuatorFeedback {
   double brake = 0.0;
   EcuFaults faults;
   bool driver_override = false;
-  EcuMode mode = EcuMode::standby;
+  EcuMode mode = EcuMode::kStandby;
 };
 struct WheelSpeed {
   double front_left_mps = 0.0, front_right_mps = 0.0, rear_left_mps = 0.0, rear_right_mps = 0.0;
 };
 struct EstopStatus {
-  EstopState state = EstopState::disable;
+  EstopState state = EstopState::kDisable;
 };
 
 using AtvMessage =
@@ -90,17 +90,17 @@ class RollingCounterCheck {
 };
 
 enum class AtvStatus {
-  ok,
-  unknown_message,  // not one of the ATV messages (other ids share the bus)
-  wrong_length,
-  bad_checksum,
-  out_of_range,     // a value outside the signal's DBC range
+  kOk,
+  kUnknownMessage,  // not one of the ATV messages (other ids share the bus)
+  kWrongLength,
+  kBadChecksum,
+  kOutOfRange,     // a value outside the signal's DBC range
 };
 
 const char* to_string(AtvStatus s);
 
 struct AtvDecoded {
-  AtvStatus status = AtvStatus::unknown_message;
+  AtvStatus status = AtvStatus::kUnknownMessage;
   AtvMessage message;
   std::optional<std::uint8_t> counter;  // for messages that carry one
 };

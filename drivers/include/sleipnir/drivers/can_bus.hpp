@@ -14,12 +14,12 @@
 namespace sleipnir::drivers {
 
 enum class CanStatus {
-  ok,
-  timeout,   // nothing arrived (receive) or the transmit queue stayed full (send) within the timeout
-  bus_off,   // the controller left the bus after too many errors; nothing is sent
-  invalid,   // the frame itself is malformed (id too large, dlc > 8)
-  io_error,  // the transport failed (serial line gone, socket error)
-  closed,
+  kOk,
+  kTimeout,   // nothing arrived (receive) or the transmit queue stayed full (send) within the kTimeout
+  kBusOff,   // the controller left the bus after too many errors; nothing is sent
+  kInvalid,   // the frame itself is malformed (id too large, dlc > 8)
+  kIoError,  // the transport failed (serial line gone, socket error)
+  kClosed,
 };
 
 const char* to_string(CanStatus s);

@@ -13,10 +13,11 @@ struct CanOptions {
   std::string log_interface = "can0";              // interface name written in candump logs
 
   static const core::ParamTable<CanOptions>& params() {
-    static const auto t = core::ParamTable<CanOptions>()
-                              .add("bus", &CanOptions::bus, "the vehicle's CAN bus: socketcan:IFACE or slcan:DEVICE@BITRATE")
-                              .add("dbc", &CanOptions::dbc, "DBC file defining the ATV protocol, relative to the project")
-                              .add("log_interface", &CanOptions::log_interface, "interface name written in candump logs");
+    using O = CanOptions;
+    static const auto t = core::ParamTable<O>()
+                              .add(SLEIPNIR_PARAM(bus), "the vehicle's CAN bus: socketcan:IFACE or slcan:DEVICE@BITRATE")
+                              .add(SLEIPNIR_PARAM(dbc), "DBC file defining the ATV protocol, relative to the project")
+                              .add(SLEIPNIR_PARAM(log_interface), "interface name written in candump logs");
     return t;
   }
 };

@@ -22,13 +22,13 @@
 
 namespace sleipnir::drivers {
 
-enum class ByteOrder { little_endian /* Intel, @1 */, big_endian /* Motorola, @0 */ };
+enum class ByteOrder { kLittleEndian /* Intel, @1 */, kBigEndian /* Motorola, @0 */ };
 
 struct DbcSignal {
   std::string name;
   int start_bit = 0;
   int length = 1;  // bits, 1..64
-  ByteOrder order = ByteOrder::little_endian;
+  ByteOrder order = ByteOrder::kLittleEndian;
   bool is_signed = false;
   double factor = 1.0;
   double offset = 0.0;
@@ -73,14 +73,14 @@ struct DbcMessage {
 };
 
 /// Why an encode or decode did not happen (hot path: no exceptions, no allocation).
-enum class DbcCode { ok, out_of_range, not_representable, not_finite, unknown_signal, wrong_length, unknown_message };
+enum class DbcCode { kOk, kOutOfRange, kNotRepresentable, kNotFinite, kUnknownSignal, kWrongLength, kUnknownMessage };
 
 struct DbcStatus {
-  DbcCode code = DbcCode::ok;
+  DbcCode code = DbcCode::kOk;
   const DbcMessage* message = nullptr;
   const DbcSignal* signal = nullptr;  // the offending signal, when there is one
   double value = 0.0;                 // the offending value (physical, or the frame's length)
-  explicit operator bool() const { return code == DbcCode::ok; }
+  explicit operator bool() const { return code == DbcCode::kOk; }
   /// "SteeringAngleCmd = 0.8 rad is out of range [-0.6, 0.6]" and the like.
   std::string message_text() const;
 };

@@ -28,11 +28,12 @@ struct GpsDecoderOptions {
   NavcomOptions navcom;
 
   static const core::ParamTable<GpsDecoderOptions>& params() {
-    static const auto t = core::ParamTable<GpsDecoderOptions>()
-                              .add("protocol", &GpsDecoderOptions::protocol, "receiver protocol; auto detects it from the stream",
+    using O = GpsDecoderOptions;
+    static const auto t = core::ParamTable<O>()
+                              .add(SLEIPNIR_PARAM(protocol), "receiver protocol; auto detects it from the stream",
                                    {"auto", "nmea", "navcom"})
-                              .nest("nmea", &GpsDecoderOptions::nmea)
-                              .nest("navcom", &GpsDecoderOptions::navcom);
+                              .nest(SLEIPNIR_PARAM(nmea))
+                              .nest(SLEIPNIR_PARAM(navcom));
     return t;
   }
 };

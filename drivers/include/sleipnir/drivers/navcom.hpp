@@ -32,12 +32,13 @@ struct NavcomOptions {
   double output_interval_s = 0.0;  // requested PVT interval; 0 = every new solution (rate 0x4000)
 
   static const core::ParamTable<NavcomOptions>& params() {
-    static const auto t = core::ParamTable<NavcomOptions>()
-                              .add("velocity_lsb_mps", &NavcomOptions::velocity_lsb_mps, "m/s", 1e-4, 1.0,
+    using O = NavcomOptions;
+    static const auto t = core::ParamTable<O>()
+                              .add(SLEIPNIR_PARAM(velocity_lsb_mps), "m/s", 1e-4, 1.0,
                                    "velocity scale of the 0xB1 PVT block (gpsd: 0.1; before 2019: 2^-10)")
-                              .add("max_frame_bytes", &NavcomOptions::max_frame_bytes, "bytes", 16, 65539,
+                              .add(SLEIPNIR_PARAM(max_frame_bytes), "bytes", 16, 65539,
                                    "longest NCT frame accepted; a longer length field is garbage")
-                              .add("output_interval_s", &NavcomOptions::output_interval_s, "s", 0.0, 6553.5,
+                              .add(SLEIPNIR_PARAM(output_interval_s), "s", 0.0, 6553.5,
                                    "PVT interval requested at start-up (0 = on every new solution)");
     return t;
   }

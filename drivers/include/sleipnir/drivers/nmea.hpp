@@ -27,10 +27,11 @@ struct NmeaOptions {
   int max_sentence_chars = 120;  // longer is garbage (the standard's limit is 82 with "$" and CR LF)
 
   static const core::ParamTable<NmeaOptions>& params() {
-    static const auto t = core::ParamTable<NmeaOptions>()
-                              .add("accept_missing_checksum", &NmeaOptions::accept_missing_checksum,
+    using O = NmeaOptions;
+    static const auto t = core::ParamTable<O>()
+                              .add(SLEIPNIR_PARAM(accept_missing_checksum),
                                    "accept sentences that carry no *hh checksum (otherwise counted truncated)")
-                              .add("max_sentence_chars", &NmeaOptions::max_sentence_chars, "chars", 82, 1024,
+                              .add(SLEIPNIR_PARAM(max_sentence_chars), "chars", 82, 1024,
                                    "longest sentence accepted, from $ to the checksum");
     return t;
   }

@@ -14,9 +14,10 @@ struct SerialPortOptions {
   int baud = 57600;  // bit/s; one of 4800, 9600, 19200, 38400, 57600, 115200
 
   static const core::ParamTable<SerialPortOptions>& params() {
-    static const auto t = core::ParamTable<SerialPortOptions>()
-                              .add("device", &SerialPortOptions::device, "serial device path")
-                              .add("baud", &SerialPortOptions::baud, "bit/s", 4800, 115200,
+    using O = SerialPortOptions;
+    static const auto t = core::ParamTable<O>()
+                              .add(SLEIPNIR_PARAM(device), "serial device path")
+                              .add(SLEIPNIR_PARAM(baud), "bit/s", 4800, 115200,
                                    "line speed, 8N1: 4800, 9600, 19200, 38400, 57600 or 115200");
     return t;
   }

@@ -39,17 +39,17 @@ std::string encode_slcan_frame(const CanFrame& f);
 /// One line received from an slcan peer.
 struct SlcanLine {
   enum class Kind {
-    frame,     // a CAN frame ("t", "T", "r", "R")
-    ack,       // CR alone: the last command was accepted
-    nack,      // BEL: the last command was refused
-    tx_ack,    // "z" / "Z": a transmitted frame left the adapter
-    status,    // "Fxx": status flags
-    command,   // a host command ("O", "C", "S6", ...), seen when the peer is another host
-    other,     // version, serial number and other answers
+    kFrame,     // a CAN frame ("t", "T", "r", "R")
+    kAck,       // CR alone: the last command was accepted
+    kNack,      // BEL: the last command was refused
+    kTxAck,    // "z" / "Z": a transmitted frame left the adapter
+    kStatus,    // "Fxx": status flags
+    kCommand,   // a host command ("O", "C", "S6", ...), seen when the peer is another host
+    kOther,     // version, serial number and other answers
   };
-  Kind kind = Kind::other;
-  CanFrame frame;                 // for Kind::frame
-  std::uint8_t status_flags = 0;  // for Kind::status
+  Kind kind = Kind::kOther;
+  CanFrame frame;                 // for Kind::kFrame
+  std::uint8_t status_flags = 0;  // for Kind::kStatus
   std::string text;               // the line without its terminator
 };
 

@@ -38,29 +38,29 @@ struct GpsLocalizationOptions {
   double gps_speed_sigma_mps = 0.3;
   double wheel_speed_sigma_mps = 0.1;
   double accel_sigma_mps2 = 2.0;       // process noise on speed
-  double yaw_rate_sigma_rps = 0.2;     // process noise on heading
+  double yaw_rate_sigma_radps = 0.2;     // process noise on heading
 
   static const core::ParamTable<GpsLocalizationOptions>& params() {
     using O = GpsLocalizationOptions;
     static const auto t =
         core::ParamTable<O>()
-            .add("heading_min_speed_mps", &O::heading_min_speed_mps, "m/s", 0.0, 10.0,
+            .add(SLEIPNIR_PARAM(heading_min_speed_mps), "m/s", 0.0, 10.0,
                  "GPS track corrects the heading only above this speed; below it the heading is held")
-            .add("max_speed_mps", &O::max_speed_mps, "m/s", 1.0, 200.0, "a fix jump implying more is rejected")
-            .add("jump_margin_m", &O::jump_margin_m, "m", 0.0, 100.0, "jumps shorter than this are never rejected")
-            .add("reinit_after_rejections", &O::reinit_after_rejections, "fixes", 1, 1000,
+            .add(SLEIPNIR_PARAM(max_speed_mps), "m/s", 1.0, 200.0, "a fix jump implying more is rejected")
+            .add(SLEIPNIR_PARAM(jump_margin_m), "m", 0.0, 100.0, "jumps shorter than this are never rejected")
+            .add(SLEIPNIR_PARAM(reinit_after_rejections), "fixes", 1, 1000,
                  "consecutive rejected fixes after which the filter restarts at the fix")
-            .add("gps_timeout_s", &O::gps_timeout_s, "s", 0.05, 60.0, "no accepted fix for longer is GPS lost")
-            .add("gps_stale_s", &O::gps_stale_s, "s", 0.05, 60.0, "no accepted fix for longer is degraded")
-            .add("odometry_timeout_s", &O::odometry_timeout_s, "s", 0.01, 10.0, "older odometry is not used")
-            .add("wheelbase_m", &O::wheelbase_m, "m", 0.3, 10.0, "axle distance for the bicycle model")
-            .add("uere_m", &O::uere_m, "m", 0.01, 50.0, "user equivalent range error; sigma = uere * HDOP")
-            .add("min_position_sigma_m", &O::min_position_sigma_m, "m", 0.001, 50.0, "smallest fix sigma")
-            .add("track_sigma_rad", &O::track_sigma_rad, "rad", 0.001, 3.0, "GPS course noise")
-            .add("gps_speed_sigma_mps", &O::gps_speed_sigma_mps, "m/s", 0.001, 10.0, "GPS speed noise")
-            .add("wheel_speed_sigma_mps", &O::wheel_speed_sigma_mps, "m/s", 0.001, 10.0, "wheel speed noise")
-            .add("accel_sigma_mps2", &O::accel_sigma_mps2, "m/s^2", 0.01, 50.0, "process noise on speed")
-            .add("yaw_rate_sigma_rps", &O::yaw_rate_sigma_rps, "rad/s", 0.001, 10.0, "process noise on heading");
+            .add(SLEIPNIR_PARAM(gps_timeout_s), "s", 0.05, 60.0, "no accepted fix for longer is GPS lost")
+            .add(SLEIPNIR_PARAM(gps_stale_s), "s", 0.05, 60.0, "no accepted fix for longer is degraded")
+            .add(SLEIPNIR_PARAM(odometry_timeout_s), "s", 0.01, 10.0, "older odometry is not used")
+            .add(SLEIPNIR_PARAM(wheelbase_m), "m", 0.3, 10.0, "axle distance for the bicycle model")
+            .add(SLEIPNIR_PARAM(uere_m), "m", 0.01, 50.0, "user equivalent range error; sigma = uere * HDOP")
+            .add(SLEIPNIR_PARAM(min_position_sigma_m), "m", 0.001, 50.0, "smallest fix sigma")
+            .add(SLEIPNIR_PARAM(track_sigma_rad), "rad", 0.001, 3.0, "GPS course noise")
+            .add(SLEIPNIR_PARAM(gps_speed_sigma_mps), "m/s", 0.001, 10.0, "GPS speed noise")
+            .add(SLEIPNIR_PARAM(wheel_speed_sigma_mps), "m/s", 0.001, 10.0, "wheel speed noise")
+            .add(SLEIPNIR_PARAM(accel_sigma_mps2), "m/s^2", 0.01, 50.0, "process noise on speed")
+            .add(SLEIPNIR_PARAM(yaw_rate_sigma_radps), "rad/s", 0.001, 10.0, "process noise on heading");
     return t;
   }
 };

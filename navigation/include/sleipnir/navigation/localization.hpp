@@ -15,7 +15,7 @@ struct Pose2D {
   double north_m = 0.0;
   double yaw_rad = 0.0;       // ENU, counter-clockwise from east
   double speed_mps = 0.0;     // along the body x axis
-  double yaw_rate_rps = 0.0;
+  double yaw_rate_radps = 0.0;
 };
 
 enum class LocalizationHealth { kOk, kDegraded, kLost };

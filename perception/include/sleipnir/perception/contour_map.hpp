@@ -41,8 +41,5 @@ ContourStatus classify_contours(const DisparityImage& disparity, const CuttingSu
 /// The quantised range image: the range band (0 .. count-1) of each pixel, 255 where unknown.
 ContourStatus quantise_range(const DisparityImage& disparity, const CuttingSurfaceTables& tables, cv::Mat& bands);
 
-/// A picture like the paper's Fig. 5 / 9: colour-coded range bands with obstacle cells in red and
-/// overhead cells in blue (BGR, the disparity image's size).
-cv::Mat render_contour_map(const ContourMap& map, const cv::Mat& range_bands, int band_count);
 
 }  // namespace sleipnir::perception

@@ -33,11 +33,11 @@ struct PolylineVertex {
 };
 
 /// How a polyline runs: across the epipolar line (made of L fields, grown from row to row) or along it (P).
-enum class PolylineRun { across, along };
+enum class PolylineRun { kAcross, kAlong };
 
 struct Polyline {
   std::vector<PolylineVertex> vertices;
-  PolylineRun run = PolylineRun::across;
+  PolylineRun run = PolylineRun::kAcross;
   int polarity = 0;    // +1 / -1 of the fields' edge
   int partner = -1;    // index of the matching polyline in the other view, -1 if none
   bool has_disparity() const;

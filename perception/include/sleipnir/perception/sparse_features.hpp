@@ -16,16 +16,16 @@
 namespace sleipnir::perception {
 
 /// Table 1's feature types. "+" is dark-to-light along +x for L and C, along +y for P.
-enum class FeatureType : std::uint8_t { none = 0, plus_l, minus_l, plus_p, minus_p, plus_c, minus_c };
+enum class FeatureType : std::uint8_t { kNone = 0, kPlusL, kMinusL, kPlusP, kMinusP, kPlusC, kMinusC };
 
 const char* to_string(FeatureType t);
 /// L or C: a field with a significant component perpendicular to the epipolar line (a stereo feature).
 inline bool has_stereo_component(FeatureType t) {
-  return t == FeatureType::plus_l || t == FeatureType::minus_l || t == FeatureType::plus_c || t == FeatureType::minus_c;
+  return t == FeatureType::kPlusL || t == FeatureType::kMinusL || t == FeatureType::kPlusC || t == FeatureType::kMinusC;
 }
 /// P or C: a field with a component parallel to the epipolar line.
 inline bool has_parallel_component(FeatureType t) {
-  return t == FeatureType::plus_p || t == FeatureType::minus_p || t == FeatureType::plus_c || t == FeatureType::minus_c;
+  return t == FeatureType::kPlusP || t == FeatureType::kMinusP || t == FeatureType::kPlusC || t == FeatureType::kMinusC;
 }
 /// +1 for the "+" types, -1 for the "-" types, 0 for none.
 int polarity(FeatureType t);
@@ -65,7 +65,7 @@ struct FieldGrid {
 
 /// One classified field.
 struct FieldFeature {
-  FeatureType type = FeatureType::none;
+  FeatureType type = FeatureType::kNone;
   float offset_x_px = 0.0f;   // edge perpendicular to the epipolar line: offset from the centre along x
   float offset_y_px = 0.0f;   // edge parallel to it: offset along y
   float contrast_l = 0.0f;    // signed contrast of the L component (0 when none)

@@ -31,10 +31,10 @@ struct RefinementOptions {
 };
 
 /// Status of one refinement (a hot-loop result, no exceptions).
-enum class RefineStatus { ok, outside, flat, weak, at_search_edge, inconsistent };
+enum class RefineStatus { kOk, kOutside, kFlat, kWeak, kAtSearchEdge, kInconsistent };
 
 struct RefinedDisparity {
-  RefineStatus status = RefineStatus::outside;
+  RefineStatus status = RefineStatus::kOutside;
   float disparity_px = 0.0f;
   float correlation = 0.0f;
   int x_shift_px = 0;  // where the point lies relative to the edge (0, or onto the occluding side)

@@ -52,7 +52,7 @@ struct SparseMatch {
   float y_px = 0.0f;
   float disparity_px = 0.0f;
   float confidence = 0.0f;   // [0, 1]: correlation of the refined match, a fixed share for unrefined ones
-  FeatureType type = FeatureType::none;
+  FeatureType type = FeatureType::kNone;
   int field = -1;            // index in the reference grid
   int partner_field = -1;    // index in the other view's grid, -1 when the disparity is the window's
   Eigen::Vector3d point_m = Eigen::Vector3d::Zero();  // reference camera frame, metres

@@ -95,11 +95,11 @@ class ActuatorEcu {
   bool autonomy_request_ = false;
   bool fault_reset_ = false;
   std::optional<double> active_since_s_;
-  drivers::EstopState estop_ = drivers::EstopState::pause;
+  drivers::EstopState estop_ = drivers::EstopState::kPause;
   bool estop_heard_ = false;
 
   // what the ECU does
-  drivers::EcuMode mode_ = drivers::EcuMode::standby;
+  drivers::EcuMode mode_ = drivers::EcuMode::kStandby;
   drivers::EcuFaults faults_;
   bool disabled_ = false;
   bool override_ = false;

@@ -33,9 +33,10 @@
 #include "sleipnir/sim/actuator_ecu.hpp"
 #include "sleipnir/sim/faults.hpp"
 #include "sleipnir/sim/gps_emulator.hpp"
-#include "sleipnir/sim/route_trial.hpp"
 #include "sleipnir/sim/slcan_adapter.hpp"
+#include "sleipnir/sim/track_sample.hpp"
 #include "sleipnir/sim/vehicle_model.hpp"
+#include "sleipnir/sim/vehicle_world.hpp"
 
 namespace sleipnir::sim {
 
@@ -65,7 +66,6 @@ struct BenchCounters {
   std::uint64_t gps_bytes_sent = 0;
   std::uint64_t gps_bytes_unread = 0;   // dropped: nobody read the GPS line and the pty was full
   std::uint64_t gps_host_bytes = 0;     // bytes the driver wrote to the receiver
-  std::uint64_t estop_frames = 0;
 };
 
 class Bench {
@@ -89,14 +89,14 @@ class Bench {
 
   /// Seconds of world time since the bench started.
   double time_s() const { return world_s_ - start_s_; }
-  const VehicleState& state() const { return plant_.state(); }
+  const VehicleState& state() const { return world_.state(); }
   double distance_m() const { return distance_m_; }
   /// The truth's relation to the corridor (searched near the last station).
   const navigation::CorridorQuery& corridor_query() const { return query_; }
-  drivers::EcuMode ecu_mode() const { return ecu_.mode(); }
-  const ActuatorEcu& ecu() const { return ecu_; }
+  drivers::EcuMode ecu_mode() const { return world_.ecu().mode(); }
+  const ActuatorEcu& ecu() const { return world_.ecu(); }
   const SlcanAdapterEmulator& adapter() const { return adapter_; }
-  const GpsEmulator& receiver() const { return receiver_; }
+  const GpsEmulator& receiver() const { return world_.receiver(); }
   const BenchCounters& counters() const { return counters_; }
   const std::vector<TrackSample>& track() const { return track_; }
   const navigation::Corridor& corridor() const { return corridor_; }
@@ -120,12 +120,9 @@ class Bench {
   drivers::AtvProtocol protocol_;
   drivers::PseudoTerminal gps_pty_, can_pty_;
   drivers::MemoryCanNetwork bus_;
-  std::unique_ptr<drivers::MemoryCanNode> adapter_node_, ecu_node_, estop_node_;
+  std::unique_ptr<drivers::MemoryCanNode> adapter_node_;
   SlcanAdapterEmulator adapter_;
-  ActuatorEcu ecu_;
-  drivers::AtvCommandEncoder estop_encoder_;
-  GpsEmulator receiver_;
-  VehicleModel plant_;
+  VehicleWorld world_;
 
   double start_s_ = 0.0, world_s_ = 0.0;
   double next_estop_s_ = 0.0, next_track_s_ = 0.0;

@@ -53,24 +53,24 @@ struct GpsEmulatorOptions {
     using O = GpsEmulatorOptions;
     static const auto t =
         core::ParamTable<O>()
-            .add("protocol", &O::protocol, "what the emulated receiver speaks", {"navcom", "nmea"})
-            .add("rate_hz", &O::rate_hz, "Hz", 5.0, 20.0, "epochs per second")
-            .add("position_noise_m", &O::position_noise_m, "m", 0.0, 100.0, "1-sigma horizontal noise per axis")
-            .add("height_noise_m", &O::height_noise_m, "m", 0.0, 100.0, "1-sigma vertical noise")
-            .add("velocity_noise_mps", &O::velocity_noise_mps, "m/s", 0.0, 10.0, "1-sigma noise per velocity component")
-            .add("dropout_probability", &O::dropout_probability, "", 0.0, 1.0, "probability an epoch is not sent")
-            .add("no_fix_probability_per_s", &O::no_fix_probability_per_s, "1/s", 0.0, 10.0,
+            .add(SLEIPNIR_PARAM(protocol), "what the emulated receiver speaks", {"navcom", "nmea"})
+            .add(SLEIPNIR_PARAM(rate_hz), "Hz", 5.0, 20.0, "epochs per second")
+            .add(SLEIPNIR_PARAM(position_noise_m), "m", 0.0, 100.0, "1-sigma horizontal noise per axis")
+            .add(SLEIPNIR_PARAM(height_noise_m), "m", 0.0, 100.0, "1-sigma vertical noise")
+            .add(SLEIPNIR_PARAM(velocity_noise_mps), "m/s", 0.0, 10.0, "1-sigma noise per velocity component")
+            .add(SLEIPNIR_PARAM(dropout_probability), "", 0.0, 1.0, "probability an epoch is not sent")
+            .add(SLEIPNIR_PARAM(no_fix_probability_per_s), "1/s", 0.0, 10.0,
                  "rate at which no-fix spells begin")
-            .add("no_fix_duration_s", &O::no_fix_duration_s, "s", 0.0, 600.0, "length of a no-fix spell")
-            .add("corrupt_byte_probability", &O::corrupt_byte_probability, "", 0.0, 1.0,
+            .add(SLEIPNIR_PARAM(no_fix_duration_s), "s", 0.0, 600.0, "length of a no-fix spell")
+            .add(SLEIPNIR_PARAM(corrupt_byte_probability), "", 0.0, 1.0,
                  "probability that a byte sent has one bit flipped")
-            .add("start_utc_s", &O::start_utc_s, "s", 315964800.0, 4102444800.0, "UTC (Unix seconds) at simulation time 0")
-            .add("geoid_separation_m", &O::geoid_separation_m, "m", -120.0, 120.0, "ellipsoid height minus MSL altitude")
-            .add("hdop", &O::hdop, "", 0.5, 50.0, "horizontal dilution of precision reported")
-            .add("satellites", &O::satellites, "", 0, 64, "satellites used, reported")
-            .add("differential", &O::differential, "report a DGPS solution")
-            .add("seed", &O::seed, "", 0, 2147483647, "random seed for noise and faults")
-            .nest("navcom", &O::navcom);
+            .add(SLEIPNIR_PARAM(start_utc_s), "s", 315964800.0, 4102444800.0, "UTC (Unix seconds) at simulation time 0")
+            .add(SLEIPNIR_PARAM(geoid_separation_m), "m", -120.0, 120.0, "ellipsoid height minus MSL altitude")
+            .add(SLEIPNIR_PARAM(hdop), "", 0.5, 50.0, "horizontal dilution of precision reported")
+            .add(SLEIPNIR_PARAM(satellites), "", 0, 64, "satellites used, reported")
+            .add(SLEIPNIR_PARAM(differential), "report a DGPS solution")
+            .add(SLEIPNIR_PARAM(seed), "", 0, 2147483647, "random seed for noise and faults")
+            .nest(SLEIPNIR_PARAM(navcom));
     return t;
   }
 };

@@ -102,7 +102,4 @@ class StereoRenderer {
   int view_w_ = 0, view_h_ = 0;  // each unmirrored view
 };
 
-/// False-colour picture of a disparity image (near red, far blue, NaN black) for people.
-cv::Mat colorize_disparity(const cv::Mat& disparity, double max_disparity_px);
-
 }  // namespace sleipnir::sim

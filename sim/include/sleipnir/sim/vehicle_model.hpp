@@ -11,7 +11,7 @@ namespace sleipnir::sim {
 struct VehicleModelOptions {
   double wheelbase_m = 1.3;
   double max_steering_angle_rad = 0.52;    // about 30 degrees
-  double steering_rate_rps = 0.8;          // steering actuator slew rate
+  double steering_rate_radps = 0.8;          // steering actuator slew rate
   double throttle_time_constant_s = 0.25;  // first-order lag of the throttle actuator
   double brake_time_constant_s = 0.15;
   double max_drive_accel_mps2 = 2.5;       // full throttle at low speed
@@ -27,7 +27,7 @@ struct VehicleModelOptions {
 struct VehicleState {
   double east_m = 0.0, north_m = 0.0, yaw_rad = 0.0;
   double speed_mps = 0.0;
-  double yaw_rate_rps = 0.0;
+  double yaw_rate_radps = 0.0;
   double steering_angle_rad = 0.0;  // measured front wheel angle
   double throttle = 0.0;            // applied (after the lag)
   double brake = 0.0;
@@ -46,7 +46,7 @@ class VehicleModel {
   void set_state(const VehicleState& s) { x_ = s; }
   const VehicleModelOptions& options() const { return o_; }
   navigation::Pose2D pose(double t_s) const {
-    return {t_s, x_.east_m, x_.north_m, x_.yaw_rad, x_.speed_mps, x_.yaw_rate_rps};
+    return {t_s, x_.east_m, x_.north_m, x_.yaw_rad, x_.speed_mps, x_.yaw_rate_radps};
   }
 
  private:

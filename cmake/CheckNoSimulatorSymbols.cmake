@@ -1,0 +1,27 @@
+# cmake -DVEHICLE=path/to/sleipnir-vehicle -DFULL=path/to/sleipnir -P CheckNoSimulatorSymbols.cmake
+# Fails when the vehicle's program defines a symbol of the simulator (sleipnir::sim::, sleipnir::eval::),
+# or when the full program defines none (then the check itself would be blind).
+function(defined_symbols program out)
+  execute_process(COMMAND nm -C --defined-only ${program} OUTPUT_VARIABLE text RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "nm failed on ${program}")
+  endif()
+  set(${out} "${text}" PARENT_SCOPE)
+endfunction()
+
+defined_symbols(${VEHICLE} vehicle)
+defined_symbols(${FULL} full)
+string(REGEX MATCHALL "sleipnir::(sim|eval)::[A-Za-z_0-9:]+" found "${vehicle}")
+if(found)
+  list(REMOVE_DUPLICATES found)
+  list(LENGTH found n)
+  list(SUBLIST found 0 5 some)
+  message(FATAL_ERROR "${VEHICLE} holds ${n} simulator symbols, e.g. ${some}")
+endif()
+if(NOT vehicle MATCHES "sleipnir::vehicle::DriveLoop")
+  message(FATAL_ERROR "${VEHICLE} holds no sleipnir::vehicle::DriveLoop: not the vehicle's program")
+endif()
+if(NOT full MATCHES "sleipnir::eval::run_site_visit")
+  message(FATAL_ERROR "${FULL} holds no sleipnir::eval::run_site_visit: the check cannot see simulator code")
+endif()
+message(STATUS "${VEHICLE}: no simulator code")

@@ -1,0 +1,144 @@
+#pragma once
+// The DARPA site-visit trial in simulation: a route corridor, trash cans at seeded random
+// positions the vehicle does not know, and the whole stack in the loop, lock-step on a simulated
+// clock. The stack (control::Autopilot) sees only what it would on the vehicle: the emulated
+// receiver's bytes (NCT or NMEA) on an in-memory stream, the emulated actuator ECU's CAN frames
+// on an in-memory bus, and rendered stereo pairs.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "sleipnir/control/autopilot.hpp"
+#include "sleipnir/eval/route_trial.hpp"
+#include "sleipnir/navigation/corridor.hpp"
+#include "sleipnir/navigation/speed_profile.hpp"
+#include "sleipnir/record/log.hpp"
+#include "sleipnir/sim/actuator_ecu.hpp"
+#include "sleipnir/sim/fault_response.hpp"
+#include "sleipnir/sim/faults.hpp"
+#include "sleipnir/sim/gps_emulator.hpp"
+#include "sleipnir/sim/stereo_renderer.hpp"
+#include "sleipnir/sim/vehicle_model.hpp"
+#include "sleipnir/sim/world.hpp"
+
+namespace sleipnir::eval {
+
+/// Where the scenario puts its cans.
+struct ObstaclePlacementOptions {
+  int cans = 2;  // the site visit: two trash cans the vehicle does not know about
+  double first_station_m = 40.0;     // no can before this station (the start chute)
+  double last_margin_m = 30.0;       // ... nor within this distance of the finish
+  double min_separation_m = 30.0;    // between cans, along the route
+  double edge_margin_m = 0.3;        // a can stands at least this far inside the corridor
+  double min_gap_m = 2.2;            // the wider side of each can leaves at least this much corridor
+
+  static const core::ParamTable<ObstaclePlacementOptions>& params();
+};
+
+/// Cans at random stations and lateral offsets inside the corridor, passable (the wider side of
+/// each leaves min_gap_m). Deterministic for a seed. Throws core::InputError when the route is
+/// too short or narrow for the request.
+std::vector<sim::Obstacle> place_cans(const navigation::Corridor& corridor, const ObstaclePlacementOptions& options,
+                                 std::uint32_t seed);
+
+/// The vehicle's plan-view footprint for collisions and clearance (body frame, origin at the rear axle).
+struct FootprintOptions {
+  double rear_m = 0.35;    // behind the rear axle
+  double front_m = 1.65;   // ahead of the rear axle
+  double half_width_m = 0.6;
+
+  static const core::ParamTable<FootprintOptions>& params();
+};
+
+/// Distance from the footprint at `pose` to an obstacle's footprint circle (negative: overlap).
+double footprint_clearance_m(const FootprintOptions& f, double east_m, double north_m, double yaw_rad,
+                             const sim::Obstacle& obstacle);
+
+struct SiteVisitOptions {
+  // own parameters
+  double physics_dt_s = 0.005;
+  double control_rate_hz = 20.0;
+  double camera_rate_hz = 10.0;
+  double time_limit_s = 0.0;  // 0: three times the speed profile's time plus a minute
+  double antenna_height_m = 1.6;
+  double camera_scale = 0.5;  // trials render sim.camera at this fraction of its resolution (and focal length)
+  ObstaclePlacementOptions obstacles;
+  FootprintOptions footprint;
+  sim::VehicleModelOptions vehicle;
+  sim::GpsEmulatorOptions gps;
+  sim::ActuatorEcuOptions ecu;
+  sim::StereoCameraOptions camera;
+  sim::WorldOptions world;
+  control::AutopilotOptions autopilot;
+  sim::FaultSchedule faults;  // injected faults (faults.hpp; `sim.faults` in the configuration, --faults)
+
+  /// The scalars, obstacles and footprint (section sim.site_visit); the vehicle, GPS, ECU, camera,
+  /// world and autopilot options come from their own sections of the configuration.
+  static const core::ParamTable<SiteVisitOptions>& params();
+};
+
+struct SiteVisitSample {
+  sim::TrackSample truth;       // the vehicle's true state and corridor relation
+  double est_east_m = 0.0, est_north_m = 0.0, est_yaw_rad = 0.0;  // what localization believed
+  double clearance_m = 0.0;  // to the nearest obstacle
+  std::string mode;        // avoidance mode ("vfh", "ompl_path", "stop", "route", "crawl", "no pose")
+  std::string reason;      // the avoidance decision's reason (empty without one)
+};
+
+/// The frame with an obstacle nearest in full view, kept for the report's pictures.
+struct ClosestApproach {
+  double t_s = -1.0;
+  double clearance_m = 0.0;         // the footprint's clearance to the nearest obstacle at that time
+  cv::Mat left;                     // the rendered reference view (transposed for the mirror box)
+  perception::DisparityImage disparity;  // the stack's disparity image (upright)
+  perception::DisparityImage truth;      // the renderer's ground truth
+  std::optional<navigation::SteeringDecision> decision;
+  std::vector<double> histogram;  // the polar histogram's sector values at that step
+  navigation::Pose2D pose;        // the stack's pose then
+};
+
+struct SiteVisitSummary {
+  RouteTrialSummary route;  // the foundation's keys
+  int collisions = 0;       // obstacles whose footprint the vehicle's overlapped
+  double min_clearance_m = 0.0;
+  std::uint32_t seed = 0;
+  int frames = 0;
+  double max_position_error_m = 0.0;  // localization vs truth
+  double perception_ms_mean = 0.0;    // stereo + contour + grid per frame, wall clock
+  std::vector<sim::Obstacle> obstacles;
+  std::vector<sim::FaultResponse> faults;               // each injected fault and the stack's response
+  std::vector<control::SupervisorEvent> supervisor_log;  // every state change of the safety supervisor
+  bool stopped_for_good = false;  // the trial ended standing after a fault without end (DISABLE, ...)
+
+  /// Every fault answered as it should be (fault_response.hpp).
+  bool faults_ok() const;
+  /// Completed the route (or, after a fault without end, stood as it should), no collision, no
+  /// corridor exit, every fault answered.
+  bool succeeded() const {
+    return (route.completed || stopped_for_good) && collisions == 0 && route.corridor_exits == 0 && faults_ok();
+  }
+  nlohmann::json to_json() const;
+};
+
+struct SiteVisitResult {
+  SiteVisitSummary summary;
+  std::vector<SiteVisitSample> track;
+  ClosestApproach closest;
+};
+
+/// The camera a trial renders: sim.camera at camera_scale, its noise seeded by the trial's seed.
+sim::StereoCameraOptions trial_camera(const SiteVisitOptions& options, std::uint32_t seed);
+
+/// Runs one trial over `corridor` with `obstacles` (place_cans, or a scene's own). With `recorder`,
+/// the stack's links are tapped and its camera frames and commands logged (record/log.hpp); the
+/// caller writes the manifest with recorder->finish(). The clock ticks whole microseconds.
+SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
+                               const std::vector<sim::Obstacle>& obstacles, const SiteVisitOptions& options,
+                               std::uint32_t seed, const ProgressFn& progress = {}, record::LogWriter* recorder = nullptr);
+
+}  // namespace sleipnir::eval

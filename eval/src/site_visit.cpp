@@ -1,0 +1,368 @@
+#include "sleipnir/eval/site_visit.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <fmt/format.h>
+
+#include "sleipnir/core/clock.hpp"
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/drivers/memory_can_bus.hpp"
+#include "sleipnir/record/log.hpp"
+#include "sleipnir/sim/fault_injection.hpp"
+#include "sleipnir/sim/vehicle_world.hpp"
+
+namespace sleipnir::eval {
+
+const core::ParamTable<ObstaclePlacementOptions>& ObstaclePlacementOptions::params() {
+  using O = ObstaclePlacementOptions;
+  static const auto t = core::ParamTable<O>()
+      .add(SLEIPNIR_PARAM(cans), "", 0, 20, "trash cans placed at seeded random positions")
+      .add(SLEIPNIR_PARAM(first_station_m), "m", 0.0, 1.0e6, "no can before this station")
+      .add(SLEIPNIR_PARAM(last_margin_m), "m", 0.0, 1.0e6, "no can within this distance of the finish")
+      .add(SLEIPNIR_PARAM(min_separation_m), "m", 0.0, 1.0e4, "along-route distance between cans")
+      .add(SLEIPNIR_PARAM(edge_margin_m), "m", 0.0, 10.0, "a can stands at least this far inside the corridor")
+      .add(SLEIPNIR_PARAM(min_gap_m), "m", 0.5, 20.0, "corridor left on the wider side of each can");
+  return t;
+}
+
+const core::ParamTable<FootprintOptions>& FootprintOptions::params() {
+  using O = FootprintOptions;
+  static const auto t = core::ParamTable<O>()
+      .add(SLEIPNIR_PARAM(rear_m), "m", 0.0, 5.0, "footprint behind the rear axle")
+      .add(SLEIPNIR_PARAM(front_m), "m", 0.1, 10.0, "footprint ahead of the rear axle")
+      .add(SLEIPNIR_PARAM(half_width_m), "m", 0.1, 3.0, "half the vehicle's width");
+  return t;
+}
+
+const core::ParamTable<SiteVisitOptions>& SiteVisitOptions::params() {
+  using O = SiteVisitOptions;
+  static const auto t = core::ParamTable<O>()
+      .add(SLEIPNIR_PARAM(physics_dt_s), "s", 0.0005, 0.02, "integration step of the plant and the ECU")
+      .add(SLEIPNIR_PARAM(control_rate_hz), "Hz", 1.0, 200.0, "the autopilot's cycle")
+      .add(SLEIPNIR_PARAM(camera_rate_hz), "Hz", 0.5, 60.0, "stereo frames rendered per second")
+      .add(SLEIPNIR_PARAM(time_limit_s), "s", 0.0, 1.0e6, "0: three times the profile's time plus 60 s")
+      .add(SLEIPNIR_PARAM(antenna_height_m), "m", 0.0, 5.0, "GPS antenna above the ground")
+      .add(SLEIPNIR_PARAM(camera_scale), "", 0.1, 1.0,
+           "trials render sim.camera at this fraction of its resolution and focal length (quick trials)")
+      .nest(SLEIPNIR_PARAM(obstacles))
+      .nest(SLEIPNIR_PARAM(footprint));
+  return t;
+}
+
+std::vector<sim::Obstacle> place_cans(const navigation::Corridor& corridor, const ObstaclePlacementOptions& o,
+                                 std::uint32_t seed) {
+  std::vector<sim::Obstacle> cans;
+  if (o.cans == 0) return cans;
+  const double s0 = o.first_station_m, s1 = corridor.length_m() - o.last_margin_m;
+  if (s1 - s0 < (o.cans - 1) * o.min_separation_m) {
+    throw core::InputError(corridor.route().source, "",
+                           fmt::format("{:.0f} m of route between stations {:.0f} and {:.0f} m cannot hold {} cans {:.0f} m apart",
+                                       std::max(0.0, s1 - s0), s0, s1, o.cans, o.min_separation_m));
+  }
+  std::mt19937 rng(seed);
+  const double can_radius = sim::trash_can(0, 0).radius_m;
+  // Stations: uniform, then spread to the minimum separation by rejection (bounded tries).
+  std::vector<double> stations;
+  for (int attempt = 0; attempt < 10000 && int(stations.size()) < o.cans; ++attempt) {
+    const double s = std::uniform_real_distribution<double>(s0, s1)(rng);
+    bool ok = true;
+    for (double t : stations) ok = ok && std::abs(t - s) >= o.min_separation_m;
+    if (ok) stations.push_back(s);
+  }
+  std::sort(stations.begin(), stations.end());
+  for (double s : stations) {
+    const std::size_t seg = corridor.segment_at_station(s);
+    const double w = corridor.half_width_m(seg);
+    const double max_offset = w - o.edge_margin_m - can_radius;
+    // The wider side (w + |off| - r) must leave min_gap_m: always true when w - r >= gap.
+    if (max_offset < 0.0 || 2.0 * w - 2.0 * can_radius - o.edge_margin_m < o.min_gap_m) {
+      throw core::InputError(corridor.route().source, "",
+                             fmt::format("the corridor at station {:.0f} m ({:.1f} m half-width) is too narrow for a passable can",
+                                         s, w));
+    }
+    const double off = std::uniform_real_distribution<double>(-max_offset, max_offset)(rng);
+    const double yaw = corridor.heading_at_station_rad(s);
+    const Eigen::Vector2d p = corridor.point_at_station(s) + off * Eigen::Vector2d(-std::sin(yaw), std::cos(yaw));
+    cans.push_back(sim::trash_can(p.x(), p.y()));
+  }
+  return cans;
+}
+
+double footprint_clearance_m(const FootprintOptions& f, double east_m, double north_m, double yaw_rad, const sim::Obstacle& ob) {
+  // The obstacle's centre in the body frame, then its distance to the footprint rectangle.
+  const double dx = ob.east_m - east_m, dy = ob.north_m - north_m;
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  const double bx = c * dx + s * dy, by = -s * dx + c * dy;
+  const double ex = std::max({-f.rear_m - bx, 0.0, bx - f.front_m});
+  const double ey = std::max(std::abs(by) - f.half_width_m, 0.0);
+  return std::hypot(ex, ey) - ob.radius_m;
+}
+
+nlohmann::json SiteVisitSummary::to_json() const {
+  nlohmann::json j = route.to_json();
+  j["collisions"] = collisions;
+  j["min_clearance_m"] = std::isfinite(min_clearance_m) ? nlohmann::json(min_clearance_m) : nlohmann::json(nullptr);
+  j["seed"] = seed;
+  j["succeeded"] = succeeded();
+  j["frames"] = frames;
+  j["max_position_error_m"] = max_position_error_m;
+  j["perception_ms_mean"] = perception_ms_mean;
+  nlohmann::json obs = nlohmann::json::array();
+  for (const auto& o : obstacles) {
+    obs.push_back({{"kind", to_string(o.kind)}, {"east_m", o.east_m}, {"north_m", o.north_m}, {"radius_m", o.radius_m}});
+  }
+  j["obstacles"] = obs;
+  // Injected faults and the safety supervisor (faults.hpp, fault_response.hpp).
+  nlohmann::json faults_json = nlohmann::json::array();
+  for (const auto& f : faults) faults_json.push_back(f.to_json());
+  j["faults"] = faults_json;
+  j["faults_ok"] = faults_ok();
+  j["supervisor_log"] = control::to_json(supervisor_log);
+  return j;
+}
+
+bool SiteVisitSummary::faults_ok() const {
+  return std::all_of(faults.begin(), faults.end(), [](const sim::FaultResponse& f) { return f.ok(); });
+}
+
+sim::StereoCameraOptions trial_camera(const SiteVisitOptions& o, std::uint32_t seed) {
+  auto cam = o.camera;
+  cam.seed = int(seed);
+  cam.width_px = std::max(32, int(std::lround(cam.width_px * o.camera_scale)) / 2 * 2);
+  cam.height_px = std::max(32, int(std::lround(cam.height_px * o.camera_scale)) / 2 * 2);
+  cam.focal_px *= o.camera_scale;
+  return cam;
+}
+
+namespace {
+
+// One site-visit trial, stage by stage: each physics step the world's side (the e-stop, the
+// receiver, the ECU), at the camera's rate a rendered frame, at the control rate the stack and the
+// trial's scoring, and then the plant. Everything the stack sees crosses a wire format.
+class SiteVisitRun {
+ public:
+  SiteVisitRun(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
+               const std::vector<sim::Obstacle>& obstacles, const SiteVisitOptions& o, std::uint32_t seed,
+               const ProgressFn& progress, record::LogWriter* recorder)
+      : corridor_(corridor),
+        profile_(profile),
+        obstacles_(obstacles),
+        o_(o),
+        progress_(progress),
+        recorder_(recorder),
+        scene_(o.world, obstacles),
+        renderer_(trial_camera(o, seed)),
+        protocol_(drivers::AtvProtocol::load()),
+        bus_(clock_),
+        computer_node_(bus_.attach("computer")),
+        vehicle_(corridor, bus_, protocol_, world_options(o, seed)),
+        fault_monitor_(o.faults, o.autopilot.supervisor,
+                       sim::fault_timing(o.control_rate_hz, vehicle_.options().gps, o.ecu, o.autopilot)),
+        gps_line_("sim-gps"),
+        autopilot_(corridor, profile, protocol_, recorder ? recorder->tap_can(*computer_node_, clock_) : *computer_node_,
+                   recorder ? recorder->tap_gps(gps_line_, clock_) : gps_line_, clock_,
+                   control::CameraRig{renderer_.geometry(), o.camera.mount, renderer_.mirror_box()},
+                   control::lock_step(o.autopilot)),
+        hit_(obstacles.size(), false) {
+    auto& s = result_.summary;
+    s.seed = seed;
+    s.obstacles = obstacles;
+    s.route.min_boundary_distance_m = std::numeric_limits<double>::infinity();
+    s.min_clearance_m = std::numeric_limits<double>::infinity();
+  }
+
+  SiteVisitResult run() {
+    const double time_limit = o_.time_limit_s > 0.0 ? o_.time_limit_s : 3.0 * profile_.time_s() + 60.0;
+    // The clock ticks whole microseconds (exact in a log's microsecond timestamps, for replay).
+    const long long dt_us = std::max(1LL, std::llround(o_.physics_dt_s * 1e6));
+    const double dt = double(dt_us) / 1e6;
+    const long control_every = std::max(1L, std::lround(1.0 / (o_.control_rate_hz * dt)));
+    const long camera_every = std::max(1L, std::lround(1.0 / (o_.camera_rate_hz * dt)));
+    const long estop_every = std::max(1L, std::lround(0.1 / dt));
+    for (long step = 0;; ++step) {
+      const double t = clock_.now_s();
+      world_step(t, step % estop_every == 0);
+      if (step % camera_every == 0 && o_.autopilot.perception != control::Perception::kNone) camera_step(t);
+      if (step % control_every == 0 && control_step(t, time_limit)) break;
+      physics_step(dt);
+      clock_.set(double((step + 1) * dt_us) / 1e6);
+    }
+    auto& s = result_.summary;
+    s.route.time_s = clock_.now_s();
+    s.route.mean_speed_mps = s.route.time_s > 0.0 ? s.route.distance_m / s.route.time_s : 0.0;
+    s.perception_ms_mean = s.frames > 0 ? perception_ms_ / s.frames : 0.0;
+    s.faults = fault_monitor_.responses();
+    s.supervisor_log = autopilot_.supervisor().log();
+    if (progress_) progress_(1.0, s.route.time_s);
+    return std::move(result_);
+  }
+
+ private:
+  static sim::VehicleWorldOptions world_options(const SiteVisitOptions& o, std::uint32_t seed) {
+    sim::VehicleWorldOptions w;
+    w.antenna_height_m = o.antenna_height_m;
+    w.vehicle = o.vehicle;
+    w.gps = o.gps;
+    w.gps.seed = int(seed);
+    w.ecu = o.ecu;
+    w.faults = o.faults;
+    return w;
+  }
+
+  // The world's side (the e-stop, the receiver's bytes, the ECU, with the faults' hooks); the
+  // driver's data requests go back to the receiver.
+  void world_step(double t, bool estop_due) {
+    const auto bytes = vehicle_.step_inputs(t, t, estop_due);
+    if (!bytes.empty()) gps_line_.push(bytes);
+    const auto host = gps_line_.take_written();
+    if (!host.empty()) vehicle_.receive_from_host(host);
+  }
+
+  // A rendered frame to the stack; the frame with an obstacle nearest in full view is kept.
+  void camera_step(double t) {
+    const auto& x = vehicle_.state();
+    auto frame = renderer_.render(scene_, scene_.settle(x.east_m, x.north_m, x.yaw_rad), t, frame_index_++);
+    const bool delivered = sim::apply_camera_fault(o_.faults.camera_at(t), frame, held_frame_);  // faults: the camera
+    if (recorder_ && delivered) {
+      recorder_->camera_frame(t, renderer_.mirror_box() ? frame.frame : frame.left,
+                              renderer_.mirror_box() ? cv::Mat() : frame.right);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    if (delivered) autopilot_.on_stereo_pair(frame.left, frame.right, t);
+    perception_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ++result_.summary.frames;
+    if (delivered) keep_closest(t, frame);
+  }
+
+  // The paper's Fig. 3 for the report: at least 4 m away, 100 pixels large, not cut by the edges.
+  void keep_closest(double t, const sim::StereoFrame& frame) {
+    const auto& x = vehicle_.state();
+    double in_view_m = std::numeric_limits<double>::infinity();
+    const cv::Rect inner(1, 1, frame.left.cols - 2, frame.left.rows - 2);
+    for (const auto& b : frame.boxes)
+      if (b.visible_px >= 100 && b.range_m >= 4.0 && (b.box_px & inner) == b.box_px) in_view_m = std::min(in_view_m, b.range_m);
+    auto& closest = result_.closest;
+    if (!std::isfinite(in_view_m) || (closest.t_s >= 0.0 && in_view_m >= closest_in_view_m_)) return;
+    closest_in_view_m_ = in_view_m;
+    double c = std::numeric_limits<double>::infinity();
+    for (const auto& ob : obstacles_) c = std::min(c, footprint_clearance_m(o_.footprint, x.east_m, x.north_m, x.yaw_rad, ob));
+    closest.t_s = t;
+    closest.clearance_m = c;
+    closest.left = frame.left.clone();
+    closest.disparity = autopilot_.last_disparity();
+    closest.truth = renderer_.mirror_box() ? control::untranspose(frame.truth) : frame.truth;
+    closest.decision = autopilot_.status().decision;
+    closest.histogram = autopilot_.avoidance().histogram().values();
+    if (autopilot_.status().pose) closest.pose = *autopilot_.status().pose;
+  }
+
+  // The stack's cycle and the trial's scoring; true when the trial is over.
+  bool control_step(double t, double time_limit) {
+    const auto& x = vehicle_.state();
+    const auto cycle = autopilot_.cycle_record(autopilot_.step());
+    const auto& st = autopilot_.status();
+    const auto& fs = st.follower;
+    const auto q = corridor_.query_near_station({x.east_m, x.north_m}, fs.station_m - 20.0, fs.station_m + 40.0);
+    auto& s = result_.summary;
+    SiteVisitSample sample;
+    sample.truth = {t, x.east_m, x.north_m, x.yaw_rad, x.speed_mps, x.steering_angle_rad, q.station_m,
+                    q.lateral_offset_m, q.boundary_distance_m, q.inside};
+    if (cycle.pose) {
+      sample.est_east_m = cycle.pose->east_m;
+      sample.est_north_m = cycle.pose->north_m;
+      sample.est_yaw_rad = cycle.pose->yaw_rad;
+      s.max_position_error_m = std::max(s.max_position_error_m, std::hypot(cycle.pose->east_m - x.east_m, cycle.pose->north_m - x.north_m));
+    }
+    sample.mode = cycle.mode;
+    sample.reason = cycle.reason;
+    if (recorder_) recorder_->control_cycle(cycle.command, cycle.mode);
+    sample.clearance_m = score_clearance(x);
+    s.route.max_abs_lateral_offset_m = std::max(s.route.max_abs_lateral_offset_m, std::abs(q.lateral_offset_m));
+    s.route.min_boundary_distance_m = std::min(s.route.min_boundary_distance_m, q.boundary_distance_m);
+    if (was_inside_ && !q.inside) ++s.route.corridor_exits;
+    was_inside_ = q.inside;
+    result_.track.push_back(sample);
+    fault_monitor_.observe(t, x.speed_mps, s.route.distance_m, st.supervisor);  // faults: the response
+
+    const double fraction = std::clamp(q.station_m / corridor_.length_m(), 0.0, 1.0);
+    if (progress_ && fraction >= next_progress_) {
+      progress_(fraction, t);
+      next_progress_ = fraction + 0.01;
+    }
+    // Finished: the stack says so and the vehicle stands.
+    if (fs.finished && x.speed_mps < 0.05) {
+      s.route.completed = true;
+      s.route.stop_reason = "finished";
+      return true;
+    }
+    // After a fault without end (DISABLE, ...) the trial is over once the vehicle has stood 2 s.
+    standing_since_ = x.speed_mps < 0.05 && st.supervisor.stop_commanded() ? (standing_since_ < 0.0 ? t : standing_since_) : -1.0;
+    if (o_.faults.permanent_fault_by(t) && standing_since_ >= 0.0 && t - standing_since_ >= 2.0) {
+      s.stopped_for_good = true;
+      s.route.stop_reason = "stopped: " + st.supervisor_reason;
+      return true;
+    }
+    if (t >= time_limit) {
+      s.route.stop_reason = "time limit";
+      return true;
+    }
+    return false;
+  }
+
+  // The footprint's clearance to the nearest obstacle; each obstacle first overlapped is a collision.
+  double score_clearance(const sim::VehicleState& x) {
+    auto& s = result_.summary;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+      const double c = footprint_clearance_m(o_.footprint, x.east_m, x.north_m, x.yaw_rad, obstacles_[i]);
+      nearest = std::min(nearest, c);
+      if (c < 0.0 && !hit_[i]) {
+        hit_[i] = true;
+        ++s.collisions;
+      }
+    }
+    s.min_clearance_m = std::min(s.min_clearance_m, nearest);
+    return nearest;
+  }
+
+  void physics_step(double dt) { result_.summary.route.distance_m += vehicle_.step_plant(dt); }
+
+  const navigation::Corridor& corridor_;
+  const navigation::SpeedProfile& profile_;
+  const std::vector<sim::Obstacle>& obstacles_;
+  const SiteVisitOptions& o_;
+  const ProgressFn& progress_;
+  record::LogWriter* recorder_;
+  core::SimClock clock_;
+  const sim::World scene_;
+  const sim::StereoRenderer renderer_;
+  const drivers::AtvProtocol protocol_;
+  // The vehicle's bus: the computer, then (in the world) the actuator ECU and the e-stop receiver.
+  drivers::MemoryCanNetwork bus_;
+  std::unique_ptr<drivers::MemoryCanNode> computer_node_;
+  sim::VehicleWorld vehicle_;
+  sim::FaultResponseMonitor fault_monitor_;
+  drivers::MemoryStream gps_line_;  // the receiver's serial line
+  control::Autopilot autopilot_;
+  sim::StereoFrame held_frame_;
+  SiteVisitResult result_;
+  std::vector<bool> hit_;
+  bool was_inside_ = true;
+  double next_progress_ = 0.0, perception_ms_ = 0.0, closest_in_view_m_ = std::numeric_limits<double>::infinity();
+  double standing_since_ = -1.0;
+  std::uint64_t frame_index_ = 0;
+};
+
+}  // namespace
+
+SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
+                               const std::vector<sim::Obstacle>& obstacles, const SiteVisitOptions& o, std::uint32_t seed,
+                               const ProgressFn& progress, record::LogWriter* recorder) {
+  return SiteVisitRun(corridor, profile, obstacles, o, seed, progress, recorder).run();
+}
+
+}  // namespace sleipnir::eval

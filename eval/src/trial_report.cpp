@@ -1,0 +1,154 @@
+#include "sleipnir/eval/trial_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "sleipnir/core/files.hpp"
+#include "sleipnir/navigation/route_export.hpp"
+#include "sleipnir/report/depth_plot.hpp"
+#include "sleipnir/report/polar_histogram_plot.hpp"
+
+namespace sleipnir::eval {
+
+std::vector<report::TrackPoint> truth_track(const SiteVisitResult& r) {
+  std::vector<report::TrackPoint> track;
+  for (const auto& s : r.track) {
+    track.push_back({.east_m = s.truth.east_m, .north_m = s.truth.north_m, .speed_mps = s.truth.speed_mps, .inside = s.truth.inside});
+  }
+  return track;
+}
+
+namespace {
+report::FaultInput fault_input(sim::FaultType t) {
+  switch (t) {
+    case sim::FaultType::kGpsDropout:
+    case sim::FaultType::kGpsNoFix:
+    case sim::FaultType::kGpsJump: return report::FaultInput::kGps;
+    case sim::FaultType::kCameraFrozen:
+    case sim::FaultType::kCameraBlack:
+    case sim::FaultType::kCameraDropped: return report::FaultInput::kCamera;
+    case sim::FaultType::kCanLoss:
+    case sim::FaultType::kCanDelay:
+    case sim::FaultType::kEcuFault: return report::FaultInput::kCan;
+    default: return report::FaultInput::kEstop;
+  }
+}
+
+report::TrackPlotOptions trial_plot_options(const SiteVisitSummary& s, const std::string& title) {
+  report::TrackPlotOptions plot;
+  plot.title = title;
+  for (const auto& o : s.obstacles) plot.obstacles.push_back({{o.east_m, o.north_m}, o.radius_m, to_string(o.kind)});
+  return plot;
+}
+}  // namespace
+
+report::FaultTimeline fault_timeline(const SiteVisitResult& r) {
+  const auto& s = r.summary;
+  report::FaultTimeline t;
+  t.end_s = s.route.time_s;
+  for (const auto& p : r.track) t.speed_mps.emplace_back(p.truth.t_s, p.truth.speed_mps);
+  int ok = 0;
+  for (const auto& f : s.faults) {
+    ok += f.ok();
+    report::TimelineFault tf;
+    tf.name = f.fault.to_string();
+    tf.input = fault_input(f.fault.type);
+    tf.at_s = f.fault.at_s;
+    if (!f.fault.is_estop()) tf.end_s = f.fault.end_s();
+    if (f.injected) {  // the trial reached it: how the stack answered
+      tf.speed_at_fault_mps = f.speed_at_fault_mps;
+      if (f.stop_expected) tf.stop_deadline_s = f.stop_deadline_s;
+      tf.stop_command_after_s = f.stop_command_after_s;
+      tf.stopped_after_s = f.stopped_after_s;
+    }
+    t.faults.push_back(tf);
+  }
+  t.supervisor_log = s.supervisor_log;
+  t.caption = fmt::format("seed {}: {} fault(s), {} answered as required; {} collision(s); {}", s.seed, s.faults.size(), ok,
+                          s.collisions, s.route.stop_reason);
+  return t;
+}
+
+void write_trial_pictures(const std::filesystem::path& dir, const navigation::Corridor& corridor,
+                          const SiteVisitResult& r, bool transposed_camera) {
+  const auto& s = r.summary;
+  const auto seed = s.seed;
+  const auto plot = trial_plot_options(
+      s, fmt::format("seed {}: {}, {} collision(s), min clearance {:.2f} m, exits {}", seed,
+                     s.succeeded() ? "succeeded" : "FAILED", s.collisions, s.min_clearance_m, s.route.corridor_exits));
+  report::write_png((dir / fmt::format("track_{}.png", seed)).string(), report::plot_track(corridor, truth_track(r), plot));
+  if (!s.faults.empty()) {
+    report::write_png((dir / fmt::format("faults_{}.png", seed)).string(), report::plot_fault_timeline(fault_timeline(r)));
+  }
+  if (r.closest.t_s >= 0.0 && !r.closest.disparity.disparity.empty()) {
+    report::write_png((dir / fmt::format("depth_{}.png", seed)).string(),
+                      report::depth_picture(r.closest.left, r.closest.disparity, transposed_camera));
+    const auto& d = r.closest.decision;
+    report::write_png((dir / fmt::format("polar_{}.png", seed)).string(),
+                      report::polar_histogram_picture(r.closest.histogram, d ? d->vfh.masked : std::vector<unsigned char>{},
+                                                      r.closest.pose.yaw_rad, d ? d->heading_rad : 0.0, d.has_value(),
+                                                      d ? d->target_heading_rad : r.closest.pose.yaw_rad));
+  }
+}
+
+void write_trial_report(const std::filesystem::path& out, const navigation::Corridor& corridor,
+                        const navigation::SpeedProfile& profile, const SiteVisitResult& r, bool transposed) {
+  const auto& s = r.summary;
+  nlohmann::json summary = s.to_json();
+  summary["route"] = corridor.route().source;
+  summary["route_length_m"] = corridor.length_m();
+  summary["planned_time_s"] = profile.time_s();
+  core::write_text(out / "summary.json", summary.dump(2) + "\n");
+
+  const auto plot = trial_plot_options(
+      s, fmt::format("{}: {}, {:.1f} m in {:.1f} s, collisions {}, min clearance {:.2f} m, exits {}",
+                     std::filesystem::path(corridor.route().source).filename().string(),
+                     s.succeeded() ? "succeeded" : "FAILED", s.route.distance_m, s.route.time_s, s.collisions,
+                     s.min_clearance_m, s.route.corridor_exits));
+  report::write_png((out / "track.png").string(), report::plot_track(corridor, truth_track(r), plot));
+  write_trial_pictures(out, corridor, r, transposed);
+
+  navigation::TrackLine line{"driven track", {}, "ff0000"};
+  for (const auto& t : r.track) line.points_enu.emplace_back(t.truth.east_m, t.truth.north_m);
+  core::write_text(out / "track.kml", navigation::to_kml(corridor, {line}));
+
+  std::string csv =
+      "t_s,east_m,north_m,yaw_rad,speed_mps,steering_angle_rad,station_m,lateral_offset_m,boundary_distance_m,inside,"
+      "est_east_m,est_north_m,est_yaw_rad,clearance_m,mode,reason\n";
+  for (const auto& p : r.track) {
+    const auto& t = p.truth;
+    csv += fmt::format("{:.3f},{:.3f},{:.3f},{:.4f},{:.3f},{:.4f},{:.2f},{:.3f},{:.3f},{},{:.3f},{:.3f},{:.4f},{:.3f},{},\"{}\"\n",
+                       t.t_s, t.east_m, t.north_m, t.yaw_rad, t.speed_mps, t.steering_angle_rad, t.station_m,
+                       t.lateral_offset_m, t.boundary_distance_m, int(t.inside), p.est_east_m, p.est_north_m,
+                       p.est_yaw_rad, std::isfinite(p.clearance_m) ? p.clearance_m : -1.0, p.mode, core::csv_quoted(p.reason));
+  }
+  core::write_text(out / "track.csv", csv);
+}
+
+nlohmann::json campaign_summary(const std::vector<SiteVisitSummary>& trials) {
+  int succeeded = 0, collisions = 0, exits = 0;
+  double min_clear = std::numeric_limits<double>::infinity(), speed = 0.0;
+  nlohmann::json per = nlohmann::json::array();
+  for (const auto& t : trials) {
+    succeeded += t.succeeded();
+    collisions += t.collisions;
+    exits += t.route.corridor_exits;
+    min_clear = std::min(min_clear, t.min_clearance_m);
+    speed += t.route.mean_speed_mps;
+    per.push_back(t.to_json());
+  }
+  const double n = std::max<std::size_t>(trials.size(), 1);
+  return {{"trials", trials.size()},
+          {"succeeded", succeeded},
+          {"success_rate", succeeded / n},
+          {"collisions", collisions},
+          {"corridor_exits", exits},
+          {"min_clearance_m", std::isfinite(min_clear) ? nlohmann::json(min_clear) : nlohmann::json(nullptr)},
+          {"mean_speed_mps", speed / n},
+          {"per_trial", per}};
+}
+
+}  // namespace sleipnir::eval
