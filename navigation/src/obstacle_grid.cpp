@@ -86,27 +86,28 @@ void ObstacleGrid::add_contour_map(const perception::DisparityImage& disparity, 
     return true;
   };
   using perception::ContourClass;
-  scratch_hits_.clear();
+  thread_local std::vector<std::int64_t> hits;  // cells hit by this frame, reused between calls
+  hits.clear();
   for (int v = 0; v < map.classes.rows; ++v) {
     const std::uint8_t* c = map.classes.ptr<std::uint8_t>(v);
     const float* d = disparity.disparity.ptr<float>(v);
     for (int u = 0; u < map.classes.cols; ++u) {
       if (c[u] != std::uint8_t(ContourClass::kObstacle)) continue;
       std::int64_t i, j;
-      if (cell_of(u, v, d[u], i, j)) scratch_hits_.push_back(key_of(i, j));
+      if (cell_of(u, v, d[u], i, j)) hits.push_back(key_of(i, j));
     }
   }
-  std::sort(scratch_hits_.begin(), scratch_hits_.end());
+  std::sort(hits.begin(), hits.end());
   // Keep the cells that received at least min_pixels_per_hit obstacle pixels (a run of equal keys).
   std::size_t kept = 0;
-  for (std::size_t a = 0; a < scratch_hits_.size();) {
+  for (std::size_t a = 0; a < hits.size();) {
     std::size_t b = a;
-    while (b < scratch_hits_.size() && scratch_hits_[b] == scratch_hits_[a]) ++b;
-    if (int(b - a) >= options_.min_pixels_per_hit) scratch_hits_[kept++] = scratch_hits_[a];
+    while (b < hits.size() && hits[b] == hits[a]) ++b;
+    if (int(b - a) >= options_.min_pixels_per_hit) hits[kept++] = hits[a];
     a = b;
   }
-  scratch_hits_.resize(kept);
-  for (const std::int64_t k : scratch_hits_) {
+  hits.resize(kept);
+  for (const std::int64_t k : hits) {
     const std::int64_t i = k >> 32, j = std::int64_t(std::int32_t(k & 0xffffffffLL));
     Cell& cl = cell(i, j);
     cl.certainty = std::min(1.0f, cl.certainty + float(options_.hit_increment));
@@ -120,7 +121,7 @@ void ObstacleGrid::add_contour_map(const perception::DisparityImage& disparity, 
       if (c[u] != std::uint8_t(ContourClass::kGround)) continue;
       std::int64_t i, j;
       if (!cell_of(u, v, d[u], i, j)) continue;
-      if (std::binary_search(scratch_hits_.begin(), scratch_hits_.end(), key_of(i, j))) continue;
+      if (std::binary_search(hits.begin(), hits.end(), key_of(i, j))) continue;
       if (Cell* cl = find(i, j)) {
         cl->certainty = std::max(0.0f, cl->certainty - float(options_.miss_decrement));
       }

@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <stdexcept>
+
+#include "sleipnir/core/check.hpp"
 
 namespace sleipnir::navigation {
 
@@ -11,7 +12,7 @@ PolarHistogram::PolarHistogram(int sectors)
     : width_rad_(2.0 * std::numbers::pi / std::max(1, sectors)),
       values_(std::size_t(std::max(1, sectors)), 0.0),
       known_(std::size_t(std::max(1, sectors)), 1) {
-  if (sectors < 4) throw std::invalid_argument("PolarHistogram: at least 4 sectors, got " + std::to_string(sectors));
+  SLEIPNIR_CHECK(sectors >= 4) << "a polar histogram has at least 4 sectors, got " << sectors;
 }
 
 int PolarHistogram::sector_of(double a) const {

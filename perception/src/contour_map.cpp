@@ -59,8 +59,9 @@ int classify_rows(const DisparityImage& img, const CuttingSurfaceTables& tables,
   float* weight = out.column_weight.data();
   float* nearest = out.column_max_disparity_px.data();
   int* nearest_row = out.column_max_row.data();
-  out.row_scratch.resize(std::size_t(w));
-  float* ob = out.row_scratch.data();
+  thread_local std::vector<float> row;  // reused between calls on this thread
+  row.resize(std::size_t(w));
+  float* ob = row.data();
   int cells = 0;
   for (int v = 0; v < h; ++v) {
     classify_row<kObstacleGreater, kOverheadGreater>(

@@ -3,8 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <stdexcept>
 #include <string>
+
+#include "sleipnir/core/check.hpp"
 
 namespace sleipnir::perception {
 
@@ -88,10 +89,8 @@ EdgeEstimate PhaseOffsetTable::estimate(float odd, float even) const {
 
 // ---------------------------------------------------------------------------------------------
 ReceptiveFieldBank::ReceptiveFieldBank(int diameter_px) : diameter_px_(diameter_px) {
-  if (diameter_px < 5 || diameter_px > 101) {
-    throw std::invalid_argument("receptive field diameter " + std::to_string(diameter_px) +
-                                " px is out of range [5, 101]");
-  }
+  // The parameter tables refuse other diameters at the boundary (sparse_features.hpp).
+  SLEIPNIR_CHECK(diameter_px >= 5 && diameter_px <= 101) << "receptive field diameter " << diameter_px << " px";
   const double radius = 0.5 * diameter_px;
   reach_ = int(std::ceil(radius)) - 1;
   side_ = 2 * reach_ + 1;

@@ -145,29 +145,20 @@ std::vector<std::pair<float, float>> coarse_ranges(const FeatureMap& fine, const
 }
 }  // namespace
 
-SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& right_in, const RectifiedStereo& geometry,
-                                         SparseStereoStats* stats) const {
-  if (left_in.size() != right_in.size()) {
-    throw core::InputError("sparse stereo", "right", "size " + std::to_string(right_in.cols) + "x" +
-                                                         std::to_string(right_in.rows) + " differs from the left's " +
-                                                         std::to_string(left_in.cols) + "x" + std::to_string(left_in.rows));
-  }
-  const cv::Mat left8 = to_grey(left_in, "left"), right8 = to_grey(right_in, "right");
-  const SparseStereoOptions& o = options_;
-  Scratch& buf = scratch();
+namespace {
+
+// II.A: the fields' features in both views, on the images reduced `decimation` times when the
+// fields are large (as the paper did). Fills left/right (full-resolution floats) when needed later.
+void detect_fields(const cv::Mat& left8, const cv::Mat& right8, const SparseStereoOptions& o, const ReceptiveFieldBank& bank,
+                   Scratch& buf, SparseStereoResult& res) {
   const int n = o.features.decimation;
   // Full-resolution floats: for the fields when not decimated, and for the refinement.
   if (n == 1 || o.refinement.enabled) {
     left8.convertTo(buf.left, CV_32F);
     right8.convertTo(buf.right, CV_32F);
   }
-  const cv::Mat& left = buf.left;
-  const cv::Mat& right = buf.right;
-  SparseStereoResult res;
-  res.geometry = geometry;
-  // II.A, on the images reduced `decimation` times when the fields are large (as the paper did).
   FeatureOptions fo = o.features;
-  cv::Mat left_r = left, right_r = right;
+  cv::Mat left_r = buf.left, right_r = buf.right;
   if (n > 1) {
     fo.spacing_px = std::max(1, int(std::lround(double(fo.spacing_px) / n)));
     // Whole n x n blocks only: an exact integer scale takes OpenCV's fast area path.
@@ -180,39 +171,46 @@ SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& 
     left_r = buf.left_reduced;
     right_r = buf.right_reduced;
   }
-  const FieldGrid reduced_grid = feature_grid(left_r.cols, left_r.rows, bank_, fo);
+  const FieldGrid reduced_grid = feature_grid(left_r.cols, left_r.rows, bank, fo);
   for (FeatureMap* fm : {&res.left_features, &res.right_features}) {
     fm->grid = reduced_grid;
     fm->fields.assign(std::size_t(reduced_grid.size()), FieldFeature{});
   }
   parallel_bands(reduced_grid.rows, o.threads, [&](int r0, int r1) {
-    detect_features(left_r, bank_, fo, res.left_features, r0, r1);
-    detect_features(right_r, bank_, fo, res.right_features, r0, r1);
+    detect_features(left_r, bank, fo, res.left_features, r0, r1);
+    detect_features(right_r, bank, fo, res.right_features, r0, r1);
   });
   if (n > 1) {
     res.left_features = upscale(res.left_features, n);
     res.right_features = upscale(res.right_features, n);
   }
-  const FieldGrid grid = res.left_features.grid;
-  // The two one-way searches of II.B, by bands of grid rows.
+}
 
+// II.B: the two one-way searches by bands of grid rows (within the coarse pass's ranges when
+// there is one), then uniqueness both ways.
+void isolated_stereo(const cv::Mat& left8, const cv::Mat& right8, const SparseStereoOptions& o, const SparseStereo* coarse,
+                     SparseStereoResult& res) {
+  const FieldGrid& grid = res.left_features.grid;
   res.isolated.left.resize(std::size_t(grid.size()));
   res.isolated.right.resize(std::size_t(grid.size()));
   std::vector<std::pair<float, float>> left_range, right_range;
-  if (coarse_) {
-    const SparseStereoResult c = coarse_->compute(left8, right8, RectifiedStereo{});
+  if (coarse) {
+    const SparseStereoResult c = coarse->compute(left8, right8, RectifiedStereo{});
     left_range = coarse_ranges(res.left_features, c.left_features, c.isolated.left, o.coarse_margin_px);
     right_range = coarse_ranges(res.right_features, c.right_features, c.isolated.right, o.coarse_margin_px);
   }
   parallel_bands(grid.rows, o.threads, [&](int r0, int r1) {
     search_one_way(res.left_features, res.right_features, -1, o.matching, res.isolated.left, r0, r1,
-                   coarse_ ? &left_range : nullptr);
+                   coarse ? &left_range : nullptr);
     search_one_way(res.right_features, res.left_features, +1, o.matching, res.isolated.right, r0, r1,
-                   coarse_ ? &right_range : nullptr);
+                   coarse ? &right_range : nullptr);
   });
   resolve_matches(res.left_features, res.right_features, res.isolated);
+}
 
-  // Candidates: every isolated match of the reference view (rough ones only when asked for or refined).
+// Candidates: every isolated match of the reference view (rough ones only when asked for or refined).
+std::vector<SparseMatch> match_candidates(const SparseStereoResult& res, const SparseStereoOptions& o) {
+  const FieldGrid& grid = res.left_features.grid;
   std::vector<SparseMatch> candidates;
   for (int i = 0; i < grid.size(); ++i) {
     const FieldMatch& m = res.isolated.left[std::size_t(i)];
@@ -229,22 +227,33 @@ SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& 
     s.confidence = m.mutual ? 0.9f : (m.partner >= 0 ? 0.6f : 0.3f);
     candidates.push_back(s);
   }
+  return candidates;
+}
+
+// Past the paper: each candidate refined along the epipolar line (sparse_refinement.hpp).
+std::vector<RefineStatus> refine_candidates(const cv::Mat& left, const cv::Mat& right, const SparseStereoOptions& o,
+                                            int spacing_px, const ReceptiveFieldBank& fine_bank,
+                                            std::vector<SparseMatch>& candidates) {
   std::vector<RefineStatus> status(candidates.size(), RefineStatus::kOk);
-  if (o.refinement.enabled) {
-    const int radius = o.refinement.radius_px > 0 ? o.refinement.radius_px : grid.spacing_x_px;
-    parallel_bands(int(candidates.size()), o.threads, [&](int b, int e) {
-      for (int k = b; k < e; ++k) {
-        SparseMatch& s = candidates[std::size_t(k)];
-        const RefinedDisparity rd =
-            refine_disparity(left, right, int(std::lround(s.x_px)), int(s.y_px), s.disparity_px, s.x_px,
-                             o.matching.max_disparity_px, radius, o.refinement, &fine_bank_);
-        status[std::size_t(k)] = rd.status;
-        s.disparity_px = rd.disparity_px;
-        s.x_px += float(rd.x_shift_px);
-        s.confidence = std::clamp(rd.correlation, 0.0f, 1.0f);
-      }
-    });
-  }
+  if (!o.refinement.enabled) return status;
+  const int radius = o.refinement.radius_px > 0 ? o.refinement.radius_px : spacing_px;
+  parallel_bands(int(candidates.size()), o.threads, [&](int b, int e) {
+    for (int k = b; k < e; ++k) {
+      SparseMatch& s = candidates[std::size_t(k)];
+      const RefinedDisparity rd = refine_disparity(left, right, int(std::lround(s.x_px)), int(s.y_px), s.disparity_px,
+                                                   s.x_px, o.matching.max_disparity_px, radius, o.refinement, &fine_bank);
+      status[std::size_t(k)] = rd.status;
+      s.disparity_px = rd.disparity_px;
+      s.x_px += float(rd.x_shift_px);
+      s.confidence = std::clamp(rd.correlation, 0.0f, 1.0f);
+    }
+  });
+  return status;
+}
+
+// The candidates that survived refinement become the result's matches; the rest are counted.
+SparseStereoStats keep_matches(const std::vector<SparseMatch>& candidates, const std::vector<RefineStatus>& status,
+                               const SparseStereoOptions& o, SparseStereoResult& res) {
   SparseStereoStats st;
   for (const auto& f : res.left_features.fields) {
     st.features_left += f.type != FeatureType::kNone;
@@ -263,33 +272,58 @@ SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& 
     }
   }
   st.refined = o.refinement.enabled ? int(res.matches.size()) : 0;
+  return st;
+}
+
+// II.C to II.E: polylines grown in both views from the matched fields, matched as polylines,
+// their disparities filled, and (with a geometry) turned into metres.
+void build_polylines(const SparseStereoOptions& o, const RectifiedStereo& geometry, SparseStereoResult& res) {
+  const FieldGrid& grid = res.left_features.grid;
+  const float nan = DisparityImage::unknown();
+  std::vector<float> left_d(std::size_t(grid.size()), nan), right_d(std::size_t(grid.size()), nan);
+  std::vector<int> left_partner(std::size_t(grid.size()), -1);
+  for (const auto& s : res.matches) {
+    left_d[std::size_t(s.field)] = s.disparity_px;
+    if (s.partner_field >= 0) {
+      left_partner[std::size_t(s.field)] = s.partner_field;
+      right_d[std::size_t(s.partner_field)] = s.disparity_px;
+    }
+  }
+  for (int j = 0; j < grid.size(); ++j) {
+    const FieldMatch& m = res.isolated.right[std::size_t(j)];
+    if (std::isnan(right_d[std::size_t(j)]) && m.matched && m.partner < 0 && o.keep_rough)
+      right_d[std::size_t(j)] = m.disparity_px;
+  }
+  res.polylines = grow_polylines(res.left_features, left_d, o.polylines);
+  res.right_polylines = grow_polylines(res.right_features, right_d, o.polylines);
+  match_polylines(res.polylines, res.right_polylines, left_partner, grid.size(), o.polylines);
+  for (auto& p : res.polylines) fill_disparities(p);
+  for (auto& p : res.right_polylines) fill_disparities(p);
+  if (geometry.fx_px > 0.0 && geometry.baseline_m > 0.0)
+    res.polylines_m = polylines_to_metres(res.polylines, geometry, o.polylines.simplify_tolerance_m);
+}
+
+}  // namespace
+
+SparseStereoResult SparseStereo::compute(const cv::Mat& left_in, const cv::Mat& right_in, const RectifiedStereo& geometry,
+                                         SparseStereoStats* stats) const {
+  if (left_in.size() != right_in.size()) {
+    throw core::InputError("sparse stereo", "right", "size " + std::to_string(right_in.cols) + "x" +
+                                                         std::to_string(right_in.rows) + " differs from the left's " +
+                                                         std::to_string(left_in.cols) + "x" + std::to_string(left_in.rows));
+  }
+  const cv::Mat left8 = to_grey(left_in, "left"), right8 = to_grey(right_in, "right");
+  Scratch& buf = scratch();
+  SparseStereoResult res;
+  res.geometry = geometry;
+  detect_fields(left8, right8, options_, bank_, buf, res);
+  isolated_stereo(left8, right8, options_, coarse_.get(), res);
+  auto candidates = match_candidates(res, options_);
+  const auto status = refine_candidates(buf.left, buf.right, options_, res.left_features.grid.spacing_x_px, fine_bank_, candidates);
+  const SparseStereoStats st = keep_matches(candidates, status, options_, res);
   if (geometry.fx_px > 0.0 && geometry.baseline_m > 0.0)
     for (auto& s : res.matches) s.point_m = geometry.point_m(s.x_px, s.y_px, s.disparity_px);
-
-  if (o.build_polylines) {
-    const float nan = DisparityImage::unknown();
-    std::vector<float> left_d(std::size_t(grid.size()), nan), right_d(std::size_t(grid.size()), nan);
-    std::vector<int> left_partner(std::size_t(grid.size()), -1);
-    for (const auto& s : res.matches) {
-      left_d[std::size_t(s.field)] = s.disparity_px;
-      if (s.partner_field >= 0) {
-        left_partner[std::size_t(s.field)] = s.partner_field;
-        right_d[std::size_t(s.partner_field)] = s.disparity_px;
-      }
-    }
-    for (int j = 0; j < grid.size(); ++j) {
-      const FieldMatch& m = res.isolated.right[std::size_t(j)];
-      if (std::isnan(right_d[std::size_t(j)]) && m.matched && m.partner < 0 && o.keep_rough)
-        right_d[std::size_t(j)] = m.disparity_px;
-    }
-    res.polylines = grow_polylines(res.left_features, left_d, o.polylines);
-    res.right_polylines = grow_polylines(res.right_features, right_d, o.polylines);
-    match_polylines(res.polylines, res.right_polylines, left_partner, grid.size(), o.polylines);
-    for (auto& p : res.polylines) fill_disparities(p);
-    for (auto& p : res.right_polylines) fill_disparities(p);
-    if (geometry.fx_px > 0.0 && geometry.baseline_m > 0.0)
-      res.polylines_m = polylines_to_metres(res.polylines, geometry, o.polylines.simplify_tolerance_m);
-  }
+  if (options_.build_polylines) build_polylines(options_, geometry, res);
   if (stats) *stats = st;
   return res;
 }

@@ -1,6 +1,6 @@
 #include "mip_texture.hpp"
 
-#include <stdexcept>
+#include "sleipnir/core/check.hpp"
 
 namespace sleipnir::sim::detail {
 
@@ -35,8 +35,8 @@ void add_value_noise(std::vector<float>& out, int size, int cell, float amplitud
 MipTexture::MipTexture(int size, double texel_m, int finest_cell, int coarsest_cell, double exponent,
                        std::uint64_t seed)
     : size0_(size), inv_texel_m_(1.0 / texel_m) {
-  if (!(texel_m > 0.0)) throw std::invalid_argument("MipTexture: texel_m must be positive");
-  if (size < 2 || (size & (size - 1)) != 0) throw std::invalid_argument("MipTexture: size must be a power of two");
+  SLEIPNIR_CHECK(texel_m > 0.0) << "texel " << texel_m << " m";
+  SLEIPNIR_CHECK(size >= 2 && (size & (size - 1)) == 0) << "texture size " << size << " is not a power of two";
   std::vector<float> base(std::size_t(size) * size, 0.0f);
   int octave = 0;
   for (int cell = finest_cell; cell <= coarsest_cell && cell <= size; cell *= 2, ++octave) {

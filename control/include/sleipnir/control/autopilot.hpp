@@ -31,7 +31,7 @@ namespace sleipnir::control {
 
 struct AutopilotOptions {
   Perception perception = Perception::kDense;
-  double heading_unknown_speed_mps = 1.5;     // crawl straight ahead until the GPS track gives a heading
+  double heading_unknown_speed_mps = 1.5;
   drivers::GpsDecoderOptions gps_decoder;     // the receiver's protocol and framing limits (section gps.decoder)
   RouteFollowerOptions follower;
   SupervisorOptions supervisor;  // its camera watchdog runs only when perception is not "none"

@@ -11,11 +11,11 @@
 namespace sleipnir::control {
 
 struct PursuitOptions {
-  double lookahead_min_m = 3.0;        // at standstill
-  double lookahead_gain_s = 0.6;       // added lookahead per m/s of speed
+  double lookahead_min_m = 3.0;
+  double lookahead_gain_s = 0.6;
   double lookahead_max_m = 12.0;
-  double wheelbase_m = 1.3;            // ATV, front to rear axle
-  double max_steering_angle_rad = 0.52;  // about 30 degrees
+  double wheelbase_m = 1.3;
+  double max_steering_angle_rad = 0.52;
 
   static const core::ParamTable<PursuitOptions>& params();
 };

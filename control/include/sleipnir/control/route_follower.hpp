@@ -16,11 +16,11 @@
 namespace sleipnir::control {
 
 struct RouteFollowerOptions {
-  double speed_preview_s = 0.5;       // the speed target is read this far ahead (time at current speed)
-  double speed_preview_min_m = 1.0;   // ... and at least this far, so the vehicle starts from rest
-  double progress_window_back_m = 10.0;   // station search window behind the last known station
-  double progress_window_ahead_m = 30.0;  // ... and ahead of it (so a route crossing itself does not confuse it)
-  double finish_tolerance_m = 1.5;    // the route is complete within this distance of its end station
+  double speed_preview_s = 0.5;
+  double speed_preview_min_m = 1.0;
+  double progress_window_back_m = 10.0;
+  double progress_window_ahead_m = 30.0;
+  double finish_tolerance_m = 1.5;
   PursuitOptions pursuit;
   SpeedControllerOptions speed;
 

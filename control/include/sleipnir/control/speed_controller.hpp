@@ -8,14 +8,14 @@
 namespace sleipnir::control {
 
 struct SpeedControllerOptions {
-  double kp_per_mps = 0.35;          // effort per m/s of error
-  double ki_per_m = 0.08;            // effort per metre of integrated error
-  double integral_limit = 0.4;       // anti-windup bound on the integral's effort
-  double accel_ff_per_mps2 = 0.30;   // feed-forward effort per m/s^2 of reference acceleration
-  double max_accel_mps2 = 1.2;       // reference rate limits
+  double kp_per_mps = 0.35;
+  double ki_per_m = 0.08;
+  double integral_limit = 0.4;
+  double accel_ff_per_mps2 = 0.30;
+  double max_accel_mps2 = 1.2;
   double max_decel_mps2 = 2.0;
-  double brake_deadband = 0.03;      // efforts between -deadband and 0 coast instead of braking
-  double hold_brake = 0.3;           // brake held when stopped with a zero reference
+  double brake_deadband = 0.03;
+  double hold_brake = 0.3;
 
   static const core::ParamTable<SpeedControllerOptions>& params();
 };

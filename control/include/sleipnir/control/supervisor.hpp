@@ -32,29 +32,29 @@ namespace sleipnir::control {
 
 struct SupervisorOptions {
   // watchdog deadlines: an input older than this stops the vehicle
-  double gps_deadline_s = 0.5;         // no GPS fix with a position for longer
-  double camera_deadline_s = 0.6;      // no good camera frame for longer (only when perception uses a camera)
-  double camera_degraded_s = 0.25;     // ... for longer than this: degraded (slow down)
-  double can_deadline_s = 0.2;         // no ActuatorFeedback from the ECU for longer
-  double estop_deadline_s = 0.5;       // no report from the e-stop receiver for longer
-  bool watch_camera = true;            // watch the camera when the autopilot's perception uses one
+  double gps_deadline_s = 0.5;
+  double camera_deadline_s = 0.6;
+  double camera_degraded_s = 0.25;
+  double can_deadline_s = 0.2;
+  double estop_deadline_s = 0.5;
+  bool watch_camera = true;
   // GPS quality: worse is degraded
-  double gps_max_hdop = 4.0;           // higher HDOP is poor quality
-  int gps_min_satellites = 5;          // fewer satellites used is poor quality
+  double gps_max_hdop = 4.0;
+  int gps_min_satellites = 5;
   // this many fixes in a row that localization rejected, or a restart, is a position jump; 1 is the
   // safe choice: localization's gate widens with the time since its last accepted fix, so a jump
   // may be rejected once and then accepted
   int gps_jump_rejections = 1;
-  double gps_jump_hold_s = 1.0;        // a position jump stops the vehicle this long
+  double gps_jump_hold_s = 1.0;
   // responses
-  double degraded_speed_mps = 1.5;     // speed cap while degraded
-  double stop_decel_mps2 = 2.0;        // the controlled stop's deceleration limit
-  double stopped_speed_mps = 0.1;      // at or below this the vehicle stands
-  double stop_brake = 0.4;             // brake held while stopped (fraction)
-  double recover_s = 1.0;              // no stop condition for this long before resuming
-  double stop_margin_s = 1.0;          // allowance for actuator lag in a stop's deadline (stop_deadline_s)
+  double degraded_speed_mps = 1.5;
+  double stop_decel_mps2 = 2.0;
+  double stopped_speed_mps = 0.1;
+  double stop_brake = 0.4;
+  double recover_s = 1.0;
+  double stop_margin_s = 1.0;
   // camera frame checks (frame_health.hpp)
-  double black_mean_max = 10.0;        // grey levels: a frame whose mean is at most this is black
+  double black_mean_max = 10.0;
 
   static const core::ParamTable<SupervisorOptions>& params();
 };

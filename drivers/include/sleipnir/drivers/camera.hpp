@@ -22,9 +22,9 @@
 namespace sleipnir::drivers {
 
 struct CameraOptions {
-  std::string source = "none";  // none | device:N | device:N+M | /dev/videoN | folder:DIR
-  double rate_hz = 10.0;        // frames per second asked of a device; the pace of a folder without frames.csv
-  int width_px = 1280;          // frame size asked of a device (the mirror box's sensor)
+  std::string source = "none";
+  double rate_hz = 10.0;
+  int width_px = 1280;
   int height_px = 1024;
 
   static const core::ParamTable<CameraOptions>& params();

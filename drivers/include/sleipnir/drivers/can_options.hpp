@@ -8,9 +8,9 @@
 namespace sleipnir::drivers {
 
 struct CanOptions {
-  std::string bus = "slcan:/dev/ttyACM0@500000";  // socketcan:IFACE or slcan:DEVICE@BITRATE
-  std::string dbc = "config/atv.dbc";              // the protocol's single source of truth
-  std::string log_interface = "can0";              // interface name written in candump logs
+  std::string bus = "slcan:/dev/ttyACM0@500000";
+  std::string dbc = "config/atv.dbc";
+  std::string log_interface = "can0";
 
   static const core::ParamTable<CanOptions>& params() {
     using O = CanOptions;

@@ -28,8 +28,8 @@ struct NavcomOptions {
   // The unit of the PVT block's s24 velocities is not settled (README): gpsd has used 0.1 m/s
   // since 2019 (and its .chk files reflect that), 2^-10 m/s before. Both decoder and emulator use this.
   double velocity_lsb_mps = 0.1;
-  int max_frame_bytes = 2048;  // a longer length field is taken as garbage
-  double output_interval_s = 0.0;  // requested PVT interval; 0 = every new solution (rate 0x4000)
+  int max_frame_bytes = 2048;
+  double output_interval_s = 0.0;
 
   static const core::ParamTable<NavcomOptions>& params() {
     using O = NavcomOptions;

@@ -24,7 +24,7 @@ namespace sleipnir::drivers {
 
 struct NmeaOptions {
   bool accept_missing_checksum = false;
-  int max_sentence_chars = 120;  // longer is garbage (the standard's limit is 82 with "$" and CR LF)
+  int max_sentence_chars = 120;
 
   static const core::ParamTable<NmeaOptions>& params() {
     using O = NmeaOptions;

@@ -11,7 +11,7 @@ namespace sleipnir::drivers {
 
 struct SerialPortOptions {
   std::string device = "/dev/ttyUSB0";
-  int baud = 57600;  // bit/s; one of 4800, 9600, 19200, 38400, 57600, 115200
+  int baud = 57600;
 
   static const core::ParamTable<SerialPortOptions>& params() {
     using O = SerialPortOptions;

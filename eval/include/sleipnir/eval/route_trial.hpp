@@ -20,8 +20,8 @@ namespace sleipnir::eval {
 struct RouteTrialOptions {
   double physics_dt_s = 0.005;
   double control_rate_hz = 20.0;
-  double time_limit_s = 0.0;           // 0: three times the speed profile's time plus a minute
-  double start_lateral_offset_m = 0.0; // start this far left of the first waypoint
+  double time_limit_s = 0.0;
+  double start_lateral_offset_m = 0.0;
   double start_heading_error_rad = 0.0;
 
   static const core::ParamTable<RouteTrialOptions>& params();

@@ -20,14 +20,14 @@ struct SimConfig {
   struct Sim {
     sim::VehicleModelOptions vehicle;
     RouteTrialOptions trial;
-    SiteVisitOptions site_visit;  // its own scalars, obstacles and footprint
+    SiteVisitOptions site_visit;
     sim::GpsEmulatorOptions gps_emulator;
     sim::ActuatorEcuOptions actuator_ecu;
     sim::StereoCameraOptions camera;
     sim::WorldOptions world;
     Table2Options table2;
     sim::BenchOptions bench;
-    sim::FaultSchedule faults;  // injected faults (sim/faults.hpp); --faults replaces them
+    sim::FaultSchedule faults;
   } sim;
 
   static const core::ParamTable<SimConfig>& params();

@@ -30,12 +30,12 @@ namespace sleipnir::eval {
 
 /// Where the scenario puts its cans.
 struct ObstaclePlacementOptions {
-  int cans = 2;  // the site visit: two trash cans the vehicle does not know about
-  double first_station_m = 40.0;     // no can before this station (the start chute)
-  double last_margin_m = 30.0;       // ... nor within this distance of the finish
-  double min_separation_m = 30.0;    // between cans, along the route
-  double edge_margin_m = 0.3;        // a can stands at least this far inside the corridor
-  double min_gap_m = 2.2;            // the wider side of each can leaves at least this much corridor
+  int cans = 2;
+  double first_station_m = 40.0;
+  double last_margin_m = 30.0;
+  double min_separation_m = 30.0;
+  double edge_margin_m = 0.3;
+  double min_gap_m = 2.2;
 
   static const core::ParamTable<ObstaclePlacementOptions>& params();
 };
@@ -48,8 +48,8 @@ std::vector<sim::Obstacle> place_cans(const navigation::Corridor& corridor, cons
 
 /// The vehicle's plan-view footprint for collisions and clearance (body frame, origin at the rear axle).
 struct FootprintOptions {
-  double rear_m = 0.35;    // behind the rear axle
-  double front_m = 1.65;   // ahead of the rear axle
+  double rear_m = 0.35;
+  double front_m = 1.65;
   double half_width_m = 0.6;
 
   static const core::ParamTable<FootprintOptions>& params();
@@ -64,9 +64,9 @@ struct SiteVisitOptions {
   double physics_dt_s = 0.005;
   double control_rate_hz = 20.0;
   double camera_rate_hz = 10.0;
-  double time_limit_s = 0.0;  // 0: three times the speed profile's time plus a minute
+  double time_limit_s = 0.0;
   double antenna_height_m = 1.6;
-  double camera_scale = 0.5;  // trials render sim.camera at this fraction of its resolution (and focal length)
+  double camera_scale = 0.5;
   ObstaclePlacementOptions obstacles;
   FootprintOptions footprint;
   sim::VehicleModelOptions vehicle;

@@ -78,11 +78,11 @@ BoxRange median_range_in_box(const cv::Mat& disparity, const cv::Rect& box_px,
 std::string to_table_text(const BoxRange& r);
 
 struct Table2Options {
-  double camera_scale = 1.0;       // render sim.camera at this fraction of its resolution and focal length
-  double lateral_offset_m = 1.0;   // can 1 this far left of the optical axis, can 2 as far right
-  bool place_by_depth = true;      // move each can until the median true depth of its visible pixels is the true range
-  double search_margin = 1.25;     // widen the matcher's search to this times the nearest can's disparity (0: as configured)
-  int frame_index = 0;             // selects the sensor noise (plus the image number: each picture its own)
+  double camera_scale = 1.0;
+  double lateral_offset_m = 1.0;
+  bool place_by_depth = true;
+  double search_margin = 1.25;
+  int frame_index = 0;
 
   static const core::ParamTable<Table2Options>& params();
 };

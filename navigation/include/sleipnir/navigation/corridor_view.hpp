@@ -11,9 +11,9 @@
 namespace sleipnir::navigation {
 
 struct CorridorViewOptions {
-  double lookahead_m = 10.0;          // the target point is this far ahead along the centerline
-  double station_window_back_m = 15.0;   // "inside" considers segments from this far behind ...
-  double station_window_ahead_m = 40.0;  // ... to this far ahead of the vehicle's station
+  double lookahead_m = 10.0;
+  double station_window_back_m = 15.0;
+  double station_window_ahead_m = 40.0;
 
   static const core::ParamTable<CorridorViewOptions>& params();
 };

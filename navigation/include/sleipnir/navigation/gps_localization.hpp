@@ -24,21 +24,21 @@
 namespace sleipnir::navigation {
 
 struct GpsLocalizationOptions {
-  double heading_min_speed_mps = 1.0;  // GPS track updates the heading only above this speed
-  double max_speed_mps = 30.0;         // a jump implying more than this is rejected
-  double jump_margin_m = 3.0;          // jumps shorter than this are never rejected (fix noise)
-  int reinit_after_rejections = 5;     // consecutive rejections after which the filter restarts at the fix
-  double gps_timeout_s = 1.0;          // no accepted fix for longer: kLost
-  double gps_stale_s = 0.35;           // no accepted fix for longer: kDegraded (dead reckoning)
-  double odometry_timeout_s = 0.5;     // older wheel odometry is not used for prediction
-  double wheelbase_m = 1.25;           // ATV axle distance, for the bicycle model
-  double uere_m = 1.5;                 // user equivalent range error: position sigma = uere * HDOP
+  double heading_min_speed_mps = 1.0;
+  double max_speed_mps = 30.0;
+  double jump_margin_m = 3.0;
+  int reinit_after_rejections = 5;
+  double gps_timeout_s = 1.0;
+  double gps_stale_s = 0.35;
+  double odometry_timeout_s = 0.5;
+  double wheelbase_m = 1.25;
+  double uere_m = 1.5;
   double min_position_sigma_m = 0.3;
-  double track_sigma_rad = 0.08;       // GPS course-over-ground noise at the threshold speed
+  double track_sigma_rad = 0.08;
   double gps_speed_sigma_mps = 0.3;
   double wheel_speed_sigma_mps = 0.1;
-  double accel_sigma_mps2 = 2.0;       // process noise on speed
-  double yaw_rate_sigma_radps = 0.2;     // process noise on heading
+  double accel_sigma_mps2 = 2.0;
+  double yaw_rate_sigma_radps = 0.2;
 
   static const core::ParamTable<GpsLocalizationOptions>& params() {
     using O = GpsLocalizationOptions;

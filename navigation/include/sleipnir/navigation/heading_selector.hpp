@@ -30,13 +30,13 @@ struct HeadingSelectorOptions {
   ObstacleGridOptions grid;
   VfhSpeedOptions speed;
   OmplPlannerOptions planner;
-  double blocked_deviation_rad = 1.0;     // VFH's best direction farther than this from the target: blocked
-  double vfh_return_deviation_rad = 0.35; // back from the OMPL path to VFH when its direction is this close to the
+  double blocked_deviation_rad = 1.0;
+  double vfh_return_deviation_rad = 0.35;
                                           // target and the straight line to the target is clear
-  double corridor_sample_m = 0.5;         // spacing of the corridor-boundary samples entered as obstacles
-  double corridor_margin_m = 0.2;         // boundary samples are enlarged by the half-width plus this
-  double path_lookahead_m = 1.5;          // carrot distance along the OMPL path (short: cuts no corners)
-  double path_max_offset_m = 2.5;         // replan when the vehicle is farther than this from the path
+  double corridor_sample_m = 0.5;
+  double corridor_margin_m = 0.2;
+  double path_lookahead_m = 1.5;
+  double path_max_offset_m = 2.5;
 
   static const core::ParamTable<HeadingSelectorOptions>& params();
 };

@@ -17,9 +17,9 @@ namespace sleipnir::navigation {
 /// The VFH+ settings for a single image's column histogram: finer sectors (the paper's 0.5 degree)
 /// and thresholds in summed disparity (px), the unit of the column weights.
 struct ImageVfhOptions {
-  int sectors = 720;                 // 0.5 degree sectors
-  double threshold_low_px = 400.0;   // hysteresis: free below this summed disparity
-  double threshold_high_px = 1000.0; // hysteresis: blocked above this
+  int sectors = 720;
+  double threshold_low_px = 400.0;
+  double threshold_high_px = 1000.0;
 
   static const core::ParamTable<ImageVfhOptions>& params();
   /// `base` (vehicle size, turning, cost weights) with this histogram's sectors and thresholds.

@@ -20,16 +20,16 @@
 namespace sleipnir::navigation {
 
 struct ObstacleGridOptions {
-  double cell_m = 0.25;            // cell side
-  double size_m = 48.0;            // side of the square the grid covers around the vehicle
-  double decay_time_s = 10.0;      // certainty falls by 1/e every this many seconds
-  double hit_increment = 0.5;      // certainty added to a cell holding obstacle cells in a frame
-  double miss_decrement = 0.3;     // certainty removed from a cell seen as ground in a frame
-  int min_pixels_per_hit = 4;      // a cell is hit by a frame that puts this many obstacle pixels in it
-  int ground_stride_px = 4;        // ground pixels sampled every this many pixels (clearing)
-  double max_range_m = 25.0;       // obstacle cells farther than this are not entered (depth error)
-  double active_radius_m = 10.0;   // cells within this distance make the polar histogram
-  double min_certainty = 0.6;      // cells below this do not count as obstacles (0.6: hit in two frames)
+  double cell_m = 0.25;
+  double size_m = 48.0;
+  double decay_time_s = 10.0;
+  double hit_increment = 0.5;
+  double miss_decrement = 0.3;
+  int min_pixels_per_hit = 4;
+  int ground_stride_px = 4;
+  double max_range_m = 25.0;
+  double active_radius_m = 10.0;
+  double min_certainty = 0.6;
 
   static const core::ParamTable<ObstacleGridOptions>& params();
 };
@@ -77,7 +77,6 @@ class ObstacleGrid {
   std::vector<Cell> cells_;
   double t_s_ = 0.0;
   bool started_ = false;
-  std::vector<std::int64_t> scratch_hits_;
 };
 
 }  // namespace sleipnir::navigation

@@ -17,18 +17,18 @@
 namespace sleipnir::navigation {
 
 struct OmplPlannerOptions {
-  std::string state_space = "dubins";  // "dubins" (forward only) or "reeds_shepp" (may reverse)
-  std::string planner = "rrtstar";     // "rrtstar" or "bitstar"
-  double time_budget_s = 0.1;          // planning time
-  double turning_radius_m = 4.0;       // above the ATV's tightest turn (3 m) so that the path can be followed
-  double planning_radius_m = 16.0;     // half-side of the square window around the vehicle
-  double goal_tolerance_m = 1.5;       // a path ends within this distance of the goal point
-  double clearance_m = 0.9;            // vehicle half-width + a small margin (the hard constraint; VFH keeps the full safety margin)
-  double raster_cell_m = 0.25;         // resolution of the validity raster
-  double max_edge_m = 20.0;            // RRT*'s range: its longest tree edge
-  double path_step_m = 0.5;            // spacing of the returned path's poses
-  int max_iterations = 300;            // per call: reproducible (about 0.1 s here; the time budget bounds a slower computer)
-  double goal_bias = 0.05;             // share of the seeded samples drawn at the goal point
+  std::string state_space = "dubins";
+  std::string planner = "rrtstar";
+  double time_budget_s = 0.1;
+  double turning_radius_m = 4.0;
+  double planning_radius_m = 16.0;
+  double goal_tolerance_m = 1.5;
+  double clearance_m = 0.9;
+  double raster_cell_m = 0.25;
+  double max_edge_m = 20.0;
+  double path_step_m = 0.5;
+  int max_iterations = 300;
+  double goal_bias = 0.05;
 
   static const core::ParamTable<OmplPlannerOptions>& params();
   /// Throws core::InputError for bitstar with dubins (an OMPL 1.5 assertion aborts on it).

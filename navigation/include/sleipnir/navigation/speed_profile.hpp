@@ -12,14 +12,14 @@
 namespace sleipnir::navigation {
 
 struct SpeedProfileOptions {
-  double max_speed_mps = 8.0;               // the vehicle's own limit for autonomous driving
-  double max_lateral_accel_mps2 = 1.5;      // on the centerline's curvature
-  double max_accel_mps2 = 1.0;              // forward pass
-  double max_decel_mps2 = 1.5;              // backward pass
-  double sample_spacing_m = 0.5;            // along-track spacing of the samples
-  double curvature_window_m = 3.0;          // half-chord of the three-point circle that measures curvature
-  double start_speed_mps = 0.0;             // speed at waypoint 1
-  double finish_speed_mps = 0.0;            // speed at the last waypoint
+  double max_speed_mps = 8.0;
+  double max_lateral_accel_mps2 = 1.5;
+  double max_accel_mps2 = 1.0;
+  double max_decel_mps2 = 1.5;
+  double sample_spacing_m = 0.5;
+  double curvature_window_m = 3.0;
+  double start_speed_mps = 0.0;
+  double finish_speed_mps = 0.0;
 
   static const core::ParamTable<SpeedProfileOptions>& params();
 };

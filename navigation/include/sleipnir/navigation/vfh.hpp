@@ -19,17 +19,17 @@
 namespace sleipnir::navigation {
 
 struct VfhOptions {
-  int sectors = 72;                    // 5 degree sectors, as Ulrich and Borenstein
-  double threshold_low = 2.0;          // binary histogram: free below this (hysteresis)
-  double threshold_high = 5.0;         // binary histogram: blocked above this
-  double vehicle_half_width_m = 0.7;   // the ATV's half-width
-  double safety_margin_m = 0.5;        // added to the half-width for the enlargement
-  double min_turn_radius_m = 3.0;      // the ATV's tightest turn
-  double lateral_accel_mps2 = 2.0;     // turning radius at speed: max(min_turn_radius, v^2 / a)
-  double wide_valley_rad = 0.35;       // s_max: a valley wider than this is wide; candidates sit s_max/2 inside its borders
-  double mu_target = 5.0;              // cost weight: deviation from the target direction
-  double mu_heading = 2.0;             // cost weight: deviation from the current heading
-  double mu_previous = 2.0;            // cost weight: deviation from the previous choice
+  int sectors = 72;
+  double threshold_low = 2.0;
+  double threshold_high = 5.0;
+  double vehicle_half_width_m = 0.7;
+  double safety_margin_m = 0.5;
+  double min_turn_radius_m = 3.0;
+  double lateral_accel_mps2 = 2.0;
+  double wide_valley_rad = 0.35;
+  double mu_target = 5.0;
+  double mu_heading = 2.0;
+  double mu_previous = 2.0;
 
   static const core::ParamTable<VfhOptions>& params();
   /// Throws core::InputError when mu_target <= mu_heading + mu_previous or thresholds are inverted.

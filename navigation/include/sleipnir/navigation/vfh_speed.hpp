@@ -7,12 +7,12 @@
 namespace sleipnir::navigation {
 
 struct VfhSpeedOptions {
-  double max_speed_mps = 6.0;          // the selector never commands more
-  double brake_decel_mps2 = 1.5;       // comfortable braking: stop before the obstacle standoff
-  double standoff_m = 2.0;             // distance kept from the nearest obstacle in the chosen direction
-  double lateral_accel_mps2 = 2.0;     // turn speed: v^2 / R at most this
-  double turn_lookahead_m = 6.0;       // the heading change is made over this distance (pure-pursuit arc)
-  double narrow_valley_fraction = 0.4; // speed fraction in the narrowest valley (1 in a wide one)
+  double max_speed_mps = 6.0;
+  double brake_decel_mps2 = 1.5;
+  double standoff_m = 2.0;
+  double lateral_accel_mps2 = 2.0;
+  double turn_lookahead_m = 6.0;
+  double narrow_valley_fraction = 0.4;
 
   static const core::ParamTable<VfhSpeedOptions>& params();
 };

@@ -28,7 +28,6 @@ struct ContourMap {
   std::vector<int> column_max_row;             // image row of that nearest obstacle cell (-1 when none)
   int obstacle_cells = 0;
   double t_s = 0.0;                            // capture time of the disparity image
-  std::vector<float> row_scratch;              // reused by classify_contours
 };
 
 /// Status of a classification (hot loop: no exceptions).

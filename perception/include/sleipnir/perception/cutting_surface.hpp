@@ -21,12 +21,12 @@
 namespace sleipnir::perception {
 
 struct CuttingSurfaceOptions {
-  double obstacle_height_m = 0.25;     // points higher than this above the ground are obstacles
-  double overhead_clearance_m = 2.0;   // points higher than this are overhead: the vehicle passes under
-  double obstacle_max_range_m = 20.0;  // the obstacle volume ends this far away (horizontal range from the camera)
-  double range_band_m = 2.0;           // width of each range band of the quantised range image
-  int range_band_count = 8;            // number of range bands (the last one is open-ended)
-  double min_obstacle_extent_m = 0.15; // an obstacle stands up: a column's run of obstacle pixels shorter
+  double obstacle_height_m = 0.25;
+  double overhead_clearance_m = 2.0;
+  double obstacle_max_range_m = 20.0;
+  double range_band_m = 2.0;
+  int range_band_count = 8;
+  double min_obstacle_extent_m = 0.15;
                                        // than this height at its range is a mismatch (0: keep every pixel)
 
   static const core::ParamTable<CuttingSurfaceOptions>& params();

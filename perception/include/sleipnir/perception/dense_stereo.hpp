@@ -22,16 +22,16 @@
 namespace sleipnir::perception {
 
 struct DenseStereoOptions {
-  std::string cost = "zncc";       // "sad" (mean absolute difference) or "zncc" (zero-mean normalised cross-correlation)
-  int min_disparity_px = 0;        // smallest disparity searched
-  int num_disparities = 64;        // disparities searched: min .. min + num - 1
-  int window_px = 9;               // correlation window side (odd)
-  double texture_min_grey = 3.0;   // windows whose grey-level standard deviation is below this are bland
-  double min_confidence = 0.02;    // matches whose confidence coefficient is below this are left unknown
-  bool left_strip = true;          // the left strip (x < min + num - 1 + window/2): search the disparities that fit
-  int lr_max_diff_px = 1;          // left-right check tolerance; negative disables the check
-  bool subpixel = true;            // parabola fit through the peak and its neighbours
-  int band_rows = 64;              // rows processed per band (bounds the cost volume's memory)
+  std::string cost = "zncc";
+  int min_disparity_px = 0;
+  int num_disparities = 64;
+  int window_px = 9;
+  double texture_min_grey = 3.0;
+  double min_confidence = 0.02;
+  bool left_strip = true;
+  int lr_max_diff_px = 1;
+  bool subpixel = true;
+  int band_rows = 64;
 
   static const core::ParamTable<DenseStereoOptions>& params();
   /// Throws core::InputError naming `source` when a value is inconsistent (even window, ...).

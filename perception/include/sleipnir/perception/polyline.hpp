@@ -17,9 +17,9 @@
 namespace sleipnir::perception {
 
 struct PolylineOptions {
-  double max_disparity_jump_px = 2.0;  // neighbours with known disparities further apart do not join
-  int min_vertices = 2;                // shorter chains are dropped
-  double simplify_tolerance_m = 0.02;  // drop B when |AB| + |BC| - |AC| is below this
+  double max_disparity_jump_px = 2.0;
+  int min_vertices = 2;
+  double simplify_tolerance_m = 0.02;
 
   static const core::ParamTable<PolylineOptions>& params();
 };

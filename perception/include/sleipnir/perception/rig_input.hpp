@@ -21,9 +21,9 @@
 namespace sleipnir::perception {
 
 struct RigOptions {
-  std::string file = "config/rig_mirror_box.yaml";  // the calibration, relative to the project folder
-  RigMountParams mount;                             // the reference camera on the vehicle
-  double scale = 1.0;                               // the rectified pair is resized by this before matching
+  std::string file = "config/rig_mirror_box.yaml";
+  RigMountParams mount;
+  double scale = 1.0;
 
   static const core::ParamTable<RigOptions>& params();
 };

@@ -13,18 +13,18 @@
 namespace sleipnir::perception {
 
 struct DetailOptions {
-  double fovea_left = 0.25;    // fovea as shares of the image width / height
+  double fovea_left = 0.25;
   double fovea_right = 0.75;
   double fovea_top = 0.35;
   double fovea_bottom = 0.95;
-  int fovea_diameter_px = 9;   // the fovea's fields (with refinement)
+  int fovea_diameter_px = 9;
   int fovea_spacing_px = 3;
-  int periphery_diameter_px = 21;  // the periphery's fields below fast_speed_mps (the paper's)
+  int periphery_diameter_px = 21;
   int periphery_spacing_px = 13;
-  int fast_diameter_px = 31;   // the periphery's fields at or above fast_speed_mps
+  int fast_diameter_px = 31;
   int fast_spacing_px = 19;
   double fast_speed_mps = 6.0;
-  bool parallel = true;        // fovea and periphery on two threads
+  bool parallel = true;
 
   static const core::ParamTable<DetailOptions>& params();
 };

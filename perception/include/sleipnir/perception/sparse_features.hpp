@@ -32,13 +32,13 @@ int polarity(FeatureType t);
 
 /// How the image is tiled and how fields are classified.
 struct FeatureOptions {
-  int diameter_px = 21;         // receptive field diameter D
-  int spacing_px = 16;          // distance between field centres along a row; 16 gives the paper's Fig. 2 density (36 x 18 fields on 480 x 300 px)
-  std::string grid = "hexagonal";  // hexagonal (odd rows shifted half a spacing) or rectangular
-  double min_contrast = 12.0;   // grey levels: weaker edges are no feature
-  double two_d_ratio = 0.5;     // C when the weaker orientation's contrast is at least this share of the stronger
-  double max_offset_share = 0.6;  // an edge counts in a field only within this share of the spacing from its centre
-  int decimation = 2;           // fields of diameter D / n on the image reduced n times (the paper decimated large filters)
+  int diameter_px = 21;
+  int spacing_px = 16;
+  std::string grid = "hexagonal";
+  double min_contrast = 12.0;
+  double two_d_ratio = 0.5;
+  double max_offset_share = 0.6;
+  int decimation = 2;
 
   static const core::ParamTable<FeatureOptions>& params();
 };

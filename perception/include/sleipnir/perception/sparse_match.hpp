@@ -24,10 +24,10 @@ inline double point_match_score(FeatureType a, float strength_a, FeatureType b, 
 }
 
 struct IsolatedStereoOptions {
-  int window_cols = 5;           // window width in fields, along the epipolar line
-  int window_rows = 3;           // window height in fields
-  double contrast_weight = 3.0;  // W of eq. (1)
-  double max_disparity_px = 105.0;  // the h positions slid cover 0 .. this
+  int window_cols = 5;
+  int window_rows = 3;
+  double contrast_weight = 3.0;
+  double max_disparity_px = 105.0;
 
   static const core::ParamTable<IsolatedStereoOptions>& params();
 };

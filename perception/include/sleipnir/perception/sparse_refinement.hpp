@@ -15,17 +15,17 @@
 namespace sleipnir::perception {
 
 struct RefinementOptions {
-  bool enabled = false;            // off in the paper's configuration
-  int radius_px = 0;               // search +- this about the isolated disparity; 0 = the grid spacing
-  int half_width_px = 4;           // correlation window half width (along the epipolar line)
-  int half_height_px = 3;          // correlation window half height
-  double min_correlation = 0.8;    // weaker peaks are dropped
-  double left_right_tolerance_px = 1.0;  // the search back from the other view must land this close
-  bool edge_subpixel = true;       // re-measure the edges with fields centred on them
-  std::string subpixel = "gradient";  // parabola through the correlation peak, or gradient (Gauss-Newton)
-  bool side_windows = true;        // also match windows on either side of the edge (depth steps)
-  bool side_windows_reject = false;  // drop the match where the sides disagree, instead of keeping the nearer
-  int side_shift_px = 2;           // at a depth step the point moves this far onto the nearer side
+  bool enabled = false;
+  int radius_px = 0;
+  int half_width_px = 4;
+  int half_height_px = 3;
+  double min_correlation = 0.8;
+  double left_right_tolerance_px = 1.0;
+  bool edge_subpixel = true;
+  std::string subpixel = "gradient";
+  bool side_windows = true;
+  bool side_windows_reject = false;
+  int side_shift_px = 2;
 
   static const core::ParamTable<RefinementOptions>& params();
 };

@@ -29,15 +29,15 @@ struct SparseStereoOptions {
   IsolatedStereoOptions matching;
   RefinementOptions refinement;
   PolylineOptions polylines;
-  bool build_polylines = true;     // II.C to II.E (off: points only)
-  bool keep_rough = false;         // keep matches whose disparity is only the window's shift
-  bool coarse_to_fine = false;     // the paper's coarse grid as a prefilter: fine fields search only near its disparities
-  int coarse_diameter_px = 21;     // the prefilter's fields (decimated 2x)
+  bool build_polylines = true;
+  bool keep_rough = false;
+  bool coarse_to_fine = false;
+  int coarse_diameter_px = 21;
   int coarse_spacing_px = 16;
-  double coarse_margin_px = 6.0;   // fine search beyond the coarse neighbours' disparity range
-  int threads = 1;                 // bands of the grid matched in parallel
-  std::string raster = "points";   // what the disparity image holds: points, or polylines drawn with their disparity
-  int raster_radius_px = 0;        // each point fills a (2 r + 1)^2 square
+  double coarse_margin_px = 6.0;
+  int threads = 1;
+  std::string raster = "points";
+  int raster_radius_px = 0;
 
   static const core::ParamTable<SparseStereoOptions>& params();
   /// The paper's configuration: D = 21, spacing 16, decimated 2x, no refinement (its Table 2 accuracy).

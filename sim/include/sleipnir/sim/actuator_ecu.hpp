@@ -20,13 +20,13 @@
 namespace sleipnir::sim {
 
 struct ActuatorEcuOptions {
-  double command_timeout_s = 0.2;     // a command older than this is stale
-  double heartbeat_timeout_s = 0.2;   // the heartbeat must come at least this often
-  double estop_timeout_s = 0.5;       // the e-stop receiver must report at least this often
-  double feedback_period_s = 0.02;    // ActuatorFeedback and WheelSpeed period (50 Hz)
-  double fault_brake = 1.0;           // brake applied on a fault or DISABLE, fraction
-  double hold_brake = 0.6;            // brake held in standby and PAUSE, fraction
-  double steering_limit_rad = 0.6;    // mechanical steering stop
+  double command_timeout_s = 0.2;
+  double heartbeat_timeout_s = 0.2;
+  double estop_timeout_s = 0.5;
+  double feedback_period_s = 0.02;
+  double fault_brake = 1.0;
+  double hold_brake = 0.6;
+  double steering_limit_rad = 0.6;
   double steering_time_constant_s = 0.08;
   double steering_rate_max_radps = 1.2;
   double throttle_time_constant_s = 0.05;

@@ -42,14 +42,14 @@ namespace sleipnir::sim {
 
 struct BenchOptions {
   // own parameters (section sim.bench)
-  double physics_dt_s = 0.005;     // plant, ECU and receiver substep
-  double estop_period_s = 0.1;     // the e-stop receiver's EstopStatus period
-  int gps_baud = 115200;           // written into drive's configuration (a pty has no baud rate)
-  int can_bitrate_bps = 500000;    // written into drive's can.bus; the adapter accepts any slcan rate
-  double max_lag_s = 0.5;          // a world further behind the clock than this skips ahead (counted)
-  double end_tolerance_m = 3.0;    // "reached the end": this close to the route's last station ...
-  double standing_speed_mps = 0.05;  // ... and slower than this
-  double track_period_s = 0.1;     // truth samples kept for track.csv
+  double physics_dt_s = 0.005;
+  double estop_period_s = 0.1;
+  int gps_baud = 115200;
+  int can_bitrate_bps = 500000;
+  double max_lag_s = 0.5;
+  double end_tolerance_m = 3.0;
+  double standing_speed_mps = 0.05;
+  double track_period_s = 0.1;
   // from their own sections / the command line
   double antenna_height_m = 1.6;   // sim.site_visit.antenna_height_m
   VehicleModelOptions vehicle;     // sim.vehicle

@@ -32,22 +32,22 @@
 namespace sleipnir::sim {
 
 struct GpsEmulatorOptions {
-  std::string protocol = "navcom";        // navcom | nmea
-  double rate_hz = 10.0;                   // epochs per second
-  double position_noise_m = 0.0;           // 1-sigma horizontal noise per axis
-  double height_noise_m = 0.0;             // 1-sigma vertical noise
-  double velocity_noise_mps = 0.0;         // 1-sigma per velocity component
-  double dropout_probability = 0.0;        // an epoch is not sent at all
-  double no_fix_probability_per_s = 0.0;   // rate at which no-fix spells begin
-  double no_fix_duration_s = 2.0;          // length of a spell
-  double corrupt_byte_probability = 0.0;   // each byte sent has one bit flipped with this probability
-  double start_utc_s = 1750000000.0;       // UTC (Unix seconds) at simulation time 0: 2025-06-15T15:06:40Z
-  double geoid_separation_m = -30.0;       // ellipsoid height minus MSL altitude at the site
+  std::string protocol = "navcom";
+  double rate_hz = 10.0;
+  double position_noise_m = 0.0;
+  double height_noise_m = 0.0;
+  double velocity_noise_mps = 0.0;
+  double dropout_probability = 0.0;
+  double no_fix_probability_per_s = 0.0;
+  double no_fix_duration_s = 2.0;
+  double corrupt_byte_probability = 0.0;
+  double start_utc_s = 1750000000.0;
+  double geoid_separation_m = -30.0;
   double hdop = 0.9;
   int satellites = 10;
-  bool differential = true;                // DGPS (NCT mode bits 0-1, NMEA GGA quality 2)
+  bool differential = true;
   int seed = 1;
-  drivers::NavcomOptions navcom;           // the NCT velocity scale, as the decoder uses it
+  drivers::NavcomOptions navcom;
 
   static const core::ParamTable<GpsEmulatorOptions>& params() {
     using O = GpsEmulatorOptions;

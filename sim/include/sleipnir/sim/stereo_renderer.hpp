@@ -41,16 +41,16 @@ struct MountOptions : perception::CameraMount {
 };
 
 struct StereoCameraOptions {
-  std::string layout = "mirror_box";  // "mirror_box" | "pair"
-  int width_px = 1280;    // the sensor frame (mirror box) or each camera (pair)
+  std::string layout = "mirror_box";
+  int width_px = 1280;
   int height_px = 1024;
-  double focal_px = 1100.0;  // both axes, per view in unmirrored pixels
+  double focal_px = 1100.0;
   double baseline_m = 0.30;
   MountOptions mount;
-  double exposure_ev = 0.0;     // 0: lit ground of mean albedo at exposure_target_dn; +1 doubles
+  double exposure_ev = 0.0;
   double exposure_target_dn = 110.0;
-  double read_noise_dn = 1.0;   // Gaussian read noise, standard deviation in digital numbers
-  double full_well_e = 9000.0;  // electrons at 255 DN for photon shot noise; 0 turns it off
+  double read_noise_dn = 1.0;
+  double full_well_e = 9000.0;
   int seed = 1;
   int threads = 1;
 

@@ -10,15 +10,15 @@ namespace sleipnir::sim {
 
 struct VehicleModelOptions {
   double wheelbase_m = 1.3;
-  double max_steering_angle_rad = 0.52;    // about 30 degrees
-  double steering_rate_radps = 0.8;          // steering actuator slew rate
-  double throttle_time_constant_s = 0.25;  // first-order lag of the throttle actuator
+  double max_steering_angle_rad = 0.52;
+  double steering_rate_radps = 0.8;
+  double throttle_time_constant_s = 0.25;
   double brake_time_constant_s = 0.15;
-  double max_drive_accel_mps2 = 2.5;       // full throttle at low speed
-  double max_brake_decel_mps2 = 5.0;       // full brake
-  double top_speed_mps = 15.0;             // drive force fades to zero here
-  double rolling_decel_mps2 = 0.15;        // rolling resistance on dirt
-  double drag_per_m = 0.004;               // aerodynamic drag: decel = drag * v^2
+  double max_drive_accel_mps2 = 2.5;
+  double max_brake_decel_mps2 = 5.0;
+  double top_speed_mps = 15.0;
+  double rolling_decel_mps2 = 0.15;
+  double drag_per_m = 0.004;
 
   static const core::ParamTable<VehicleModelOptions>& params();
 };

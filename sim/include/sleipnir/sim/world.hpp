@@ -55,12 +55,12 @@ Obstacle post(double east_m, double north_m, double radius_m = 0.05, double heig
 /// The ground: z(x, y) = z0 + grade_east * x + grade_north * y + undulation(x, y).
 struct TerrainOptions {
   double base_height_m = 0.0;
-  double grade_east = 0.0;   // dz/dx, m per m
-  double grade_north = 0.0;  // dz/dy, m per m
-  double undulation_m = 0.0;             // amplitude of the rolling hills (0 = flat plane)
+  double grade_east = 0.0;
+  double grade_north = 0.0;
+  double undulation_m = 0.0;
   double undulation_wavelength_m = 40.0;
-  double albedo = 0.30;            // mean diffuse reflectance of the dirt
-  double texture_contrast = 0.3;   // standard deviation of log-albedo over all texture bands
+  double albedo = 0.30;
+  double texture_contrast = 0.3;
   int texture_seed = 7;
 
   static const core::ParamTable<TerrainOptions>& params();
@@ -68,11 +68,11 @@ struct TerrainOptions {
 
 struct WorldOptions {
   TerrainOptions terrain;
-  double sun_azimuth_rad = 2.4;     // direction towards the sun in plan, CCW from east
-  double sun_elevation_rad = 0.75;  // above the horizon
-  double ambient = 0.3;             // sky light on any surface, relative to the direct sun at normal incidence
-  double sky_radiance = 0.55;       // the sky's brightness on the same scale (a white surface in full sun = 1 + ambient)
-  double visibility_m = 400.0;      // rays travelling further see the sky (no disparity)
+  double sun_azimuth_rad = 2.4;
+  double sun_elevation_rad = 0.75;
+  double ambient = 0.3;
+  double sky_radiance = 0.55;
+  double visibility_m = 400.0;
 
   static const core::ParamTable<WorldOptions>& params();
 };

@@ -9,12 +9,12 @@
 namespace sleipnir::vehicle {
 
 struct DriveOptions {
-  std::string route = "routes/site_visit.rddf";  // RDDF route, relative to the project (--route overrides)
-  double control_rate_hz = 20.0;                  // the autopilot's cycle
-  double status_period_s = 1.0;                   // a status line this often (0: none)
-  double stop_timeout_s = 15.0;                   // after a stop request, exit at the latest this long after
-  double standing_speed_mps = 0.05;               // at or below this the vehicle stands (end of route, end of run)
-  double stood_for_good_s = 2.0;                  // stopped for good (DISABLE) and standing this long: the run is over
+  std::string route = "routes/site_visit.rddf";
+  double control_rate_hz = 20.0;
+  double status_period_s = 1.0;
+  double stop_timeout_s = 15.0;
+  double standing_speed_mps = 0.05;
+  double stood_for_good_s = 2.0;
 
   static const core::ParamTable<DriveOptions>& params() {
     using O = DriveOptions;
