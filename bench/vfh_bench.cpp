@@ -123,7 +123,7 @@ void BM_OmplWallGap(benchmark::State& state) {
   for (double y = -15.0; y <= 15.0; y += 0.2)
     if (y < 8.0 || y > 11.5) wall.push_back({5.0, y});
   navigation::OmplPlannerOptions o;
-  o.planner = "rrtstar";
+  o.planner = navigation::PlannerKind::kRrtStar;
   navigation::Pose2D start;
   int solved = 0, runs = 0;
   double length = 0.0;

@@ -26,8 +26,9 @@ const core::ParamTable<OmplPlannerOptions>& OmplPlannerOptions::params() {
   static const auto t =
       core::ParamTable<O>()
           .add(SLEIPNIR_PARAM(state_space), "car-like curves: dubins (forward only) or reeds_shepp (may reverse)",
-               {"dubins", "reeds_shepp"})
-          .add(SLEIPNIR_PARAM(planner), "asymptotically optimal planner", {"rrtstar", "bitstar"})
+               {{"dubins", CarCurves::kDubins}, {"reeds_shepp", CarCurves::kReedsShepp}})
+          .add(SLEIPNIR_PARAM(planner), "asymptotically optimal planner",
+               {{"rrtstar", PlannerKind::kRrtStar}, {"bitstar", PlannerKind::kBitStar}})
           .add(SLEIPNIR_PARAM(time_budget_s), "s", 0.005, 10.0, "planning time per call")
           .add(SLEIPNIR_PARAM(turning_radius_m), "m", 0.5, 50.0, "turning radius of the curves (above the vehicle's tightest, for tracking headroom)")
           .add(SLEIPNIR_PARAM(planning_radius_m), "m", 2.0, 100.0, "half-side of the planning window around the vehicle")
@@ -45,7 +46,7 @@ const core::ParamTable<OmplPlannerOptions>& OmplPlannerOptions::params() {
 
 void OmplPlannerOptions::validate(const std::string& source) const {
   params().validate(*this, source);
-  if (planner == "bitstar" && state_space == "dubins") {
+  if (planner == PlannerKind::kBitStar && state_space == CarCurves::kDubins) {
     throw core::InputError(source, "planner",
                            "bitstar with the dubins state space trips an assertion in OMPL 1.5 (Debian 12); "
                            "use rrtstar, or bitstar with reeds_shepp");
@@ -183,7 +184,7 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
                           const std::function<bool(const Eigen::Vector2d&)>& inside, const OmplPlannerOptions& o) {
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);  // status values, not console output
   LocalPlan plan;
-  if (o.planner == "bitstar" && o.state_space == "dubins") {
+  if (o.planner == PlannerKind::kBitStar && o.state_space == CarCurves::kDubins) {
     plan.reason = "bitstar with dubins is refused (see OmplPlannerOptions::validate)";
     return plan;
   }
@@ -202,7 +203,7 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
   }
 
   std::shared_ptr<ob::SE2StateSpace> space;
-  if (o.state_space == "reeds_shepp") {
+  if (o.state_space == CarCurves::kReedsShepp) {
     space = std::make_shared<ob::ReedsSheppStateSpace>(o.turning_radius_m);
   } else {
     // OMPL 1.5's own Dubins space can abort on a float rounding (see dubins_space.hpp).
@@ -222,7 +223,7 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
     return clear(se->getX(), se->getY());
   });
   si->setStateValidityCheckingResolution(0.5 * o.raster_cell_m / space->getMaximumExtent());
-  if (o.state_space != "reeds_shepp") {
+  if (o.state_space != CarCurves::kReedsShepp) {
     // Solves each motion's Dubins path once, not once per checked state along it.
     si->setMotionValidator(std::make_shared<ob::DubinsMotionValidator>(si));
   }
@@ -236,7 +237,7 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
   ss.setStartState(s0);
   ss.setGoal(std::make_shared<PointGoal>(si, goal.x(), goal.y(), o.goal_tolerance_m));
   ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
-  if (o.planner == "bitstar") {
+  if (o.planner == PlannerKind::kBitStar) {
     // BIT* on OMPL 1.5's Dubins space can trip that space's numerical assertion (an abort);
     // validate() refuses the combination.
     ss.setPlanner(std::make_shared<og::BITstar>(si));

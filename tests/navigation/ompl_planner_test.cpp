@@ -89,9 +89,9 @@ TEST(OmplPlanner, RefusesBlockedStartAndGoalAndStaysInside) {
 
 TEST(OmplPlanner, BitStarWithDubinsIsRefused) {
   OmplPlannerOptions o;
-  o.planner = "bitstar";
+  o.planner = PlannerKind::kBitStar;
   EXPECT_THROW(o.validate(), core::InputError);
-  o.state_space = "reeds_shepp";
+  o.state_space = CarCurves::kReedsShepp;
   EXPECT_NO_THROW(o.validate());
 }
 

@@ -5,6 +5,7 @@
 // Gammell, Srinivasa and Barfoot 2015). States are valid when they are inside the corridor and at
 // least clearance_m from every occupied cell (a distance transform of the rasterised window).
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -16,9 +17,14 @@
 
 namespace sleipnir::navigation {
 
+/// The car-like curves: Dubins (forward only) or Reeds-Shepp (may reverse).
+enum class CarCurves : std::uint8_t { kDubins, kReedsShepp };
+/// The asymptotically optimal planner: RRT* or BIT*.
+enum class PlannerKind : std::uint8_t { kRrtStar, kBitStar };
+
 struct OmplPlannerOptions {
-  std::string state_space = "dubins";
-  std::string planner = "rrtstar";
+  CarCurves state_space = CarCurves::kDubins;
+  PlannerKind planner = PlannerKind::kRrtStar;
   double time_budget_s = 0.1;
   double turning_radius_m = 4.0;
   double planning_radius_m = 16.0;
