@@ -40,16 +40,6 @@ struct BenchArgs {
 volatile std::sig_atomic_t stop_requested = 0;
 extern "C" void request_stop(int) { stop_requested = 1; }
 
-/// Writes FILE.tmp and renames it, so a reader polling for FILE never sees half of it.
-void write_atomically(const std::filesystem::path& path, const std::string& text) {
-  auto tmp = path;
-  tmp += ".tmp";
-  core::write_text(tmp, text);
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw core::InputError(path.string(), "", "cannot write file: " + ec.message());
-}
-
 std::string track_csv(const sim::Bench& bench) {
   std::string csv = "t_s,east_m,north_m,yaw_rad,speed_mps,steering_angle_rad,station_m,lateral_offset_m,boundary_distance_m,inside\n";
   for (const auto& t : bench.track()) {
@@ -69,7 +59,7 @@ void run_bench(const BenchArgs& a) {
   sim::Bench bench(corridor, clock, o);
   std::ostream& info = a.json ? std::cerr : std::cout;
   info << "gps: " << bench.gps_device() << "\ncan: " << bench.can_spec() << std::endl;
-  if (!a.write_config.empty()) write_atomically(a.write_config, bench.drive_config_yaml());
+  if (!a.write_config.empty()) core::write_text_atomically(a.write_config, bench.drive_config_yaml());
 
   stop_requested = 0;
   const auto old_int = std::signal(SIGINT, request_stop);

@@ -4,12 +4,13 @@
 // commands alone, which link no simulator code.
 
 #include "commands.hpp"
+#include "sleipnir/core/build_info.hpp"
 
 int main(int argc, char** argv) {
   namespace apps = sleipnir::apps;
   CLI::App app{"sleipnir: GPS route-corridor driving with stereo obstacle avoidance"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "sleipnir 0.1.0");
+  app.set_version_flag("--version", "sleipnir " + sleipnir::core::version() + " (" + sleipnir::core::source_revision() + ")");
 
   apps::register_route(app);
 #ifndef SLEIPNIR_VEHICLE_ONLY

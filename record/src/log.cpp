@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "sleipnir/core/clock.hpp"
+#include "sleipnir/core/build_info.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/drivers/gpsd_capture.hpp"
 
@@ -155,7 +156,8 @@ LogManifest LogManifest::for_run(std::string clock, std::string config_yaml, con
 }
 
 nlohmann::json build_versions() {
-  return {{"sleipnir", "0.1.0"},
+  return {{"sleipnir", core::version()},
+          {"source", core::source_revision()},
           {"opencv", CV_VERSION},
           {"eigen", fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION)},
           {"compiler", __VERSION__}};
