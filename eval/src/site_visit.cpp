@@ -147,12 +147,13 @@ class SiteVisitRun {
  public:
   SiteVisitRun(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
                const std::vector<sim::Obstacle>& obstacles, const SiteVisitOptions& o, std::uint32_t seed,
-               const ProgressFn& progress, record::LogWriter* recorder)
+               const ProgressFn& progress, record::LogWriter* recorder, const std::function<bool()>& cancelled)
       : corridor_(corridor),
         profile_(profile),
         obstacles_(obstacles),
         o_(o),
         progress_(progress),
+        cancelled_(cancelled),
         recorder_(recorder),
         scene_(o.world, obstacles),
         renderer_(trial_camera(o, seed)),
@@ -187,7 +188,13 @@ class SiteVisitRun {
       const double t = clock_.now_s();
       world_step(t, step % estop_every == 0);
       if (step % camera_every == 0 && o_.autopilot.perception != control::Perception::kNone) camera_step(t);
-      if (step % control_every == 0 && control_step(t, time_limit)) break;
+      if (step % control_every == 0) {
+        if (cancelled_ && cancelled_()) {
+          result_.interrupted = true;
+          break;
+        }
+        if (control_step(t, time_limit)) break;
+      }
       physics_step(dt);
       clock_.set(double((step + 1) * dt_us) / 1e6);
     }
@@ -336,6 +343,7 @@ class SiteVisitRun {
   const std::vector<sim::Obstacle>& obstacles_;
   const SiteVisitOptions& o_;
   const ProgressFn& progress_;
+  const std::function<bool()>& cancelled_;
   record::LogWriter* recorder_;
   core::SimClock clock_;
   const sim::World scene_;
@@ -361,8 +369,9 @@ class SiteVisitRun {
 
 SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
                                const std::vector<sim::Obstacle>& obstacles, const SiteVisitOptions& o, std::uint32_t seed,
-                               const ProgressFn& progress, record::LogWriter* recorder) {
-  return SiteVisitRun(corridor, profile, obstacles, o, seed, progress, recorder).run();
+                               const ProgressFn& progress, record::LogWriter* recorder,
+                               const std::function<bool()>& cancelled) {
+  return SiteVisitRun(corridor, profile, obstacles, o, seed, progress, recorder, cancelled).run();
 }
 
 }  // namespace sleipnir::eval

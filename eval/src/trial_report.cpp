@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include <fmt/format.h>
 
@@ -126,29 +125,6 @@ void write_trial_report(const std::filesystem::path& out, const navigation::Corr
                        p.est_yaw_rad, std::isfinite(p.clearance_m) ? p.clearance_m : -1.0, p.mode, core::csv_quoted(p.reason));
   }
   core::write_text(out / "track.csv", csv);
-}
-
-nlohmann::json campaign_summary(const std::vector<SiteVisitSummary>& trials) {
-  int succeeded = 0, collisions = 0, exits = 0;
-  double min_clear = std::numeric_limits<double>::infinity(), speed = 0.0;
-  nlohmann::json per = nlohmann::json::array();
-  for (const auto& t : trials) {
-    succeeded += t.succeeded();
-    collisions += t.collisions;
-    exits += t.route.corridor_exits;
-    min_clear = std::min(min_clear, t.min_clearance_m);
-    speed += t.route.mean_speed_mps;
-    per.push_back(t.to_json());
-  }
-  const double n = std::max<std::size_t>(trials.size(), 1);
-  return {{"trials", trials.size()},
-          {"succeeded", succeeded},
-          {"success_rate", succeeded / n},
-          {"collisions", collisions},
-          {"corridor_exits", exits},
-          {"min_clearance_m", std::isfinite(min_clear) ? nlohmann::json(min_clear) : nlohmann::json(nullptr)},
-          {"mean_speed_mps", speed / n},
-          {"per_trial", per}};
 }
 
 }  // namespace sleipnir::eval

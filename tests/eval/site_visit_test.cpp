@@ -95,27 +95,6 @@ TEST(SiteVisit, SameSeedSameTrial) {
   EXPECT_NE(other.track.back().est_east_m, a.track.back().est_east_m);  // another seed, other noise
 }
 
-TEST(SiteVisit, CampaignSummaryCounts) {
-  SiteVisitSummary a, b;
-  a.seed = 1;
-  a.route.completed = true;
-  a.min_clearance_m = 1.2;
-  a.route.mean_speed_mps = 3.0;
-  b.seed = 2;
-  b.route.completed = true;
-  b.collisions = 1;
-  b.min_clearance_m = -0.1;
-  b.route.mean_speed_mps = 2.0;
-  const auto j = campaign_summary({a, b});
-  EXPECT_EQ(j["trials"], 2);
-  EXPECT_EQ(j["succeeded"], 1);
-  EXPECT_EQ(j["collisions"], 1);
-  EXPECT_DOUBLE_EQ(j["min_clearance_m"].get<double>(), -0.1);
-  EXPECT_DOUBLE_EQ(j["mean_speed_mps"].get<double>(), 2.5);
-  EXPECT_EQ(j["per_trial"].size(), 2u);
-  EXPECT_EQ(j["per_trial"][1]["seed"], 2);
-}
-
 // The whole stack with the camera: a can on the centreline ahead is seen, avoided and passed.
 TEST(SiteVisit, DenseStereoSeesAndAvoidsACanOnTheCentreline) {
   const auto c = site_visit_course();

@@ -126,6 +126,7 @@ struct SiteVisitSummary {
 };
 
 struct SiteVisitResult {
+  bool interrupted = false;  // `cancelled` ended the trial before it was over: not a result
   SiteVisitSummary summary;
   std::vector<SiteVisitSample> track;
   ClosestApproach closest;
@@ -136,9 +137,11 @@ sim::StereoCameraOptions trial_camera(const SiteVisitOptions& options, std::uint
 
 /// Runs one trial over `corridor` with `obstacles` (place_cans, or a scene's own). With `recorder`,
 /// the stack's links are tapped and its camera frames and commands logged (record/log.hpp); the
-/// caller writes the manifest with recorder->finish(). The clock ticks whole microseconds.
+/// caller writes the manifest with recorder->finish(). The clock ticks whole microseconds. When
+/// `cancelled` returns true (asked each control cycle) the trial ends there, `interrupted`.
 SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
                                const std::vector<sim::Obstacle>& obstacles, const SiteVisitOptions& options,
-                               std::uint32_t seed, const ProgressFn& progress = {}, record::LogWriter* recorder = nullptr);
+                               std::uint32_t seed, const ProgressFn& progress = {}, record::LogWriter* recorder = nullptr,
+                               const std::function<bool()>& cancelled = {});
 
 }  // namespace sleipnir::eval

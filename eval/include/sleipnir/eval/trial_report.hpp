@@ -1,8 +1,8 @@
 #pragma once
 // What a site-visit trial leaves for people, drawn with report/: per trial the true track over the
 // corridor with the cans, the depth frame nearest a can (like Folsom's Fig. 3), the polar
-// histogram at that moment and, with faults, their timeline; for a campaign, the summary over all
-// trials that report.html reads.
+// histogram at that moment and, with faults, their timeline. A campaign's report over many trials
+// is campaign_report.hpp's.
 
 #include <filesystem>
 #include <vector>
@@ -31,9 +31,5 @@ void write_trial_pictures(const std::filesystem::path& dir, const navigation::Co
 /// per control cycle, with the avoidance mode and reason) and the pictures above.
 void write_trial_report(const std::filesystem::path& out, const navigation::Corridor& corridor,
                         const navigation::SpeedProfile& profile, const SiteVisitResult& result, bool transposed_camera);
-
-/// The campaign summary over trials (trials, succeeded, success_rate, collisions, corridor_exits,
-/// min_clearance_m, mean_speed_mps, per_trial).
-nlohmann::json campaign_summary(const std::vector<SiteVisitSummary>& trials);
 
 }  // namespace sleipnir::eval
