@@ -4,7 +4,7 @@
 # keep it so). `sleipnir` adds the simulator's commands.
 set(vehicle_commands cmd_route.cpp cmd_gps.cpp cmd_can.cpp cmd_stereo.cpp cmd_stereo_calibrate.cpp cmd_vfh.cpp
                      cmd_replay.cpp cmd_drive.cpp cmd_config.cpp run_program.cpp)
-set(sim_commands cmd_sim.cpp cmd_sim_table2.cpp cmd_sim_bench.cpp cmd_render.cpp cmd_can_drill.cpp)
+set(sim_commands cmd_sim.cpp cmd_sim_merge.cpp cmd_sim_table2.cpp cmd_sim_bench.cpp cmd_render.cpp cmd_can_drill.cpp)
 
 add_library(sleipnir_vehicle_commands STATIC ${vehicle_commands})
 target_link_libraries(sleipnir_vehicle_commands PUBLIC sleipnir::vehicle CLI11::CLI11 PRIVATE sleipnir_warnings)

@@ -1,12 +1,15 @@
 // `sleipnir sim`: the site-visit trial in closed-loop simulation, the whole stack in the loop.
 // With no arguments: one trial on the shipped course (routes/site_visit.rddf) with two trash cans
 // at seeded random positions, on the shipped configuration. `--trials N --seed S` runs a campaign
-// across the cores and writes report.html. Writes a report directory and prints a summary.
+// (eval/campaign.hpp) across the cores, `--shard K/M` its share of one, resuming where a killed
+// run stopped; SIGINT/SIGTERM end it with a partial report. Writes a report directory and prints
+// a summary. `sim merge` (cmd_sim_merge.cpp) merges shards.
 
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -22,12 +25,12 @@
 #include "sleipnir/core/files.hpp"
 #include "sleipnir/core/paths.hpp"
 #include "sleipnir/eval/campaign.hpp"
+#include "sleipnir/eval/campaign_report.hpp"
 #include "sleipnir/eval/sim_config.hpp"
 #include "sleipnir/eval/trial_report.hpp"
 #include "sleipnir/navigation/rddf.hpp"
 #include "sleipnir/navigation/route_section.hpp"
 #include "sleipnir/record/log.hpp"
-#include "sleipnir/report/campaign_html.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
 
 namespace sleipnir::apps {
@@ -40,8 +43,9 @@ struct SimArgs {
   std::string out;
   double from_station_m = 0.0;
   double distance_m = -1.0;
-  int trials = 1;
-  int seed = 1;
+  std::int64_t trials = 1;
+  std::int64_t seed = 1;
+  std::string shard;       // "K/M" ("": the whole campaign)
   int cans = -1;           // -1: the configuration's
   std::string perception;  // "": the configuration's
   std::string faults;      // "": the configuration's sim.faults
@@ -81,6 +85,9 @@ class ProgressBar {
     }
     std::fflush(stderr);
   }
+  void end_line() {
+    if (!quiet_ && tty_) std::fprintf(stderr, "\n");
+  }
 
  private:
   bool quiet_, tty_;
@@ -88,9 +95,36 @@ class ProgressBar {
   std::mutex mutex_;
 };
 
+std::string duration_text(double s) {
+  if (s < 0.0) return "time left unknown";
+  if (s < 90.0) return fmt::format("{:.0f} s left", s);
+  if (s < 5400.0) return fmt::format("{:.0f} min left", s / 60.0);
+  return fmt::format("{:.0f} h {:02.0f} min left", std::floor(s / 3600.0), std::fmod(s, 3600.0) / 60.0);
+}
+
+// SIGINT/SIGTERM end a campaign: no trial starts, running ones end, the report is written (partial).
+// A second signal ends the program at once (the handler gives the signal back its default).
+std::atomic<bool> g_stop_campaign{false};
+extern "C" void on_campaign_signal(int sig) {
+  g_stop_campaign.store(true);
+  std::signal(sig, SIG_DFL);
+}
+
+std::string program_path() {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("sleipnir") : p.string();
+}
+
 void run_sim(const SimArgs& a) {
-  if (!a.record.empty() && a.trials != 1) {
+  const auto seeds = eval::SeedRange::checked(a.seed, a.trials, "--seed");
+  const auto shard = a.shard.empty() ? eval::Shard{} : eval::Shard::parse(a.shard, "--shard");
+  const bool is_campaign = a.trials != 1 || !a.shard.empty();
+  if (!a.record.empty() && is_campaign) {
     throw core::InputError("--record", "", "logs one trial; run it with --trials 1 and the trial's --seed");
+  }
+  if (!a.shard.empty() && a.out.empty()) {
+    throw core::InputError("--shard", "", "a shard needs --out DIR: the campaign's folder, which the shards and the merge share");
   }
   const auto route_path = core::resolve_project_file(a.route).string();
   navigation::Corridor full(navigation::load_rddf(route_path));
@@ -116,8 +150,8 @@ void run_sim(const SimArgs& a) {
   }
   ProgressBar bar(a.quiet);
 
-  if (a.trials == 1) {
-    const auto seed = std::uint32_t(a.seed);
+  if (!is_campaign) {
+    const auto seed = seeds.first;
     const auto cans = eval::place_cans(corridor, options.obstacles, seed);
     std::unique_ptr<record::LogWriter> log;
     if (!a.record.empty()) {
@@ -151,37 +185,93 @@ void run_sim(const SimArgs& a) {
     return;
   }
 
-  // A campaign: trials seed, seed+1, ... across the cores; each writes its pictures when done.
-  eval::CampaignOptions campaign;
-  campaign.first_seed = std::uint32_t(a.seed);
-  campaign.trials = a.trials;
-  campaign.jobs = a.jobs;
-  campaign.pictures = out;
-  campaign.transposed_camera = transposed;
-  const auto summaries = eval::run_campaign(corridor, profile, options, campaign, [&](int done, int trials) {
-    bar.show(double(done) / trials, fmt::format("{}/{} trials", done, trials));
-  });
+  // A campaign: its share of seeds seed, seed+1, ... across the cores, each trial's file written
+  // when it is done (a rerun resumes); one shard's campaign ends with the report.
+  eval::CampaignManifest manifest;
+  manifest.seeds = seeds;
+  manifest.program = program_path();
+  auto& id = manifest.identity;
+  id.config_text = vehicle::config_text(a.config);
+  id.config_path = std::filesystem::absolute(a.config.empty() ? core::resolve_project_file("config/sleipnir.yaml")
+                                                                : std::filesystem::path(a.config))
+                      .lexically_normal()
+                      .string();
+  if (id.config_text.empty()) id.config_path.clear();
+  id.route = std::filesystem::absolute(route_path).lexically_normal().string();
+  id.route_hash = eval::text_hash(navigation::format_rddf(corridor.route()));
+  id.from_station_m = a.from_station_m;
+  id.distance_m = a.distance_m;
+  if (a.cans >= 0) id.overrides["cans"] = a.cans;
+  if (!a.perception.empty()) id.overrides["perception"] = a.perception;
+  if (!a.faults.empty()) id.overrides["faults"] = a.faults;
+  id.versions = record::build_versions();
 
-  auto summary = eval::campaign_summary(summaries);
-  summary["route"] = corridor.route().source;
-  summary["first_seed"] = a.seed;
-  core::write_text(out / "summary.json", summary.dump(2) + "\n");
-  report::write_campaign_html(out, summary);
+  eval::CampaignOptions campaign;
+  campaign.shard = shard;
+  campaign.jobs = a.jobs;
+  campaign.dir = out;
+  campaign.transposed_camera = transposed;
+  eval::open_campaign_dir(out, manifest);
+
+  g_stop_campaign = false;
+  std::signal(SIGINT, on_campaign_signal);
+  std::signal(SIGTERM, on_campaign_signal);
+  const core::SteadyClock clock;
+  const auto run = eval::run_campaign(corridor, profile, options, manifest, campaign, clock, &g_stop_campaign,
+                                      [&](const eval::CampaignProgress& p) {
+    bar.show(p.trials > 0 ? double(p.done) / p.trials : 1.0,
+             fmt::format("{}/{} trials, {} failed, {:.0f} trials/h, {}", p.done, p.trials, p.failed, p.rate_per_h,
+                         duration_text(p.eta_s)));
+  });
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  const auto& p = run.progress;
+  if (run.interrupted) bar.end_line();
+  if (!a.quiet) {
+    std::cerr << fmt::format("{}: {} of {} trials done ({} found done, {} run now), {} failed; CPU {:.1f} s\n",
+                             run.interrupted ? "interrupted" : "finished", p.done, p.trials, p.resumed, p.done - p.resumed,
+                             p.failed, run.process_cpu_s);
+  }
+
+  if (shard.count > 1) {  // one shard of several: the merge writes the report
+    const auto line = fmt::format("shard {}: {} of {} trials done, {} failed{}; once every shard is done: "
+                                  "sleipnir sim merge {} --out REPORT\n",
+                                  shard.to_string(), p.done, p.trials, p.failed,
+                                  run.interrupted ? " (interrupted: run the same command again to finish)" : "",
+                                  out.string());
+    if (a.json) {
+      std::cout << p.to_json().dump() << "\n";
+    } else {
+      std::cout << line;
+    }
+    exit_code = run.interrupted ? 3 : 0;
+    return;
+  }
+
+  eval::CampaignReportOptions report_options;
+  report_options.interrupted = run.interrupted;
+  const auto summary = eval::write_campaign_report(out, eval::read_campaign({out}), report_options);
   if (a.json) {
     nlohmann::json brief = summary;
     brief.erase("per_trial");
+    brief.erase("gallery");
     std::cout << brief.dump() << "\n";
   } else {
-    std::cout << fmt::format("{} of {} trials succeeded; collisions {}; corridor exits {}; min clearance {}; mean speed {:.2f} m/s\n",
-                             summary["succeeded"].get<int>(), a.trials, summary["collisions"].get<int>(),
-                             summary["corridor_exits"].get<int>(),
+    const auto& w = summary["success_rate_wilson95"];
+    std::cout << fmt::format("{}{} of {} trials succeeded ({:.1f} %, 95 % interval [{:.1f}, {:.1f}] %); collisions {}; "
+                             "corridor exits {}; closest approach {}; mean speed {:.2f} m/s\n",
+                             run.interrupted ? "PARTIAL (interrupted): " : "", summary["succeeded"].get<int>(),
+                             summary["trials"].get<int>(), 100.0 * w["estimate"].get<double>(),
+                             100.0 * w["lower"].get<double>(), 100.0 * w["upper"].get<double>(),
+                             summary["collisions"].get<int>(), summary["corridor_exits"].get<int>(),
                              summary["min_clearance_m"].is_number()
                                  ? fmt::format("{:.2f} m", summary["min_clearance_m"].get<double>())
                                  : std::string("-"),
                              summary["mean_speed_mps"].get<double>())
-              << fmt::format("report: {}/report.html, summary.json\n", out.string());
+              << fmt::format("report: {}/report.html, summary.json{}\n", out.string(),
+                             run.interrupted ? "; run the same command again to finish the campaign" : "");
   }
-  exit_code = summary["succeeded"].get<int>() == a.trials ? 0 : 3;
+  exit_code = !run.interrupted && summary["succeeded"].get<int>() == summary["trials"].get<int>() ? 0 : 3;
 }
 
 }  // namespace
@@ -194,8 +284,11 @@ void register_sim(CLI::App& app) {
   sim->add_option("--distance", args.distance_m, "drive this far from the start station (m)")->check(CLI::PositiveNumber);
   sim->add_option("--out", args.out, "report directory (default: a fresh sim-DATE-TIME folder)");
   sim->add_option("--config", args.config, "configuration file (default config/sleipnir.yaml)");
-  sim->add_option("--trials", args.trials, "number of trials (seeds seed, seed+1, ...)")->check(CLI::Range(1, 100000));
-  sim->add_option("--seed", args.seed, "seed of the first trial (can positions, noise)")->capture_default_str();
+  sim->add_option("--trials", args.trials, "number of trials (seeds seed, seed+1, ...)")->check(CLI::Range(1, 1000000));
+  sim->add_option("--seed", args.seed, "seed of the first trial (can positions, noise), 0 .. 4294967295")->capture_default_str();
+  sim->add_option("--shard", args.shard,
+                  "run shard K of M of the campaign (trials i with i mod M = K, K from 0: a Slurm array's "
+                  "SLURM_ARRAY_TASK_ID); needs --out, which the shards may share; `sim merge` makes the report");
   sim->add_option("--cans", args.cans, "trash cans per trial (default: the configuration's)")->check(CLI::Range(0, 20));
   std::vector<std::string> perception_words;
   for (const auto& [word, value] : control::perception_words()) perception_words.push_back(word);
@@ -214,6 +307,7 @@ void register_sim(CLI::App& app) {
   });
   register_sim_table2(*sim);
   register_sim_bench(*sim);
+  register_sim_merge(*sim);
 }
 
 std::vector<core::ParamInfo> sim_parameters() { return eval::SimConfig::params().describe(eval::SimConfig{}); }

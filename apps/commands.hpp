@@ -32,6 +32,7 @@ std::vector<core::ParamInfo> vehicle_parameters();
 void register_sim(CLI::App& app);
 void register_sim_table2(CLI::App& sim);  // `sleipnir sim table2`, in cmd_sim_table2.cpp
 void register_sim_bench(CLI::App& sim);   // `sleipnir sim bench`, in cmd_sim_bench.cpp
+void register_sim_merge(CLI::App& sim);   // `sleipnir sim merge`, in cmd_sim_merge.cpp
 void register_render(CLI::App& app);
 void register_can_drill(CLI::App& can);   // `sleipnir can drill`, in cmd_can_drill.cpp
 std::vector<core::ParamInfo> sim_parameters();

@@ -75,11 +75,11 @@ TEST(Cli, SimCampaignWritesTheReport) {
     EXPECT_EQ(t["obstacles"].size(), 2u);
     EXPECT_GT(t["frames"].get<int>(), 10);
     const auto png = [&](const char* pic) {
-      return cv::imread((dir / "c" / (std::string(pic) + "_" + std::to_string(seed) + ".png")).string());
+      return cv::imread((dir / "c/trials" / (std::string(pic) + "_" + std::to_string(seed) + ".png")).string());
     };
     EXPECT_FALSE(png("track").empty()) << seed;
     // The depth frame and histogram exist once a can was in full view (a short run may not get there).
-    if (fs::exists(dir / "c" / ("depth_" + std::to_string(seed) + ".png"))) {
+    if (fs::exists(dir / "c/trials" / ("depth_" + std::to_string(seed) + ".png"))) {
       EXPECT_FALSE(png("depth").empty()) << seed;
       EXPECT_FALSE(png("polar").empty()) << seed;
       ++with_depth;
@@ -88,9 +88,12 @@ TEST(Cli, SimCampaignWritesTheReport) {
   EXPECT_GE(with_depth, 1) << "no trial saw a can in full view";
   std::ifstream html(dir / "c/report.html");
   const std::string text((std::istreambuf_iterator<char>(html)), {});
-  EXPECT_NE(text.find("track_11.png"), std::string::npos);
-  EXPECT_NE(text.find("track_12.png"), std::string::npos);
-  EXPECT_NE(text.find("depth_"), std::string::npos);
+  // Both failed: both in the gallery, their pictures copied beside the report.
+  EXPECT_NE(text.find("gallery/track_11.png"), std::string::npos);
+  EXPECT_NE(text.find("gallery/track_12.png"), std::string::npos);
+  EXPECT_NE(text.find("gallery/depth_"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "c/gallery/track_11.png"));
+  EXPECT_TRUE(fs::exists(dir / "c/closest_approach.png"));
   fs::remove_all(dir);
 }
 
