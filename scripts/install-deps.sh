@@ -10,12 +10,16 @@ packages=(
   libeigen3-dev libopencv-dev libgeographiclib-dev libserial-dev libompl-dev
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
+  # Boost.Math (header-only: the campaign's exact Poisson bounds)
+  libboost-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # independent peers the tests compare against (CAN logs, python-can, OpenCV from Python)
   can-utils python3 python3-can python3-numpy python3-opencv python3-serial
   # Node.js runs candied, the second DBC reader (npm packages: scripts/install-node-deps.sh)
   nodejs
+  # a one-node Slurm cluster for the campaign test (scripts/campaign-slurm.sh)
+  slurm-wlm munge
   # fuzzing (libFuzzer with sanitizers)
   clang libclang-rt-14-dev
 )

@@ -31,3 +31,9 @@ add_test(NAME Architecture.VehicleProgramHoldsNoSimulatorCode
          COMMAND ${CMAKE_COMMAND} -DVEHICLE=$<TARGET_FILE:sleipnir-vehicle> -DFULL=$<TARGET_FILE:sleipnir>
                  -P ${PROJECT_SOURCE_DIR}/cmake/CheckNoSimulatorSymbols.cmake)
 set_tests_properties(Architecture.VehicleProgramHoldsNoSimulatorCode PROPERTIES LABELS apps)
+
+# A campaign on a real one-node Slurm (munged, slurmctld, slurmd started and stopped by the
+# script); skips with the reason when it cannot start them (not root, no slurm-wlm or munge).
+add_test(NAME Eval.SlurmCampaignMergesLikeJobs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/eval/slurm_campaign_test.sh $<TARGET_FILE:sleipnir> ${PROJECT_SOURCE_DIR})
+set_tests_properties(Eval.SlurmCampaignMergesLikeJobs PROPERTIES LABELS eval SKIP_RETURN_CODE 77 TIMEOUT 600)
