@@ -6,6 +6,7 @@
 #include <set>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/core/files.hpp"
@@ -149,12 +150,19 @@ nlohmann::json campaign_summary(const MergedCampaign& c, const fs::path& out, co
   for (const auto* t : order) {
     const auto& s = t->summary;
     const double mc = number_or_nan(s, "min_clearance_m");
-    const std::string why =
-        t->succeeded() ? fmt::format("closest approach {:.2f} m", mc)
-                       : fmt::format("failed: {}{}{}{}", s.value("stop_reason", std::string("?")),
-                                     s.value("collisions", 0) > 0 ? fmt::format(", {} collision(s)", s.value("collisions", 0)) : "",
-                                     s.value("corridor_exits", 0) > 0 ? fmt::format(", {} corridor exit(s)", s.value("corridor_exits", 0)) : "",
-                                     s.value("faults_ok", true) ? "" : ", a fault not answered as required");
+    std::string why;
+    if (t->succeeded()) {
+      why = fmt::format("closest approach {:.2f} m", mc);
+    } else {
+      std::vector<std::string> what;
+      const int hits = s.value("collisions", 0), trial_exits = s.value("corridor_exits", 0);
+      const auto stop = s.value("stop_reason", std::string("?"));
+      if (hits > 0) what.push_back(fmt::format("{} collision(s), closest approach {:.2f} m", hits, mc));
+      if (trial_exits > 0) what.push_back(fmt::format("{} corridor exit(s)", trial_exits));
+      if (!s.value("faults_ok", true)) what.push_back("a fault not answered as required");
+      if (!s.value("completed", false)) what.push_back("did not finish: " + stop);
+      why = "failed: " + fmt::format("{}", fmt::join(what, "; "));
+    }
     nlohmann::json pictures = nlohmann::json::array();
     for (const char* kind : {"track", "depth", "polar", "faults"}) {
       if (fs::exists(trial_picture(*t, kind))) pictures.push_back(fmt::format("gallery/{}_{}.png", kind, t->seed));

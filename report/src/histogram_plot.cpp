@@ -38,15 +38,17 @@ cv::Mat histogram_picture(const std::vector<double>& all, const HistogramOptions
     lo -= 0.5;
     hi += 0.5;
   }
-  const int bins = o.bins > 0 ? o.bins : std::clamp(int(std::lround(std::sqrt(double(v.size())))), 5, 40);
-  // Round the range out to a tick step so the bars start on a tick.
-  const double step = nice_tick_step(hi - lo, 8);
-  lo = std::floor(lo / step) * step;
-  hi = std::ceil(hi / step) * step;
-  if (hi <= lo) hi = lo + step;
-  const double width = (hi - lo) / bins;
+  // Bars of a round width (1, 2 or 5 times a power of ten) starting on a multiple of it.
+  const int target = o.bins > 0 ? o.bins : std::clamp(int(std::lround(std::sqrt(double(v.size())))), 5, 40);
+  const double width = o.bins > 0 ? (hi - lo) / o.bins : nice_tick_step(hi - lo, target);
+  if (o.bins <= 0) {
+    lo = std::floor(lo / width) * width;
+    hi = std::max(lo + width, std::ceil(hi / width) * width);
+  }
+  const int bins = std::max(1, int(std::lround((hi - lo) / width)));
   std::vector<int> counts(std::size_t(bins), 0);
-  for (double x : v) ++counts[std::size_t(std::clamp(int((x - lo) / width), 0, bins - 1))];
+  for (double x : v) ++counts[std::size_t(std::clamp(int(std::floor((x - lo) / width)), 0, bins - 1))];
+  const double step = std::max(width, nice_tick_step(hi - lo, 8));
   const int peak = *std::max_element(counts.begin(), counts.end());
   const double ystep = std::max(1.0, nice_tick_step(peak, 5));
   const double ymax = std::ceil(peak / ystep) * ystep;
@@ -62,7 +64,7 @@ cv::Mat histogram_picture(const std::vector<double>& all, const HistogramOptions
     cv::rectangle(img, p0, p1, bar, cv::FILLED);
     cv::rectangle(img, p0, p1, axis, 1);
   }
-  for (double x = lo; x <= hi + step * 1e-6; x += step) {
+  for (double x = std::ceil(lo / step - 1e-9) * step; x <= hi + step * 1e-6; x += step) {
     cv::line(img, {xpx(x), top + ph}, {xpx(x), top + ph + 5}, axis, 1);
     const auto label = fmt::format("{:g}", std::abs(x) < step * 1e-6 ? 0.0 : x);
     text(label, {xpx(x) - 4 * int(label.size()), top + ph + 22}, 0.45, axis);

@@ -19,7 +19,7 @@ struct HistogramMark {
 struct HistogramOptions {
   std::string title;
   std::string x_label;  // with its unit, e.g. "closest approach (m)"
-  int bins = 0;         // 0: about sqrt(n), between 5 and 40
+  int bins = 0;         // 0: bars of a round width, about sqrt(n) of them (5 to 40)
   int width_px = 900, height_px = 420;
   std::vector<HistogramMark> marks;
 };
