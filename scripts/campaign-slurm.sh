@@ -11,13 +11,13 @@
 # --shard, --out or --jobs, which this script sets. DIR (the campaign's folder, shared by the
 # shards) and PROGRAM (default: build/bin/sleipnir of this checkout) must be on a file system
 # every node sees. Each task runs C trials at once on C CPUs (default 1). Slurm's logs go to
-# DIR/slurm/. A task that is killed or preempted resumes when it is run again (a finished trial is
-# never run twice): `scontrol requeue JOBID_K`, or rerun this script with the same options.
+# DIR/slurm/. A task that is killed, preempted or past its time limit resumes when it runs again (a
+# finished trial is never run twice): rerun this script with the same options.
 # Prints the array's and the merge's job ids; --wait waits for the merge and exits with its
 # status (0: every seed merged once; 3: seeds missing; 1: the merge did not run).
 set -euo pipefail
 
-usage() { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 fail() { echo "campaign-slurm: $*" >&2; exit 2; }
 
 shards="" dir="" out="" cpus=1 time_limit="" partition="" max_running="" wait=0
