@@ -109,7 +109,7 @@ void run_drive(const DriveArgs& a) {
   std::optional<vehicle::CameraWorker> camera_thread;
   if (camera) {
     camera_thread.emplace(*camera, *rig,
-                          control::StereoFrontEnd(camera_rig, options.perception, options.dense, options.sparse,
+                          control::StereoFrontEnd(camera_rig, options.perception, options.stereo,
                                                   options.supervisor.black_mean_max),
                           mailbox, log.get());
   }

@@ -35,8 +35,7 @@ void run_table2_command(const Table2Args& a) {
   setup.world = cfg.sim.world;
   setup.perception = a.perception.empty() ? control::to_string(cfg.vehicle.control.autopilot.perception) : a.perception;
   if (setup.perception == "none") setup.perception = "dense";
-  setup.dense = cfg.vehicle.perception.dense_stereo;
-  setup.sparse = cfg.vehicle.perception.sparse_stereo;
+  setup.stereo = cfg.vehicle.autopilot().stereo;
   setup.table2 = cfg.sim.table2;
   if (a.camera_scale > 0.0) setup.table2.camera_scale = a.camera_scale;
 
@@ -79,8 +78,8 @@ void register_sim_table2(CLI::App& sim) {
       ->delimiter(',');
   cmd->add_option("--images", args.images, "only the paper's rows with these image numbers (e.g. 6,29)")->delimiter(',');
   cmd->add_option("--perception", args.perception,
-                  "stereo matcher (default: control.autopilot.perception; none = dense; bm = OpenCV StereoBM, the peer)")
-      ->check(CLI::IsMember({"dense", "sparse", "bm", "none"}));
+                  "stereo matcher (default: control.autopilot.perception; none = dense; bm, sgbm = OpenCV StereoBM, StereoSGBM, the peers)")
+      ->check(CLI::IsMember({"dense", "sparse", "bm", "sgbm", "none"}));
   cmd->add_option("--camera-scale", args.camera_scale, "render at this fraction of sim.camera (default sim.table2.camera_scale)")
       ->check(CLI::Range(0.1, 1.0));
   cmd->add_flag("--json", args.json, "print one JSON object instead of the Markdown table");

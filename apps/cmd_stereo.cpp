@@ -1,8 +1,9 @@
-// `sleipnir stereo`: matches one rectified pair with the sparse non-pixel method (or OpenCV's
-// StereoBM / StereoSGBM for comparison), prints timing and, with ground truth, the error rates.
+// `sleipnir stereo`: matches one rectified pair with any perception::StereoMatcher (our dense area
+// correlation, the sparse non-pixel method, OpenCV's StereoBM / StereoSGBM), prints timing and,
+// with ground truth, the error rates; a sparse matcher's score sits beside its peers' on the very
+// pixels it returned.
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -11,8 +12,8 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -20,9 +21,8 @@
 #include "sleipnir/core/clock.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/core/params.hpp"
-#include "sleipnir/perception/calibration.hpp"
 #include "sleipnir/perception/mirror_box.hpp"
-#include "sleipnir/perception/sparse_stereo.hpp"
+#include "sleipnir/perception/stereo_matcher.hpp"
 #include "sleipnir/perception/stereo_metrics.hpp"
 #include "sleipnir/report/depth_plot.hpp"
 #include "sleipnir/report/sparse_stereo_plot.hpp"
@@ -42,40 +42,16 @@ struct StereoArgs {
   bool json = false;
 };
 
-cv::Mat read_grey(const std::string& path) {
-  cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (img.empty()) throw core::InputError(path, "", "cannot read the image");
+// An image file as 8-bit grey; an unreadable, empty or truncated file is named.
+cv::Mat read_grey(const std::string& path, const std::string& option) {
+  const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (img.empty()) throw core::InputError(path, "", "cannot read the image (" + option + ": missing, empty or truncated)");
   return img;
 }
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
-// The dense peers: OpenCV's matchers with the settings of stereo/REFERENCE.md.
-cv::Mat opencv_disparity(const std::string& method, const cv::Mat& left, const cv::Mat& right, int max_disparity,
-                         int repeat, double& ms) {
-  const int nd = std::max(16, (max_disparity + 15) / 16 * 16);
-  cv::Ptr<cv::StereoMatcher> m;
-  if (method == "bm") {
-    m = cv::StereoBM::create(nd, 15);
-  } else {
-    m = cv::StereoSGBM::create(0, nd, 5, 200, 800, 0, 0, 10, 0, 0, cv::StereoSGBM::MODE_SGBM_3WAY);
-  }
-  core::SteadyClock clock;
-  std::vector<double> times;
-  cv::Mat raw;
-  for (int k = 0; k < repeat; ++k) {
-    const double t0 = clock.now_s();
-    m->compute(left, right, raw);
-    times.push_back((clock.now_s() - t0) * 1e3);
-  }
-  ms = median(times);
-  cv::Mat d;
-  raw.convertTo(d, CV_32F, 1.0 / 16.0);
-  d.setTo(std::numeric_limits<float>::quiet_NaN(), raw < 0);
-  return d;
 }
 
 void write_disparity_png(const std::string& path, const cv::Mat& d) {
@@ -89,79 +65,90 @@ void write_disparity_png(const std::string& path, const cv::Mat& d) {
   if (!cv::imwrite(path, out)) throw core::InputError(path, "", "cannot write the disparity image");
 }
 
+// The options of every matcher: the sparse preset, the search range, the threads, and the
+// --config file's perception sections over them.
+p::StereoOptions stereo_options(const StereoArgs& a) {
+  p::StereoOptions o;
+  o.sparse = a.preset == "paper" ? p::SparseStereoOptions::paper() : p::SparseStereoOptions::accurate();
+  if (!a.config.empty()) {
+    const auto cfg = core::ConfigFile::load(a.config);
+    const YAML::Node root = cfg.root();
+    if (root["perception"] && root["perception"]["sparse_stereo"])
+      p::SparseStereoOptions::params().apply(root["perception"]["sparse_stereo"], o.sparse, cfg.source(),
+                                             "perception.sparse_stereo");
+    if (root["perception"] && root["perception"]["dense_stereo"])
+      p::DenseStereoOptions::params().apply(root["perception"]["dense_stereo"], o.dense, cfg.source(),
+                                            "perception.dense_stereo");
+  }
+  o.sparse.matching.max_disparity_px = a.max_disparity;
+  o.sparse.threads = a.threads;
+  // N disparities, 0 to N - 1 (as OpenCV's numDisparities; the peers round up to 16s).
+  o.dense.min_disparity_px = 0;
+  o.dense.num_disparities = std::max(2, a.max_disparity);
+  o.opencv.num_disparities = a.max_disparity;
+  return o;
+}
+
+// A sparse result's points as (x, y, disparity).
+std::vector<cv::Point3f> points_of(const p::SparseStereoResult& r) {
+  std::vector<cv::Point3f> pts;
+  for (const auto& m : r.matches) pts.emplace_back(m.x_px, m.y_px, m.disparity_px);
+  return pts;
+}
+
 void run_stereo(const StereoArgs& a) {
   cv::Mat left, right;
   if (!a.frame.empty()) {
-    const auto pair = p::split_mirror_frame(read_grey(a.frame), a.frame);
+    const auto pair = p::split_mirror_frame(read_grey(a.frame, "--frame"), a.frame);
     left = pair.reference;
     right = pair.other;
   } else {
     if (a.left.empty() || a.right.empty()) throw core::InputError("sleipnir stereo", "", "give --left and --right, or --frame");
-    left = read_grey(a.left);
-    right = read_grey(a.right);
+    left = read_grey(a.left, "--left");
+    right = read_grey(a.right, "--right");
     if (left.size() != right.size())
-      throw core::InputError(a.right, "", fmt::format("size {}x{} differs from the left image's {}x{}", right.cols,
-                                                       right.rows, left.cols, left.rows));
+      throw core::InputError(a.right, "", fmt::format("--right image is {}x{}, the --left image {}x{}", right.cols,
+                                                      right.rows, left.cols, left.rows));
   }
+  if (a.max_disparity >= left.cols)
+    throw core::InputError("--max-disparity", "",
+                           fmt::format("{} px is not narrower than the image ({} px wide)", a.max_disparity, left.cols));
   cv::Mat gt, mask;
   if (!a.gt.empty()) {
     gt = p::load_ground_truth(a.gt, a.gt_scale);
     if (gt.size() != left.size()) throw core::InputError(a.gt, "", "ground truth size differs from the images'");
     if (!a.mask.empty()) mask = p::load_mask(a.mask, left.size());
   }
+
+  const p::StereoOptions options = stereo_options(a);
+  const auto matcher = p::StereoMatcher::create(a.method, options, "--method");  // filter tables: set-up, not timed
+  cv::setNumThreads(a.threads);
+  p::StereoOutput out;
+  core::SteadyClock clock;
+  std::vector<double> times;
+  for (int k = 0; k < a.repeat; ++k) {
+    const double t0 = clock.now_s();
+    matcher->compute(left, right, p::RectifiedStereo{}, out);
+    times.push_back((clock.now_s() - t0) * 1e3);
+  }
+  const bool sparse = matcher->method() == p::StereoMethod::kSparse;
+
   nlohmann::json j;
   j["method"] = a.method;
   j["width"] = left.cols;
   j["height"] = left.rows;
-  double ms = 0.0;
-  cv::Mat dense;
-  p::DisparityErrors err;
-  int points = 0;
-  if (a.method == "sparse") {
-    p::SparseStereoOptions o = a.preset == "paper" ? p::SparseStereoOptions::paper() : p::SparseStereoOptions::accurate();
-    o.matching.max_disparity_px = a.max_disparity;
-    o.threads = a.threads;
-    if (!a.config.empty()) {
-      const auto cfg = core::ConfigFile::load(a.config);
-      // Apply the file's section over the preset.
-      const YAML::Node root = cfg.root();
-      if (root["perception"] && root["perception"]["sparse_stereo"])
-        p::SparseStereoOptions::params().apply(root["perception"]["sparse_stereo"], o, cfg.source(), "perception.sparse_stereo");
-    }
-    const p::SparseStereo matcher(o);  // filter tables: one-time set-up, not timed
-    core::SteadyClock clock;
-    std::vector<double> times;
-    p::SparseStereoResult res;
-    p::SparseStereoStats stats;
-    for (int k = 0; k < a.repeat; ++k) {
-      const double t0 = clock.now_s();
-      res = matcher.compute(left, right, p::RectifiedStereo{}, &stats);
-      times.push_back((clock.now_s() - t0) * 1e3);
-    }
-    ms = median(times);
-    points = int(res.matches.size());
-    j["polylines"] = res.polylines.size();
-    j["features"] = stats.features_left;
-    j["isolated_matches"] = stats.isolated_matches;
-    if (!gt.empty()) {
-      std::vector<cv::Point3f> pts;
-      for (const auto& m : res.matches) pts.emplace_back(m.x_px, m.y_px, m.disparity_px);
-      err = p::evaluate_points(pts, gt, mask);
-    }
-    if (!a.out.empty()) write_disparity_png(a.out, matcher.rasterize(res, left.cols, left.rows).disparity);
-    if (!a.viz.empty()) cv::imwrite(a.viz, report::draw_polylines_by_range(left, res, a.max_disparity));
-    if (!a.viz_segments.empty()) cv::imwrite(a.viz_segments, report::draw_segments(left, res.left_features, o.features.diameter_px));
-  } else {
-    cv::setNumThreads(a.threads);
-    dense = opencv_disparity(a.method, left, right, a.max_disparity, a.repeat, ms);
-    points = cv::countNonZero(dense == dense);  // NaN != NaN
-    if (!gt.empty()) err = p::evaluate_dense(dense, gt, mask);
-    if (!a.out.empty()) write_disparity_png(a.out, dense);
-    if (!a.viz.empty()) cv::imwrite(a.viz, report::colour_disparity(dense, a.max_disparity));
+  j["ms"] = median(times);
+  j["points"] = out.matched;
+  if (sparse) {
+    j["polylines"] = out.sparse.polylines.size();
+    int features = 0;
+    for (const auto& f : out.sparse.left_features.fields) features += f.type != p::FeatureType::kNone;
+    j["features"] = features;
   }
-  j["ms"] = ms;
-  j["points"] = points;
+  p::DisparityErrors err;
   if (!gt.empty()) {
+    const auto points = points_of(out.sparse);
+    err = sparse ? p::evaluate_points(points, gt, mask) : p::evaluate_dense(out.disparity.disparity, gt, mask);
     j["evaluated"] = err.evaluated;
     j["scored"] = err.scored;
     j["density"] = err.density;
@@ -170,14 +157,46 @@ void run_stereo(const StereoArgs& a) {
     j["bad3"] = err.bad3;
     j["median_abs_err_px"] = err.median_abs_err_px;
     j["rms_err_px"] = err.rms_err_px;
+    // A sparse matcher beside its peers on the very pixels it returned (like with like): both
+    // scored over its points where the peer has a disparity too.
+    if (sparse) {
+      for (const p::StereoMethod peer : {p::StereoMethod::kSgbm, p::StereoMethod::kBm}) {
+        p::StereoOutput peer_out;
+        p::StereoMatcher::create(peer, options)->compute(left, right, p::RectifiedStereo{}, peer_out);
+        const auto same = p::evaluate_same_pixels(points, peer_out.disparity.disparity, gt, mask);
+        const std::string name = p::to_string(peer);
+        j[name + "_scored_same_pixels"] = same.peer.scored;
+        j[name + "_bad1_same_pixels"] = same.peer.bad1;
+        j[name + "_bad2_same_pixels"] = same.peer.bad2;
+        j["bad1_same_pixels_as_" + name] = same.points.bad1;  // this matcher over those pixels
+        j["bad2_same_pixels_as_" + name] = same.points.bad2;
+      }
+    }
+  }
+  if (!a.out.empty()) write_disparity_png(a.out, out.disparity.disparity);
+  if (!a.viz.empty()) {
+    const cv::Mat picture = sparse ? report::draw_polylines_by_range(left, out.sparse, a.max_disparity)
+                                   : report::colour_disparity(out.disparity.disparity, a.max_disparity);
+    if (!cv::imwrite(a.viz, picture)) throw core::InputError(a.viz, "", "cannot write the picture");
+  }
+  if (!a.viz_segments.empty()) {
+    if (!sparse) throw core::InputError("--viz-segments", "", "only the sparse method has line segments");
+    if (!cv::imwrite(a.viz_segments, report::draw_segments(left, out.sparse.left_features, options.sparse.features.diameter_px)))
+      throw core::InputError(a.viz_segments, "", "cannot write the picture");
   }
   if (a.json) {
     std::cout << j.dump() << "\n";
   } else {
-    std::cout << fmt::format("{}: {}x{} px, {:.2f} ms, {} points", a.method, left.cols, left.rows, ms, points);
-    if (!gt.empty())
+    std::cout << fmt::format("{}: {}x{} px, {:.2f} ms, {} {}", a.method, left.cols, left.rows, j["ms"].get<double>(),
+                             out.matched, sparse ? "points" : "pixels with a disparity");
+    if (!gt.empty()) {
       std::cout << fmt::format(", density {:.1f} %, bad>1 {:.2f} %, bad>2 {:.2f} %, bad>3 {:.2f} %, median error {:.3f} px",
                                100 * err.density, 100 * err.bad1, 100 * err.bad2, 100 * err.bad3, err.median_abs_err_px);
+      if (j.contains("sgbm_bad1_same_pixels"))
+        std::cout << fmt::format("; on the {} pixels SGBM matched too: this {:.2f} %, SGBM {:.2f} % bad>1",
+                                 j["sgbm_scored_same_pixels"].get<int>(), 100 * j["bad1_same_pixels_as_sgbm"].get<double>(),
+                                 100 * j["sgbm_bad1_same_pixels"].get<double>());
+    }
     std::cout << "\n";
   }
 }
@@ -185,13 +204,16 @@ void run_stereo(const StereoArgs& a) {
 }  // namespace
 
 void register_stereo(CLI::App& app) {
-  auto* cmd = app.add_subcommand("stereo", "Match a rectified stereo pair (sparse non-pixel stereo, or OpenCV BM/SGBM)");
+  auto* cmd = app.add_subcommand("stereo", "Match a rectified stereo pair (dense, sparse non-pixel, or OpenCV BM/SGBM)");
   static StereoArgs a;
+  std::vector<std::string> methods;
+  for (const auto& [word, value] : p::stereo_method_words()) methods.push_back(word);
   cmd->add_option("--left", a.left, "reference (left) image");
   cmd->add_option("--right", a.right, "other (right) image");
   cmd->add_option("--frame", a.frame, "a mirror-box frame instead of --left/--right (split, unmirrored, transposed)");
-  cmd->add_option("--method", a.method, "sparse, bm or sgbm")->check(CLI::IsMember({"sparse", "bm", "sgbm"}));
-  cmd->add_option("--max-disparity", a.max_disparity, "largest disparity searched, px (rounded up to 16s for bm/sgbm)")
+  cmd->add_option("--method", a.method, "dense, sparse, bm or sgbm")->check(CLI::IsMember(methods));
+  cmd->add_option("--max-disparity", a.max_disparity,
+                  "disparities searched, 0 to N - 1 px (rounded up to 16s for bm/sgbm); less than the image width")
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--gt", a.gt, "ground-truth disparity PNG (read unchanged; disparity = value / scale, 0 unknown)");
   cmd->add_option("--gt-scale", a.gt_scale, "ground-truth scale")->check(CLI::PositiveNumber);
@@ -200,7 +222,7 @@ void register_stereo(CLI::App& app) {
   cmd->add_option("--threads", a.threads, "threads")->check(CLI::Range(1, 64));
   cmd->add_option("--preset", a.preset, "sparse settings: paper (D 21, no refinement) or accurate")
       ->check(CLI::IsMember({"paper", "accurate"}));
-  cmd->add_option("--config", a.config, "YAML with a perception.sparse_stereo section applied over the preset");
+  cmd->add_option("--config", a.config, "YAML whose perception.sparse_stereo / dense_stereo sections apply over the preset");
   cmd->add_flag("--json", a.json, "print one JSON object");
   cmd->add_option("--out", a.out, "write the disparity as a 16-bit PNG (value = d * 256, 0 unknown)");
   cmd->add_option("--viz", a.viz, "write a picture: polylines coloured by range (sparse) or the colour-coded disparity");

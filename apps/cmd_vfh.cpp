@@ -22,7 +22,7 @@
 #include "sleipnir/perception/contour_rig.hpp"
 #include "sleipnir/perception/contour_scene.hpp"
 #include "sleipnir/perception/cutting_surface.hpp"
-#include "sleipnir/perception/dense_stereo.hpp"
+#include "sleipnir/perception/stereo_matcher.hpp"
 #include "sleipnir/report/track_plot.hpp"
 #include "sleipnir/report/vfh_figure.hpp"
 #include "sleipnir/vehicle/vehicle_config.hpp"
@@ -120,8 +120,11 @@ void register_vfh(CLI::App& app) {
         throw core::InputError(a.left_path, "", fmt::format("image is {}x{} but the rig is {}x{}", left.cols, left.rows,
                                                             rig.stereo.width_px, rig.stereo.height_px));
       }
-      perception::DenseStereoMatcher matcher(cfg.perception.dense_stereo);
-      matcher.compute(left, right, rig.stereo, img);
+      perception::StereoOptions stereo;
+      stereo.dense = cfg.perception.dense_stereo;
+      perception::StereoOutput out;
+      perception::StereoMatcher::create(perception::StereoMethod::kDense, stereo)->compute(left, right, rig.stereo, out);
+      img = std::move(out.disparity);
     } else {
       img.disparity = read_disparity(a.disparity_path, a.disparity_scale, rig.stereo.width_px, rig.stereo.height_px);
       img.geometry = rig.stereo;

@@ -1,28 +1,30 @@
 // Dense area-correlation stereo (ours, with the confidence map) against OpenCV's StereoBM (the SRI
-// Small Vision System algorithm) and StereoSGBM on the shared Middlebury and KITTI pairs, one
-// thread, in the same run. Counters: density and bad-pixel rates over the evaluated pixels (nonocc
-// mask where there is one, else gt > 0), as in ../shared/data/stereo/REFERENCE.md.
+// Small Vision System algorithm) and StereoSGBM on the shared Middlebury and KITTI pairs and a
+// rendered 1280 x 1024 mirror-box frame, every matcher through perception::StereoMatcher, one
+// thread unless the name says otherwise, in the same run. Counters: density and bad-pixel rates
+// over the evaluated pixels (nonocc mask where there is one, else gt > 0), as in
+// ../shared/data/stereo/REFERENCE.md; `px` the pixels matched per iteration, so a ratio of times
+// compares equal work.
 //
 //   build/bench/dense_stereo_bench --benchmark_counters_tabular=true
 
-#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 
 #include <benchmark/benchmark.h>
-#include <opencv2/calib3d.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "sleipnir/perception/dense_stereo.hpp"
 #include "sleipnir/core/paths.hpp"
+#include "sleipnir/eval/site_visit.hpp"
+#include "sleipnir/perception/stereo_matcher.hpp"
+#include "sleipnir/perception/stereo_metrics.hpp"
+#include "sleipnir/sim/stereo_renderer.hpp"
 
 namespace {
 
-using sleipnir::perception::DenseStereoMatcher;
-using sleipnir::perception::DenseStereoOptions;
-using sleipnir::perception::DisparityImage;
+namespace p = sleipnir::perception;
 
 struct Pair {
   cv::Mat left, right, gt, mask;
@@ -35,113 +37,89 @@ std::filesystem::path data_dir() {
   return sleipnir::core::source_dir().parent_path() / "shared" / "data";
 }
 
+// The shared pairs (stereo/REFERENCE.md's ranges), and "mirror1280": the rectified pair of a
+// rendered 1280 x 1024 mirror-box frame of the site-visit world (64 disparities, no ground truth).
 const Pair& load(const std::string& name) {
   static std::map<std::string, Pair> cache;
   auto it = cache.find(name);
   if (it != cache.end()) return it->second;
   Pair p;
+  if (name == "mirror1280") {
+    const sleipnir::eval::SiteVisitOptions o;
+    const sleipnir::sim::StereoRenderer renderer(o.camera);
+    const sleipnir::sim::World world(o.world, {sleipnir::sim::trash_can(9.0, 0.5)});
+    const auto frame = renderer.render(world, world.settle(0.0, 0.0, 0.0), 0.0);
+    p.left = frame.left;
+    p.right = frame.right;
+    p.num_disparities = 64;
+    p.ok = true;
+    return cache[name] = p;
+  }
   const auto dir = data_dir() / "stereo" / name;
-  p.left = cv::imread((dir / "left.png").string(), cv::IMREAD_GRAYSCALE);
-  p.right = cv::imread((dir / "right.png").string(), cv::IMREAD_GRAYSCALE);
-  const cv::Mat raw = cv::imread((dir / "disp_gt.png").string(), cv::IMREAD_UNCHANGED);
-  const std::map<std::string, std::pair<double, int>> info = {
-      {"tsukuba", {16.0, 16}}, {"venus", {8.0, 32}}, {"teddy", {4.0, 64}}, {"kitti2015_000000", {256.0, 128}}};
-  if (!p.left.empty() && !p.right.empty() && !raw.empty() && info.count(name)) {
-    raw.convertTo(p.gt, CV_32F, 1.0 / info.at(name).first);
+  const std::string ext = name == "aloe" ? ".jpg" : ".png";
+  p.left = cv::imread((dir / ("left" + ext)).string(), cv::IMREAD_GRAYSCALE);
+  p.right = cv::imread((dir / ("right" + ext)).string(), cv::IMREAD_GRAYSCALE);
+  const std::map<std::string, std::pair<double, int>> info = {{"tsukuba", {16.0, 16}},
+                                                              {"venus", {8.0, 32}},
+                                                              {"teddy", {4.0, 64}},
+                                                              {"aloe", {1.0, 256}},
+                                                              {"kitti2015_000000", {256.0, 128}}};
+  if (!p.left.empty() && !p.right.empty() && info.count(name)) {
+    p.gt = p::load_ground_truth((dir / "disp_gt.png").string(), info.at(name).first);
     p.num_disparities = info.at(name).second;
-    if (std::filesystem::exists(dir / "nonocc.png")) p.mask = cv::imread((dir / "nonocc.png").string(), cv::IMREAD_GRAYSCALE);
-    if (p.mask.empty()) p.mask = raw > 0;
+    if (std::filesystem::exists(dir / "nonocc.png")) p.mask = p::load_mask((dir / "nonocc.png").string(), p.left.size());
     p.ok = true;
   }
   return cache[name] = p;
 }
 
-void report(benchmark::State& state, const cv::Mat& disparity, const Pair& p) {
-  const auto s = sleipnir::perception::score_disparity(disparity, p.gt, p.mask);
-  state.counters["density"] = s.density;
-  state.counters["bad1"] = s.bad_1px;
-  state.counters["bad2"] = s.bad_2px;
-  state.counters["bad3"] = s.bad_3px;
-}
-
-sleipnir::perception::RectifiedStereo geometry_of(const Pair& p) {
-  sleipnir::perception::RectifiedStereo g;
-  g.width_px = p.left.cols;
-  g.height_px = p.left.rows;
-  g.fx_px = g.fy_px = 700.0;
-  g.cx_px = g.width_px / 2.0;
-  g.cy_px = g.height_px / 2.0;
-  g.baseline_m = 0.5;
-  return g;
-}
-
-void BM_Ours(benchmark::State& state, const std::string& name, const std::string& cost) {
-  cv::setNumThreads(1);
-  const Pair& p = load(name);
-  if (!p.ok) {
+void run(benchmark::State& state, const std::string& name, p::StereoMethod method, p::CorrelationCost cost, int threads) {
+  cv::setNumThreads(threads);
+  const Pair& pair = load(name);
+  if (!pair.ok) {
     state.SkipWithError(("shared data missing: " + (data_dir() / "stereo" / name).string()).c_str());
     return;
   }
-  DenseStereoOptions o;
-  o.cost = cost;
-  o.num_disparities = p.num_disparities;
-  DenseStereoMatcher m(o);
-  DisparityImage out;
+  p::StereoOptions o;
+  o.dense.cost = cost;
+  o.dense.num_disparities = pair.num_disparities;
+  o.opencv.num_disparities = pair.num_disparities;
+  const auto matcher = p::StereoMatcher::create(method, o);
+  p::StereoOutput out;
+  p::RectifiedStereo g;
+  g.width_px = pair.left.cols;
+  g.height_px = pair.left.rows;
   for (auto _ : state) {
-    m.compute(p.left, p.right, geometry_of(p), out);
-    benchmark::DoNotOptimize(out.disparity.data);
+    matcher->compute(pair.left, pair.right, g, out);
+    benchmark::DoNotOptimize(out.disparity.disparity.data);
   }
-  report(state, out.disparity, p);
-}
-
-cv::Mat opencv_float(const cv::Mat& fixed16) {
-  cv::Mat d;
-  fixed16.convertTo(d, CV_32F, 1.0 / 16.0);
-  d.setTo(std::numeric_limits<float>::quiet_NaN(), fixed16 < 0);
-  return d;
-}
-
-void BM_OpenCvBm(benchmark::State& state, const std::string& name) {
-  cv::setNumThreads(1);
-  const Pair& p = load(name);
-  if (!p.ok) {
-    state.SkipWithError("shared data missing");
-    return;
+  state.counters["px"] = double(pair.left.total());
+  state.counters["matched"] = out.matched;
+  if (!pair.gt.empty()) {
+    const auto s = p::evaluate_dense(out.disparity.disparity, pair.gt, pair.mask);
+    state.counters["density"] = s.density;
+    state.counters["bad1"] = s.bad1;
+    state.counters["bad2"] = s.bad2;
+    state.counters["bad3"] = s.bad3;
   }
-  auto bm = cv::StereoBM::create(p.num_disparities, 15);
-  cv::Mat d16;
-  for (auto _ : state) {
-    bm->compute(p.left, p.right, d16);
-    benchmark::DoNotOptimize(d16.data);
-  }
-  report(state, opencv_float(d16), p);
-}
-
-void BM_OpenCvSgbm(benchmark::State& state, const std::string& name) {
-  cv::setNumThreads(1);
-  const Pair& p = load(name);
-  if (!p.ok) {
-    state.SkipWithError("shared data missing");
-    return;
-  }
-  auto sgbm = cv::StereoSGBM::create(0, p.num_disparities, 5, 200, 800, 0, 0, 10, 0, 0, cv::StereoSGBM::MODE_SGBM_3WAY);
-  cv::Mat d16;
-  for (auto _ : state) {
-    sgbm->compute(p.left, p.right, d16);
-    benchmark::DoNotOptimize(d16.data);
-  }
-  report(state, opencv_float(d16), p);
 }
 
 void register_all() {
-  for (const std::string name : {"tsukuba", "venus", "teddy", "kitti2015_000000"}) {
-    benchmark::RegisterBenchmark(("DenseStereo/ours_zncc/" + name).c_str(), BM_Ours, name, std::string("zncc"))
-        ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("DenseStereo/ours_sad/" + name).c_str(), BM_Ours, name, std::string("sad"))
-        ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("DenseStereo/opencv_bm/" + name).c_str(), BM_OpenCvBm, name)->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("DenseStereo/opencv_sgbm/" + name).c_str(), BM_OpenCvSgbm, name)
-        ->Unit(benchmark::kMillisecond);
+  using M = p::StereoMethod;
+  using C = p::CorrelationCost;
+  for (const std::string name : {"tsukuba", "venus", "teddy", "aloe", "kitti2015_000000", "mirror1280"}) {
+    const auto add = [&](const std::string& label, M m, C c, int threads) {
+      benchmark::RegisterBenchmark(("DenseStereo/" + label + "/" + name).c_str(), run, name, m, c, threads)
+          ->Unit(benchmark::kMillisecond);
+    };
+    add("ours_zncc", M::kDense, C::kZncc, 1);
+    add("ours_sad", M::kDense, C::kSad, 1);
+    add("opencv_bm", M::kBm, C::kZncc, 1);
+    add("opencv_sgbm", M::kSgbm, C::kZncc, 1);
+    if (name == "mirror1280" || name == "kitti2015_000000") {
+      add("ours_zncc_2threads", M::kDense, C::kZncc, 2);
+      add("opencv_bm_2threads", M::kBm, C::kZncc, 2);
+    }
   }
 }
 

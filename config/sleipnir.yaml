@@ -79,6 +79,25 @@ perception:
       max_disparity_jump_px: 2.0  # px, [0.0, 100.0]: neighbouring fields whose known disparities differ by more do not join
       min_vertices: 2  # [1.0, 1000.0]: shorter chains are dropped
       simplify_tolerance_m: 0.02  # m, [0.0, 10.0]: drop vertex B when |AB| + |BC| - |AC| is below this
+  fovea:
+    enabled: false  # in the loop: fine fields in the fovea, coarse ones elsewhere, both coarser at speed
+    reaction_time_s: 0.3  # s, [0.0, 5.0]: stopping distance: time at speed before braking
+    decel_mps2: 1.5  # m/s^2, [0.1, 10.0]: stopping distance: braking deceleration
+    min_range_m: 3.0  # m, [0.5, 100.0]: the fovea's nearest ground range (at a standstill)
+    depth_m: 12.0  # m, [1.0, 200.0]: the fovea reaches at least this far beyond its near edge
+    look_ahead_s: 3.0  # s, [0.0, 20.0]: ... and at least this much travel at speed beyond it
+    half_width_m: 3.0  # m, [0.5, 50.0]: the fovea's half width across the path
+    height_m: 1.5  # m, [0.0, 10.0]: the fovea covers obstacles up to this height
+    fovea_diameter_px: 9  # px, [5.0, 101.0]: receptive field diameter in the fovea
+    fovea_spacing_px: 3  # px, [1.0, 101.0]: grid spacing in the fovea
+    periphery_diameter_px: 21  # px, [5.0, 101.0]: field diameter outside the fovea
+    periphery_spacing_px: 13  # px, [1.0, 101.0]: grid spacing outside the fovea
+    fast_speed_mps: 6.0  # m/s, [0.0, 50.0]: at or above this speed both grids coarsen
+    fast_fovea_diameter_px: 11  # px, [5.0, 101.0]: fovea field diameter at speed
+    fast_fovea_spacing_px: 4  # px, [1.0, 101.0]: fovea grid spacing at speed
+    fast_periphery_diameter_px: 31  # px, [5.0, 101.0]: periphery field diameter at speed
+    fast_periphery_spacing_px: 19  # px, [1.0, 101.0]: periphery grid spacing at speed
+    parallel: false  # fovea and periphery on two threads
   dense_stereo:
     cost: "zncc"  # sad|zncc: window comparison: sad (mean absolute difference) or zncc
     min_disparity_px: 0  # px, [0.0, 1024.0]: smallest disparity searched
@@ -89,7 +108,6 @@ perception:
     left_strip: true  # search the image's left strip over the disparities that fit there (else it stays unknown, as in StereoBM)
     lr_max_diff_px: 1  # px, [-1.0, 16.0]: left-right check tolerance; -1 disables it
     subpixel: true  # parabola fit through the correlation peak and its neighbours
-    band_rows: 64  # rows, [8.0, 4096.0]: rows per processing band (bounds cost-volume memory)
   contour:
     obstacle_height_m: 0.25  # m, [0.02, 3.0]: cutting surface above the ground: points higher than this are obstacles
     overhead_clearance_m: 2.0  # m, [0.1, 20.0]: cutting surface too high to hit: points above it are passed underneath

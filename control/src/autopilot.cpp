@@ -48,7 +48,7 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
       avoidance_(options_.avoidance),
       link_(protocol, can),
       supervisor_(options_.supervisor, options_.perception != Perception::kNone),
-      front_end_(rig, options_.perception, options_.dense, options_.sparse, options_.supervisor.black_mean_max) {
+      front_end_(rig, options_.perception, options_.stereo, options_.supervisor.black_mean_max) {
   if (options_.perception != Perception::kNone) {
     tables_ = perception::CuttingSurfaceTables(upright(rig_), rig_.mount, options_.contour);
   }
@@ -58,7 +58,7 @@ Autopilot::~Autopilot() = default;
 
 void Autopilot::on_stereo_pair(const cv::Mat& left, const cv::Mat& right, double t_s) {
   if (options_.perception == Perception::kNone) return;
-  on_frame(front_end_.process(left, right, t_s));
+  on_frame(front_end_.process(left, right, t_s, status_.wheel_speed_mps));
 }
 
 void Autopilot::on_frame(const FrameResult& frame) {

@@ -24,6 +24,15 @@ Perception parse_perception(const std::string& word, const std::string& source) 
   throw core::InputError(source, "", "'" + word + "' is not dense, sparse or none");
 }
 
+std::optional<perception::StereoMethod> stereo_method(Perception p) {
+  switch (p) {
+    case Perception::kDense: return perception::StereoMethod::kDense;
+    case Perception::kSparse: return perception::StereoMethod::kSparse;
+    case Perception::kNone: return std::nullopt;
+  }
+  return std::nullopt;
+}
+
 perception::DisparityImage untranspose(const perception::DisparityImage& t) {
   perception::DisparityImage up;
   cv::transpose(t.disparity, up.disparity);
@@ -36,19 +45,17 @@ perception::DisparityImage untranspose(const perception::DisparityImage& t) {
   return up;
 }
 
-StereoFrontEnd::StereoFrontEnd(const CameraRig& rig, Perception perception,
-                               const perception::DenseStereoOptions& dense, const perception::SparseStereoOptions& sparse,
+StereoFrontEnd::StereoFrontEnd(const CameraRig& rig, Perception perception, const perception::StereoOptions& stereo,
                                double black_mean_max)
-    : rig_(rig), black_mean_max_(black_mean_max) {
-  if (perception == Perception::kDense) dense_ = std::make_unique<perception::DenseStereoMatcher>(dense);
-  if (perception == Perception::kSparse) sparse_ = std::make_unique<perception::SparseStereo>(sparse);
+    : rig_(rig), black_mean_max_(black_mean_max), fovea_(stereo.fovea) {
+  if (const auto method = stereo_method(perception)) matcher_ = perception::StereoMatcher::create(*method, stereo);
 }
 
 StereoFrontEnd::~StereoFrontEnd() = default;
 StereoFrontEnd::StereoFrontEnd(StereoFrontEnd&&) noexcept = default;
 StereoFrontEnd& StereoFrontEnd::operator=(StereoFrontEnd&&) noexcept = default;
 
-FrameResult StereoFrontEnd::process(const cv::Mat& left, const cv::Mat& right, double t_s) {
+FrameResult StereoFrontEnd::process(const cv::Mat& left, const cv::Mat& right, double t_s, double speed_mps) {
   FrameResult r;
   r.t_s = t_s;
   // A frozen or black frame is no frame: the supervisor's camera watchdog ages, nothing is matched.
@@ -59,19 +66,28 @@ FrameResult StereoFrontEnd::process(const cv::Mat& left, const cv::Mat& right, d
   left.copyTo(last_left_);
   if (r.health != FrameHealth::kGood) return r;
 
-  perception::DisparityImage d;
-  if (dense_) {
-    dense_->compute(left, right, rig_.geometry, d);
-  } else if (sparse_) {
-    const auto s = sparse_->compute(left, right, rig_.geometry);
-    d = sparse_->rasterize(s, left.cols, left.rows, t_s);
-    d.geometry = rig_.geometry;
-  } else {
-    return r;
-  }
-  d.t_s = t_s;
-  r.disparity = rig_.transposed ? untranspose(d) : std::move(d);
+  if (!matcher_) return r;
+  perception::StereoContext context;
+  context.speed_mps = speed_mps;
+  context.fovea_px = fovea(speed_mps);
+  perception::StereoOutput out;  // its own images: the result outlives this call, on another thread
+  matcher_->compute(left, right, rig_.geometry, out, context);
+  ++matched_;
+  out.disparity.t_s = t_s;
+  r.disparity = rig_.transposed ? untranspose(out.disparity) : std::move(out.disparity);
   return r;
+}
+
+cv::Rect StereoFrontEnd::fovea(double speed_mps) const {
+  if (!matcher_ || matcher_->method() != perception::StereoMethod::kSparse || !fovea_.enabled) return {};
+  perception::RectifiedStereo upright = rig_.geometry;
+  if (rig_.transposed) {
+    std::swap(upright.width_px, upright.height_px);
+    std::swap(upright.fx_px, upright.fy_px);
+    std::swap(upright.cx_px, upright.cy_px);
+  }
+  const cv::Rect f = perception::fovea_rect(upright, rig_.mount, speed_mps, fovea_);
+  return rig_.transposed ? cv::Rect(f.y, f.x, f.height, f.width) : f;
 }
 
 }  // namespace sleipnir::control

@@ -252,11 +252,9 @@ Table2Result run_table2(const std::vector<Table2Image>& images, const Table2Setu
                         const std::vector<int>& keep_images) {
   const Table2Options& o = setup.table2;
   Table2Options::params().validate(o, "table2", "sim.table2");
-  setup.dense.validate("perception.dense_stereo");
-  const bool sparse = setup.perception == "sparse", bm = setup.perception == "bm";
-  if (!sparse && !bm && setup.perception != "dense" && setup.perception != "none") {
-    throw core::InputError("table2", "perception", "'" + setup.perception + "' is not dense, sparse, bm or none");
-  }
+  const perception::StereoMethod method = perception::parse_stereo_method(
+      setup.perception == "none" ? std::string("dense") : setup.perception, "table2:perception");
+  perception::StereoMatcher::create(method, setup.stereo);  // refuses bad options before rendering
 
   const sim::StereoCameraOptions cam = scaled(setup.camera, o.camera_scale);
   const sim::StereoRenderer renderer(cam);
@@ -265,7 +263,7 @@ Table2Result run_table2(const std::vector<Table2Image>& images, const Table2Setu
   const perception::RectifiedStereo g = renderer.geometry();
 
   Table2Result result;
-  result.perception = sparse ? "sparse" : bm ? "bm" : "dense";
+  result.perception = perception::to_string(method);
   result.layout = cam.layout;
   result.width_px = cam.width_px;
   result.height_px = cam.height_px;
@@ -316,30 +314,15 @@ Table2Result run_table2(const std::vector<Table2Image>& images, const Table2Setu
     double nearest_m = 1e9;
     for (const auto& c : im.cans) nearest_m = std::min(nearest_m, c.true_m);
     const double reach_px = o.search_margin > 0.0 ? o.search_margin * g.disparity_px(nearest_m) : 0.0;
-    perception::DisparityImage disparity;
-    if (sparse) {
-      auto so = setup.sparse;
-      so.matching.max_disparity_px = std::max(so.matching.max_disparity_px, std::ceil(reach_px));
-      const perception::SparseStereo matcher(so);
-      const auto r = matcher.compute(f.left, f.right, g);
-      disparity = matcher.rasterize(r, f.left.cols, f.left.rows);
-      disparity.geometry = g;
-    } else if (bm) {
-      // The peer: OpenCV's StereoBM (block 15), its range the dense matcher's rounded up to 16s.
-      const int reach = std::max(setup.dense.min_disparity_px + setup.dense.num_disparities, int(std::ceil(reach_px)) + 1);
-      auto matcher = cv::StereoBM::create(std::max(16, (reach + 15) / 16 * 16), 15);
-      cv::Mat raw;
-      matcher->compute(f.left, f.right, raw);
-      raw.convertTo(disparity.disparity, CV_32F, 1.0 / 16.0);
-      disparity.disparity.setTo(perception::DisparityImage::unknown(), raw < 0);
-      disparity.geometry = g;
-    } else {
-      auto dopt = setup.dense;
-      const int needed = int(std::ceil(reach_px)) - dopt.min_disparity_px + 1;
-      dopt.num_disparities = std::max(dopt.num_disparities, needed);
-      perception::DenseStereoMatcher matcher(dopt);
-      matcher.compute(f.left, f.right, g, disparity);
-    }
+    perception::StereoOptions so = setup.stereo;
+    const int reach = int(std::ceil(reach_px));
+    so.sparse.matching.max_disparity_px = std::max(so.sparse.matching.max_disparity_px, double(reach));
+    so.dense.num_disparities = std::max(so.dense.num_disparities, reach - so.dense.min_disparity_px + 1);
+    // The peers search the dense matcher's range (rounded up to 16s), widened alike.
+    so.opencv.num_disparities = std::max(so.dense.min_disparity_px + so.dense.num_disparities, reach + 1);
+    perception::StereoOutput matched;
+    perception::StereoMatcher::create(method, so)->compute(f.left, f.right, g, matched);
+    const perception::DisparityImage& disparity = matched.disparity;
 
     Table2Frame frame;
     frame.image = im.image;

@@ -2,50 +2,543 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <new>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "sleipnir/core/check.hpp"
 #include "sleipnir/core/error.hpp"
+
+// The kernels pass the compiler's vector types between internal, inlined functions; the ABI note GCC
+// gives for such arguments without AVX concerns calls across translation units, which never happen.
+#pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace sleipnir::perception {
 
 namespace {
-constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr float kMinSd = 1e-3f;  // grey levels: a window flatter than this has no defined ZNCC
 
-cv::Mat to_grey_float(const cv::Mat& img) {
+constexpr float kNegInf = -std::numeric_limits<float>::infinity();
+constexpr double kMinSd = 1e-3;  // grey levels: a window flatter than this has no defined ZNCC
+constexpr int kLanes = 16;       // the disparity axis is padded to whole groups of this many
+
+// The row kernels work on the "score" of a disparity, higher is better: for ZNCC the correlation
+// rho, for SAD minus the sum of absolute differences. Sums of 8-bit products over a column of at most 51
+// rows stay below 2^24, so every column sum is an exact integer in float: the sums do not depend on
+// the row a band starts at, which keeps the output the same for any split into bands and threads.
+
+// Buffers on cache lines: a vector load that straddles two lines costs two.
+template <class T>
+struct CacheLineAllocator {
+  using value_type = T;
+  CacheLineAllocator() = default;
+  template <class U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{64})); }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t{64}); }
+  bool operator==(const CacheLineAllocator&) const { return true; }
+};
+using Floats = std::vector<float, CacheLineAllocator<float>>;
+
+// One band's buffers, reused between frames by each thread (a result never refers to them).
+struct BandScratch {
+  Floats column;                 // width x padded disparities: column sums of the window
+  Floats box;                    // the current pixel's window sums
+  Floats curves;                 // the row's score curves, each with a -inf sentinel either side
+  Floats right_best_score;       // per right pixel (reversed): the best score it gets
+  Floats l_in, l_out;            // the image rows entering and leaving the window
+  Floats r_in_rev, r_out_rev;    // the same rows of the right view, reversed
+  Floats col_l, col_ll, col_r, col_rr;  // column sums of grey and grey^2
+  Floats sum_l, inv_spread_l, sd_l;     // per left pixel: window sum, 1 / sqrt(n var), std dev
+  Floats a_rev, b_rev;           // per right pixel (reversed): 1 / sqrt(n var), mean / sqrt(n var)
+  Floats zeros;
+  struct Peak {
+    int k = -1;         // best disparity index, -1 none
+    float best = 0.0f;  // its score
+  };
+  std::vector<Peak> peaks;
+  // Pixel x's curve: np scores after a -inf sentinel, then -inf up to the next line-aligned curve.
+  static std::size_t curve_stride(int np) { return std::size_t(np) + 16; }
+  float* curve_of(int x, int np) { return curves.data() + 16 + std::size_t(x) * curve_stride(np); }
+};
+
+BandScratch& band_scratch() {
+  thread_local BandScratch s;
+  return s;
+}
+
+// The geometry of the search, shared by every band.
+struct Search {
+  int width = 0, height = 0;
+  int radius = 0;     // window half side
+  int n = 0;          // pixels in a window
+  int dmin = 0;       // smallest disparity
+  int nd = 0;         // disparities searched
+  int nd_padded = 0;  // nd rounded up to kLanes
+  int x_first = 0;    // leftmost column whose whole range fits in the right image
+  int x_last = 0;     // rightmost column whose window fits in the image
+  int rev_size = 0;   // length of the reversed right-view arrays
+  int lr_tolerance = 1;  // left-right check tolerance in disparities, -1 off
+  float texture_min_grey = 0.0f;  // bland windows: no competing peak is looked for
+  CorrelationCost cost = CorrelationCost::kZncc;
+};
+
+// The vectorised kernels, written with the compiler's vector types (GCC and Clang vector
+// extensions, kVec floats): each loops over a pixel's disparities, consecutive in memory, kVec at a
+// time (8 floats: one AVX2 register). A clone for x86-64-v3 (AVX2 and FMA) is picked at load time
+// where the processor has it; elsewhere the same code runs on SSE2, two instructions per vector.
+// Every helper is forced inline, so that it is compiled for the clone that calls it.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define SLEIPNIR_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define SLEIPNIR_SIMD_CLONES
+#endif
+#define SLEIPNIR_KERNEL inline __attribute__((always_inline))
+#ifndef SLEIPNIR_DENSE_VEC
+#define SLEIPNIR_DENSE_VEC 8
+#endif
+
+constexpr int kVec = SLEIPNIR_DENSE_VEC;
+using FV = float __attribute__((vector_size(4 * kVec)));
+using IV = std::int32_t __attribute__((vector_size(4 * kVec)));
+using FH = float __attribute__((vector_size(2 * kVec)));   // half a vector
+using DH = double __attribute__((vector_size(4 * kVec)));  // half a vector, in double
+static_assert(kLanes % kVec == 0);
+
+SLEIPNIR_KERNEL FV load(const float* p) {
+  FV v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
+SLEIPNIR_KERNEL IV load(const std::int32_t* p) {
+  IV v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
+SLEIPNIR_KERNEL void store(float* p, FV v) { __builtin_memcpy(p, &v, sizeof v); }
+SLEIPNIR_KERNEL FV splat(float v) { return FV{} + v; }
+SLEIPNIR_KERNEL IV splat(std::int32_t v) { return IV{} + v; }
+SLEIPNIR_KERNEL FV absv(FV v) { return (FV)((IV)v & 0x7fffffff); }  // clears the sign bit
+SLEIPNIR_KERNEL FV maxv(FV a, FV b) { return a > b ? a : b; }
+SLEIPNIR_KERNEL FV minv(FV a, FV b) { return a < b ? a : b; }
+SLEIPNIR_KERNEL IV minv(IV a, IV b) { return a < b ? a : b; }
+#if SLEIPNIR_DENSE_VEC == 16
+constexpr IV kLaneIndex = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+#define SLEIPNIR_LANE_STEPS(op)                                                                   \
+  v = op(v, __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7)); \
+  v = op(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11)); \
+  v = op(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13)); \
+  v = op(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14));
+#else
+constexpr IV kLaneIndex = {0, 1, 2, 3, 4, 5, 6, 7};
+#define SLEIPNIR_LANE_STEPS(op)                                           \
+  v = op(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3)); \
+  v = op(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5)); \
+  v = op(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6));
+#endif
+
+// Across the lanes: the largest float, the smallest int (log2 kVec shuffle steps).
+SLEIPNIR_KERNEL float lane_max(FV v) {
+  SLEIPNIR_LANE_STEPS(maxv)
+  return v[0];
+}
+SLEIPNIR_KERNEL std::int32_t lane_min(IV v) {
+  SLEIPNIR_LANE_STEPS(minv)
+  return v[0];
+}
+
+// n * variance of windows from their sums and sums of squares, in double (the squares of the sums
+// exceed float's exact integers), and 1 / sqrt of it in float (0 for a flat window).
+SLEIPNIR_KERNEL DH half_variance(FH sum, FH sum_sq, DH inv_n) {
+  const DH s = __builtin_convertvector(sum, DH);
+  const DH v = __builtin_convertvector(sum_sq, DH) - s * s * inv_n;
+  return v > 0.0 ? v : DH{};
+}
+SLEIPNIR_KERNEL void window_spread(FV sum, FV sum_sq, double n, double min_var, FV& variance, FV& inv_spread) {
+  const DH inv_n = DH{} + 1.0 / n;
+  FH sum_half[2], sq_half[2], var_half[2];
+  __builtin_memcpy(sum_half, &sum, sizeof sum);
+  __builtin_memcpy(sq_half, &sum_sq, sizeof sum_sq);
+  for (int h = 0; h < 2; ++h) var_half[h] = __builtin_convertvector(half_variance(sum_half[h], sq_half[h], inv_n), FH);
+  __builtin_memcpy(&variance, var_half, sizeof variance);
+  FV root;
+  for (int l = 0; l < kVec; ++l) root[l] = std::sqrt(variance[l]);  // vsqrtps (-fno-math-errno)
+  inv_spread = variance > float(min_var) ? 1.0f / root : FV{};
+}
+
+void check_pair(const cv::Mat& left, const cv::Mat& right, const std::string& src) {
+  if (left.empty()) throw core::InputError(src, "left", "empty image");
+  if (right.empty()) throw core::InputError(src, "right", "empty image");
+  for (const cv::Mat* m : {&left, &right}) {
+    if (m->depth() != CV_8U || (m->channels() != 1 && m->channels() != 3)) {
+      throw core::InputError(src, m == &left ? "left" : "right", "expected an 8-bit grey or BGR image");
+    }
+  }
+  if (left.size() != right.size() || left.type() != right.type()) {
+    throw core::InputError(src, "right",
+                           "size " + std::to_string(right.cols) + "x" + std::to_string(right.rows) + " (" +
+                               std::to_string(right.channels()) + " channels) differs from left " +
+                               std::to_string(left.cols) + "x" + std::to_string(left.rows) + " (" +
+                               std::to_string(left.channels()) + " channels)");
+  }
+}
+
+cv::Mat to_grey(const cv::Mat& img) {
+  if (img.channels() == 1) return img;
   cv::Mat grey;
-  if (img.channels() == 3) {
-    cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
-  } else {
-    grey = img;
-  }
-  cv::Mat f;
-  grey.convertTo(f, CV_32F);
-  return f;
+  cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+  return grey;
 }
 
-// Window mean and standard deviation of `img` (CV_32F).
-void window_moments(const cv::Mat& img, int window, cv::Mat& mean, cv::Mat& sd) {
-  cv::boxFilter(img, mean, CV_32F, cv::Size(window, window), cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
-  cv::Mat sq;
-  cv::boxFilter(img.mul(img), sq, CV_32F, cv::Size(window, window), cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
-  sd.create(img.size(), CV_32F);
-  for (int y = 0; y < img.rows; ++y) {
-    const float* m = mean.ptr<float>(y);
-    const float* s = sq.ptr<float>(y);
-    float* o = sd.ptr<float>(y);
-    for (int x = 0; x < img.cols; ++x) o[x] = std::sqrt(std::max(0.0f, s[x] - m[x] * m[x]));
+void resize_scratch(BandScratch& b, const Search& s) {
+  b.column.assign(std::size_t(s.width) * std::size_t(s.nd_padded), 0.0f);
+  b.box.assign(std::size_t(s.nd_padded), 0.0f);
+  b.curves.assign(std::size_t(s.width + 1) * BandScratch::curve_stride(s.nd_padded) + 16, kNegInf);
+  b.right_best_score.resize(std::size_t(s.rev_size));
+  // Padded by a vector: row_moments' last group of pixels may run past the image's right edge.
+  for (auto* v : {&b.l_in, &b.l_out, &b.col_l, &b.col_ll, &b.col_r, &b.col_rr, &b.sum_l, &b.inv_spread_l, &b.sd_l})
+    v->assign(std::size_t(s.width + 2 * kVec), 0.0f);
+  for (auto* v : {&b.r_in_rev, &b.r_out_rev, &b.a_rev, &b.b_rev}) v->assign(std::size_t(s.rev_size), 0.0f);
+  b.zeros.assign(std::size_t(s.nd_padded), 0.0f);
+  b.peaks.resize(std::size_t(s.width));
+}
+
+// Stage 1: an image row into the float rows the kernels read (the right one from the mirrored
+// right view, so that a pixel's disparities are consecutive: right[x - d] = rev[width - 1 - x + d]).
+void load_row(const cv::Mat& left, const cv::Mat& right_flipped, int y, const Search& s, Floats& l, Floats& r_rev) {
+  const std::uint8_t* pl = left.ptr<std::uint8_t>(y);
+  const std::uint8_t* pr = right_flipped.ptr<std::uint8_t>(y);
+  for (int x = 0; x < s.width; ++x) l[std::size_t(x)] = pl[x];
+  for (int x = 0; x < s.width; ++x) r_rev[std::size_t(x)] = pr[x];
+}
+
+// Stage 2: the column sums of grey and grey^2 move down one row (in minus out).
+void advance_moments(BandScratch& b, const Search& s, const Floats& r_in, const Floats& r_out, float sign_out) {
+  for (int x = 0; x < s.width; ++x) {
+    const float li = b.l_in[std::size_t(x)], lo = b.l_out[std::size_t(x)];
+    b.col_l[std::size_t(x)] += li - sign_out * lo;
+    b.col_ll[std::size_t(x)] += li * li - sign_out * lo * lo;
+  }
+  for (int j = 0; j < s.width; ++j) {
+    const float ri = r_in[std::size_t(j)], ro = r_out[std::size_t(j)];
+    b.col_r[std::size_t(j)] += ri - sign_out * ro;
+    b.col_rr[std::size_t(j)] += ri * ri - sign_out * ro * ro;
   }
 }
+
+// Stage 3: the window moments of the current row: the left window's sum, standard deviation and
+// 1 / sqrt(n var); the right window's 1 / sqrt(n var) and mean / sqrt(n var) (ZNCC's normalisation),
+// reversed like the right rows. Window sums along the row: 2 r + 1 shifted column sums.
+SLEIPNIR_SIMD_CLONES void row_moments(BandScratch& b, const Search& s) {
+  const int r = s.radius, w = s.width;
+  const double n = s.n, min_var = kMinSd * kMinSd * n;
+  const FV inv_n = splat(float(1.0 / n));
+  for (int x = r; x < w - r; x += kVec) {  // the arrays are padded: the last group may run past w - r
+    FV sl{}, sll{}, sr{}, srr{};
+    for (int i = -r; i <= r; ++i) {
+      sl += load(b.col_l.data() + x + i);
+      sll += load(b.col_ll.data() + x + i);
+      sr += load(b.col_r.data() + x + i);
+      srr += load(b.col_rr.data() + x + i);
+    }
+    FV var_l, inv_l, var_r, inv_r;
+    window_spread(sl, sll, n, min_var, var_l, inv_l);
+    window_spread(sr, srr, n, min_var, var_r, inv_r);
+    FV sd;
+    const FV vn = var_l * inv_n;
+    for (int l = 0; l < kVec; ++l) sd[l] = std::sqrt(vn[l]);
+    store(b.sum_l.data() + x, sl);
+    store(b.sd_l.data() + x, sd);
+    store(b.inv_spread_l.data() + x, inv_l);
+    store(b.a_rev.data() + x, inv_r);
+    store(b.b_rev.data() + x, sr * inv_n * inv_r);
+  }
+  // Right windows that do not fit in the image have no normalisation (their pairs are never scored).
+  std::fill(b.a_rev.begin(), b.a_rev.begin() + r, 0.0f);
+  std::fill(b.b_rev.begin(), b.b_rev.begin() + r, 0.0f);
+  std::fill(b.a_rev.begin() + (w - r), b.a_rev.end(), 0.0f);
+  std::fill(b.b_rev.begin() + (w - r), b.b_rev.end(), 0.0f);
+}
+
+// The best score of a pixel's curve, per lane.
+struct LaneBest {
+  FV score = splat(kNegInf);
+  IV k = splat(std::int32_t{-1});
+};
+
+// The rows entering and leaving the window at one column (right rows reversed, at this column's
+// first disparity), for moving its column sums down a row.
+struct ColumnStep {
+  float l_in = 0.0f, l_out = 0.0f;
+  const float* r_in = nullptr;
+  const float* r_out = nullptr;
+};
+
+// Stage 4a: one column's window sums move down a row: + the entering row's cost, - the leaving one's.
+template <CorrelationCost kCost, bool kLeaving>
+SLEIPNIR_KERNEL FV moved_column(FV c, FV li, FV lo, const ColumnStep& step, int k) {
+  if constexpr (kCost == CorrelationCost::kZncc) {
+    c += li * load(step.r_in + k);
+    if constexpr (kLeaving) c -= lo * load(step.r_out + k);
+  } else {
+    c += absv(li - load(step.r_in + k));
+    if constexpr (kLeaving) c -= absv(lo - load(step.r_out + k));
+  }
+  return c;
+}
+
+template <CorrelationCost kCost, bool kLeaving>
+SLEIPNIR_KERNEL void update_column(float* col, const ColumnStep& step, int np) {
+  const FV li = splat(step.l_in), lo = splat(step.l_out);
+  for (int k = 0; k < np; k += kVec) store(col + k, moved_column<kCost, kLeaving>(load(col + k), li, lo, step, k));
+}
+
+// Stage 4b: the pixel's window sums along the row (+ the entering column, moved down a row when
+// kAdvance, - the leaving one), its score curve (-inf beyond k_max when kMasked), the best score
+// per lane, and the best score seen by each right pixel so far.
+template <CorrelationCost kCost, bool kAdvance, bool kMasked>
+SLEIPNIR_KERNEL LaneBest score_curve(float* box, float* col_in, const ColumnStep& step, const float* col_out, const float* a,
+                            const float* bb, float sum_l, float inv_spread_l, int k_max, float* curve, float* rb_score,
+                            int np) {
+  LaneBest best;
+  const FV sl = splat(sum_l), al = splat(inv_spread_l), ninf = splat(kNegInf);
+  const FV li = splat(step.l_in), lo = splat(step.l_out);
+  const IV kmax = splat(std::int32_t(k_max));
+  IV kv = kLaneIndex;
+  for (int k = 0; k < np; k += kVec, kv += kVec) {
+    FV c = load(col_in + k);
+    if constexpr (kAdvance) {
+      c = moved_column<kCost, true>(c, li, lo, step, k);
+      store(col_in + k, c);
+    }
+    const FV s = load(box + k) + c - load(col_out + k);
+    store(box + k, s);
+    FV q;
+    if constexpr (kCost == CorrelationCost::kZncc) {
+      q = (s * load(a + k) - sl * load(bb + k)) * al;  // rho, comparable between pixels
+    } else {
+      q = -s;
+    }
+    if constexpr (kMasked) q = kv <= kmax ? q : ninf;
+    store(curve + k, q);
+    const IV better = q > best.score;
+    best.score = better ? q : best.score;
+    best.k = better ? kv : best.k;
+    store(rb_score + k, maxv(q, load(rb_score + k)));
+  }
+  return best;
+}
+
+// Stage 4c: the competing peak: the highest local maximum of the curve other than the best at k1
+// (curve[-1] and curve[np] are -inf, so both ends can be maxima).
+SLEIPNIR_KERNEL float competing_peak(const float* curve, int k1, int np) {
+  const FV ninf = splat(kNegInf);
+  const IV best = splat(std::int32_t(k1));
+  FV top = ninf;
+  IV kv = kLaneIndex;
+  for (int k = 0; k < np; k += kVec, kv += kVec) {
+    const FV v = load(curve + k);
+    const IV peak = (v > load(curve + k - 1)) & (v >= load(curve + k + 1)) & (kv != best);
+    top = maxv(top, peak ? v : ninf);
+  }
+  return lane_max(top);
+}
+
+// The lowest score of the curve (the competing value when it has a single peak); -inf lanes
+// (masked disparities) do not count.
+SLEIPNIR_KERNEL float curve_min(const float* curve, int np) {
+  const FV inf = splat(std::numeric_limits<float>::infinity());
+  FV m = inf;
+  for (int k = 0; k < np; k += kVec) {
+    const FV v = load(curve + k);
+    m = minv(m, v > kNegInf ? v : inf);
+  }
+  return -lane_max(-m);
+}
+
+// Stage 4: one output row's scan along x: every searched pixel's curve (kept for the row, with a
+// -inf sentinel either side) and best disparity, and the best score each right pixel gets over
+// every left pixel and disparity (for the left-right check).
+template <CorrelationCost kCost, bool kAdvance, int kFixedNp>
+SLEIPNIR_SIMD_CLONES void scan_row(BandScratch& b, const Search& s) {
+  const int r = s.radius, w = s.width, dmin = s.dmin, nd = s.nd, x_first = s.x_first, x_last = s.x_last;
+  const int np = kFixedNp > 0 ? kFixedNp : s.nd_padded;  // a constant for short curves: loops unrolled
+  float* const column = b.column.data();
+  const auto col_at = [column, np](int c) __attribute__((always_inline)) {
+    return column + std::size_t(c) * std::size_t(np);
+  };
+  // The right view at x - dmin - k is reversed index w - 1 - x + dmin + k.
+  const auto step_at = [&b, w, dmin](int c) __attribute__((always_inline)) {
+    const std::size_t j = std::size_t(w - 1 - c + dmin);
+    return ColumnStep{b.l_in[std::size_t(c)], b.l_out[std::size_t(c)], b.r_in_rev.data() + j, b.r_out_rev.data() + j};
+  };
+  float* const box = b.box.data();
+  std::fill(b.box.begin(), b.box.end(), 0.0f);
+  std::fill(b.right_best_score.begin(), b.right_best_score.end(), kNegInf);
+  for (int c = 0; c < 2 * r; ++c) {
+    if constexpr (kAdvance) update_column<kCost, true>(col_at(c), step_at(c), np);
+    const float* col = col_at(c);
+    for (int k = 0; k < np; k += kVec) store(box + k, load(box + k) + load(col + k));
+  }
+  BandScratch::Peak* const peaks = b.peaks.data();
+  const float* const sd_l = b.sd_l.data();
+  const float texture = s.texture_min_grey;
+  const auto pixel = [&]<bool kMasked>(int x) __attribute__((always_inline)) {
+    const int k_max = std::min(nd - 1, x - r - dmin);  // the right window must lie inside the image
+    const std::size_t j = std::size_t(w - 1 - x + dmin);
+    const float* col_out = x - r - 1 >= 0 ? col_at(x - r - 1) : b.zeros.data();
+    const LaneBest lanes = score_curve<kCost, kAdvance, kMasked>(
+        box, col_at(x + r), step_at(x + r), col_out, b.a_rev.data() + j, b.b_rev.data() + j, b.sum_l[std::size_t(x)],
+        b.inv_spread_l[std::size_t(x)], k_max, b.curve_of(x, np), b.right_best_score.data() + j, np);
+    // The best: the highest score, the smallest disparity among equals (not looked for in a bland
+    // window, which is rejected; its scores still count for the right view).
+    BandScratch::Peak& peak = peaks[x];
+    peak.k = -1;
+    if (k_max < 0 || (sd_l[x] < texture && x >= x_first)) return;
+    const float q1 = lane_max(lanes.score);
+    if (!(q1 > kNegInf)) return;
+    peak.k = lane_min(lanes.score == q1 ? lanes.k : splat(std::int32_t{1 << 30}));
+    peak.best = q1;
+  };
+  // Masked: the left strip (the range does not fit) and disparity lanes past num_disparities.
+  const int x_unmasked = nd == np ? std::max(r, x_first) : x_last + 1;
+  for (int x = r; x < std::min(x_unmasked, x_last + 1); ++x) pixel.template operator()<true>(x);
+  for (int x = x_unmasked; x <= x_last; ++x) pixel.template operator()<false>(x);
+}
+
+template <CorrelationCost kCost, bool kAdvance>
+void scan_row(BandScratch& b, const Search& s) {
+  switch (s.nd_padded) {
+    case kVec: scan_row<kCost, kAdvance, kVec>(b, s); break;
+    case 2 * kVec: scan_row<kCost, kAdvance, 2 * kVec>(b, s); break;
+    case 3 * kVec: scan_row<kCost, kAdvance, 3 * kVec>(b, s); break;
+    case 4 * kVec: scan_row<kCost, kAdvance, 4 * kVec>(b, s); break;
+    default: scan_row<kCost, kAdvance, 0>(b, s); break;
+  }
+}
+
+template <CorrelationCost kCost>
+void scan_row(BandScratch& b, const Search& s, bool advance) {
+  if (advance) {
+    scan_row<kCost, true>(b, s);
+  } else {
+    scan_row<kCost, false>(b, s);
+  }
+}
+
+// Stage 5: one row's decisions, cheapest first: unsearched, bland, left-right (the right pixel's
+// best match over all left pixels is no better than the best along this match's diagonal x + i,
+// k + i, |i| <= tolerance), confidence (the competing peak), subpixel disparity.
+SLEIPNIR_SIMD_CLONES void decide_row(BandScratch& b, const Search& s, const DenseStereoOptions& o, int y,
+                                     DisparityImage& out, DenseStereoStats& stats) {
+  float* const disp = out.disparity.ptr<float>(y);
+  float* const conf = out.confidence.ptr<float>(y);
+  const int r = s.radius, w = s.width, dmin = s.dmin, nd = s.nd, np = s.nd_padded, lr = s.lr_tolerance;
+  const bool zncc = s.cost == CorrelationCost::kZncc, subpixel = o.subpixel, left_strip = o.left_strip;
+  const float texture = s.texture_min_grey, min_conf = float(o.min_confidence), inv_n = 1.0f / float(s.n);
+  const float* const right_best = b.right_best_score.data() + (w - 1 + dmin);  // [k - x]: right pixel x - dmin - k
+  int unsearched = r + (w - 1 - s.x_last), bland = 0, low_confidence = 0, left_right = 0, valid = 0;
+  // Scores to costs: ZNCC 1 - rho, SAD the mean absolute difference (correlation_confidence's
+  // costs; the parabola is the same in either).
+  const auto cost = [zncc, inv_n](float q) __attribute__((always_inline)) { return zncc ? 1.0f - q : -q * inv_n; };
+  for (int x = r; x <= s.x_last; ++x) {
+    const BandScratch::Peak& p = b.peaks[std::size_t(x)];
+    const int k = p.k;
+    // The left strip, where the whole range does not fit: searched over the disparities that do
+    // (options.left_strip), unless the best lies on the truncated end (the match may lie beyond).
+    const bool is_bland = b.sd_l[std::size_t(x)] < texture;
+    if (x < s.x_first ? (k < 0 || !left_strip || x - r - dmin < 2 || k >= x - r - dmin) : (k < 0 && !is_bland)) {
+      ++unsearched;
+      continue;
+    }
+    if (is_bland) {  // (scan_row looked for no best disparity past the strip)
+      ++bland;
+      continue;
+    }
+    const float* const curve = b.curve_of(x, np);
+    if (lr >= 0) {
+      // Neighbours outside the scanned pixels are -inf curves, and k +- 1 reach a sentinel at most.
+      float diagonal = p.best;
+      if (lr == 1) {
+        diagonal = std::max({diagonal, b.curve_of(x - 1, np)[k - 1], b.curve_of(x + 1, np)[k + 1]});
+      } else {
+        for (int i = std::max({-lr, -x, -1 - k}); i <= std::min({lr, w - 1 - x, np - k}); ++i)
+          diagonal = std::max(diagonal, b.curve_of(x + i, np)[k + i]);
+      }
+      if (!(diagonal >= right_best[k - x])) {
+        ++left_right;
+        continue;
+      }
+    }
+    const float q2 = competing_peak(curve, k, np);
+    const float c1 = cost(p.best), c2 = cost(q2 > kNegInf ? q2 : curve_min(curve, np));
+    // correlation_confidence(c1, c2), both finite here
+    const float c = std::min(1.0f, zncc ? std::max(0.0f, c2 - c1) * 0.5f : (c2 > 0.0f ? std::max(0.0f, c2 - c1) / c2 : 0.0f));
+    conf[x] = c;
+    if (c < min_conf) {
+      ++low_confidence;
+      continue;
+    }
+    float sub = 0.0f;
+    const float below = curve[k - 1], above = curve[k + 1];  // -inf at the ends (sentinels, masked lanes)
+    if (subpixel && k + 1 < nd && below > kNegInf && above > kNegInf) sub = parabola_offset(cost(below), c1, cost(above));
+    disp[x] = float(dmin + k) + sub;
+    ++valid;
+  }
+  stats.unsearched += unsearched;
+  stats.bland += bland;
+  stats.low_confidence += low_confidence;
+  stats.left_right += left_right;
+  stats.valid += valid;
+}
+
+// Rows [y0, y1) of the output, all inside [radius, height - radius).
+template <CorrelationCost kCost>
+void match_band(const cv::Mat& left, const cv::Mat& right, const Search& s, const DenseStereoOptions& o, int y0,
+                int y1, DisparityImage& out, DenseStereoStats& stats) {
+  BandScratch& b = band_scratch();
+  resize_scratch(b, s);
+  const int r = s.radius, np = s.nd_padded, w = s.width;
+  // The window of the band's first row, summed from scratch.
+  std::fill(b.l_out.begin(), b.l_out.end(), 0.0f);
+  std::fill(b.r_out_rev.begin(), b.r_out_rev.end(), 0.0f);
+  for (int yy = y0 - r; yy <= y0 + r; ++yy) {
+    load_row(left, right, yy, s, b.l_in, b.r_in_rev);
+    advance_moments(b, s, b.r_in_rev, b.r_out_rev, 0.0f);
+    for (int c = 0; c < w; ++c) {
+      const std::size_t j = std::size_t(w - 1 - c + s.dmin);
+      update_column<kCost, false>(b.column.data() + std::size_t(c) * std::size_t(np),
+                                  ColumnStep{b.l_in[std::size_t(c)], 0.0f, b.r_in_rev.data() + j, nullptr}, np);
+    }
+  }
+  for (int y = y0; y < y1; ++y) {
+    const bool advance = y > y0;
+    if (advance) {
+      load_row(left, right, y + r, s, b.l_in, b.r_in_rev);
+      load_row(left, right, y - r - 1, s, b.l_out, b.r_out_rev);
+      advance_moments(b, s, b.r_in_rev, b.r_out_rev, 1.0f);
+    }
+    row_moments(b, s);
+    scan_row<kCost>(b, s, advance);
+    decide_row(b, s, o, y, out, stats);
+  }
+}
+
 }  // namespace
+
+const std::vector<std::pair<std::string, CorrelationCost>>& correlation_cost_words() {
+  static const std::vector<std::pair<std::string, CorrelationCost>> words{{"sad", CorrelationCost::kSad},
+                                                                         {"zncc", CorrelationCost::kZncc}};
+  return words;
+}
 
 const core::ParamTable<DenseStereoOptions>& DenseStereoOptions::params() {
   using O = DenseStereoOptions;
   static const auto t =
       core::ParamTable<O>()
-          .add(SLEIPNIR_PARAM(cost), "window comparison: sad (mean absolute difference) or zncc", {"sad", "zncc"})
+          .add(SLEIPNIR_PARAM(cost), "window comparison: sad (mean absolute difference) or zncc", correlation_cost_words())
           .add(SLEIPNIR_PARAM(min_disparity_px), "px", 0, 1024, "smallest disparity searched")
           .add(SLEIPNIR_PARAM(num_disparities), "", 2, 1024, "number of disparities searched")
           .add(SLEIPNIR_PARAM(window_px), "px", 3, 51, "correlation window side (odd)")
@@ -56,8 +549,7 @@ const core::ParamTable<DenseStereoOptions>& DenseStereoOptions::params() {
           .add(SLEIPNIR_PARAM(left_strip),
                "search the image's left strip over the disparities that fit there (else it stays unknown, as in StereoBM)")
           .add(SLEIPNIR_PARAM(lr_max_diff_px), "px", -1, 16, "left-right check tolerance; -1 disables it")
-          .add(SLEIPNIR_PARAM(subpixel), "parabola fit through the correlation peak and its neighbours")
-          .add(SLEIPNIR_PARAM(band_rows), "rows", 8, 4096, "rows per processing band (bounds cost-volume memory)");
+          .add(SLEIPNIR_PARAM(subpixel), "parabola fit through the correlation peak and its neighbours");
   return t;
 }
 
@@ -68,10 +560,10 @@ void DenseStereoOptions::validate(const std::string& source) const {
   }
 }
 
-float correlation_confidence(float best_cost, float competing_cost, bool zncc) {
+float correlation_confidence(float best_cost, float competing_cost, CorrelationCost cost) {
   if (!std::isfinite(best_cost) || !std::isfinite(competing_cost)) return 0.0f;
   const float diff = std::max(0.0f, competing_cost - best_cost);
-  const float c = zncc ? diff / 2.0f : (competing_cost > 0.0f ? diff / competing_cost : 0.0f);
+  const float c = cost == CorrelationCost::kZncc ? diff / 2.0f : (competing_cost > 0.0f ? diff / competing_cost : 0.0f);
   return std::min(1.0f, c);
 }
 
@@ -85,199 +577,65 @@ DenseStereoMatcher::DenseStereoMatcher(DenseStereoOptions options) : options_(st
   options_.validate();
 }
 
-DenseStereoStats DenseStereoMatcher::compute(const cv::Mat& left, const cv::Mat& right,
-                                             const RectifiedStereo& geometry, DisparityImage& out) {
+DenseStereoStats DenseStereoMatcher::compute(const cv::Mat& left_in, const cv::Mat& right_in,
+                                             const RectifiedStereo& geometry, DisparityImage& out) const {
   const std::string src = "DenseStereoMatcher::compute";
-  if (left.empty() || right.empty()) throw core::InputError(src, "left/right", "empty image");
-  if (left.size() != right.size()) {
-    throw core::InputError(src, "right", "size " + std::to_string(right.cols) + "x" + std::to_string(right.rows) +
-                                             " differs from left " + std::to_string(left.cols) + "x" +
-                                             std::to_string(left.rows));
-  }
-  for (const cv::Mat* m : {&left, &right}) {
-    if (m->depth() != CV_8U || (m->channels() != 1 && m->channels() != 3)) {
-      throw core::InputError(src, m == &left ? "left" : "right", "expected an 8-bit grey or BGR image");
-    }
-  }
+  check_pair(left_in, right_in, src);
+  const cv::Mat left = to_grey(left_in);
+  cv::Mat right;
+  cv::flip(to_grey(right_in), right, 1);  // mirrored: see load_row
 
-  const int w = left.cols, h = left.rows;
-  const int r = options_.window_px / 2;
-  const int nd = options_.num_disparities;
-  const int dmin = options_.min_disparity_px;
-  const bool zncc = options_.cost == "zncc";
-  const cv::Size win(options_.window_px, options_.window_px);
-
-  left_f_ = to_grey_float(left);
-  right_f_ = to_grey_float(right);
-  window_moments(left_f_, options_.window_px, mean_l_, sd_l_);
-  if (zncc) window_moments(right_f_, options_.window_px, mean_r_, sd_r_);
+  Search s;
+  s.width = left.cols;
+  s.height = left.rows;
+  s.radius = options_.window_px / 2;
+  s.n = options_.window_px * options_.window_px;
+  s.dmin = options_.min_disparity_px;
+  s.nd = options_.num_disparities;
+  s.nd_padded = (s.nd + kLanes - 1) / kLanes * kLanes;
+  s.x_first = s.radius + s.dmin + s.nd - 1;
+  s.x_last = s.width - s.radius - 1;
+  s.rev_size = s.width + s.dmin + s.nd_padded + kLanes;
+  s.lr_tolerance = options_.lr_max_diff_px;
+  s.texture_min_grey = float(options_.texture_min_grey);
+  s.cost = options_.cost;
 
   out.geometry = geometry;
-  out.disparity.create(h, w, CV_32F);
+  out.disparity.create(s.height, s.width, CV_32F);
   out.disparity.setTo(DisparityImage::unknown());
-  out.confidence.create(h, w, CV_32F);
+  out.confidence.create(s.height, s.width, CV_32F);
   out.confidence.setTo(0.0f);
 
   DenseStereoStats stats;
-  const int x_first = r + dmin + nd - 1;  // leftmost column whose whole disparity range fits in the right image
-  const int x_last = w - r - 1;
-  const int band = options_.band_rows;
-
-  std::vector<float> m1(w), m2(w), maxc(w), right_best_cost(w);
-  std::vector<int> d1(w), right_best(w);
-
-  for (int y0 = 0; y0 < h; y0 += band) {
-    const int y1 = std::min(h, y0 + band);
-    const int bh = y1 - y0;
-    const int e0 = std::max(0, y0 - r), e1 = std::min(h, y1 + r);
-    volume_.resize(std::size_t(nd) * bh * w);
-    auto cost_at = [&](int k, int yb, int x) -> float& { return volume_[(std::size_t(k) * bh + yb) * w + x]; };
-
-    // Cost slices, one per disparity.
-    for (int k = 0; k < nd; ++k) {
-      const int d = dmin + k;
-      product_.create(e1 - e0, w, CV_32F);
-      for (int y = e0; y < e1; ++y) {
-        const float* l = left_f_.ptr<float>(y);
-        const float* rr = right_f_.ptr<float>(y);
-        float* p = product_.ptr<float>(y - e0);
-        const int xs = std::min(d, w);
-        for (int x = 0; x < xs; ++x) p[x] = 0.0f;
-        if (zncc) {
-          for (int x = xs; x < w; ++x) p[x] = l[x] * rr[x - d];
-        } else {
-          for (int x = xs; x < w; ++x) p[x] = std::abs(l[x] - rr[x - d]);
-        }
-      }
-      cv::boxFilter(product_, cost_slice_, CV_32F, win, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
-      for (int y = y0; y < y1; ++y) {
-        const float* s = cost_slice_.ptr<float>(y - e0);
-        float* c = &cost_at(k, y - y0, 0);
-        const int xv = std::min(w, d + r);  // the right window must lie inside the image
-        for (int x = 0; x < xv; ++x) c[x] = kInf;
-        if (zncc) {
-          const float* ml = mean_l_.ptr<float>(y);
-          const float* sl = sd_l_.ptr<float>(y);
-          const float* mr = mean_r_.ptr<float>(y);
-          const float* sr = sd_r_.ptr<float>(y);
-          for (int x = xv; x < w; ++x) {
-            const float den = sl[x] * sr[x - d];
-            const float rho = den > kMinSd * kMinSd ? (s[x] - ml[x] * mr[x - d]) / den : 0.0f;
-            c[x] = 1.0f - std::clamp(rho, -1.0f, 1.0f);
-          }
-        } else {
-          for (int x = xv; x < w; ++x) c[x] = s[x];
-        }
+  const int y_begin = s.radius, y_end = s.height - s.radius;
+  if (y_end <= y_begin || s.x_last < s.radius) {  // smaller than one window: nothing is searched
+    stats.unsearched = s.width * s.height;
+    return stats;
+  }
+  stats.unsearched = s.width * (s.height - (y_end - y_begin));
+  // Bands of rows for the threads: one on one thread (each band sums its first window from
+  // scratch), else four per thread so that they balance. The output does not depend on the split.
+  const int rows = y_end - y_begin, threads = std::max(1, cv::getNumThreads());
+  const int bands = threads == 1 ? 1 : std::clamp(rows / 16, 1, 4 * threads);
+  std::vector<DenseStereoStats> band_stats(static_cast<std::size_t>(bands));
+  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      const int y0 = y_begin + rows * i / bands, y1 = y_begin + rows * (i + 1) / bands;
+      if (s.cost == CorrelationCost::kZncc) {
+        match_band<CorrelationCost::kZncc>(left, right, s, options_, y0, y1, out, band_stats[std::size_t(i)]);
+      } else {
+        match_band<CorrelationCost::kSad>(left, right, s, options_, y0, y1, out, band_stats[std::size_t(i)]);
       }
     }
-
-    // Per row: the best and competing peaks (local minima of the cost curve), the right view's best.
-    for (int yb = 0; yb < bh; ++yb) {
-      const int y = y0 + yb;
-      std::fill(m1.begin(), m1.end(), kInf);
-      std::fill(m2.begin(), m2.end(), kInf);
-      std::fill(maxc.begin(), maxc.end(), -kInf);
-      std::fill(d1.begin(), d1.end(), -1);
-      std::fill(right_best_cost.begin(), right_best_cost.end(), kInf);
-      std::fill(right_best.begin(), right_best.end(), -1);
-      for (int k = 0; k < nd; ++k) {
-        const float* c = &cost_at(k, yb, 0);
-        const float* cp = k > 0 ? &cost_at(k - 1, yb, 0) : nullptr;
-        const float* cn = k + 1 < nd ? &cost_at(k + 1, yb, 0) : nullptr;
-        for (int x = 0; x < w; ++x) {
-          const float v = c[x];
-          if (!std::isfinite(v)) continue;
-          maxc[x] = std::max(maxc[x], v);
-          const bool is_min = (!cp || v < cp[x]) && (!cn || v <= cn[x]);
-          if (!is_min) continue;
-          if (v < m1[x]) {
-            m2[x] = m1[x];
-            m1[x] = v;
-            d1[x] = k;
-          } else if (v < m2[x]) {
-            m2[x] = v;
-          }
-        }
-        const int d = dmin + k;
-        for (int xr = 0; xr + d < w; ++xr) {
-          const float v = c[xr + d];
-          if (v < right_best_cost[xr]) {
-            right_best_cost[xr] = v;
-            right_best[xr] = k;
-          }
-        }
-      }
-
-      float* disp = out.disparity.ptr<float>(y);
-      float* conf = out.confidence.ptr<float>(y);
-      const float* sl = sd_l_.ptr<float>(y);
-      for (int x = 0; x < w; ++x) {
-        // The left strip, where the whole range does not fit: searched over the disparities that do
-        // (options_.left_strip), unless the best lies on the truncated end (the match may lie beyond).
-        const int k_fit = x - r - dmin;  // largest disparity index whose right window is inside the image
-        const bool strip = x < x_first;
-        if (y < r || y >= h - r || x > x_last || d1[x] < 0 ||
-            (strip && (!options_.left_strip || k_fit < 2 || d1[x] >= k_fit))) {
-          ++stats.unsearched;
-          continue;
-        }
-        if (sl[x] < options_.texture_min_grey) {
-          ++stats.bland;
-          continue;
-        }
-        const float competing = std::isfinite(m2[x]) ? m2[x] : maxc[x];
-        conf[x] = correlation_confidence(m1[x], competing, zncc);
-        if (conf[x] < options_.min_confidence) {
-          ++stats.low_confidence;
-          continue;
-        }
-        const int k = d1[x];
-        if (options_.lr_max_diff_px >= 0) {
-          const int xr = x - (dmin + k);
-          if (xr < 0 || right_best[xr] < 0 || std::abs(right_best[xr] - k) > options_.lr_max_diff_px) {
-            ++stats.left_right;
-            continue;
-          }
-        }
-        float sub = 0.0f;
-        if (options_.subpixel && k > 0 && k + 1 < nd) {
-          sub = parabola_offset(cost_at(k - 1, yb, x), cost_at(k, yb, x), cost_at(k + 1, yb, x));
-        }
-        disp[x] = float(dmin + k) + sub;
-        ++stats.valid;
-      }
-    }
+  });
+  for (const auto& b : band_stats) {
+    stats.valid += b.valid;
+    stats.bland += b.bland;
+    stats.low_confidence += b.low_confidence;
+    stats.left_right += b.left_right;
+    stats.unsearched += b.unsearched;
   }
   return stats;
-}
-
-DisparityScore score_disparity(const cv::Mat& disparity, const cv::Mat& gt, const cv::Mat& mask) {
-  CV_Assert(disparity.type() == CV_32F && gt.type() == CV_32F && mask.type() == CV_8U);
-  CV_Assert(disparity.size() == gt.size() && gt.size() == mask.size());
-  DisparityScore s;
-  int matched = 0, b1 = 0, b2 = 0, b3 = 0;
-  for (int y = 0; y < gt.rows; ++y) {
-    const float* d = disparity.ptr<float>(y);
-    const float* g = gt.ptr<float>(y);
-    const unsigned char* m = mask.ptr<unsigned char>(y);
-    for (int x = 0; x < gt.cols; ++x) {
-      if (!m[x]) continue;
-      ++s.evaluated;
-      if (!std::isfinite(d[x])) continue;
-      ++matched;
-      const float e = std::abs(d[x] - g[x]);
-      b1 += e > 1.0f;
-      b2 += e > 2.0f;
-      b3 += e > 3.0f;
-    }
-  }
-  if (s.evaluated) s.density = double(matched) / s.evaluated;
-  if (matched) {
-    s.bad_1px = double(b1) / matched;
-    s.bad_2px = double(b2) / matched;
-    s.bad_3px = double(b3) / matched;
-  }
-  return s;
 }
 
 }  // namespace sleipnir::perception

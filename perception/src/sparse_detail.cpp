@@ -4,62 +4,111 @@
 #include <cmath>
 #include <thread>
 
+#include <Eigen/Geometry>
+
 #include "sleipnir/core/error.hpp"
 
 namespace sleipnir::perception {
 
-const core::ParamTable<DetailOptions>& DetailOptions::params() {
-  using O = DetailOptions;
-  static const auto t = core::ParamTable<O>()
-      .add(SLEIPNIR_PARAM(fovea_left), "", 0.0, 1.0, "fovea's left edge, share of the image width")
-      .add(SLEIPNIR_PARAM(fovea_right), "", 0.0, 1.0, "fovea's right edge, share of the image width")
-      .add(SLEIPNIR_PARAM(fovea_top), "", 0.0, 1.0, "fovea's top edge, share of the image height")
-      .add(SLEIPNIR_PARAM(fovea_bottom), "", 0.0, 1.0, "fovea's bottom edge, share of the image height")
-      .add(SLEIPNIR_PARAM(fovea_diameter_px), "px", 5, 101, "receptive field diameter in the fovea")
-      .add(SLEIPNIR_PARAM(fovea_spacing_px), "px", 1, 101, "grid spacing in the fovea")
-      .add(SLEIPNIR_PARAM(periphery_diameter_px), "px", 5, 101, "field diameter outside the fovea")
-      .add(SLEIPNIR_PARAM(periphery_spacing_px), "px", 1, 101, "grid spacing outside the fovea")
-      .add(SLEIPNIR_PARAM(fast_diameter_px), "px", 5, 101, "periphery field diameter at speed")
-      .add(SLEIPNIR_PARAM(fast_spacing_px), "px", 1, 101, "periphery grid spacing at speed")
-      .add(SLEIPNIR_PARAM(fast_speed_mps), "m/s", 0.0, 50.0, "at or above this speed the periphery coarsens")
-      .add(SLEIPNIR_PARAM(parallel), "fovea and periphery on two threads");
+const core::ParamTable<FoveaOptions>& FoveaOptions::params() {
+  using O = FoveaOptions;
+  static const auto t =
+      core::ParamTable<O>()
+          .add(SLEIPNIR_PARAM(enabled), "in the loop: fine fields in the fovea, coarse ones elsewhere, both coarser at speed")
+          .add(SLEIPNIR_PARAM(reaction_time_s), "s", 0.0, 5.0, "stopping distance: time at speed before braking")
+          .add(SLEIPNIR_PARAM(decel_mps2), "m/s^2", 0.1, 10.0, "stopping distance: braking deceleration")
+          .add(SLEIPNIR_PARAM(min_range_m), "m", 0.5, 100.0, "the fovea's nearest ground range (at a standstill)")
+          .add(SLEIPNIR_PARAM(depth_m), "m", 1.0, 200.0, "the fovea reaches at least this far beyond its near edge")
+          .add(SLEIPNIR_PARAM(look_ahead_s), "s", 0.0, 20.0, "... and at least this much travel at speed beyond it")
+          .add(SLEIPNIR_PARAM(half_width_m), "m", 0.5, 50.0, "the fovea's half width across the path")
+          .add(SLEIPNIR_PARAM(height_m), "m", 0.0, 10.0, "the fovea covers obstacles up to this height")
+          .add(SLEIPNIR_PARAM(fovea_diameter_px), "px", 5, 101, "receptive field diameter in the fovea")
+          .add(SLEIPNIR_PARAM(fovea_spacing_px), "px", 1, 101, "grid spacing in the fovea")
+          .add(SLEIPNIR_PARAM(periphery_diameter_px), "px", 5, 101, "field diameter outside the fovea")
+          .add(SLEIPNIR_PARAM(periphery_spacing_px), "px", 1, 101, "grid spacing outside the fovea")
+          .add(SLEIPNIR_PARAM(fast_speed_mps), "m/s", 0.0, 50.0, "at or above this speed both grids coarsen")
+          .add(SLEIPNIR_PARAM(fast_fovea_diameter_px), "px", 5, 101, "fovea field diameter at speed")
+          .add(SLEIPNIR_PARAM(fast_fovea_spacing_px), "px", 1, 101, "fovea grid spacing at speed")
+          .add(SLEIPNIR_PARAM(fast_periphery_diameter_px), "px", 5, 101, "periphery field diameter at speed")
+          .add(SLEIPNIR_PARAM(fast_periphery_spacing_px), "px", 1, 101, "periphery grid spacing at speed")
+          .add(SLEIPNIR_PARAM(parallel), "fovea and periphery on two threads");
   return t;
 }
 
+double stopping_distance_m(double speed_mps, const FoveaOptions& o) {
+  const double v = std::max(0.0, speed_mps);
+  return v * o.reaction_time_s + v * v / (2.0 * o.decel_mps2);
+}
+
+FoveaRanges fovea_ranges(double speed_mps, const FoveaOptions& o) {
+  FoveaRanges r;
+  r.near_m = std::max(o.min_range_m, stopping_distance_m(speed_mps, o));
+  r.far_m = r.near_m + std::max(o.depth_m, std::max(0.0, speed_mps) * o.look_ahead_s);
+  return r;
+}
+
+cv::Rect fovea_rect(const RectifiedStereo& g, const CameraMount& mount, double speed_mps, const FoveaOptions& o) {
+  const FoveaRanges range = fovea_ranges(speed_mps, o);
+  // The camera's axes in the body frame (x forward, y left, z up): the optical axis yawed left and
+  // pitched down; x right and y down of the image (roll left out).
+  const double cp = std::cos(mount.pitch_rad), sp = std::sin(mount.pitch_rad);
+  const double cy = std::cos(mount.yaw_rad), sy = std::sin(mount.yaw_rad);
+  const Eigen::Vector3d forward(cp * cy, cp * sy, -sp), right(sy, -cy, 0.0);
+  const Eigen::Vector3d down = forward.cross(right);
+  double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+  for (double d : {range.near_m, range.far_m}) {
+    for (double lateral : {-o.half_width_m, o.half_width_m}) {
+      for (double z : {0.0, o.height_m}) {
+        // Ahead along the yawed axis' ground track, relative to the camera.
+        const Eigen::Vector3d p(d * cy - lateral * sy, d * sy + lateral * cy, z - mount.height_m);
+        const double zc = p.dot(forward);
+        if (zc < 0.1) continue;
+        const double u = g.cx_px + g.fx_px * p.dot(right) / zc, v = g.cy_px + g.fy_px * p.dot(down) / zc;
+        u0 = std::min(u0, u);
+        u1 = std::max(u1, u);
+        v0 = std::min(v0, v);
+        v1 = std::max(v1, v);
+      }
+    }
+  }
+  if (u0 > u1) return {};
+  const cv::Rect box(cv::Point(int(std::floor(std::max(-1.0, u0))), int(std::floor(std::max(-1.0, v0)))),
+                     cv::Point(int(std::ceil(std::min(1e6, u1))) + 1, int(std::ceil(std::min(1e6, v1))) + 1));
+  return box & cv::Rect(0, 0, g.width_px, g.height_px);
+}
+
 namespace {
-SparseStereoOptions with_grid(SparseStereoOptions o, int diameter, int spacing, bool refine) {
+SparseStereoOptions with_grid(SparseStereoOptions o, int diameter, int spacing) {
   o.features.diameter_px = diameter;
   o.features.spacing_px = spacing;
   o.features.decimation = diameter >= 21 ? 2 : 1;  // large fields decimated, as the paper did
-  o.refinement.enabled = refine;
   o.threads = 1;
   return o;
 }
 }  // namespace
 
-VariableDetailStereo::VariableDetailStereo(const SparseStereoOptions& base, const DetailOptions& d)
-    : detail_(d), max_disparity_px_(base.matching.max_disparity_px) {
-  DetailOptions::params().validate(d, "detail options");
-  if (!(d.fovea_left < d.fovea_right && d.fovea_top < d.fovea_bottom))
-    throw core::InputError("detail options", "fovea", "the fovea's left/top must be below its right/bottom");
-  fovea_ = std::make_unique<SparseStereo>(with_grid(base, d.fovea_diameter_px, d.fovea_spacing_px, true));
-  periphery_ = std::make_unique<SparseStereo>(with_grid(base, d.periphery_diameter_px, d.periphery_spacing_px, false));
-  fast_ = std::make_unique<SparseStereo>(with_grid(base, d.fast_diameter_px, d.fast_spacing_px, false));
+VariableDetailStereo::VariableDetailStereo(const SparseStereoOptions& base, const FoveaOptions& o)
+    : options_(o), max_disparity_px_(base.matching.max_disparity_px) {
+  FoveaOptions::params().validate(o, "fovea options");
+  fovea_ = std::make_unique<SparseStereo>(with_grid(base, o.fovea_diameter_px, o.fovea_spacing_px));
+  periphery_ = std::make_unique<SparseStereo>(with_grid(base, o.periphery_diameter_px, o.periphery_spacing_px));
+  fast_fovea_ = std::make_unique<SparseStereo>(with_grid(base, o.fast_fovea_diameter_px, o.fast_fovea_spacing_px));
+  fast_periphery_ =
+      std::make_unique<SparseStereo>(with_grid(base, o.fast_periphery_diameter_px, o.fast_periphery_spacing_px));
 }
 
-cv::Rect VariableDetailStereo::fovea(cv::Size s) const {
-  const int x0 = int(std::lround(detail_.fovea_left * s.width)), x1 = int(std::lround(detail_.fovea_right * s.width));
-  const int y0 = int(std::lround(detail_.fovea_top * s.height)), y1 = int(std::lround(detail_.fovea_bottom * s.height));
-  return cv::Rect(x0, y0, x1 - x0, y1 - y0);
-}
+VariableDetailStereo::~VariableDetailStereo() = default;
 
 SparseStereoResult VariableDetailStereo::compute(const cv::Mat& left, const cv::Mat& right, const RectifiedStereo& geometry,
-                                                 double speed_mps) const {
-  const SparseStereo& outer = speed_mps >= detail_.fast_speed_mps ? *fast_ : *periphery_;
-  const cv::Rect f = fovea(left.size());
+                                                 const cv::Rect& fovea_px, double speed_mps) const {
+  const bool fast = speed_mps >= options_.fast_speed_mps;
+  const SparseStereo& outer = fast ? *fast_periphery_ : *periphery_;
+  const SparseStereo& inner_matcher = fast ? *fast_fovea_ : *fovea_;
+  const cv::Rect f = fovea_px & cv::Rect(0, 0, left.cols, left.rows);
+  if (f.empty()) return outer.compute(left, right, geometry);
   // The fovea's crop reaches max disparity further left (and a field's reach round it) so that
   // every fovea point keeps its match; both views are cropped alike, so disparities are unchanged.
-  const int margin = detail_.fovea_diameter_px + 8;
+  const int margin = inner_matcher.options().features.diameter_px + 8;
   const int cx0 = std::max(0, f.x - int(std::ceil(max_disparity_px_)) - margin);
   const int cy0 = std::max(0, f.y - margin);
   const cv::Rect crop(cx0, cy0, std::min(left.cols, f.br().x + margin) - cx0, std::min(left.rows, f.br().y + margin) - cy0);
@@ -67,9 +116,9 @@ SparseStereoResult VariableDetailStereo::compute(const cv::Mat& left, const cv::
   RectifiedStereo inner_geometry = geometry;
   inner_geometry.cx_px -= crop.x;
   inner_geometry.cy_px -= crop.y;
-  const auto run_inner = [&] { inner_res = fovea_->compute(left(crop), right(crop), inner_geometry); };
+  const auto run_inner = [&] { inner_res = inner_matcher.compute(left(crop), right(crop), inner_geometry); };
   const auto run_outer = [&] { outer_res = outer.compute(left, right, geometry); };
-  if (detail_.parallel) {
+  if (options_.parallel) {
     std::thread t(run_inner);
     run_outer();
     t.join();
@@ -102,7 +151,7 @@ SparseStereoResult VariableDetailStereo::compute(const cv::Mat& left, const cv::
       out.polylines.push_back(std::move(p));
   }
   if (geometry.fx_px > 0.0 && geometry.baseline_m > 0.0) {
-    out.polylines_m = polylines_to_metres(out.polylines, geometry, fovea_->options().polylines.simplify_tolerance_m);
+    out.polylines_m = polylines_to_metres(out.polylines, geometry, inner_matcher.options().polylines.simplify_tolerance_m);
     for (auto& m : out.matches) m.point_m = geometry.point_m(m.x_px, m.y_px, m.disparity_px);
   }
   return out;

@@ -90,4 +90,18 @@ DisparityErrors evaluate_points(const std::vector<cv::Point3f>& points, const cv
   return summarise(err, evaluated);
 }
 
+SamePixelErrors evaluate_same_pixels(const std::vector<cv::Point3f>& points, const cv::Mat& peer,
+                                     const cv::Mat& gt, const cv::Mat& mask) {
+  std::vector<cv::Point3f> own, theirs;
+  for (const auto& p : points) {
+    const int x = int(std::lround(p.x)), y = int(std::lround(p.y));
+    if (x < 0 || y < 0 || x >= peer.cols || y >= peer.rows) continue;
+    const float d = peer.at<float>(y, x);
+    if (!std::isfinite(d)) continue;
+    own.push_back(p);
+    theirs.emplace_back(float(x), float(y), d);
+  }
+  return {evaluate_points(own, gt, mask), evaluate_points(theirs, gt, mask)};
+}
+
 }  // namespace sleipnir::perception

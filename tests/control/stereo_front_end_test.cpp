@@ -37,7 +37,7 @@ double median_disparity(const perception::DisparityImage& d) {
 }
 
 TEST(StereoFrontEnd, MatchesAGoodPairAndStampsIt) {
-  StereoFrontEnd fe(rig(120, 80, false), Perception::kDense, {}, {}, 10.0);
+  StereoFrontEnd fe(rig(120, 80, false), Perception::kDense, {}, 10.0);
   cv::Mat l, r;
   shifted_pair(120, 80, 7, l, r, 1);
   const auto out = fe.process(l, r, 12.5);
@@ -48,11 +48,13 @@ TEST(StereoFrontEnd, MatchesAGoodPairAndStampsIt) {
 }
 
 TEST(StereoFrontEnd, AFrozenOrBlackFrameIsReportedAndNotMatched) {
-  StereoFrontEnd fe(rig(120, 80, false), Perception::kDense, {}, {}, 10.0);
+  StereoFrontEnd fe(rig(120, 80, false), Perception::kDense, {}, 10.0);
   cv::Mat l, r;
   shifted_pair(120, 80, 5, l, r, 2);
   ASSERT_TRUE(fe.process(l, r, 1.0).disparity);
+  EXPECT_EQ(fe.frames_matched(), 1u);
   const auto frozen = fe.process(l, r, 1.1);
+  EXPECT_EQ(fe.frames_matched(), 1u) << "a frozen frame is not matched";
   EXPECT_EQ(frozen.health, FrameHealth::kFrozen);
   EXPECT_FALSE(frozen.disparity);
   cv::Mat l2, r2;
@@ -64,7 +66,7 @@ TEST(StereoFrontEnd, AFrozenOrBlackFrameIsReportedAndNotMatched) {
 
 TEST(StereoFrontEnd, AMirrorBoxPairComesBackUpright) {
   // The transposed pair is 80 rows x 120 columns; upright it is 120 rows x 80 columns.
-  StereoFrontEnd fe(rig(120, 80, true), Perception::kDense, {}, {}, 10.0);
+  StereoFrontEnd fe(rig(120, 80, true), Perception::kDense, {}, 10.0);
   cv::Mat l, r;
   shifted_pair(120, 80, 6, l, r, 4);
   const auto out = fe.process(l, r, 0.0);
@@ -76,12 +78,46 @@ TEST(StereoFrontEnd, AMirrorBoxPairComesBackUpright) {
 }
 
 TEST(StereoFrontEnd, WithoutPerceptionFramesAreOnlyChecked) {
-  StereoFrontEnd fe(rig(120, 80, false), Perception::kNone, {}, {}, 10.0);
+  StereoFrontEnd fe(rig(120, 80, false), Perception::kNone, {}, 10.0);
   cv::Mat l, r;
   shifted_pair(120, 80, 6, l, r, 5);
   const auto out = fe.process(l, r, 0.0);
   EXPECT_EQ(out.health, FrameHealth::kGood);
   EXPECT_FALSE(out.disparity);
+}
+
+// The sparse matcher's fovea (when enabled) follows the speed: it starts at the stopping distance,
+// so at speed its lower edge moves up the upright image; transposed rigs get it transposed back.
+TEST(StereoFrontEnd, TheSparseFoveaMovesOutWithSpeed) {
+  perception::StereoOptions o;
+  o.fovea.enabled = true;
+  o.sparse.matching.max_disparity_px = 16;
+  CameraRig upright = rig(320, 240, false);
+  upright.mount.height_m = 1.5;
+  upright.mount.pitch_rad = 0.2;
+  StereoFrontEnd fe(upright, Perception::kSparse, o, 10.0);
+  const cv::Rect still = fe.fovea(0.0), fast = fe.fovea(8.0);
+  ASSERT_FALSE(still.empty());
+  ASSERT_FALSE(fast.empty());
+  EXPECT_LT(fast.br().y, still.br().y);
+  CameraRig transposed = rig(240, 320, true);  // the same camera, its pair stored transposed
+  transposed.mount = upright.mount;
+  StereoFrontEnd ft(transposed, Perception::kSparse, o, 10.0);
+  const cv::Rect t = ft.fovea(0.0);
+  EXPECT_EQ(t, cv::Rect(still.y, still.x, still.height, still.width));
+  // Dense and a disabled fovea have none.
+  EXPECT_TRUE(StereoFrontEnd(upright, Perception::kDense, o, 10.0).fovea(0.0).empty());
+  o.fovea.enabled = false;
+  EXPECT_TRUE(StereoFrontEnd(upright, Perception::kSparse, o, 10.0).fovea(0.0).empty());
+  // A fovea'd sparse pair is matched.
+  o.fovea.enabled = true;
+  StereoFrontEnd fm(upright, Perception::kSparse, o, 10.0);
+  cv::Mat l, r;
+  shifted_pair(320, 240, 6, l, r, 6);
+  const auto out = fm.process(l, r, 0.0, 2.0);
+  ASSERT_TRUE(out.disparity);
+  EXPECT_NEAR(median_disparity(*out.disparity), 6.0, 0.5);
+  EXPECT_EQ(fm.frames_matched(), 1u);
 }
 
 }  // namespace

@@ -177,7 +177,7 @@ TEST(Table2, ReducedTableWithSparseAccurateAndStereoBm) {
   Table2Setup sparse;
   sparse.table2.camera_scale = 0.5;
   sparse.perception = "sparse";
-  sparse.sparse = core::ConfigFile::load((testing::project_root() / "config/stereo.yaml").string())
+  sparse.stereo.sparse = core::ConfigFile::load((testing::project_root() / "config/stereo.yaml").string())
                       .section<perception::SparseStereoOptions>("perception.sparse_stereo");
   Table2Setup bm;
   bm.table2.camera_scale = 0.5;

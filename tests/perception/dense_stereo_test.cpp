@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/perception/stereo_metrics.hpp"
 #include "test_data.hpp"
 
 namespace sleipnir::perception {
@@ -51,7 +52,7 @@ float median_of(const cv::Mat& m, const cv::Mat& mask) {
   return v[v.size() / 2];
 }
 
-class DenseStereoCosts : public ::testing::TestWithParam<std::string> {};
+class DenseStereoCosts : public ::testing::TestWithParam<CorrelationCost> {};
 
 TEST_P(DenseStereoCosts, RecoversSubpixelPlaneDisparity) {
   const cv::Mat left = random_texture(160, 80, 7);
@@ -78,7 +79,8 @@ TEST_P(DenseStereoCosts, RecoversSubpixelPlaneDisparity) {
   EXPECT_EQ(gross, 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(SadAndZncc, DenseStereoCosts, ::testing::Values("sad", "zncc"));
+INSTANTIATE_TEST_SUITE_P(SadAndZncc, DenseStereoCosts, ::testing::Values(CorrelationCost::kSad, CorrelationCost::kZncc),
+                         [](const auto& p) { return std::string(p.param == CorrelationCost::kSad ? "sad" : "zncc"); });
 
 TEST(DenseStereo, ConfidenceIsLowOnRepeatedTextureAndBlandAreas) {
   // Three vertical bands: random texture, stripes with an 8 px period, flat grey.
@@ -89,7 +91,7 @@ TEST(DenseStereo, ConfidenceIsLowOnRepeatedTextureAndBlandAreas) {
   left(cv::Rect(160, 0, 80, h)).setTo(128);
   const cv::Mat right = shift_left(left, 3.0);
   DenseStereoOptions o;
-  o.cost = "zncc";
+  o.cost = CorrelationCost::kZncc;
   o.num_disparities = 16;
   o.min_confidence = 0.0;
   DenseStereoMatcher m(o);
@@ -170,9 +172,9 @@ TEST(DenseStereo, TsukubaAgainstGroundTruth) {
   o.num_disparities = 16;
   DisparityImage out;
   DenseStereoMatcher(o).compute(left, right, small_rig(left.cols, left.rows), out);
-  const auto s = score_disparity(out.disparity, gt, mask);
+  const auto s = evaluate_dense(out.disparity, gt, mask);
   EXPECT_GT(s.density, 0.6);
-  EXPECT_LT(s.bad_2px, 0.06);
+  EXPECT_LT(s.bad2, 0.06);
   // Confidence predicts errors: the wrong matches (before rejection) have lower confidence.
   o.min_confidence = 0.0;
   o.lr_max_diff_px = -1;

@@ -67,7 +67,7 @@ void CameraWorker::run() {
     try {
       cv::Mat reference, other;
       rig_.rectify(f.image, f.second, reference, other, f.name);
-      auto r = front_end_.process(reference, other, f.t_s);
+      auto r = front_end_.process(reference, other, f.t_s, mailbox_.speed());
       if (log_) log_->camera_frame(f.t_s, reference, other);
       mailbox_.put(std::move(r));
     } catch (const core::InputError& e) {  // a capture the rig cannot use: the camera is as good as gone

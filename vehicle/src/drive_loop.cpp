@@ -55,6 +55,7 @@ bool DriveLoop::step() {
   if (stop_at_s_ > 0.0 && t >= stop_at_s_) request_stop(fmt::format("--duration {} s reached", stop_at_s_));
 
   command_ = autopilot_.step();
+  if (camera_) camera_->set_speed(autopilot_.status().wheel_speed_mps);  // the fovea's place on the next frame
   auto cycle = autopilot_.cycle_record(command_);
   if (log_) log_->control_cycle(command_, cycle.mode);
   cycles_.push_back(std::move(cycle));

@@ -19,6 +19,7 @@ const core::ParamTable<VehicleConfig>& VehicleConfig::params() {
     return core::ParamTable<O>()
         .nest(SLEIPNIR_PARAM(rig))
         .nest(SLEIPNIR_PARAM(sparse_stereo))
+        .nest(SLEIPNIR_PARAM(fovea))
         .nest(SLEIPNIR_PARAM(dense_stereo))
         .nest(SLEIPNIR_PARAM(contour));
   }();
@@ -59,8 +60,9 @@ control::AutopilotOptions VehicleConfig::autopilot() const {
   a.corridor_view = navigation.corridor_view;
   a.localization = navigation.gps_localization;
   a.contour = perception.contour;
-  a.dense = perception.dense_stereo;
-  a.sparse = perception.sparse_stereo;
+  a.stereo.dense = perception.dense_stereo;
+  a.stereo.sparse = perception.sparse_stereo;
+  a.stereo.fovea = perception.fovea;
   return a;
 }
 

@@ -1,10 +1,12 @@
 #pragma once
 // The image half of the autopilot's camera path: a stereo pair checked (frozen, black), matched
-// (dense or sparse stereo) and turned upright. It needs only the images and the rig, no pose, so
+// (dense or sparse stereo, through perception::StereoMatcher; the sparse matcher's fovea follows
+// the vehicle's speed) and turned upright. It needs only the images and the rig, no pose, so
 // the vehicle runs it on its camera thread while the control loop keeps its rate, and hands the
 // result to Autopilot::on_frame. In simulation and replay Autopilot::on_stereo_pair runs both
 // halves in one call.
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,9 +16,8 @@
 #include <opencv2/core.hpp>
 
 #include "sleipnir/control/frame_health.hpp"
-#include "sleipnir/perception/dense_stereo.hpp"
-#include "sleipnir/perception/sparse_stereo.hpp"
 #include "sleipnir/perception/stereo_geometry.hpp"
+#include "sleipnir/perception/stereo_matcher.hpp"
 
 namespace sleipnir::control {
 
@@ -37,6 +38,8 @@ const std::vector<std::pair<std::string, Perception>>& perception_words();
 const char* to_string(Perception p);
 /// Throws core::InputError naming `source` for a word that is not one of perception_words().
 Perception parse_perception(const std::string& word, const std::string& source);
+/// The matcher a perception runs: dense or sparse; none for Perception::kNone.
+std::optional<perception::StereoMethod> stereo_method(Perception p);
 
 /// What one stereo pair gave.
 struct FrameResult {
@@ -47,23 +50,31 @@ struct FrameResult {
 
 class StereoFrontEnd {
  public:
-  /// With Perception::kNone every frame is only checked.
-  StereoFrontEnd(const CameraRig& rig, Perception perception, const perception::DenseStereoOptions& dense,
-                 const perception::SparseStereoOptions& sparse, double black_mean_max);
+  /// With Perception::kNone every frame is only checked. Throws core::InputError for bad options.
+  StereoFrontEnd(const CameraRig& rig, Perception perception, const perception::StereoOptions& stereo,
+                 double black_mean_max);
   ~StereoFrontEnd();
   StereoFrontEnd(StereoFrontEnd&&) noexcept;
   StereoFrontEnd& operator=(StereoFrontEnd&&) noexcept;
 
-  /// Checks and matches a rectified pair captured at t_s. Not safe to call from two threads at
-  /// once; safe beside any Autopilot call (it shares nothing with the autopilot).
-  FrameResult process(const cv::Mat& left, const cv::Mat& right, double t_s);
+  /// Checks and matches a rectified pair captured at t_s with the vehicle at `speed_mps` (the
+  /// fovea's place and detail). Not safe to call from two threads at once; safe beside any
+  /// Autopilot call (it shares nothing with the autopilot).
+  FrameResult process(const cv::Mat& left, const cv::Mat& right, double t_s, double speed_mps = 0.0);
+
+  /// The fovea at this speed in the pair's pixels (transposed for the mirror box); empty when the
+  /// matcher has none.
+  cv::Rect fovea(double speed_mps) const;
+  /// Frames matched so far.
+  std::uint64_t frames_matched() const { return matched_; }
 
  private:
   CameraRig rig_;
   double black_mean_max_;
+  perception::FoveaOptions fovea_;
   cv::Mat last_left_;  // the previous frame, to tell a frozen camera
-  std::unique_ptr<perception::DenseStereoMatcher> dense_;
-  std::unique_ptr<perception::SparseStereo> sparse_;
+  std::unique_ptr<perception::StereoMatcher> matcher_;
+  std::uint64_t matched_ = 0;
 };
 
 /// The upright view of a transposed disparity image (the mirror box's), with its geometry.

@@ -24,9 +24,8 @@
 #include <opencv2/core.hpp>
 
 #include "sleipnir/core/params.hpp"
-#include "sleipnir/perception/dense_stereo.hpp"
-#include "sleipnir/perception/sparse_stereo.hpp"
 #include "sleipnir/perception/stereo_geometry.hpp"
+#include "sleipnir/perception/stereo_matcher.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
 #include "sleipnir/sim/world.hpp"
 
@@ -91,9 +90,8 @@ struct Table2Options {
 struct Table2Setup {
   sim::StereoCameraOptions camera;  // sim.camera (before camera_scale)
   sim::WorldOptions world;          // sim.world
-  std::string perception = "dense";  // "dense", "sparse" or "bm" (OpenCV StereoBM, the peer); "none" runs dense
-  perception::DenseStereoOptions dense;
-  perception::SparseStereoOptions sparse;
+  std::string perception = "dense";  // a perception::StereoMatcher: dense, sparse, bm or sgbm (the peers); "none" runs dense
+  perception::StereoOptions stereo;  // the matchers' options (perception.*); bm and sgbm search the dense range
   Table2Options table2;
 };
 

@@ -8,10 +8,18 @@
 // texture, give a confidence near 0. Bland (textureless) windows and matches that fail the
 // left-right check are left unknown (NaN).
 //
-// OpenCV's StereoBM is the SRI Small Vision System matcher the paper's robot used; it gives no
-// confidence map, which is what this matcher adds. bench/dense_stereo_bench.cpp compares both.
+// How it is computed (dense_stereo.cpp): window sums run down the columns and along the rows
+// (each output row adds one image row and drops one, as OpenCV's StereoBM does), so a pixel costs
+// the same whatever the window; per pixel only its correlation curve is kept, long enough for the
+// peak, the competing peak and the parabola, and the right view's best match is tracked along the
+// way for the left-right check. Bands of rows run on OpenCV's threads (cv::parallel_for_); the
+// sums are exact in float, so the output is the same for any number of threads and any band
+// height. OpenCV's StereoBM is the SRI Small Vision System matcher the paper's robot used; it
+// gives no confidence map, which is what this matcher adds. bench/dense_stereo_bench.cpp compares both.
 
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -21,8 +29,14 @@
 
 namespace sleipnir::perception {
 
+/// How two windows are compared: mean absolute difference, or zero-mean normalised
+/// cross-correlation (insensitive to gain and offset between the views).
+enum class CorrelationCost : std::uint8_t { kSad, kZncc };
+/// "sad", "zncc".
+const std::vector<std::pair<std::string, CorrelationCost>>& correlation_cost_words();
+
 struct DenseStereoOptions {
-  std::string cost = "zncc";
+  CorrelationCost cost = CorrelationCost::kZncc;
   int min_disparity_px = 0;
   int num_disparities = 64;
   int window_px = 9;
@@ -31,7 +45,6 @@ struct DenseStereoOptions {
   bool left_strip = true;
   int lr_max_diff_px = 1;
   bool subpixel = true;
-  int band_rows = 64;
 
   static const core::ParamTable<DenseStereoOptions>& params();
   /// Throws core::InputError naming `source` when a value is inconsistent (even window, ...).
@@ -49,38 +62,28 @@ struct DenseStereoStats {
 
 class DenseStereoMatcher {
  public:
+  /// Throws core::InputError for invalid options.
   explicit DenseStereoMatcher(DenseStereoOptions options = {});
 
   /// Matches a rectified pair (CV_8UC1 or CV_8UC3, same size). Fills `out.disparity` (CV_32FC1 px,
   /// NaN unknown) and `out.confidence` (CV_32FC1 in [0, 1], 0 where no curve was computed); sets
-  /// `out.geometry` to `geometry`. Throws core::InputError for images of the wrong type or size.
+  /// `out.geometry` to `geometry`. Throws core::InputError for images of the wrong type or size,
+  /// naming "left" or "right". Safe to call from several threads at once.
   DenseStereoStats compute(const cv::Mat& left, const cv::Mat& right, const RectifiedStereo& geometry,
-                           DisparityImage& out);
+                           DisparityImage& out) const;
 
   const DenseStereoOptions& options() const { return options_; }
 
  private:
   DenseStereoOptions options_;
-  // Scratch buffers reused between calls.
-  std::vector<float> volume_;
-  cv::Mat left_f_, right_f_, mean_l_, mean_r_, sd_l_, sd_r_, product_, cost_slice_;
 };
 
 /// Confidence coefficient from the costs (lower is better) of the best and the competing peak,
 /// normalised to [0, 1]: for ZNCC costs (1 - rho, in [0, 2]) it is (c2 - c1) / 2, i.e. half the
 /// correlation difference; for SAD it is (c2 - c1) / c2.
-float correlation_confidence(float best_cost, float competing_cost, bool zncc);
+float correlation_confidence(float best_cost, float competing_cost, CorrelationCost cost);
 
 /// Subpixel offset in [-0.5, 0.5] of the minimum of the parabola through (-1, cm), (0, c0), (1, cp).
 float parabola_offset(float cm, float c0, float cp);
-
-/// Bad-pixel rate of `disparity` against ground truth `gt` (both px) over `mask` (non-zero = evaluated):
-/// density = share of evaluated pixels with a disparity; bad = share of those off by more than threshold.
-struct DisparityScore {
-  double density = 0.0;
-  double bad_1px = 0.0, bad_2px = 0.0, bad_3px = 0.0;
-  int evaluated = 0;
-};
-DisparityScore score_disparity(const cv::Mat& disparity, const cv::Mat& gt, const cv::Mat& mask);
 
 }  // namespace sleipnir::perception

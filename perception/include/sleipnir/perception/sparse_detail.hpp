@@ -1,51 +1,82 @@
 #pragma once
-// Past the paper, from its conclusions (Folsom 2007, IV): the grid need not be uniform. The
-// region ahead where a collision is possible (the fovea) is matched with small fields on a fine
-// grid, the periphery with the paper's coarse fields, coarser still at speed; fovea and periphery
-// run on separate cores (the paper's centre / periphery split between processors).
+// Past the paper, from its conclusions (Folsom 2007, sec. IV, never built by him): the grid need not
+// be uniform, and its detail can follow the vehicle's speed. The fovea is the part of the image
+// where a collision is possible at the current speed: the ground ahead from the stopping distance
+// (nearer, braking can no longer prevent it: "objects that are too close can be ignored", sec. III)
+// out to where the vehicle will be a few seconds later, across the path, up to an obstacle's
+// height. It is matched with fine fields; the periphery with the paper's coarse ones. With speed
+// the fovea moves out (it starts at the stopping distance) and both grids coarsen, as the paper
+// proposes, to keep the frame rate. Fovea and periphery run on separate threads when asked (the
+// paper's centre / periphery split between processors).
 
-#include <array>
 #include <memory>
+
+#include <opencv2/core.hpp>
 
 #include "sleipnir/core/params.hpp"
 #include "sleipnir/perception/sparse_stereo.hpp"
+#include "sleipnir/perception/stereo_geometry.hpp"
 
 namespace sleipnir::perception {
 
-struct DetailOptions {
-  double fovea_left = 0.25;
-  double fovea_right = 0.75;
-  double fovea_top = 0.35;
-  double fovea_bottom = 0.95;
+struct FoveaOptions {
+  bool enabled = false;
+  double reaction_time_s = 0.3;
+  double decel_mps2 = 1.5;
+  double min_range_m = 3.0;
+  double depth_m = 12.0;
+  double look_ahead_s = 3.0;
+  double half_width_m = 3.0;
+  double height_m = 1.5;
   int fovea_diameter_px = 9;
   int fovea_spacing_px = 3;
   int periphery_diameter_px = 21;
   int periphery_spacing_px = 13;
-  int fast_diameter_px = 31;
-  int fast_spacing_px = 19;
   double fast_speed_mps = 6.0;
-  bool parallel = true;
+  int fast_fovea_diameter_px = 11;
+  int fast_fovea_spacing_px = 4;
+  int fast_periphery_diameter_px = 31;
+  int fast_periphery_spacing_px = 19;
+  bool parallel = false;
 
-  static const core::ParamTable<DetailOptions>& params();
+  static const core::ParamTable<FoveaOptions>& params();
 };
+
+/// Distance to stop from `speed_mps`: the reaction time at speed, then braking at decel_mps2.
+double stopping_distance_m(double speed_mps, const FoveaOptions& options);
+
+/// The ground ranges ahead the fovea covers at this speed: from the stopping distance (at least
+/// min_range_m) to depth_m or look_ahead_s of travel beyond it, whichever is farther.
+struct FoveaRanges {
+  double near_m = 0.0, far_m = 0.0;
+};
+FoveaRanges fovea_ranges(double speed_mps, const FoveaOptions& options);
+
+/// The fovea in pixels of the upright reference view: the bounding box of the ground band
+/// [near, far] x [-half_width, +half_width] and of that band raised by height_m, projected through
+/// the camera `geometry` at `mount` (pitch down, height above the ground), clipped to the image.
+/// Empty when the band lies outside the view.
+cv::Rect fovea_rect(const RectifiedStereo& geometry, const CameraMount& mount, double speed_mps,
+                    const FoveaOptions& options);
 
 /// Sparse stereo with detail that varies across the image and with the vehicle's speed.
 class VariableDetailStereo {
  public:
-  /// `base` supplies the matching, refinement and polyline settings; the grids come from `detail`.
-  VariableDetailStereo(const SparseStereoOptions& base, const DetailOptions& detail);
+  /// `base` supplies the matching, refinement and polyline settings; the grids come from `fovea`.
+  /// Throws core::InputError for invalid options.
+  VariableDetailStereo(const SparseStereoOptions& base, const FoveaOptions& fovea);
+  ~VariableDetailStereo();
 
-  /// Matches the pair; fovea matches replace the periphery's inside the fovea. The result's
-  /// feature maps and isolated matches are the periphery's; points and polylines are merged.
+  /// Matches the pair with fine fields inside `fovea_px` and coarse ones elsewhere, each coarser at
+  /// speed; fovea matches replace the periphery's inside the fovea. The result's feature maps and
+  /// isolated matches are the periphery's; points and polylines are merged.
   SparseStereoResult compute(const cv::Mat& left, const cv::Mat& right, const RectifiedStereo& geometry,
-                             double speed_mps) const;
-  /// The fovea in pixels for an image of this size.
-  cv::Rect fovea(cv::Size image) const;
+                             const cv::Rect& fovea_px, double speed_mps) const;
 
  private:
-  DetailOptions detail_;
+  FoveaOptions options_;
   double max_disparity_px_;
-  std::unique_ptr<SparseStereo> fovea_, periphery_, fast_;
+  std::unique_ptr<SparseStereo> fovea_, periphery_, fast_fovea_, fast_periphery_;
 };
 
 }  // namespace sleipnir::perception

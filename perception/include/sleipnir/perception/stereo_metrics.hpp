@@ -31,4 +31,13 @@ DisparityErrors evaluate_dense(const cv::Mat& disparity, const cv::Mat& ground_t
 /// Scores points (x, y, disparity) at their nearest pixel.
 DisparityErrors evaluate_points(const std::vector<cv::Point3f>& points, const cv::Mat& ground_truth, const cv::Mat& mask);
 
+/// Like with like: a sparse matcher's points and a dense peer scored over the same pixels, the
+/// nearest pixels of `points` where `peer_disparity` (NaN unknown) has a disparity too.
+struct SamePixelErrors {
+  DisparityErrors points;  // the points' own disparities at those pixels
+  DisparityErrors peer;    // the peer's disparities at the very same pixels
+};
+SamePixelErrors evaluate_same_pixels(const std::vector<cv::Point3f>& points, const cv::Mat& peer_disparity,
+                                     const cv::Mat& ground_truth, const cv::Mat& mask);
+
 }  // namespace sleipnir::perception

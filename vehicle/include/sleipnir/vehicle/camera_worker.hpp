@@ -36,8 +36,12 @@ class FrameMailbox {
   /// The control loop's side: the newest frame not yet taken.
   std::optional<control::FrameResult> take();
   Counts counts() const;
+  /// The vehicle's speed as the control loop last measured it (the sparse matcher's fovea).
+  void set_speed(double speed_mps) { speed_mps_.store(speed_mps); }
+  double speed() const { return speed_mps_.load(); }
 
  private:
+  std::atomic<double> speed_mps_{0.0};
   mutable std::mutex mutex_;
   std::optional<control::FrameResult> frame_;
   Counts counts_;

@@ -6,7 +6,7 @@
 // (eval/sim_config.hpp) includes this one and adds the `sim` section.
 //
 //   gps.decoder, gps.serial, can, camera,
-//   perception.{rig, sparse_stereo, dense_stereo, contour},
+//   perception.{rig, sparse_stereo, fovea, dense_stereo, contour},
 //   navigation.{speed_profile, gps_localization, vfh, vfh_image, corridor_view},
 //   control.{route_follower, autopilot, supervisor}, drive
 
@@ -28,6 +28,7 @@
 #include "sleipnir/perception/cutting_surface.hpp"
 #include "sleipnir/perception/dense_stereo.hpp"
 #include "sleipnir/perception/rig_input.hpp"
+#include "sleipnir/perception/sparse_detail.hpp"
 #include "sleipnir/perception/sparse_stereo.hpp"
 #include "sleipnir/vehicle/drive_options.hpp"
 
@@ -46,6 +47,7 @@ struct VehicleConfig {
   struct Perception {
     perception::RigOptions rig;
     perception::SparseStereoOptions sparse_stereo;
+    perception::FoveaOptions fovea;
     perception::DenseStereoOptions dense_stereo;
     perception::CuttingSurfaceOptions contour;
   } perception;
