@@ -1,13 +1,17 @@
 // Per-frame latency of the stack on the vehicle, camera frame to CAN command: a rendered stereo pair
-// into control::Autopilot (dense stereo, contour map, obstacle grid) and the control cycle that
-// follows it (VFH+ over the grid and the corridor, route follower, the CAN frames out). The goal of
-// issue 7 is at most 10 ms on one core for the paper's 1280 x 1024 mirror-box frame. The pieces are
-// timed alone as well, and OpenCV's StereoBM on the same pair is the peer in the same run.
+// into control::Autopilot (stereo, contour map, obstacle grid) and the control cycle that follows it
+// (VFH+ over the grid and the corridor, route follower, the CAN frames out). The goal of issue 13 is
+// at most 15 ms on one core for the paper's 1280 x 1024 mirror-box frame. The front end rejects a
+// frame identical to the one before as frozen, so the iterations alternate between two frames
+// rendered half a metre apart; the counter `matched` (pairs the front end matched per iteration)
+// is 1 when every frame was matched. The pieces are timed alone as well, and OpenCV's StereoBM on
+// the same pair is the peer in the same run.
 //
 //   build/bench/autopilot_bench --benchmark_min_time=2
 
+#include <cstdint>
+
 #include <benchmark/benchmark.h>
-#include <opencv2/calib3d.hpp>
 #include <opencv2/core/utility.hpp>
 
 #include "sleipnir/control/autopilot.hpp"
@@ -15,6 +19,7 @@
 #include "sleipnir/core/paths.hpp"
 #include "sleipnir/drivers/memory_can_bus.hpp"
 #include "sleipnir/navigation/rddf.hpp"
+#include "sleipnir/perception/stereo_matcher.hpp"
 #include "sleipnir/sim/gps_emulator.hpp"
 #include "sleipnir/eval/site_visit.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
@@ -36,7 +41,7 @@ struct Stack {
   eval::SiteVisitOptions options;
   std::unique_ptr<sim::StereoRenderer> renderer;
   std::unique_ptr<control::Autopilot> autopilot;
-  sim::StereoFrame frame;
+  sim::StereoFrame frame, next;  // two poses half a metre apart: consecutive frames differ
 
   explicit Stack(double camera_scale, const std::string& perception = "dense")
       : corridor(navigation::load_rddf(core::resolve_project_file("routes/site_visit.rddf").string())),
@@ -64,6 +69,8 @@ struct Stack {
     const sim::World world(options.world, {sim::trash_can(12.0 * std::cos(yaw), 12.0 * std::sin(yaw))});
     const double s = v * clock.now_s();
     frame = renderer->render(world, world.settle(s * std::cos(yaw), s * std::sin(yaw), yaw), clock.now_s());
+    const double s2 = s + 0.5;
+    next = renderer->render(world, world.settle(s2 * std::cos(yaw), s2 * std::sin(yaw), yaw), clock.now_s());
   }
 };
 
@@ -72,23 +79,30 @@ void frame_to_command(benchmark::State& state) {
   Stack st(double(state.range(0)) / 100.0, state.range(1) == 0 ? "dense" : "sparse");
   state.SetLabel(state.range(1) == 0 ? "dense" : "sparse");
   if (!st.autopilot->status().heading_known) state.SkipWithError("the stack has no heading after the warm-up");
+  const std::uint64_t before = st.autopilot->frames_matched();
+  std::int64_t k = 0;
   for (auto _ : state) {
-    st.autopilot->on_stereo_pair(st.frame.left, st.frame.right, st.clock.now_s());
+    const sim::StereoFrame& f = k++ % 2 == 0 ? st.frame : st.next;
+    st.autopilot->on_stereo_pair(f.left, f.right, st.clock.now_s());
     const auto cmd = st.autopilot->step();
     benchmark::DoNotOptimize(cmd.steering_angle_rad);
   }
   state.counters["px"] = double(st.frame.left.total());
+  const double matched = double(st.autopilot->frames_matched() - before);
+  state.counters["matched"] = k > 0 ? matched / double(k) : 0.0;
+  if (matched < double(k)) state.SkipWithError("a frame was not matched (frozen or black): the time is not a frame's");
 }
 
 void matcher_only(benchmark::State& state) {
   cv::setNumThreads(1);
   Stack st(double(state.range(0)) / 100.0);
-  perception::DenseStereoMatcher m(st.options.autopilot.dense);
-  perception::DisparityImage d;
+  const auto m = perception::StereoMatcher::create(perception::StereoMethod::kDense, st.options.autopilot.stereo);
+  perception::StereoOutput d;
   for (auto _ : state) {
-    m.compute(st.frame.left, st.frame.right, st.renderer->geometry(), d);
-    benchmark::DoNotOptimize(d.disparity.data);
+    m->compute(st.frame.left, st.frame.right, st.renderer->geometry(), d);
+    benchmark::DoNotOptimize(d.disparity.disparity.data);
   }
+  state.counters["matched_px"] = d.matched;
 }
 
 void control_cycle_only(benchmark::State& state) {
@@ -103,12 +117,16 @@ void control_cycle_only(benchmark::State& state) {
 void opencv_stereo_bm(benchmark::State& state) {
   cv::setNumThreads(1);
   Stack st(double(state.range(0)) / 100.0);
-  auto bm = cv::StereoBM::create(64, 9);
-  cv::Mat disparity;
+  // StereoBM with stereo/REFERENCE.md's settings (block 15) over the dense matcher's range.
+  perception::StereoOptions o;
+  o.opencv.num_disparities = st.options.autopilot.stereo.dense.num_disparities;
+  const auto bm = perception::StereoMatcher::create(perception::StereoMethod::kBm, o);
+  perception::StereoOutput d;
   for (auto _ : state) {
-    bm->compute(st.frame.left, st.frame.right, disparity);
-    benchmark::DoNotOptimize(disparity.data);
+    bm->compute(st.frame.left, st.frame.right, st.renderer->geometry(), d);
+    benchmark::DoNotOptimize(d.disparity.disparity.data);
   }
+  state.counters["matched_px"] = d.matched;
 }
 
 }  // namespace

@@ -39,8 +39,7 @@ struct AutopilotOptions {
   navigation::CorridorViewOptions corridor_view;
   navigation::GpsLocalizationOptions localization;
   perception::CuttingSurfaceOptions contour;
-  perception::DenseStereoOptions dense;
-  perception::SparseStereoOptions sparse;
+  perception::StereoOptions stereo;  // the matcher's: perception.dense_stereo, sparse_stereo, fovea
 
   /// The scalars above (section control.autopilot); the nested modules read their own sections.
   static const core::ParamTable<AutopilotOptions>& params();
@@ -113,6 +112,8 @@ class Autopilot {
   const perception::ContourMap& last_contour() const { return contour_; }
   const perception::CuttingSurfaceTables& contour_tables() const { return tables_; }
   const AutopilotOptions& options() const { return options_; }
+  /// Stereo pairs matched so far (frozen, black and unmatched frames are not counted).
+  std::uint64_t frames_matched() const { return front_end_.frames_matched(); }
 
  private:
   void read_gps(double now_s);
