@@ -9,11 +9,13 @@
 // exits at once, and the ECU's command timeout then brakes. Exit 0 when the route was completed.
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -52,8 +54,19 @@ struct DriveArgs {
   std::string out;     // report folder ("": none)
   std::string record;  // log folder ("": none)
   double duration_s = 0.0;
+  double wait_config_s = 0.0;  // how long to wait for --config to appear (a bench about to write it)
   bool json = false;
 };
+
+// A bench started in the same breath writes drive's configuration atomically (a rename) once its
+// devices are open: wait for the file a bounded time, then read it as usual (a file that never came
+// is refused by the loader, naming it).
+void wait_for_config(const std::string& path, double wait_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
+  while (!std::filesystem::exists(path) && std::chrono::steady_clock::now() < deadline && g_signals.load() == 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
 
 // Ctrl-C once asks for a controlled stop, twice ends at once.
 void operator_input(vehicle::DriveLoop& loop) {
@@ -66,6 +79,7 @@ void operator_input(vehicle::DriveLoop& loop) {
 }
 
 void run_drive(const DriveArgs& a) {
+  if (a.wait_config_s > 0.0) wait_for_config(a.config, a.wait_config_s);
   const auto file = vehicle::load_config_file(a.config);
   const auto cfg = vehicle::vehicle_config(file);
   const auto options = cfg.autopilot();
@@ -163,6 +177,9 @@ void register_drive(CLI::App& app) {
   c->add_option("--out", args.out, "write summary.json, track.csv, track.png and track.kml here");
   c->add_option("--record", args.record, "log the run here (GPS bytes, CAN frames, camera frames, manifest) for replay");
   c->add_option("--duration", args.duration_s, "stop (controlled) after this many seconds; 0 = until the route is done")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--wait-config", args.wait_config_s,
+                "wait up to this many seconds for --config to appear (a bench started beside drive writes it)")
       ->check(CLI::NonNegativeNumber);
   c->add_flag("--json", args.json, "print the summary as JSON on stdout");
   c->callback([] { run_drive(args); });

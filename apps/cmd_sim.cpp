@@ -169,7 +169,7 @@ void run_sim(const SimArgs& a) {
       if (!a.perception.empty()) m.overrides["perception"] = a.perception;
       log->finish(m);
     }
-    eval::write_trial_report(out, corridor, profile, r, transposed);
+    const auto written = eval::write_trial_report(out, corridor, profile, r, transposed);
     const auto& s = r.summary;
     if (a.json) {
       std::cout << nlohmann::json::parse(std::ifstream(out / "summary.json")).dump() << "\n";
@@ -179,7 +179,7 @@ void run_sim(const SimArgs& a) {
                                s.succeeded() ? "succeeded" : "FAILED (" + s.route.stop_reason + ")", s.route.time_s,
                                s.route.distance_m, s.route.mean_speed_mps, s.route.max_abs_lateral_offset_m,
                                s.route.min_boundary_distance_m, s.route.corridor_exits, s.collisions, s.min_clearance_m)
-                << fmt::format("report: {}/summary.json, track.png, track.kml, track.csv\n", out.string());
+                << fmt::format("report: {}/ ({}; open track.png first)\n", out.string(), fmt::join(written, ", "));
     }
     exit_code = s.succeeded() ? 0 : 3;
     return;

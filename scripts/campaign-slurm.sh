@@ -18,6 +18,7 @@
 set -euo pipefail
 
 usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+help() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0; }
 fail() { echo "campaign-slurm: $*" >&2; exit 2; }
 
 shards="" dir="" out="" cpus=1 time_limit="" partition="" max_running="" wait=0
@@ -36,7 +37,7 @@ while [ $# -gt 0 ]; do
     --bin) bin="${2:-}"; shift 2 ;;
     --wait) wait=1; shift ;;
     --) shift; break ;;
-    -h|--help) usage ;;
+    -h|--help) help ;;
     *) fail "$1: unknown option (options before --, sleipnir sim's after it)" ;;
   esac
 done

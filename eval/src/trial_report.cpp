@@ -71,30 +71,34 @@ report::FaultTimeline fault_timeline(const SiteVisitResult& r) {
   return t;
 }
 
-void write_trial_pictures(const std::filesystem::path& dir, const navigation::Corridor& corridor,
-                          const SiteVisitResult& r, bool transposed_camera) {
+std::vector<std::string> write_trial_pictures(const std::filesystem::path& dir, const navigation::Corridor& corridor,
+                                              const SiteVisitResult& r, bool transposed_camera) {
+  std::vector<std::string> written;
+  const auto png = [&](const std::string& name, const cv::Mat& picture) {
+    report::write_png((dir / name).string(), picture);
+    written.push_back(name);
+  };
   const auto& s = r.summary;
   const auto seed = s.seed;
   const auto plot = trial_plot_options(
       s, fmt::format("seed {}: {}, {} collision(s), min clearance {:.2f} m, exits {}", seed,
                      s.succeeded() ? "succeeded" : "FAILED", s.collisions, s.min_clearance_m, s.route.corridor_exits));
-  report::write_png((dir / fmt::format("track_{}.png", seed)).string(), report::plot_track(corridor, truth_track(r), plot));
-  if (!s.faults.empty()) {
-    report::write_png((dir / fmt::format("faults_{}.png", seed)).string(), report::plot_fault_timeline(fault_timeline(r)));
-  }
+  png(fmt::format("track_{}.png", seed), report::plot_track(corridor, truth_track(r), plot));
+  if (!s.faults.empty()) png(fmt::format("faults_{}.png", seed), report::plot_fault_timeline(fault_timeline(r)));
   if (r.closest.t_s >= 0.0 && !r.closest.disparity.disparity.empty()) {
-    report::write_png((dir / fmt::format("depth_{}.png", seed)).string(),
-                      report::depth_picture(r.closest.left, r.closest.disparity, transposed_camera));
+    png(fmt::format("depth_{}.png", seed), report::depth_picture(r.closest.left, r.closest.disparity, transposed_camera));
     const auto& d = r.closest.decision;
-    report::write_png((dir / fmt::format("polar_{}.png", seed)).string(),
-                      report::polar_histogram_picture(r.closest.histogram, d ? d->vfh.masked : std::vector<unsigned char>{},
-                                                      r.closest.pose.yaw_rad, d ? d->heading_rad : 0.0, d.has_value(),
-                                                      d ? d->target_heading_rad : r.closest.pose.yaw_rad));
+    png(fmt::format("polar_{}.png", seed),
+        report::polar_histogram_picture(r.closest.histogram, d ? d->vfh.masked : std::vector<unsigned char>{},
+                                        r.closest.pose.yaw_rad, d ? d->heading_rad : 0.0, d.has_value(),
+                                        d ? d->target_heading_rad : r.closest.pose.yaw_rad));
   }
+  return written;
 }
 
-void write_trial_report(const std::filesystem::path& out, const navigation::Corridor& corridor,
-                        const navigation::SpeedProfile& profile, const SiteVisitResult& r, bool transposed) {
+std::vector<std::string> write_trial_report(const std::filesystem::path& out, const navigation::Corridor& corridor,
+                                            const navigation::SpeedProfile& profile, const SiteVisitResult& r,
+                                            bool transposed) {
   const auto& s = r.summary;
   nlohmann::json summary = s.to_json();
   summary["route"] = corridor.route().source;
@@ -108,11 +112,13 @@ void write_trial_report(const std::filesystem::path& out, const navigation::Corr
                      s.succeeded() ? "succeeded" : "FAILED", s.route.distance_m, s.route.time_s, s.collisions,
                      s.min_clearance_m, s.route.corridor_exits));
   report::write_png((out / "track.png").string(), report::plot_track(corridor, truth_track(r), plot));
-  write_trial_pictures(out, corridor, r, transposed);
+  std::vector<std::string> written{"track.png", "summary.json"};
+  for (auto& name : write_trial_pictures(out, corridor, r, transposed)) written.push_back(std::move(name));
 
   navigation::TrackLine line{"driven track", {}, "ff0000"};
   for (const auto& t : r.track) line.points_enu.emplace_back(t.truth.east_m, t.truth.north_m);
   core::write_text(out / "track.kml", navigation::to_kml(corridor, {line}));
+  written.emplace_back("track.kml");
 
   std::string csv =
       "t_s,east_m,north_m,yaw_rad,speed_mps,steering_angle_rad,station_m,lateral_offset_m,boundary_distance_m,inside,"
@@ -125,6 +131,8 @@ void write_trial_report(const std::filesystem::path& out, const navigation::Corr
                        p.est_yaw_rad, std::isfinite(p.clearance_m) ? p.clearance_m : -1.0, p.mode, core::csv_quoted(p.reason));
   }
   core::write_text(out / "track.csv", csv);
+  written.emplace_back("track.csv");
+  return written;
 }
 
 }  // namespace sleipnir::eval

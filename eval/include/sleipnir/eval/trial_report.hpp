@@ -5,6 +5,7 @@
 // is campaign_report.hpp's.
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -23,13 +24,15 @@ std::vector<report::TrackPoint> truth_track(const SiteVisitResult& result);
 report::FaultTimeline fault_timeline(const SiteVisitResult& result);
 
 /// The pictures of one trial in `dir`: track_SEED.png, depth_SEED.png and polar_SEED.png (when a
-/// can came into full view), faults_SEED.png (when faults were injected).
-void write_trial_pictures(const std::filesystem::path& dir, const navigation::Corridor& corridor,
-                          const SiteVisitResult& result, bool transposed_camera);
+/// can came into full view), faults_SEED.png (when faults were injected). Returns the names written.
+std::vector<std::string> write_trial_pictures(const std::filesystem::path& dir, const navigation::Corridor& corridor,
+                                              const SiteVisitResult& result, bool transposed_camera);
 
 /// One trial's report folder: summary.json, track.png, track.kml, track.csv (truth and estimate
-/// per control cycle, with the avoidance mode and reason) and the pictures above.
-void write_trial_report(const std::filesystem::path& out, const navigation::Corridor& corridor,
-                        const navigation::SpeedProfile& profile, const SiteVisitResult& result, bool transposed_camera);
+/// per control cycle, with the avoidance mode and reason) and the pictures above. Returns the names
+/// written, track.png (the one to look at first) first.
+std::vector<std::string> write_trial_report(const std::filesystem::path& out, const navigation::Corridor& corridor,
+                                            const navigation::SpeedProfile& profile, const SiteVisitResult& result,
+                                            bool transposed_camera);
 
 }  // namespace sleipnir::eval
