@@ -21,7 +21,7 @@ foreach(folder core drivers perception navigation control record report vehicle 
   endif()
   target_link_libraries(${target} PRIVATE sleipnir_test_support GTest::gtest GTest::gmock GTest::gtest_main sleipnir_warnings)
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-  gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+  gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
                        PROPERTIES LABELS ${folder})
 endforeach()
 
@@ -37,3 +37,20 @@ set_tests_properties(Architecture.VehicleProgramHoldsNoSimulatorCode PROPERTIES 
 add_test(NAME Eval.SlurmCampaignMergesLikeJobs
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/eval/slurm_campaign_test.sh $<TARGET_FILE:sleipnir> ${PROJECT_SOURCE_DIR})
 set_tests_properties(Eval.SlurmCampaignMergesLikeJobs PROPERTIES LABELS eval SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# Test names are short and readable (no parameter dumped as bytes).
+add_test(NAME Tests.NamesAreShortAndReadable
+         COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -P ${PROJECT_SOURCE_DIR}/cmake/CheckTestNames.cmake)
+set_tests_properties(Tests.NamesAreShortAndReadable PROPERTIES LABELS readme)
+
+# The README's commands run as it says (scripts/check-readme.py), and the runner catches a broken
+# README (a wrong flag, an exit status, an unclosed fence, a hang, a write into the tree).
+add_test(NAME Readme.CheckerCatchesBrokenReadmes
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/readme/check_readme_test.py ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:sleipnir>)
+add_test(NAME Readme.CommandsRunAsTheReadmeSays
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check-readme.py --readme ${PROJECT_SOURCE_DIR}/README.md
+                 --project ${PROJECT_SOURCE_DIR} --program $<TARGET_FILE:sleipnir>)
+set_tests_properties(Readme.CheckerCatchesBrokenReadmes Readme.CommandsRunAsTheReadmeSays PROPERTIES LABELS readme
+                     TIMEOUT 900)
