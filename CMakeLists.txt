@@ -3,7 +3,7 @@ project(sleipnir VERSION 0.1.0 LANGUAGES C CXX)
 
 # sleipnir: GPS waypoint driving with stereo vision for an off-road vehicle.
 # One library target per code folder; dependencies point one way (docs/ARCHITECTURE.md):
-#   core <- drivers, perception <- navigation <- control <- record, report <- vehicle
+#   core <- drivers, perception <- navigation <- control <- record, report <- vehicle; record <- telemetry
 #   control <- sim;  sim, record, report, vehicle <- eval;  vehicle <- apps (vehicle commands), eval <- apps
 
 set(CMAKE_CXX_STANDARD 20)
@@ -48,6 +48,7 @@ add_subdirectory(navigation)
 add_subdirectory(control)
 add_subdirectory(record)
 add_subdirectory(report)
+add_subdirectory(telemetry)
 add_subdirectory(vehicle)
 add_subdirectory(sim)
 add_subdirectory(eval)
@@ -55,6 +56,7 @@ add_subdirectory(apps)
 sleipnir_check_no_dependency(sleipnir_vehicle sleipnir_sim sleipnir_eval)
 sleipnir_check_no_dependency(sleipnir_record sleipnir_sim sleipnir_eval sleipnir_vehicle)
 sleipnir_check_no_dependency(sleipnir_report sleipnir_sim sleipnir_eval sleipnir_vehicle sleipnir_record)
+sleipnir_check_no_dependency(sleipnir_telemetry sleipnir_sim sleipnir_eval sleipnir_vehicle)
 
 if(SLEIPNIR_BUILD_TESTS)
   enable_testing()

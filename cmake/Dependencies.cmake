@@ -8,6 +8,8 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(ompl REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # headers: Beast and Asio for the live view
+find_package(tinyxml2 REQUIRED)    # GPX and KML routes
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBSERIAL REQUIRED IMPORTED_TARGET libserial)
 

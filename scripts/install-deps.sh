@@ -10,11 +10,14 @@ packages=(
   libeigen3-dev libopencv-dev libgeographiclib-dev libserial-dev libompl-dev
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
+  # Boost.Beast and Asio (headers) for the live view; tinyxml2 reads GPX and KML routes
+  libboost-dev libtinyxml2-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # independent peers the tests compare against (CAN logs, python-can, OpenCV from Python)
   can-utils python3 python3-can python3-numpy python3-opencv python3-serial
-  # Node.js runs candied, the second DBC reader (npm packages: scripts/install-node-deps.sh)
+  # Node.js runs the independent npm peers: candied (DBC), @mcap/core and @foxglove/ws-protocol
+  # (scripts/install-node-deps.sh)
   nodejs
   # fuzzing (libFuzzer with sanitizers)
   clang libclang-rt-14-dev
@@ -29,7 +32,7 @@ for p in "${packages[@]}"; do
   fi
 done
 
-# npm packages the tests compare against (candied, a second DBC reader), from their lock files
+# npm packages the tests compare against (candied, @mcap/core, @foxglove/ws-protocol), from their lock files
 "$(dirname "$0")/install-node-deps.sh"
 
 if [ "${#missing[@]}" -eq 0 ]; then

@@ -2,7 +2,7 @@
 add_library(sleipnir_test_support INTERFACE)
 target_include_directories(sleipnir_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
-foreach(folder core drivers perception navigation control record report vehicle sim eval apps)
+foreach(folder core drivers perception navigation control record report telemetry vehicle sim eval apps)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
   if(NOT test_sources)
     continue()
@@ -13,7 +13,7 @@ foreach(folder core drivers perception navigation control record report vehicle 
     target_link_libraries(${target} PRIVATE sleipnir::eval)
     add_dependencies(${target} sleipnir)
     target_compile_definitions(${target} PRIVATE SLEIPNIR_BINARY="$<TARGET_FILE:sleipnir>")
-  elseif(folder MATCHES "^(record|vehicle)$")
+  elseif(folder MATCHES "^(record|telemetry|vehicle)$")
     # The log's and the drive loop's tests drive them against the simulator's world.
     target_link_libraries(${target} PRIVATE sleipnir::${folder} sleipnir::eval)
   else()
