@@ -11,6 +11,7 @@
 #include "sleipnir/core/files.hpp"
 #include "sleipnir/navigation/corridor.hpp"
 #include "sleipnir/navigation/route_export.hpp"
+#include "sleipnir/navigation/route_import.hpp"
 #include "sleipnir/navigation/speed_profile.hpp"
 #include "sleipnir/vehicle/vehicle_config.hpp"
 
@@ -19,7 +20,8 @@ namespace sleipnir::apps {
 namespace {
 
 struct RouteArgs {
-  std::string file, config, kml, geojson, gpx;
+  std::string file, config, kml, geojson, gpx, qgc, to;
+  navigation::RouteImportOptions import;
   bool json = false;
 };
 
@@ -65,19 +67,45 @@ void route_info(const RouteArgs& a) {
 
 void route_export(const RouteArgs& a) {
   const navigation::Corridor corridor(navigation::load_rddf(a.file));
-  if (a.kml.empty() && a.geojson.empty() && a.gpx.empty()) {
-    throw core::InputError("route export", "", "name at least one of --kml, --geojson, --gpx");
+  if (a.kml.empty() && a.geojson.empty() && a.gpx.empty() && a.qgc.empty()) {
+    throw core::InputError("route export", "", "name at least one of --kml, --geojson, --gpx, --qgc");
   }
   if (!a.kml.empty()) core::write_text(a.kml, navigation::to_kml(corridor));
   if (!a.geojson.empty()) core::write_text(a.geojson, navigation::to_geojson(corridor));
   if (!a.gpx.empty()) core::write_text(a.gpx, navigation::to_gpx(corridor));
+  if (!a.qgc.empty()) core::write_text(a.qgc, navigation::to_qgc_wpl(corridor.route()));
+}
+
+// A route from GPX, KML, GeoJSON or a QGC WPL mission as RDDF; checked by reading it back as the
+// stack would (parse_rddf and the corridor).
+void route_import(const RouteArgs& a) {
+  const auto r = navigation::import_route_file(a.file, a.import);
+  const std::string text = navigation::format_rddf(r.route);
+  const navigation::Corridor corridor(navigation::parse_rddf(text, a.to));
+  core::write_text(a.to, text);
+  for (const auto& note : r.notes) std::cerr << "route import: " << note << "\n";
+  if (a.json) {
+    std::cout << nlohmann::json{{"file", a.file},
+                                {"format", navigation::to_string(r.format)},
+                                {"rddf", a.to},
+                                {"waypoints", r.route.waypoints.size()},
+                                {"length_m", corridor.length_m()},
+                                {"offsets_from_file", r.offsets_from_file},
+                                {"speeds_from_file", r.speeds_from_file},
+                                {"notes", r.notes}}
+                     .dump()
+              << "\n";
+    return;
+  }
+  std::cout << fmt::format("{} ({}): {} waypoints, {:.1f} m -> {}\n", a.file, navigation::to_string(r.format),
+                           r.route.waypoints.size(), corridor.length_m(), a.to);
 }
 
 }  // namespace
 
 void register_route(CLI::App& app) {
   static RouteArgs args;
-  auto* route = app.add_subcommand("route", "Route files (RDDF): information and exports");
+  auto* route = app.add_subcommand("route", "Route files (RDDF): information, exports and imports");
   route->require_subcommand(1);
   auto* info = route->add_subcommand("info", "Waypoints, length, bounding box, offsets, speeds, estimated time");
   info->add_option("file", args.file, "RDDF file")->required()->check(CLI::ExistingFile);
@@ -89,7 +117,24 @@ void register_route(CLI::App& app) {
   exp->add_option("--kml", args.kml, "KML output (corridor polygon, centerline, waypoints)");
   exp->add_option("--geojson", args.geojson, "GeoJSON output (corridor polygon, centerline, waypoints)");
   exp->add_option("--gpx", args.gpx, "GPX output (waypoints and route)");
+  exp->add_option("--qgc", args.qgc, "QGroundControl / Mission Planner mission (QGC WPL 110): waypoints and speed changes");
   exp->callback([] { route_export(args); });
+  auto* imp = route->add_subcommand("import", "Read a route from GPX, KML, GeoJSON or a QGC WPL 110 mission into RDDF");
+  imp->add_option("file", args.file, "GPX (track or route), KML (path or placemarks), GeoJSON (LineString or points), QGC WPL 110")
+      ->required()
+      ->check(CLI::ExistingFile);
+  imp->add_option("--to", args.to, "RDDF file to write")->required();
+  imp->add_option("--offset-m", args.import.offset_m, "lateral boundary offset (m) where the file gives none")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 1000.0));
+  imp->add_option("--speed-mps", args.import.speed_mps, "speed limit (m/s) where the file gives none")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 100.0));
+  imp->add_option("--min-spacing-m", args.import.min_spacing_m, "points closer than this to the one before are merged")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  imp->add_flag("--json", args.json, "one JSON object");
+  imp->callback([] { route_import(args); });
 }
 
 }  // namespace sleipnir::apps

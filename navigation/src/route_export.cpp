@@ -119,8 +119,11 @@ std::string to_kml(const Corridor& corridor, const std::vector<TrackLine>& track
   k += "<Folder><name>waypoints</name>\n";
   for (const auto& w : corridor.route().waypoints) {
     k += fmt::format("<Placemark><name>{}</name><description>offset {:.2f} m, limit {:.2f} m/s</description>"
+                     "<ExtendedData><Data name=\"lateral_boundary_offset_m\"><value>{:.3f}</value></Data>"
+                     "<Data name=\"speed_limit_mps\"><value>{:.3f}</value></Data></ExtendedData>"
                      "<Point><coordinates>{:.8f},{:.8f},0</coordinates></Point></Placemark>\n",
-                     w.number, w.lateral_boundary_offset_m, w.speed_limit_mps, w.longitude_deg, w.latitude_deg);
+                     w.number, w.lateral_boundary_offset_m, w.speed_limit_mps, w.lateral_boundary_offset_m, w.speed_limit_mps,
+                     w.longitude_deg, w.latitude_deg);
   }
   k += "</Folder>\n</Document>\n</kml>\n";
   return k;
@@ -156,14 +159,19 @@ std::string to_geojson(const Corridor& corridor) {
 
 std::string to_gpx(const Corridor& corridor) {
   std::string g = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-                  "<gpx version=\"1.1\" creator=\"sleipnir\" xmlns=\"http://www.topografix.com/GPX/1/1\">\n";
+                  "<gpx version=\"1.1\" creator=\"sleipnir\" xmlns=\"http://www.topografix.com/GPX/1/1\" "
+                  "xmlns:sleipnir=\"urn:sleipnir:route\">\n";
   for (const auto& w : corridor.route().waypoints) {
     g += fmt::format("<wpt lat=\"{:.8f}\" lon=\"{:.8f}\"><name>{}</name><desc>offset {:.2f} m, limit {:.2f} m/s</desc></wpt>\n",
                      w.latitude_deg, w.longitude_deg, w.number, w.lateral_boundary_offset_m, w.speed_limit_mps);
   }
   g += fmt::format("<rte><name>{}</name>\n", xml_escape(corridor.route().source));
   for (const auto& w : corridor.route().waypoints) {
-    g += fmt::format("<rtept lat=\"{:.8f}\" lon=\"{:.8f}\"><name>{}</name></rtept>\n", w.latitude_deg, w.longitude_deg, w.number);
+    // The segment's offset and speed in sleipnir's extensions (route import reads them back).
+    g += fmt::format("<rtept lat=\"{:.8f}\" lon=\"{:.8f}\"><name>{}</name><extensions><sleipnir:lateral_boundary_offset_m>{:.3f}"
+                     "</sleipnir:lateral_boundary_offset_m><sleipnir:speed_limit_mps>{:.3f}</sleipnir:speed_limit_mps></extensions>"
+                     "</rtept>\n",
+                     w.latitude_deg, w.longitude_deg, w.number, w.lateral_boundary_offset_m, w.speed_limit_mps);
   }
   g += "</rte>\n</gpx>\n";
   return g;

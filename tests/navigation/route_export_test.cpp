@@ -47,7 +47,7 @@ TEST(RouteExport, KmlAndGpxNameEveryWaypoint) {
   EXPECT_NE(kml.find("<name>3</name>"), std::string::npos);
   const std::string gpx = to_gpx(c);
   EXPECT_EQ(std::count(gpx.begin(), gpx.end(), '\n'), 2 + 3 + 1 + 3 + 2);  // header, wpt, rte, rtept, closing
-  EXPECT_NE(gpx.find("<rtept lat=\"35.00000000\" lon=\"-117.00000000\"><name>1</name>"), std::string::npos);
+  EXPECT_NE(gpx.find("<rtept lat=\"35.00000000\" lon=\"-117.00000000\"><name>1</name><extensions>"), std::string::npos);
 }
 
 }  // namespace
