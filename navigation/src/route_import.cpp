@@ -59,7 +59,10 @@ ImportedRoute build(std::vector<Point> points, RouteFormat format, const std::st
   for (const auto& p : points) {
     if (p.lat < -90.0 || p.lat > 90.0) throw core::InputError(source, p.where, fmt::format("latitude {} out of range [-90, 90]", p.lat));
     if (p.lon < -180.0 || p.lon > 180.0) throw core::InputError(source, p.where, fmt::format("longitude {} out of range [-180, 180]", p.lon));
-    if (p.offset_m && *p.offset_m <= 0.0) throw core::InputError(source, p.where, fmt::format("offset {} m is not positive", *p.offset_m));
+    if (p.offset_m && (*p.offset_m <= 0.0 || *p.offset_m > 1000.0)) {
+      throw core::InputError(source, p.where, fmt::format("offset {} m is outside (0, 1000]", *p.offset_m));
+    }
+    if (p.speed_mps && *p.speed_mps > 100.0) throw core::InputError(source, p.where, fmt::format("speed {} m/s is above 100", *p.speed_mps));
   }
   std::vector<Point> kept;
   std::size_t merged = 0;
