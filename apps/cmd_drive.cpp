@@ -32,6 +32,7 @@
 #include "sleipnir/vehicle/camera_worker.hpp"
 #include "sleipnir/vehicle/drive_loop.hpp"
 #include "sleipnir/vehicle/vehicle_config.hpp"
+#include "telemetry_outputs.hpp"
 
 namespace sleipnir::apps {
 
@@ -51,6 +52,8 @@ struct DriveArgs {
   std::string route;   // "": drive.route
   std::string out;     // report folder ("": none)
   std::string record;  // log folder ("": none)
+  std::string mcap;    // MCAP file ("": none)
+  std::string view;    // live view address ("": none)
   double duration_s = 0.0;
   bool json = false;
 };
@@ -96,9 +99,10 @@ void run_drive(const DriveArgs& a) {
   if (!a.record.empty()) {
     log = std::make_unique<record::LogWriter>(a.record, navigation::format_rddf(corridor.route()), cfg.gps.serial.baud);
   }
+  TelemetryOutputs outputs(a.mcap, a.view, cfg.telemetry, corridor, protocol.dbc(), true);
   vehicle::FrameMailbox mailbox;
   vehicle::DriveLoop loop(corridor, profile, protocol, *can, gps_port, clock, camera_rig, options, cfg.drive,
-                          camera ? &mailbox : nullptr, log.get());
+                          camera ? &mailbox : nullptr, log.get(), outputs.observer());
   loop.on_message([](const std::string& line) { std::cerr << line << "\n"; });
   if (a.duration_s > 0.0) loop.stop_at(a.duration_s);
   std::cerr << fmt::format("drive: {} ({:.1f} m), GPS {} at {} baud, CAN {}, camera {}, perception {}{}\n", route_path,
@@ -122,6 +126,7 @@ void run_drive(const DriveArgs& a) {
   if (camera_thread) camera_thread->stop();
 
   auto summary = loop.summary();
+  summary.update(outputs.finish());
   summary["route"] = route_path;
   summary["camera"] = camera ? camera->name() : "none";
   if (log) {
@@ -162,6 +167,8 @@ void register_drive(CLI::App& app) {
   c->add_option("--route", args.route, "RDDF route to drive (default: the configuration's drive.route)");
   c->add_option("--out", args.out, "write summary.json, track.csv, track.png and track.kml here");
   c->add_option("--record", args.record, "log the run here (GPS bytes, CAN frames, camera frames, manifest) for replay");
+  c->add_option("--mcap", args.mcap, "also write the run's topics as an MCAP file for Foxglove");
+  c->add_option("--view", args.view, "serve the run live to Foxglove on HOST:PORT, e.g. 127.0.0.1:8765 (loopback: this machine only)");
   c->add_option("--duration", args.duration_s, "stop (controlled) after this many seconds; 0 = until the route is done")
       ->check(CLI::NonNegativeNumber);
   c->add_flag("--json", args.json, "print the summary as JSON on stdout");

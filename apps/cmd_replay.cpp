@@ -11,13 +11,15 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "log_setup.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/core/files.hpp"
-#include "sleipnir/navigation/rddf.hpp"
+#include "sleipnir/core/paths.hpp"
+#include "sleipnir/drivers/atv_protocol.hpp"
 #include "sleipnir/record/log.hpp"
 #include "sleipnir/record/replay.hpp"
 #include "sleipnir/report/estimated_track.hpp"
-#include "sleipnir/vehicle/vehicle_config.hpp"
+#include "telemetry_outputs.hpp"
 
 namespace sleipnir::apps {
 
@@ -28,25 +30,21 @@ namespace fs = std::filesystem;
 struct ReplayArgs {
   std::string dir;
   std::string out;
+  std::string mcap, view;
+  double view_wait_s = 0.0;
   bool json = false;
 };
 
 void run_replay(const ReplayArgs& a) {
   const fs::path dir = a.dir;
-  const auto log = record::Log::read(dir);
-  const navigation::Corridor corridor(navigation::load_rddf((dir / "route.rddf").string()));
-  const auto file = log.manifest.config_yaml.empty()
-                        ? core::ConfigFile()
-                        : core::ConfigFile::parse(log.manifest.config_yaml, (dir / "manifest.json").string() + ":config_yaml");
-  const auto cfg = vehicle::vehicle_config(file);
-  auto options = cfg.autopilot();
-  if (log.manifest.overrides.contains("perception")) {
-    options.perception = control::parse_perception(log.manifest.overrides["perception"].get<std::string>(),
-                                                   (dir / "manifest.json").string() + ":overrides.perception");
-  }
-  const navigation::SpeedProfile profile(corridor, cfg.navigation.speed_profile);
+  const auto stack = load_logged_stack(dir);
+  const auto& log = stack.log;
+  const auto& corridor = *stack.corridor;
+  const auto protocol = drivers::AtvProtocol::load(core::resolve_project_file(stack.config.can.dbc).string());
+  TelemetryOutputs outputs(a.mcap, a.view, stack.config.telemetry, corridor, protocol.dbc(), false);
+  outputs.wait_for_viewer(a.view_wait_s);
 
-  const auto r = record::replay_log(log, corridor, profile, options);
+  const auto r = record::replay_log(log, corridor, *stack.profile, stack.options, outputs.observer());
 
   const fs::path out = a.out.empty() ? dir / "replay" : fs::path(a.out);
   fs::create_directories(out);
@@ -77,6 +75,7 @@ void run_replay(const ReplayArgs& a) {
       {"time_s", r.cycles.empty() ? 0.0 : r.cycles.back().command.t_s},
       {"final_station_m", track.final_station_m},
   };
+  summary.update(outputs.finish());
   core::write_text(out / "summary.json", summary.dump(2) + "\n");
 
   if (a.json) {
@@ -103,6 +102,10 @@ void register_replay(CLI::App& app) {
   auto* cmd = app.add_subcommand("replay", "Run the stack on a recorded log and compare its commands with the log's");
   cmd->add_option("dir", args.dir, "log directory (sleipnir sim --record DIR)")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--out", args.out, "report directory (default DIR/replay)");
+  cmd->add_option("--mcap", args.mcap, "also write the replay's topics as an MCAP file (as `sleipnir log mcap`)");
+  cmd->add_option("--view", args.view, "serve the replay live to Foxglove on HOST:PORT (e.g. 127.0.0.1:8765)");
+  cmd->add_option("--view-wait", args.view_wait_s, "with --view: wait up to this many seconds for a viewer to subscribe before starting")
+      ->check(CLI::Range(0.0, 3600.0));
   cmd->add_flag("--json", args.json, "print the summary as one JSON object");
   cmd->callback([] { run_replay(args); });
 }

@@ -29,6 +29,7 @@
 #include "sleipnir/record/log.hpp"
 #include "sleipnir/report/campaign_html.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
+#include "telemetry_outputs.hpp"
 
 namespace sleipnir::apps {
 
@@ -47,6 +48,9 @@ struct SimArgs {
   std::string faults;      // "": the configuration's sim.faults
   int jobs = 0;            // 0: one per core
   std::string record;      // log directory ("": no log)
+  std::string mcap;        // MCAP file ("": none)
+  std::string view;        // live view address ("": none)
+  double view_wait_s = 0.0;
   bool json = false;
   bool quiet = false;
 };
@@ -92,6 +96,9 @@ void run_sim(const SimArgs& a) {
   if (!a.record.empty() && a.trials != 1) {
     throw core::InputError("--record", "", "logs one trial; run it with --trials 1 and the trial's --seed");
   }
+  if ((!a.mcap.empty() || !a.view.empty()) && a.trials != 1) {
+    throw core::InputError(a.mcap.empty() ? "--view" : "--mcap", "", "shows one trial; run it with --trials 1 and the trial's --seed");
+  }
   const auto route_path = core::resolve_project_file(a.route).string();
   navigation::Corridor full(navigation::load_rddf(route_path));
   const bool section = a.from_station_m > 0.0 || a.distance_m >= 0.0;
@@ -123,9 +130,13 @@ void run_sim(const SimArgs& a) {
     if (!a.record.empty()) {
       log = std::make_unique<record::LogWriter>(a.record, navigation::format_rddf(corridor.route()), 57600);
     }
+    const auto protocol = drivers::AtvProtocol::load();
+    TelemetryOutputs outputs(a.mcap, a.view, cfg.vehicle.telemetry, corridor, protocol.dbc(), false);
+    outputs.wait_for_viewer(a.view_wait_s);
     const auto r = eval::run_site_visit(corridor, profile, cans, options, seed, [&](double f, double t) {
       bar.show(f, fmt::format("t = {:.1f} s", t));
-    }, log.get());
+    }, log.get(), outputs.observer());
+    const auto telemetry = outputs.finish();
     if (log) {
       const sim::StereoRenderer camera(eval::trial_camera(options, seed));
       auto m = record::LogManifest::for_run("simulation", vehicle::config_text(a.config),
@@ -136,9 +147,14 @@ void run_sim(const SimArgs& a) {
       log->finish(m);
     }
     eval::write_trial_report(out, corridor, profile, r, transposed);
+    auto summary = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+    if (!telemetry.empty()) {
+      summary.update(telemetry);
+      core::write_text(out / "summary.json", summary.dump(2) + "\n");
+    }
     const auto& s = r.summary;
     if (a.json) {
-      std::cout << nlohmann::json::parse(std::ifstream(out / "summary.json")).dump() << "\n";
+      std::cout << summary.dump() << "\n";
     } else {
       std::cout << fmt::format("{} in {:.1f} s: {:.1f} m at {:.2f} m/s mean; max |lateral offset| {:.2f} m; "
                                "min boundary distance {:.2f} m; corridor exits {}; collisions {}; min clearance {:.2f} m\n",
@@ -146,6 +162,10 @@ void run_sim(const SimArgs& a) {
                                s.route.distance_m, s.route.mean_speed_mps, s.route.max_abs_lateral_offset_m,
                                s.route.min_boundary_distance_m, s.route.corridor_exits, s.collisions, s.min_clearance_m)
                 << fmt::format("report: {}/summary.json, track.png, track.kml, track.csv\n", out.string());
+      if (telemetry.contains("mcap")) {
+        std::cout << fmt::format("mcap: {} ({} messages, {:.1f} MB)\n", a.mcap, telemetry["mcap"]["messages"].get<std::uint64_t>(),
+                                 telemetry["mcap"]["bytes"].get<double>() / 1e6);
+      }
     }
     exit_code = s.succeeded() ? 0 : 3;
     return;
@@ -206,6 +226,10 @@ void register_sim(CLI::App& app) {
                   "(sim/faults.hpp; replaces the configuration's sim.faults)");
   sim->add_option("--jobs", args.jobs, "trials run in parallel (default: one per core)")->check(CLI::Range(1, 256));
   sim->add_option("--record", args.record, "log the trial to this directory for `sleipnir replay` (one trial)");
+  sim->add_option("--mcap", args.mcap, "also write the trial's topics (and the true pose) as an MCAP file for Foxglove (one trial)");
+  sim->add_option("--view", args.view, "serve the trial live to Foxglove on HOST:PORT, e.g. 127.0.0.1:8765 (one trial)");
+  sim->add_option("--view-wait", args.view_wait_s, "with --view: wait up to this many seconds for a viewer to subscribe before starting")
+      ->check(CLI::Range(0.0, 3600.0));
   sim->add_flag("--json", args.json, "print the summary as one JSON object");
   sim->add_flag("--quiet", args.quiet, "no progress output");
   sim->require_subcommand(0, 1);

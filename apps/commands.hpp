@@ -24,6 +24,7 @@ void register_calibrate(CLI::App& stereo);  // `sleipnir stereo calibrate`, in c
 void register_vfh(CLI::App& app);
 void register_replay(CLI::App& app);
 void register_drive(CLI::App& app);
+void register_log(CLI::App& app);  // `sleipnir log mcap`
 /// `sleipnir config`: `parameters` lists the program's root table (the vehicle's, or the simulator's).
 void register_config(CLI::App& app, std::vector<core::ParamInfo> (*parameters)());
 std::vector<core::ParamInfo> vehicle_parameters();

@@ -235,6 +235,24 @@ drive:
   standing_speed_mps: 0.05  # m/s, [0.0, 1.0]: wheel speed at which the vehicle stands
   stood_for_good_s: 2.0  # s, [0.0, 60.0]: stopped for good (e-stop DISABLE) and standing this long ends the run
 
+telemetry:
+  camera_format: "png"  # png|jpeg: how camera frames travel: png (lossless) or jpeg (smaller, for a remote view)
+  jpeg_quality: 85  # [10.0, 100.0]: JPEG quality of camera frames (camera_format jpeg)
+  disparity_max_px: 64.0  # px, [1.0, 1024.0]: disparity drawn at the top of the false-colour scale
+  grid_period_s: 0.5  # s, [0.05, 60.0]: the obstacle grid is published this often
+  grid_radius_m: 20.0  # m, [2.0, 100.0]: half the side of the published grid, around the vehicle
+  track_period_s: 1.0  # s, [0.1, 60.0]: the estimated track (GeoJSON) is published this often
+  track_spacing_m: 0.25  # m, [0.01, 10.0]: a track point each time the estimate moved this far
+  image_queue: 2  # [1.0, 64.0]: frames waiting for the image encoder on the vehicle; more are dropped
+  mcap:
+    chunk_size_kib: 1024  # KiB, [16.0, 65536.0]: an MCAP chunk is closed once its records reach this size
+  view:
+    max_queued_kib: 8192  # KiB, [64.0, 1048576.0]: messages waiting for one viewer; a message that does not fit is dropped (the stack never waits)
+    max_message_kib: 64  # KiB, [1.0, 16384.0]: a viewer's message larger than this disconnects it
+    max_messages_per_s: 200  # 1/s, [1.0, 100000.0]: a viewer sending more messages a second is disconnected
+    send_buffer_kib: 256  # KiB, [16.0, 65536.0]: the socket's send buffer to each viewer
+    idle_timeout_s: 30.0  # s, [1.0, 3600.0]: a viewer that neither sends nor answers pings for this long is disconnected
+
 sim:
   vehicle:
     wheelbase_m: 1.3  # m, [0.5, 5.0]: front to rear axle

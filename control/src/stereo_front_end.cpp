@@ -51,6 +51,8 @@ StereoFrontEnd& StereoFrontEnd::operator=(StereoFrontEnd&&) noexcept = default;
 FrameResult StereoFrontEnd::process(const cv::Mat& left, const cv::Mat& right, double t_s) {
   FrameResult r;
   r.t_s = t_s;
+  r.left = left;
+  r.right = right;
   // A frozen or black frame is no frame: the supervisor's camera watchdog ages, nothing is matched.
   r.health = assess_frame(left, last_left_, black_mean_max_);
   if (r.health == FrameHealth::kGood && assess_frame(right, {}, black_mean_max_) == FrameHealth::kBlack) {

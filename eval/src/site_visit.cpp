@@ -147,13 +147,14 @@ class SiteVisitRun {
  public:
   SiteVisitRun(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
                const std::vector<sim::Obstacle>& obstacles, const SiteVisitOptions& o, std::uint32_t seed,
-               const ProgressFn& progress, record::LogWriter* recorder)
+               const ProgressFn& progress, record::LogWriter* recorder, control::StackObserver* observer)
       : corridor_(corridor),
         profile_(profile),
         obstacles_(obstacles),
         o_(o),
         progress_(progress),
         recorder_(recorder),
+        observer_(observer),
         scene_(o.world, obstacles),
         renderer_(trial_camera(o, seed)),
         protocol_(drivers::AtvProtocol::load()),
@@ -163,7 +164,11 @@ class SiteVisitRun {
         fault_monitor_(o.faults, o.autopilot.supervisor,
                        sim::fault_timing(o.control_rate_hz, vehicle_.options().gps, o.ecu, o.autopilot)),
         gps_line_("sim-gps"),
-        autopilot_(corridor, profile, protocol_, recorder ? recorder->tap_can(*computer_node_, clock_) : *computer_node_,
+        observed_can_(observer ? std::make_unique<control::ObservedCanBus>(
+                                     recorder ? recorder->tap_can(*computer_node_, clock_) : *computer_node_, clock_, *observer)
+                               : nullptr),
+        autopilot_(corridor, profile, protocol_,
+                   observed_can_ ? *observed_can_ : recorder ? recorder->tap_can(*computer_node_, clock_) : *computer_node_,
                    recorder ? recorder->tap_gps(gps_line_, clock_) : gps_line_, clock_,
                    control::CameraRig{renderer_.geometry(), o.camera.mount, renderer_.mirror_box()},
                    control::lock_step(o.autopilot)),
@@ -234,6 +239,10 @@ class SiteVisitRun {
     const auto t0 = std::chrono::steady_clock::now();
     if (delivered) autopilot_.on_stereo_pair(frame.left, frame.right, t);
     perception_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (observer_ && delivered) {
+      observer_->on_camera_frame(t, renderer_.mirror_box() ? frame.frame : frame.left,
+                                 renderer_.mirror_box() ? cv::Mat() : frame.right, autopilot_);
+    }
     ++result_.summary.frames;
     if (delivered) keep_closest(t, frame);
   }
@@ -280,6 +289,10 @@ class SiteVisitRun {
     sample.mode = cycle.mode;
     sample.reason = cycle.reason;
     if (recorder_) recorder_->control_cycle(cycle.command, cycle.mode);
+    if (observer_) {
+      observer_->on_truth({t, x.east_m, x.north_m, x.yaw_rad, x.speed_mps, 0.0});
+      observer_->on_cycle(autopilot_, cycle);
+    }
     sample.clearance_m = score_clearance(x);
     s.route.max_abs_lateral_offset_m = std::max(s.route.max_abs_lateral_offset_m, std::abs(q.lateral_offset_m));
     s.route.min_boundary_distance_m = std::min(s.route.min_boundary_distance_m, q.boundary_distance_m);
@@ -337,6 +350,7 @@ class SiteVisitRun {
   const SiteVisitOptions& o_;
   const ProgressFn& progress_;
   record::LogWriter* recorder_;
+  control::StackObserver* observer_;
   core::SimClock clock_;
   const sim::World scene_;
   const sim::StereoRenderer renderer_;
@@ -347,6 +361,7 @@ class SiteVisitRun {
   sim::VehicleWorld vehicle_;
   sim::FaultResponseMonitor fault_monitor_;
   drivers::MemoryStream gps_line_;  // the receiver's serial line
+  std::unique_ptr<control::ObservedCanBus> observed_can_;  // before autopilot_, which is built on it
   control::Autopilot autopilot_;
   sim::StereoFrame held_frame_;
   SiteVisitResult result_;
@@ -361,8 +376,9 @@ class SiteVisitRun {
 
 SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
                                const std::vector<sim::Obstacle>& obstacles, const SiteVisitOptions& o, std::uint32_t seed,
-                               const ProgressFn& progress, record::LogWriter* recorder) {
-  return SiteVisitRun(corridor, profile, obstacles, o, seed, progress, recorder).run();
+                               const ProgressFn& progress, record::LogWriter* recorder,
+                               control::StackObserver* observer) {
+  return SiteVisitRun(corridor, profile, obstacles, o, seed, progress, recorder, observer).run();
 }
 
 }  // namespace sleipnir::eval

@@ -17,7 +17,7 @@ namespace sleipnir::record {
 namespace fs = std::filesystem;
 
 ReplayResult replay_log(const Log& log, const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
-                        const control::AutopilotOptions& options) {
+                        const control::AutopilotOptions& options, control::StackObserver* observer) {
   core::SimClock clock;
   drivers::MemoryCanNetwork bus(clock);
   auto computer = bus.attach("computer");
@@ -42,6 +42,7 @@ ReplayResult replay_log(const Log& log, const navigation::Corridor& corridor, co
     while (rx < log.can_rx.size() && read_by_this_cycle(log.can_rx[rx].time_s)) {
       clock.set(log.can_rx[rx].time_s);
       recorded_side->send(log.can_rx[rx].frame);
+      if (observer) observer->on_can_frame(log.can_rx[rx].frame, false);
       ++rx;
     }
     while (frame < log.frames.size() && log.frames[frame].t_s <= t) {
@@ -53,11 +54,13 @@ ReplayResult replay_log(const Log& log, const navigation::Corridor& corridor, co
       if (f.right.empty()) {
         const auto pair = perception::split_mirror_frame(a, left.string());
         autopilot.on_stereo_pair(pair.reference, pair.other, f.t_s);
+        if (observer) observer->on_camera_frame(f.t_s, a, cv::Mat(), autopilot);
       } else {
         const fs::path right = log.dir / "frames" / f.right;
         const cv::Mat b = cv::imread(right.string(), cv::IMREAD_UNCHANGED);
         if (b.empty()) throw core::InputError(right.string(), "", "cannot read the frame");
         autopilot.on_stereo_pair(a, b, f.t_s);
+        if (observer) observer->on_camera_frame(f.t_s, a, b, autopilot);
       }
       ++frame;
       ++result.frames;
@@ -80,10 +83,14 @@ ReplayResult replay_log(const Log& log, const navigation::Corridor& corridor, co
       ++result.command_mismatches;
       if (result.first_mismatch_cycle < 0) result.first_mismatch_cycle = std::int64_t(result.cycles.size());
     }
-    result.cycles.push_back(std::move(c));
     // What the stack sent this cycle.
     drivers::CanFrame out;
-    while (recorded_side->receive(out, 0.0) == drivers::CanStatus::kOk) result.sent.push_back(out);
+    while (recorded_side->receive(out, 0.0) == drivers::CanStatus::kOk) {
+      if (observer) observer->on_can_frame(out, true);
+      result.sent.push_back(out);
+    }
+    if (observer) observer->on_cycle(autopilot, c);
+    result.cycles.push_back(std::move(c));
   }
   result.sent_count_matches = result.sent.size() == log.can_tx.size();
   for (std::size_t i = 0; i < std::min(result.sent.size(), log.can_tx.size()); ++i) {

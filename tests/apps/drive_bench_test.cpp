@@ -26,6 +26,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "foxglove_check.hpp"
 #include "run_command.hpp"
 
 extern char** environ;
@@ -332,3 +333,55 @@ TEST(DriveBench, TheCameraGoingAwayStopsTheVehicle) {
 }
 
 }  // namespace
+
+TEST(DriveBench, AViewerThatNeverReadsCostsTheControlLoopNothing) {
+  // `drive --view` with the camera in the loop (a folder of noise frames: large pictures) and a
+  // Foxglove viewer that subscribes to every topic and then reads nothing: its messages are
+  // dropped at the server, the 20 Hz loop keeps its rate (issue 17).
+  const std::string peers = sleipnir::testing::foxglove_check_missing();
+  if (!peers.empty()) GTEST_SKIP() << peers;
+  const auto dir = temp_dir("stalled-view");
+  const auto route = short_route(dir);
+  fs::create_directories(dir / "frames");
+  cv::RNG rng(11);
+  for (int i = 0; i < 150; ++i) {
+    cv::Mat f(256, 320, CV_8UC1);
+    rng.fill(f, cv::RNG::UNIFORM, 40, 200);
+    ASSERT_TRUE(cv::imwrite((dir / "frames" / cv::format("%03d.png", i)).string(), f));
+  }
+  std::ofstream(dir / "rig.yaml") << "%YAML:1.0\n---\nrig: mirror_box\nframe_width: 320\nframe_height: 256\n"
+                                     "fx: 300.\nfy: 300.\ncx: 160.\ncy: 64.\nbaseline_m: 0.30\n";
+  BenchProcess bench(dir, route, 25.0);
+  ASSERT_TRUE(bench.ready()) << read_all(dir / "bench.err");
+  std::string cfg = read_all(bench.config());
+  cfg = cfg.substr(0, cfg.find("camera:"));
+  cfg += "camera:\n  source: \"folder:" + (dir / "frames").string() + "\"\n  rate_hz: 10\nperception:\n  rig:\n    file: \"" +
+         (dir / "rig.yaml").string() + "\"\ncontrol:\n  autopilot:\n    perception: \"dense\"\n"
+         "telemetry:\n  view:\n    max_queued_kib: 256\n    send_buffer_kib: 32\n";
+  std::ofstream(dir / "view.yaml") << cfg;
+  const int port = 20000 + int(::getpid() % 20000);
+  DriveProcess drive(dir, "--config " + (dir / "view.yaml").string() + " --route " + route.string() +
+                              " --duration 12 --json --view 127.0.0.1:" + std::to_string(port));
+  ASSERT_GT(drive.pid, 0);
+  // The stalled viewer, as soon as drive listens.
+  sleipnir::testing::NodeResult v;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    v = sleipnir::testing::run_foxglove_check("view_client.js", "ws://127.0.0.1:" + std::to_string(port) + " --stall 10 --timeout 30");
+    if (v.json.is_object() && !v.json["server"].is_null()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const int rc = drive.wait();
+  bench.finish();
+  const auto d = last_json(read_all(dir / "drive.out"));
+  ASSERT_TRUE(d.is_object()) << read_all(dir / "drive.err");
+  EXPECT_EQ(rc, 3) << "ended by --duration";
+  ASSERT_TRUE(v.json.is_object()) << v.output;
+  EXPECT_GE(v.json["channels"].size(), 20u) << "the viewer subscribed to every topic";
+  EXPECT_GE(d["view"]["viewers_connected"].get<int>(), 1) << d.dump(2);
+  EXPECT_GT(d["view"]["messages_dropped"].get<int>(), 0) << "the viewer's messages were dropped: " << d["view"].dump();
+  EXPECT_GT(d["frames_used"].get<int>(), 50);
+  // The loop kept its rate: the same allowance as every real-time test on this machine.
+  EXPECT_LE(d["cycle_overruns"].get<int>(), d["cycles"].get<int>() / 20) << d.dump(2);
+  std::printf("  stalled viewer: %d of %d cycles late, %d view messages dropped, %d images dropped\n", d["cycle_overruns"].get<int>(),
+              d["cycles"].get<int>(), d["view"]["messages_dropped"].get<int>(), d["images_dropped"].get<int>());
+}

@@ -11,15 +11,20 @@ namespace sleipnir::vehicle {
 DriveLoop::DriveLoop(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
                      const drivers::AtvProtocol& protocol, drivers::CanBus& can, drivers::ByteStream& gps,
                      const core::Clock& clock, const control::CameraRig& rig, const control::AutopilotOptions& options,
-                     const DriveOptions& drive, FrameMailbox* camera, record::LogWriter* log)
+                     const DriveOptions& drive, FrameMailbox* camera, record::LogWriter* log,
+                     control::StackObserver* observer)
     : corridor_(corridor),
       clock_(clock),
       drive_(drive),
       can_(can),
       camera_(camera),
       log_(log),
-      autopilot_(corridor, profile, protocol, log ? log->tap_can(can, clock) : can, log ? log->tap_gps(gps, clock) : gps,
-                 clock, rig, options) {}
+      observer_(observer),
+      observed_can_(observer ? std::make_unique<control::ObservedCanBus>(log ? log->tap_can(can, clock) : can, clock, *observer)
+                             : nullptr),
+      autopilot_(corridor, profile, protocol,
+                 observed_can_ ? *observed_can_ : log ? log->tap_can(can, clock) : can,
+                 log ? log->tap_gps(gps, clock) : gps, clock, rig, options) {}
 
 void DriveLoop::request_stop(const std::string& why) {
   if (stop_requested_s_ >= 0.0 || ended_) return;
@@ -44,6 +49,7 @@ bool DriveLoop::step() {
   if (camera_) {
     if (auto frame = camera_->take()) {
       autopilot_.on_frame(*frame);
+      if (observer_) observer_->on_camera_frame(frame->t_s, frame->left, frame->right, autopilot_);
       ++frames_used_;
     }
     const auto counts = camera_->counts();
@@ -57,6 +63,7 @@ bool DriveLoop::step() {
   command_ = autopilot_.step();
   auto cycle = autopilot_.cycle_record(command_);
   if (log_) log_->control_cycle(command_, cycle.mode);
+  if (observer_) observer_->on_cycle(autopilot_, cycle);
   cycles_.push_back(std::move(cycle));
 
   if (drive_.status_period_s > 0.0 && t >= next_status_s_) {

@@ -46,7 +46,8 @@ const core::ParamTable<VehicleConfig>& VehicleConfig::params() {
                             .nest(SLEIPNIR_PARAM(perception), &perception_table)
                             .nest(SLEIPNIR_PARAM(navigation), &navigation_table)
                             .nest(SLEIPNIR_PARAM(control), &control_table)
-                            .nest(SLEIPNIR_PARAM(drive));
+                            .nest(SLEIPNIR_PARAM(drive))
+                            .nest(SLEIPNIR_PARAM(telemetry));
   return t;
 }
 

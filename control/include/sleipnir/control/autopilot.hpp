@@ -108,6 +108,8 @@ class Autopilot {
   const navigation::HeadingSelector& avoidance() const { return avoidance_; }
   /// The safety supervisor (its log holds every state change with its reason).
   const Supervisor& supervisor() const { return supervisor_; }
+  /// The GPS fixes the last step() read, as the receiver decoded them.
+  const std::vector<drivers::ReceivedFix>& last_fixes() const { return fixes_; }
   /// The last frame's upright disparity image and contour map (for pictures).
   const perception::DisparityImage& last_disparity() const { return last_disparity_; }
   const perception::ContourMap& last_contour() const { return contour_; }

@@ -43,6 +43,7 @@ struct FrameResult {
   double t_s = 0.0;                                        // capture time on the stack's clock
   FrameHealth health = FrameHealth::kGood;                 // frozen or black frames are not matched
   std::optional<perception::DisparityImage> disparity;    // upright reference view; empty unless matched
+  cv::Mat left, right;  // the rectified pair it checked (the caller's images, shared, not copied)
 };
 
 class StereoFrontEnd {

@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 
 #include "sleipnir/control/autopilot.hpp"
+#include "sleipnir/control/stack_observer.hpp"
 #include "sleipnir/eval/route_trial.hpp"
 #include "sleipnir/navigation/corridor.hpp"
 #include "sleipnir/navigation/speed_profile.hpp"
@@ -136,9 +137,11 @@ sim::StereoCameraOptions trial_camera(const SiteVisitOptions& options, std::uint
 
 /// Runs one trial over `corridor` with `obstacles` (place_cans, or a scene's own). With `recorder`,
 /// the stack's links are tapped and its camera frames and commands logged (record/log.hpp); the
-/// caller writes the manifest with recorder->finish(). The clock ticks whole microseconds.
+/// caller writes the manifest with recorder->finish(). `observer` (an MCAP file, the live view)
+/// hears of every frame, CAN frame and cycle and of the true pose. The clock ticks whole microseconds.
 SiteVisitResult run_site_visit(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
                                const std::vector<sim::Obstacle>& obstacles, const SiteVisitOptions& options,
-                               std::uint32_t seed, const ProgressFn& progress = {}, record::LogWriter* recorder = nullptr);
+                               std::uint32_t seed, const ProgressFn& progress = {}, record::LogWriter* recorder = nullptr,
+                               control::StackObserver* observer = nullptr);
 
 }  // namespace sleipnir::eval

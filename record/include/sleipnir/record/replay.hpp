@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sleipnir/control/autopilot.hpp"
+#include "sleipnir/control/stack_observer.hpp"
 #include "sleipnir/drivers/can_frame.hpp"
 #include "sleipnir/navigation/corridor.hpp"
 #include "sleipnir/navigation/speed_profile.hpp"
@@ -31,8 +32,9 @@ struct ReplayResult {
   bool identical() const { return sent_mismatches == 0 && command_mismatches == 0 && sent_count_matches; }
 };
 
-/// Runs the stack with `options` on `log` (control::lock_step is applied).
+/// Runs the stack with `options` on `log` (control::lock_step is applied). `observer` hears of
+/// each frame, CAN frame and cycle as the replay reaches it (an MCAP export, the live view).
 ReplayResult replay_log(const Log& log, const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
-                        const control::AutopilotOptions& options);
+                        const control::AutopilotOptions& options, control::StackObserver* observer = nullptr);
 
 }  // namespace sleipnir::record

@@ -14,12 +14,14 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "sleipnir/control/autopilot.hpp"
+#include "sleipnir/control/stack_observer.hpp"
 #include "sleipnir/core/clock.hpp"
 #include "sleipnir/drivers/atv_protocol.hpp"
 #include "sleipnir/drivers/byte_stream.hpp"
@@ -35,11 +37,12 @@ namespace sleipnir::vehicle {
 class DriveLoop {
  public:
   /// The links (CAN, GPS) are tapped for `log` when one is given. `camera`: the camera thread's
-  /// mailbox (null without a camera). Everything passed by reference must outlive the loop.
+  /// mailbox (null without a camera). `observer` (the live view, an MCAP file) hears of every
+  /// frame, CAN frame and cycle. Everything passed by reference must outlive the loop.
   DriveLoop(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
             const drivers::AtvProtocol& protocol, drivers::CanBus& can, drivers::ByteStream& gps, const core::Clock& clock,
             const control::CameraRig& rig, const control::AutopilotOptions& options, const DriveOptions& drive,
-            FrameMailbox* camera = nullptr, record::LogWriter* log = nullptr);
+            FrameMailbox* camera = nullptr, record::LogWriter* log = nullptr, control::StackObserver* observer = nullptr);
 
   /// Lines a person reads (the status line every drive.status_period_s, the camera stopping, a
   /// stop requested); `sleipnir drive` prints them on stderr.
@@ -84,6 +87,8 @@ class DriveLoop {
   drivers::CanBus& can_;
   FrameMailbox* camera_;
   record::LogWriter* log_;
+  control::StackObserver* observer_;
+  std::unique_ptr<control::ObservedCanBus> observed_can_;  // before autopilot_, which is built on it
   control::Autopilot autopilot_;
   std::function<void(const std::string&)> message_;
 

@@ -8,7 +8,7 @@
 //   gps.decoder, gps.serial, can, camera,
 //   perception.{rig, sparse_stereo, dense_stereo, contour},
 //   navigation.{speed_profile, gps_localization, vfh, vfh_image, corridor_view},
-//   control.{route_follower, autopilot, supervisor}, drive
+//   control.{route_follower, autopilot, supervisor}, drive, telemetry.{mcap, view}
 
 #include <string>
 
@@ -29,6 +29,7 @@
 #include "sleipnir/perception/dense_stereo.hpp"
 #include "sleipnir/perception/rig_input.hpp"
 #include "sleipnir/perception/sparse_stereo.hpp"
+#include "sleipnir/telemetry/stack_publisher.hpp"
 #include "sleipnir/vehicle/drive_options.hpp"
 
 namespace sleipnir::vehicle {
@@ -62,6 +63,7 @@ struct VehicleConfig {
     control::SupervisorOptions supervisor;
   } control;
   DriveOptions drive;
+  telemetry::TelemetryOptions telemetry;  // MCAP files and the live view
 
   static const core::ParamTable<VehicleConfig>& params();
 
