@@ -1,7 +1,18 @@
 #!/usr/bin/env bash
 # Installs everything sleipnir needs to build, run and test, from Debian 12's archive only.
 # Idempotent: packages already present are left alone. Runs apt-get as root, or through sudo.
+#   --program: only what building and running the program needs (scripts/run-sim.sh): not the
+#              independent peers the tests compare against (Python, Node.js and its npm packages,
+#              can-utils) nor the fuzzing toolchain.
 set -euo pipefail
+
+program_only=0
+for a in "$@"; do
+  case "$a" in
+    --program) program_only=1 ;;
+    *) echo "install-deps: unknown option '$a' (expected --program)" >&2; exit 2 ;;
+  esac
+done
 
 packages=(
   # toolchain
@@ -12,8 +23,10 @@ packages=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
   # Boost.Beast and Asio (headers) for the live view; tinyxml2 reads GPX and KML routes
   libboost-dev libtinyxml2-dev
-  # tests and benchmarks
+  # tests and benchmarks (small; the configure step looks for them)
   libgtest-dev libgmock-dev libbenchmark-dev
+)
+checks=(
   # independent peers the tests compare against (CAN logs, python-can, OpenCV from Python)
   can-utils python3 python3-can python3-numpy python3-opencv python3-serial
   # Node.js runs the independent npm peers: candied (DBC), @mcap/core and @foxglove/ws-protocol
@@ -22,6 +35,7 @@ packages=(
   # fuzzing (libFuzzer with sanitizers)
   clang libclang-rt-14-dev
 )
+[ "$program_only" -eq 1 ] || packages+=("${checks[@]}")
 
 if [ "$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi
 
@@ -33,7 +47,7 @@ for p in "${packages[@]}"; do
 done
 
 # npm packages the tests compare against (candied, @mcap/core, @foxglove/ws-protocol), from their lock files
-"$(dirname "$0")/install-node-deps.sh"
+[ "$program_only" -eq 1 ] || "$(dirname "$0")/install-node-deps.sh"
 
 if [ "${#missing[@]}" -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
@@ -46,4 +60,4 @@ $sudo apt-get update -qq
 $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 
 # again, now that apt may have brought Node.js
-"$(dirname "$0")/install-node-deps.sh"
+[ "$program_only" -eq 1 ] || "$(dirname "$0")/install-node-deps.sh"
