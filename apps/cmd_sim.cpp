@@ -102,10 +102,15 @@ void run_sim(const SimArgs& a) {
   const auto route_path = core::resolve_project_file(a.route).string();
   navigation::Corridor full(navigation::load_rddf(route_path));
   const bool section = a.from_station_m > 0.0 || a.distance_m >= 0.0;
-  navigation::Corridor corridor = section
-      ? navigation::Corridor(navigation::route_section(full, a.from_station_m,
-                                                       a.distance_m >= 0.0 ? a.distance_m : full.length_m()))
-      : std::move(full);
+  // A section's cut ends are interpolated; it is driven as its RDDF text holds it (the precision of
+  // the log's route.rddf), so that a recorded section replays to the very same commands.
+  const auto cut = [&] {
+    auto r = navigation::route_section(full, a.from_station_m, a.distance_m >= 0.0 ? a.distance_m : full.length_m());
+    auto parsed = navigation::parse_rddf(navigation::format_rddf(r), r.source);
+    parsed.source = r.source;
+    return parsed;
+  };
+  navigation::Corridor corridor = section ? navigation::Corridor(cut()) : std::move(full);
   const auto cfg = eval::sim_config(vehicle::load_config_file(a.config));
   auto options = cfg.site_visit();
   if (a.cans >= 0) options.obstacles.cans = a.cans;

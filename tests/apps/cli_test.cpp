@@ -123,6 +123,22 @@ TEST(Cli, RecordedTrialReplaysToTheSameCommands) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, ARecordedSectionOfARouteReplaysToTheSameCommands) {
+  // A section's interpolated ends are driven as the log's route.rddf holds them (its precision):
+  // before, the replay steered a thousandth of a radian off from the moment the route was joined.
+  const auto dir = temp_dir("section-replay");
+  const auto rec = run_command(kBin + " sim --quiet --distance 30 --cans 0 --perception none --out " + (dir / "live").string() +
+                               " --record " + (dir / "log").string());
+  ASSERT_EQ(rec.exit_code, 0) << rec.output;
+  const auto r = run_command(kBin + " replay --json " + (dir / "log").string() + " --out " + (dir / "rp").string());
+  const auto j = nlohmann::json::parse(r.output.substr(0, r.output.find('\n')), nullptr, false);
+  ASSERT_TRUE(j.is_object()) << r.output;
+  EXPECT_EQ(r.exit_code, 0) << j.dump();
+  EXPECT_EQ(j["command_mismatches"], 0) << j.dump();
+  EXPECT_EQ(j["sent_mismatches"], 0) << j.dump();
+  fs::remove_all(dir);
+}
+
 TEST(Cli, SimPartOfALongRoute) {
   SLEIPNIR_REQUIRE_SHARED_DATA(path, "routes/dgc2004/RDDF.txt");
   const auto dir = temp_dir("section");
@@ -130,7 +146,8 @@ TEST(Cli, SimPartOfALongRoute) {
                              " --from-station 10000 --distance 600 --perception none --cans 0 --out " + (dir / "r").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = nlohmann::json::parse(r.output.substr(0, r.output.find('\n')));
-  EXPECT_NEAR(j["route_length_m"].get<double>(), 600.0, 1e-3);
+  // The cut ends as RDDF holds them (1e-7 degree, a centimetre at most each).
+  EXPECT_NEAR(j["route_length_m"].get<double>(), 600.0, 0.02);
   EXPECT_TRUE(j["completed"].get<bool>());
   fs::remove_all(dir);
 }
