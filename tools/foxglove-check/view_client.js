@@ -39,8 +39,8 @@ let finished = false;
 function finish() {
   if (finished) return;
   finished = true;
-  console.log(JSON.stringify(out));
-  process.exit(0);
+  // Exit once the line is written: process.exit() right after a large write to a pipe cuts it short.
+  process.stdout.write(JSON.stringify(out) + '\n', () => process.exit(0));
 }
 setTimeout(() => {
   out.errors.push('timeout');
