@@ -1,7 +1,18 @@
 #!/usr/bin/env bash
 # Installs everything sleipnir needs to build, run and test, from Debian 12's archive only.
 # Idempotent: packages already present are left alone. Runs apt-get as root, or through sudo.
+#   --program: only what building and running the program needs (scripts/run-sim.sh): not the
+#              independent peers the tests compare against (Python, Node.js and its npm packages,
+#              can-utils) nor the fuzzing toolchain.
 set -euo pipefail
+
+program_only=0
+for a in "$@"; do
+  case "$a" in
+    --program) program_only=1 ;;
+    *) echo "install-deps: unknown option '$a' (expected --program)" >&2; exit 2 ;;
+  esac
+done
 
 packages=(
   # toolchain
@@ -13,16 +24,23 @@ packages=(
   # Boost.Math (header-only: the campaign's exact Poisson bounds)
   libboost-dev
   # tests and benchmarks
+  # Boost.Beast and Asio (headers) for the live view; tinyxml2 reads GPX and KML routes
+  libboost-dev libtinyxml2-dev
+  # tests and benchmarks (small; the configure step looks for them)
   libgtest-dev libgmock-dev libbenchmark-dev
+)
+checks=(
   # independent peers the tests compare against (CAN logs, python-can, OpenCV from Python)
   can-utils python3 python3-can python3-numpy python3-opencv python3-serial
-  # Node.js runs candied, the second DBC reader (npm packages: scripts/install-node-deps.sh)
+  # Node.js runs the independent npm peers: candied (DBC), @mcap/core and @foxglove/ws-protocol
+  # (scripts/install-node-deps.sh)
   nodejs
   # a one-node Slurm cluster for the campaign test (scripts/campaign-slurm.sh)
   slurm-wlm munge
   # fuzzing (libFuzzer with sanitizers)
   clang libclang-rt-14-dev
 )
+[ "$program_only" -eq 1 ] || packages+=("${checks[@]}")
 
 if [ "$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi
 
@@ -33,8 +51,8 @@ for p in "${packages[@]}"; do
   fi
 done
 
-# npm packages the tests compare against (candied, a second DBC reader), from their lock files
-"$(dirname "$0")/install-node-deps.sh"
+# npm packages the tests compare against (candied, @mcap/core, @foxglove/ws-protocol), from their lock files
+[ "$program_only" -eq 1 ] || "$(dirname "$0")/install-node-deps.sh"
 
 if [ "${#missing[@]}" -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
@@ -47,4 +65,4 @@ $sudo apt-get update -qq
 $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 
 # again, now that apt may have brought Node.js
-"$(dirname "$0")/install-node-deps.sh"
+[ "$program_only" -eq 1 ] || "$(dirname "$0")/install-node-deps.sh"
