@@ -44,14 +44,7 @@ const core::ParamTable<OmplPlannerOptions>& OmplPlannerOptions::params() {
   return t;
 }
 
-void OmplPlannerOptions::validate(const std::string& source) const {
-  params().validate(*this, source);
-  if (planner == PlannerKind::kBitStar && state_space == CarCurves::kDubins) {
-    throw core::InputError(source, "planner",
-                           "bitstar with the dubins state space trips an assertion in OMPL 1.5 (Debian 12); "
-                           "use rrtstar, or bitstar with reeds_shepp");
-  }
-}
+void OmplPlannerOptions::validate(const std::string& source) const { params().validate(*this, source); }
 
 const char* to_string(PlanStatus s) {
   switch (s) {
@@ -99,10 +92,15 @@ ClearanceRaster rasterise(const Pose2D& start, const std::vector<Eigen::Vector2d
   return r;
 }
 
+// The goal point with any heading. A planner that draws goal states (BIT*) gets one: the goal
+// point heading along the line from the start. OMPL 1.5.2's BIT* adds every goal state it may
+// draw before it plans (up to maxSampleCount, outside the time budget), and with more than one
+// it can prune the goal vertex of its best path and then crash reading that path
+// (ompl/ompl#949, fixed in 2023 by ompl/ompl#1070, after 1.6).
 class PointGoal : public ob::GoalSampleableRegion {
  public:
-  PointGoal(const ob::SpaceInformationPtr& si, double x, double y, double tolerance)
-      : ob::GoalSampleableRegion(si), x_(x), y_(y) {
+  PointGoal(const ob::SpaceInformationPtr& si, double x, double y, double tolerance, unsigned max_samples, double yaw)
+      : ob::GoalSampleableRegion(si), x_(x), y_(y), max_samples_(max_samples), yaw_(yaw) {
     setThreshold(tolerance);
   }
   double distanceGoal(const ob::State* s) const override {
@@ -112,12 +110,14 @@ class PointGoal : public ob::GoalSampleableRegion {
   void sampleGoal(ob::State* s) const override {
     auto* se = s->as<ob::SE2StateSpace::StateType>();
     se->setXY(x_, y_);
-    se->setYaw(rng_.uniformReal(-M_PI, M_PI));
+    se->setYaw(max_samples_ == 1 ? yaw_ : rng_.uniformReal(-M_PI, M_PI));
   }
-  unsigned int maxSampleCount() const override { return 1000000u; }
+  unsigned int maxSampleCount() const override { return max_samples_; }
 
  private:
   double x_, y_;
+  unsigned max_samples_;
+  double yaw_;
   mutable ompl::RNG rng_;
 };
 
@@ -184,10 +184,6 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
                           const std::function<bool(const Eigen::Vector2d&)>& inside, const OmplPlannerOptions& o) {
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);  // status values, not console output
   LocalPlan plan;
-  if (o.planner == PlannerKind::kBitStar && o.state_space == CarCurves::kDubins) {
-    plan.reason = "bitstar with dubins is refused (see OmplPlannerOptions::validate)";
-    return plan;
-  }
   const ClearanceRaster raster = rasterise(start, obstacles, inside, o);
   // Distances are cell centre to cell centre: the true clearance may be up to half a cell diagonal less.
   const auto clear = [&](double x, double y) { return raster.at(x, y) >= float(o.clearance_m); };
@@ -206,7 +202,7 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
   if (o.state_space == CarCurves::kReedsShepp) {
     space = std::make_shared<ob::ReedsSheppStateSpace>(o.turning_radius_m);
   } else {
-    // OMPL 1.5's own Dubins space can abort on a float rounding (see dubins_space.hpp).
+    // OMPL 1.5's own Dubins space aborts on some pairs of states in the window (see dubins_space.hpp).
     space = std::make_shared<ExactDubinsStateSpace>(o.turning_radius_m);
   }
   ob::RealVectorBounds bounds(2);
@@ -235,11 +231,12 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
     return std::make_shared<SeededWindowSampler>(sp, seed, goal.x(), goal.y(), o.goal_bias);
   });
   ss.setStartState(s0);
-  ss.setGoal(std::make_shared<PointGoal>(si, goal.x(), goal.y(), o.goal_tolerance_m));
+  // RRT* never draws goal states (its goal bias is off); BIT* draws exactly one (see PointGoal).
+  const bool one_goal_state = o.planner == PlannerKind::kBitStar;
+  ss.setGoal(std::make_shared<PointGoal>(si, goal.x(), goal.y(), o.goal_tolerance_m, one_goal_state ? 1u : 1000000u,
+                                         std::atan2(goal.y() - start.north_m, goal.x() - start.east_m)));
   ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
   if (o.planner == PlannerKind::kBitStar) {
-    // BIT* on OMPL 1.5's Dubins space can trip that space's numerical assertion (an abort);
-    // validate() refuses the combination.
     ss.setPlanner(std::make_shared<og::BITstar>(si));
   } else {
     auto rrt = std::make_shared<og::RRTstar>(si);

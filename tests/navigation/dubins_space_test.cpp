@@ -28,8 +28,8 @@ void draw(std::mt19937& rng, double half_side, Pair& p) {
 }
 
 TEST(ExactDubins, AgreesWithOmplWhereOmplIsSafe) {
-  // Within a few turning radii OMPL's float square root is accurate enough for its assertion:
-  // there the two must find the same shortest length.
+  // Within a few turning radii OMPL's snapped angles (see dubins_space.hpp) stay within its own
+  // assertion: there the two must find the same shortest length.
   auto exact = std::make_shared<ExactDubinsStateSpace>(4.0);
   auto ompl = std::make_shared<ob::DubinsStateSpace>(4.0);
   std::mt19937 rng(7);
@@ -41,7 +41,8 @@ TEST(ExactDubins, AgreesWithOmplWhereOmplIsSafe) {
 }
 
 TEST(ExactDubins, PathsCloseOnTheGoalAcrossAWideWindow) {
-  // Up to 25 turning radii apart, where OMPL 1.5's own space can abort: the interpolated end is the
+  // Up to 25 turning radii apart, where OMPL 1.5's own space can abort (8 radii are enough, see the
+  // death test below): the interpolated end is the
   // goal pose, the midpoint splits the length, and no path is shorter than the straight line.
   auto space = std::make_shared<ExactDubinsStateSpace>(2.0);
   std::mt19937 rng(11);
@@ -61,6 +62,36 @@ TEST(ExactDubins, PathsCloseOnTheGoalAcrossAWideWindow) {
     space->interpolate(p.a.get(), p.b.get(), 0.5, mid.get());
     EXPECT_NEAR(space->distance(p.a.get(), mid.get()), 0.5 * length, 1e-5 * length + 1e-9) << i;
   }
+}
+
+TEST(ExactDubinsDeathTest, OmplAbortsWhereAnAngleJustBelowTwoPiIsSnappedOursCloses) {
+  // The planner's defaults: a 4 m turning radius in a 32 m window. From one edge of the window to
+  // the other (8 turning radii), leaving 0.129 rad right of the line to the goal: the shortest
+  // path's first arc is a left turn of 3e-7 rad. OMPL 1.5.2's RSL word wraps that to 2 pi - 3e-7,
+  // snaps it to 0, and its assertion that the path closes to 2e-6 turning radii fails (the
+  // straight part, 6.9 radii, times the snapped 3e-7 rad). Found by bisecting the heading at the
+  // goal for a word angle of -3e-7 rad; the bits are in the test.
+  const double radius_m = 4.0;
+  auto exact = std::make_shared<ExactDubinsStateSpace>(radius_m);
+  auto library = std::make_shared<ob::DubinsStateSpace>(radius_m);
+  Pair p(exact);
+  p.a->setXY(-16.0, 0.0);
+  p.a->setYaw(6.1540344195676573);
+  p.b->setXY(16.0, 0.0);
+  p.b->setYaw(1.4719852014562416);
+  EXPECT_DEATH(library->distance(p.a.get(), p.b.get()), "DUBINS_EPS")
+      << "OMPL's own space no longer aborts here: dubins_space.hpp's reason is out of date";
+
+  // Ours: the exact word (LSL with a first arc of 3e-7 rad), closing on the goal to rounding.
+  const auto path = exact->shortest(p.a.get(), p.b.get());
+  EXPECT_EQ(path.type_, ob::DubinsStateSpace::dubinsPathType[0]) << "LSL";
+  EXPECT_NEAR(path.length_[0], 3e-7, 1e-9);
+  ob::ScopedState<ob::SE2StateSpace> end(exact);
+  exact->along(p.a.get(), path, 1.0, end.get());
+  EXPECT_NEAR(end->getX(), 16.0, 1e-9);
+  EXPECT_NEAR(end->getY(), 0.0, 1e-9);
+  EXPECT_NEAR(core::wrap_angle_rad(end->getYaw() - p.b->getYaw()), 0.0, 1e-9);
+  EXPECT_NEAR(exact->distance(p.a.get(), p.b.get()), radius_m * path.length(), 1e-12);
 }
 
 TEST(ExactDubins, StraightAheadIsTheStraightLine) {

@@ -37,7 +37,7 @@ struct OmplPlannerOptions {
   double goal_bias = 0.05;
 
   static const core::ParamTable<OmplPlannerOptions>& params();
-  /// Throws core::InputError for bitstar with dubins (an OMPL 1.5 assertion aborts on it).
+  /// Throws core::InputError naming the field for a value out of range.
   void validate(const std::string& source = "planner") const;
 };
 
