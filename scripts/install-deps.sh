@@ -20,6 +20,10 @@ packages=(
   clang libclang-rt-14-dev
 )
 
+# Debian 12's nodejs has no npm of its own: the npm package installs candied (scripts/install-node-deps.sh).
+# A Node.js that brings its own npm (NodeSource's nodejs declares Conflicts: npm) needs no package.
+command -v npm >/dev/null || packages+=(npm)
+
 if [ "$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi
 
 missing=()

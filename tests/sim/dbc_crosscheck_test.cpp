@@ -71,7 +71,14 @@ TEST(DbcCrossCheck, CandiedDecodesOurRecordedLogToTheSameValues) {
     GTEST_SKIP() << "node not installed (Debian package nodejs)";
   }
   if (!std::filesystem::exists(tool / "node_modules/candied/package.json")) {
-    GTEST_SKIP() << "candied not installed in " << tool.string() << " (scripts/install-deps.sh runs npm ci there)";
+    if (testing::run_process("command -v npm").exit_code != 0) {
+      GTEST_SKIP() << "npm not installed, so candied could not be: Debian 12's nodejs has no npm (Debian package npm; "
+                      "scripts/install-deps.sh installs it, then runs npm ci in "
+                   << tool.string() << ")";
+    }
+    GTEST_SKIP() << "candied not installed in " << tool.string()
+                 << "/node_modules: npm is here, but `npm ci` has not run there or failed (scripts/install-node-deps.sh "
+                    "runs it; it needs the npm registry)";
   }
   const std::string dbc_path = (testing::project_root() / "config/atv.dbc").string();
   const AtvProtocol protocol = AtvProtocol::load(dbc_path);
