@@ -48,7 +48,8 @@ class CanBus {
   virtual CanStatus send(const CanFrame& frame) = 0;
   /// Waits up to timeout_s for one frame that passes the filters; error frames always pass.
   virtual CanStatus receive(CanFrame& out, double timeout_s) = 0;
-  /// Replaces the receive filters; an empty list accepts every frame.
+  /// Replaces the receive filters; an empty list accepts every frame. Throws std::runtime_error
+  /// naming the bus when the transport refuses them (SocketCAN: the kernel's reason).
   virtual void set_filters(const std::vector<CanFilter>& filters) = 0;
   virtual CanBusHealth health() const = 0;
   /// The bus string it was opened with ("slcan:/dev/ttyACM0@500000").
