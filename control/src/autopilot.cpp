@@ -46,6 +46,7 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
       localization_(corridor.to_geodetic(Eigen::Vector2d::Zero()), options_.localization),
       follower_(corridor, profile, options_.follower),
       avoidance_(options_.avoidance),
+      can_(can),
       link_(protocol, can),
       supervisor_(options_.supervisor, options_.perception != Perception::kNone),
       front_end_(rig, options_.perception, options_.dense, options_.sparse, options_.supervisor.black_mean_max) {
@@ -101,6 +102,9 @@ void Autopilot::read_gps(double now_s) {
 
 void Autopilot::read_can(double now_s) {
   link_.poll();
+  status_.can_error_frames = link_.counters().error_frames;
+  status_.can_bus_off = can_.health().bus_off;
+  supervisor_.on_can_bus(status_.can_bus_off, status_.can_bus_off ? can_.name() : std::string());
   if (const auto& fb = link_.feedback()) {
     status_.feedback = fb->value;
     if (fb->time_s != last_feedback_s_) supervisor_.on_can_feedback(fb->time_s, fb->value);

@@ -56,6 +56,7 @@ const char* to_string(SupervisorCause c) {
     case SupervisorCause::kEcuDisabled: return "ecu_disabled";
     case SupervisorCause::kEcuFault: return "ecu_fault";
     case SupervisorCause::kDriverOverride: return "driver_override";
+    case SupervisorCause::kCanBusOff: return "can_bus_off";
     case SupervisorCause::kCanTimeout: return "can_timeout";
     case SupervisorCause::kGpsTimeout: return "gps_timeout";
     case SupervisorCause::kGpsJump: return "gps_jump";
@@ -133,6 +134,7 @@ Supervisor::Condition Supervisor::stop_condition(double now_s, bool ignore_ecu_f
   if (operator_stop_) return {C::kOperatorStop, 0.0};
   if (estop_ != drivers::EstopState::kRun && std::isfinite(last_estop_s_)) return {C::kEstopPause, 0.0};
   if (past(now_s - last_estop_s_, o_.estop_deadline_s)) return {C::kEstopTimeout, now_s - last_estop_s_};
+  if (can_bus_off_) return {C::kCanBusOff, 0.0};
   if (past(now_s - last_feedback_s_, o_.can_deadline_s)) return {C::kCanTimeout, now_s - last_feedback_s_};
   if (feedback_.driver_override) return {C::kDriverOverride, 0.0};
   if (!ignore_ecu_fault && ecu_faulted(feedback_)) return {C::kEcuFault, 0.0};
@@ -180,6 +182,7 @@ std::string Supervisor::describe(const Condition& c) const {
     }
     case C::kDriverOverride: return "driver override at the controls";
     case C::kOperatorStop: return "operator stop: " + operator_reason_;
+    case C::kCanBusOff: return "CAN controller bus-off (" + can_bus_ + ")";
     case C::kCanTimeout: return missing("ActuatorFeedback on CAN", o_.can_deadline_s);
     case C::kGpsTimeout: return missing("GPS fix", o_.gps_deadline_s);
     case C::kGpsJump: return fmt::format("GPS position jump {:.2f} s ago (hold {:.2f} s)", c.age_s, o_.gps_jump_hold_s);

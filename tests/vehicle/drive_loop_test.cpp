@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "sleipnir/core/clock.hpp"
+#include "fake_can_socket.hpp"
 #include "sleipnir/drivers/memory_can_bus.hpp"
+#include "sleipnir/drivers/socketcan.hpp"
 #include "sleipnir/navigation/rddf.hpp"
 #include "sleipnir/navigation/route_section.hpp"
 #include "sleipnir/record/replay.hpp"
@@ -42,6 +44,7 @@ struct LoopOptions {
   bool with_world = true;    // false: nothing answers on the bus (no ECU, no receiver)
   bool with_camera = false;  // a camera mailbox (perception none: frames are only counted)
   record::LogWriter* log = nullptr;
+  bool socketcan = false;    // the computer on a SocketCanBus over a stand-in socket layer, bridged to the bus
 };
 
 // The vehicle in memory and the loop driving it, lock-step: physics at 200 Hz, the loop at 20 Hz.
@@ -61,7 +64,13 @@ class DrivenVehicle {
     }
     auto options = control::lock_step({});
     options.perception = control::Perception::kNone;
-    loop_ = std::make_unique<DriveLoop>(corridor_, profile_, protocol_, *computer_, gps_, clock_, control::CameraRig{},
+    drivers::CanBus* can = computer_.get();
+    if (o.socketcan) {
+      socket_ = std::make_unique<testing::FakeCanSocket>(computer_.get());
+      socketcan_ = std::make_unique<drivers::SocketCanBus>("can0", clock_, *socket_);
+      can = socketcan_.get();
+    }
+    loop_ = std::make_unique<DriveLoop>(corridor_, profile_, protocol_, *can, gps_, clock_, control::CameraRig{},
                                         options, DriveOptions{}, o.with_camera ? &mailbox_ : nullptr, o.log);
     loop_->on_message([this](const std::string& line) { messages_.push_back(line); });
   }
@@ -90,6 +99,7 @@ class DrivenVehicle {
 
   DriveLoop& loop() { return *loop_; }
   FrameMailbox& mailbox() { return mailbox_; }
+  testing::FakeCanSocket& socket() { return *socket_; }
   const sim::VehicleWorld& world() const { return *world_; }
   const std::vector<std::string>& messages() const { return messages_; }
   const navigation::Corridor& corridor() const { return corridor_; }
@@ -102,6 +112,8 @@ class DrivenVehicle {
   drivers::AtvProtocol protocol_;
   drivers::MemoryCanNetwork bus_;
   std::unique_ptr<drivers::MemoryCanNode> computer_;
+  std::unique_ptr<testing::FakeCanSocket> socket_;
+  std::unique_ptr<drivers::SocketCanBus> socketcan_;
   drivers::MemoryStream gps_;
   std::optional<sim::VehicleWorld> world_;
   FrameMailbox mailbox_;
@@ -130,6 +142,51 @@ TEST(DriveLoop, CompletesTheCourseAndEndsStandingAtItsEnd) {
   EXPECT_NEAR(double(loop.cycles().size()), v.now_s() * 20.0, 2.0);
   EXPECT_TRUE(loop.cycles().back().pose.has_value());
   EXPECT_EQ(loop.summary()["completed"], true);
+}
+
+double first_event(const DriveLoop& loop, control::SupervisorCause cause, control::SupervisorState to, double after_s = 0.0) {
+  for (const auto& e : loop.autopilot().supervisor().log())
+    if (e.cause == cause && e.to == to && e.t_s >= after_s) return e.t_s;
+  return -1.0;
+}
+
+TEST(DriveLoop, OnSocketCanABusOffStopsTheVehicleAtOnceAndARestartLetsItFinish) {
+  // The vehicle on SocketCAN, through SocketCanBus's own code over a stand-in for the kernel's
+  // socket layer (no vcan here). At 8 s the controller goes bus-off: the error frame reaches the
+  // supervisor in the next cycle, which stops the vehicle without waiting for the feedback's
+  // deadline; nothing reaches the ECU, whose command timeout brakes. At 11 s the controller
+  // restarts: the ECU's latched fault is reset over the bus and the run completes.
+  DrivenVehicle v({.distance_m = 60.0, .socketcan = true});
+  double off_s = -1.0, speed_at_off = 0.0, stood_s = -1.0;
+  bool restarted = false;
+  v.run(90.0, [&](double t) {
+    if (off_s >= 0.0 && stood_s < 0.0 && std::abs(v.world().state().speed_mps) <= 0.1) stood_s = t;
+    if (t >= 8.0 && off_s < 0.0) {
+      off_s = t;
+      speed_at_off = v.world().state().speed_mps;
+      v.socket().deliver_error(CAN_ERR_CRTL, CAN_ERR_CRTL_TX_WARNING);  // the warning that comes before
+      v.socket().go_bus_off();
+    }
+    if (t >= 11.0 && !restarted) {
+      restarted = true;
+      v.socket().restart();
+    }
+  });
+  const auto& loop = v.loop();
+  ASSERT_GT(speed_at_off, 2.0) << "the bus went off while driving";
+  const double stop_s = first_event(loop, control::SupervisorCause::kCanBusOff, control::SupervisorState::kStopping);
+  ASSERT_GE(stop_s, off_s) << loop.summary()["supervisor_log"].dump();
+  EXPECT_LE(stop_s - off_s, 0.05 + 1e-9) << "the cycle that read the error frame; the feedback deadline is 0.2 s";
+  EXPECT_GE(loop.summary()["can_error_frames"].get<int>(), 3) << "warning, bus-off, restarted";
+  // Standing within the stop's deadline from that speed (the ECU's own timeout braked it).
+  ASSERT_GT(stood_s, off_s);
+  EXPECT_LE(stood_s - off_s, 0.05 + control::stop_duration_limit_s({}, speed_at_off));
+  EXPECT_TRUE(loop.completed()) << loop.end_reason() << "; " << loop.summary()["supervisor_log"].dump();
+  const auto log = loop.summary()["supervisor_log"];
+  bool resumed = false;
+  for (const auto& e : log) resumed = resumed || (e["to"] == "running" && e["t_s"].get<double>() > 11.0);
+  EXPECT_TRUE(resumed) << log.dump();
+  EXPECT_FALSE(loop.summary()["can_bus_off"].get<bool>());
 }
 
 TEST(DriveLoop, OperatorStopBringsTheVehicleToAControlledStopAndEndsTheRun) {

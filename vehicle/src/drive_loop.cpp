@@ -93,6 +93,7 @@ std::string DriveLoop::status_line() const {
       clock_.now_s(), st.follower.station_m, corridor_.length_m(), st.wheel_speed_mps, command_.steering_angle_rad,
       command_.throttle, command_.brake, st.gps_fixes);
   if (camera_) line += fmt::format(" | cam {:.1f} fps", camera_fps_);
+  if (st.can_error_frames > 0) line += fmt::format(" | can errors {}", st.can_error_frames);
   line += fmt::format(" | e-stop {} | {}", drivers::to_string(st.estop), control::to_string(sup.state));
   if (!std::isnan(sup.resume_in_s)) {
     line += fmt::format(": every input fresh, resuming in {:.1f} s", sup.resume_in_s);
@@ -118,6 +119,8 @@ nlohmann::json DriveLoop::summary() const {
       {"can_bus", can_.name()},
       {"can_frames_sent", health.tx_frames},
       {"can_frames_received", health.rx_frames},
+      {"can_error_frames", st.can_error_frames},
+      {"can_bus_off", st.can_bus_off},
       {"control_cycles_sent", st.control_cycles_sent},
       {"send_failures", st.send_failures},
       {"frames_used", frames_used_},

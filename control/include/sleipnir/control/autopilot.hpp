@@ -56,6 +56,8 @@ struct AutopilotStatus {
   std::optional<drivers::ActuatorFeedback> feedback;
   double wheel_speed_mps = 0.0;
   std::uint64_t gps_fixes = 0, control_cycles_sent = 0, send_failures = 0;
+  std::uint64_t can_error_frames = 0;  // error frames the bus delivered (slcan status flags, SocketCAN's controller)
+  bool can_bus_off = false;            // the bus's controller is bus-off
   bool heading_known = false;
   SupervisorDecision supervisor;   // the safety supervisor's state, cause and limits this cycle
   std::string supervisor_reason;   // the reason of its last state change
@@ -130,6 +132,7 @@ class Autopilot {
   navigation::GpsLocalization localization_;
   RouteFollower follower_;
   navigation::HeadingSelector avoidance_;
+  drivers::CanBus& can_;
   drivers::AtvLink link_;
   Supervisor supervisor_;
   double last_odometry_s_ = -1.0, last_feedback_s_ = -1.0, last_estop_s_ = -1.0;

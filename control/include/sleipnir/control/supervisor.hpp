@@ -8,7 +8,8 @@
 //               (HDOP, satellites) or localization dead-reckons between fixes
 //   stopping  ─ a controlled stop: the speed target ramps down from the speed at entry at the
 //               stop deceleration limit; entered when an input misses its deadline, the GPS
-//               position jumps, the ECU reports a fault or a driver override, or the e-stop says PAUSE
+//               position jumps, the ECU reports a fault or a driver override, the CAN controller
+//               is bus-off, or the e-stop says PAUSE
 //   stopped   ─ standing with the brake held; the computer keeps commanding (heartbeat, brake)
 //   disabled  ─ e-stop DISABLE (or the ECU disabled): stopped for good
 // An operator's stop (request_stop: `sleipnir drive` on Ctrl-C) is a controlled stop that never
@@ -71,6 +72,7 @@ enum class SupervisorCause : std::uint8_t {
   kEcuDisabled,
   kEcuFault,
   kDriverOverride,
+  kCanBusOff,
   kCanTimeout,
   kGpsTimeout,
   kGpsJump,
@@ -134,6 +136,13 @@ class Supervisor {
   void on_camera_frame(double t_s, FrameHealth health);
   void on_can_feedback(double t_s, const drivers::ActuatorFeedback& feedback);
   void on_estop(double t_s, drivers::EstopState state);
+  /// The CAN bus's own view: the controller went bus-off (an error frame with CAN_ERR_BUSOFF) and
+  /// has not restarted. Nothing it sends reaches the ECU, so the vehicle stops at once rather than
+  /// after the feedback's deadline; `bus` names it in the reason.
+  void on_can_bus(bool bus_off, const std::string& bus) {
+    can_bus_off_ = bus_off;
+    if (bus_off && bus != can_bus_) can_bus_ = bus;
+  }
   /// Localization's own view: degraded (dead-reckoning between late fixes, heading not yet
   /// observed) slows the vehicle; `reason` is localization's.
   void on_localization(bool degraded, const std::string& reason) {
@@ -183,6 +192,8 @@ class Supervisor {
   drivers::ActuatorFeedback feedback_;
   double last_estop_s_ = -std::numeric_limits<double>::infinity();
   drivers::EstopState estop_ = drivers::EstopState::kPause;
+  bool can_bus_off_ = false;
+  std::string can_bus_;
   bool disable_seen_ = false;
   bool localization_degraded_ = false;
   std::string localization_reason_;

@@ -69,7 +69,8 @@ class DriveLoop {
   /// e-stop and the supervisor's state (with its reason, or the resume countdown).
   std::string status_line() const;
   /// The run's figures for summary.json: completed, end_reason, time, station, cycles and late
-  /// cycles, fixes, CAN counts, frames used and dropped, the camera's end, the supervisor's log.
+  /// cycles, fixes, CAN counts (error frames, bus-off), frames used and dropped, the camera's end,
+  /// the supervisor's log.
   nlohmann::json summary() const;
 
  private:
