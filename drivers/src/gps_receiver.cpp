@@ -3,7 +3,9 @@
 namespace sleipnir::drivers {
 
 GpsReceiver::GpsReceiver(ByteStream& stream, const core::Clock& clock, GpsDecoderOptions options, bool configure_navcom)
-    : stream_(stream), clock_(clock), options_(options), decoder_(options), configure_navcom_(configure_navcom), buf_(4096) {}
+    : stream_(stream), clock_(clock), options_(options), decoder_(options), configure_navcom_(configure_navcom), buf_(4096) {
+  check_navcom_interval(options_.navcom);
+}
 
 StreamStatus GpsReceiver::poll(double timeout_s, std::vector<ReceivedFix>& out) {
   if (configure_navcom_ && !configured_ && decoder_.protocol() == GpsProtocol::kNavcom) {

@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <numbers>
 
+#include <fmt/format.h>
+
+#include "sleipnir/core/error.hpp"
 #include "sleipnir/drivers/gps_time.hpp"
 
 namespace sleipnir::drivers {
@@ -244,44 +247,122 @@ std::optional<NavcomChannelStatus> decode_channel_status(std::span<const std::ui
 }
 
 std::optional<NavcomIdentification> decode_identification(std::span<const std::uint8_t> p) {
-  if (p.empty()) return std::nullopt;
+  const bool iop = p.size() >= 71;
+  if (p.size() != 51 && !iop) return std::nullopt;
+  auto text = [&](std::size_t at) {  // 16 characters, NUL padded
+    std::string s;
+    for (std::size_t i = at; i < at + 16 && p[i] != 0; ++i) s += static_cast<char>(p[i]);
+    return s;
+  };
   NavcomIdentification id;
   id.engine_config = p[0];
-  std::string run;
-  for (std::size_t i = 1; i <= p.size(); ++i) {
-    const bool printable = i < p.size() && p[i] >= 0x20 && p[i] < 0x7F;
-    if (printable) {
-      run += static_cast<char>(p[i]);
-    } else {
-      if (run.size() >= 4) id.strings.push_back(run);
-      run.clear();
-    }
+  id.asic = p[1];
+  id.software_major = p[2];
+  id.software_minor = p[3];
+  id.dc_serial = u16(p, 4);
+  id.dc_class = p[6];
+  id.rf_serial = u16(p, 7);
+  id.rf_class = p[9];
+  id.software_id = text(10);
+  id.boot_software = text(26);
+  id.has_iop = iop;
+  if (iop) {
+    id.iop_major = p[50];
+    id.iop_minor = p[51];
+    id.iop_software_id = text(52);
+    id.pic_version = p[68];
+    id.software_build = p[69];
+    id.iop_build = p[70];
+  } else {
+    id.software_build = p[50];
   }
   return id;
 }
 
-std::vector<std::uint8_t> nct_data_request(std::uint8_t block_id, double interval_s, std::uint8_t logical_port) {
-  std::uint16_t rate = 0x4000;  // on every new solution
-  if (interval_s > 0.0) rate = static_cast<std::uint16_t>(std::clamp(std::lround(interval_s * 10.0), 1L, 0x3FFFL));
-  // action, block count, block ID, logical port, rate (u16), reserved.
-  const std::vector<std::uint8_t> payload = {0x00, 0x01, block_id, logical_port, static_cast<std::uint8_t>(rate),
-                                             static_cast<std::uint8_t>(rate >> 8), 0x00, 0x00, 0x00, 0x00};
+const char* navcom_engine_name(std::uint8_t c) {
+  switch (c) {
+    case 0x00: return "Unknown/Undefined";
+    case 0x01: return "NCT 2000 S";
+    case 0x02: return "NCT 2000 D";
+    case 0x03: return "Starfire Single";
+    case 0x04: return "Starfire Dual";
+    case 0x05: return "Pole Mount RTK (Internal Radio)";
+    case 0x06: return "Pole Mount GIS (LBM)";
+    case 0x07: return "Black Box RTK (Internal Radio)";
+    case 0x08: return "Black Box GIS (LBM)";
+    case 0x80: return "R100";
+    case 0x81: return "R200";
+    case 0x82: return "R210";
+    case 0x83: return "R300";
+    case 0x84: return "R310";
+    default: return "?";
+  }
+}
+
+const char* navcom_asic_name(std::uint8_t a) {
+  switch (a) {
+    case 0x01: return "A-ASIC";
+    case 0x02: return "B-ASIC";
+    case 0x03: return "C-ASIC";
+    case 0x04: return "M-ASIC";
+    default: return "?";
+  }
+}
+
+namespace {
+struct RateCode {
+  double interval_s;
+  std::uint16_t code;
+};
+constexpr RateCode kRateCodes[] = {{0.5, 0x0001}, {0.2, 0x0002}, {0.1, 0x0003}, {0.04, 0x0004}, {0.02, 0x0005}};
+constexpr std::uint16_t kOnChange = 0x4000;
+}  // namespace
+
+std::optional<std::uint16_t> nct_rate_code(double interval_s) {
+  if (interval_s == 0.0) return kOnChange;
+  for (const auto& r : kRateCodes) {
+    if (std::abs(interval_s - r.interval_s) < 1e-9) return r.code;
+  }
+  const double tenths = interval_s * 10.0;
+  if (std::abs(tenths - std::round(tenths)) < 1e-6 && tenths >= 0x000A - 1e-6 && tenths <= 0x1FFE + 1e-6) {
+    return static_cast<std::uint16_t>(std::lround(tenths));
+  }
+  return std::nullopt;
+}
+
+std::optional<double> nct_rate_interval_s(std::uint16_t code) {
+  if (code == 0x0000 || code == kOnChange) return 0.0;
+  for (const auto& r : kRateCodes) {
+    if (r.code == code) return r.interval_s;
+  }
+  if (code >= 0x000A && code <= 0x1FFE) return code * 0.1;
+  return std::nullopt;
+}
+
+std::vector<std::uint8_t> nct_data_request(std::uint8_t block_id, std::uint16_t rate_code, std::uint8_t logical_port) {
+  // W1 action, W2 block count, Wn1 block ID, Wn2 logical port, Wn3 rate (u16), then Wf7 0x71,
+  // Wf8 0x00 and the third-party address (u16, 0x0000: ignore), as the reference and gpsd have them.
+  const std::vector<std::uint8_t> payload = {0x00, 0x01, block_id, logical_port, static_cast<std::uint8_t>(rate_code),
+                                             static_cast<std::uint8_t>(rate_code >> 8), 0x71, 0x00, 0x00, 0x00};
   return encode_nct_frame(nct::kDataRequest, payload);
 }
 
+void check_navcom_interval(const NavcomOptions& options) {
+  if (!nct_rate_code(options.output_interval_s)) {
+    throw core::InputError("gps.decoder.navcom.output_interval_s", "",
+                           fmt::format("{} s is no rate a Navcom has: use 0 (every new solution), 0.02, 0.04, 0.1, "
+                                       "0.2, 0.5, or 1 to 819 s in tenths",
+                                       options.output_interval_s));
+  }
+}
+
 std::vector<std::uint8_t> navcom_startup_commands(const NavcomOptions& options) {
+  const std::uint16_t rate = nct_rate_code(options.output_interval_s).value_or(kOnChange);
   std::vector<std::uint8_t> out;
-  for (const auto& cmd : {nct_data_request(nct::kPvt, options.output_interval_s),
-                          nct_data_request(nct::kChannelStatus, options.output_interval_s),
-                          nct_data_request(nct::kIdentification, 0.0)}) {
+  for (const auto& cmd : {nct_data_request(nct::kPvt, rate), nct_data_request(nct::kChannelStatus, rate),
+                          nct_data_request(nct::kIdentification, 0x0000)}) {  // identification once
     out.insert(out.end(), cmd.begin(), cmd.end());
   }
-  // 0xAE once: rate 0 rather than "on change".
-  const std::size_t ae = out.size() - 18;
-  out[ae + 10] = 0x00;
-  out[ae + 11] = 0x00;
-  const std::span<const std::uint8_t> payload(out.data() + ae + 6, 10);
-  out[ae + 16] = nct_checksum(nct::kDataRequest, payload);
   return out;
 }
 

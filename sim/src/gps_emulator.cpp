@@ -175,12 +175,12 @@ void GpsEmulator::receive_from_host(std::span<const std::uint8_t> bytes) {
     pending_.insert(pending_.end(), frame.begin(), frame.end());
     ++counters_.acks;
     if (f.payload.size() >= 6 && f.payload[2] == drivers::nct::kPvt) {
-      const int rate = f.payload[4] | (f.payload[5] << 8);
-      if (rate > 0 && rate < 0x4000) {
+      const auto rate = static_cast<std::uint16_t>(f.payload[4] | (f.payload[5] << 8));
+      if (const auto interval = drivers::nct_rate_interval_s(rate); interval && *interval > 0.0) {
         // Continue the schedule from the next epoch at the new interval, within 5 to 20 Hz.
         schedule_base_s_ += static_cast<double>(next_epoch_) * interval_s_;
         next_epoch_ = 0;
-        interval_s_ = std::clamp(rate * 0.1, 0.05, 0.2);
+        interval_s_ = std::clamp(*interval, 0.05, 0.2);
       }
     }
   }

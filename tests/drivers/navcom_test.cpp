@@ -2,6 +2,8 @@
 
 #include "sleipnir/drivers/navcom.hpp"
 
+#include "sleipnir/core/error.hpp"
+
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -65,10 +67,54 @@ TEST(NavcomCapture, SixPvtEpochsMatchGpsdPositionsWithTheTrueUtc) {
   EXPECT_EQ(decoder.navcom().channel_status()->channels, 12);
   EXPECT_EQ(decoder.navcom().channel_status()->satellites_used, 9);
   EXPECT_EQ(fixes[1].satellites_used, 9);
+  // Identification, field by field as gpsd reads it: gpsd logs "Black Box GIS (LBM) M-ASIC Ver.
+  // 3.0.45, DC S/N: 45716.3, RF S/N: 45253.0, Build ID: DAT 060302.1151, Boot software:
+  // BootBlockV 0.040, IOP Ver.: 2.9.0, PIC: 8, IOP Build ID:  xxx041102.0953" for this block.
   ASSERT_TRUE(decoder.navcom().identification().has_value());
-  EXPECT_EQ(decoder.navcom().identification()->engine_config, 0x08);
-  const auto& strings = decoder.navcom().identification()->strings;
-  EXPECT_NE(std::find(strings.begin(), strings.end(), "DAT 060302.1151"), strings.end());
+  const auto& id = *decoder.navcom().identification();
+  EXPECT_STREQ(navcom_engine_name(id.engine_config), "Black Box GIS (LBM)");
+  EXPECT_STREQ(navcom_asic_name(id.asic), "M-ASIC");
+  EXPECT_EQ(id.software_major, 3);
+  EXPECT_EQ(id.software_minor, 0);
+  EXPECT_EQ(id.software_build, 45);
+  EXPECT_EQ(id.dc_serial, 45716);
+  EXPECT_EQ(id.dc_class, 3);
+  EXPECT_EQ(id.rf_serial, 45253);
+  EXPECT_EQ(id.rf_class, 0);
+  EXPECT_EQ(id.software_id, "DAT 060302.1151");
+  EXPECT_EQ(id.boot_software, "BootBlockV 0.040") << "16 characters, not the byte after them";
+  ASSERT_TRUE(id.has_iop);
+  EXPECT_EQ(id.iop_major, 2);
+  EXPECT_EQ(id.iop_minor, 9);
+  EXPECT_EQ(id.iop_build, 0);
+  EXPECT_EQ(id.pic_version, 8);
+  EXPECT_EQ(id.iop_software_id, " xxx041102.0953");
+}
+
+TEST(NavcomIdentification, TheBytesOfNavcomLogsBlockWithAndWithoutTheIop) {
+  // navcom.log's 0xAE payload (71 bytes: with the I/O processor's fields), byte for byte.
+  const std::vector<std::uint8_t> with_iop = {
+      0x08, 0x04, 0x03, 0x00, 0x94, 0xb2, 0x03, 0xc5, 0xb0, 0x00, 'D',  'A',  'T',  ' ',  '0',  '6',  '0',  '3',
+      '0',  '2',  '.',  '1',  '1',  '5',  '1',  0x00, 'B',  'o',  'o',  't',  'B',  'l',  'o',  'c',  'k',  'V',
+      ' ',  '0',  '.',  '0',  '4',  '0',  0x40, 0xfe, 0x2e, 0x70, 0x00, 0x01, 0xe2, 0xe7, 0x02, 0x09, ' ',  'x',
+      'x',  'x',  '0',  '4',  '1',  '1',  '0',  '2',  '.',  '0',  '9',  '5',  '3',  0x00, 0x08, 0x2d, 0x00};
+  ASSERT_EQ(with_iop.size(), 71u);
+  auto id = decode_identification(with_iop);
+  ASSERT_TRUE(id);
+  EXPECT_EQ(id->software_build, 0x2d);
+  EXPECT_EQ(id->pic_version, 8);
+  // The same engine without an IOP: length 0x37 (51 payload bytes), the build number at byte 50.
+  std::vector<std::uint8_t> without(with_iop.begin(), with_iop.begin() + 51);
+  without[50] = 0x2d;
+  id = decode_identification(without);
+  ASSERT_TRUE(id);
+  EXPECT_FALSE(id->has_iop);
+  EXPECT_EQ(id->software_build, 45);
+  EXPECT_EQ(id->boot_software, "BootBlockV 0.040");
+  // Neither layout: refused, not guessed at.
+  EXPECT_FALSE(decode_identification(std::vector<std::uint8_t>(with_iop.begin(), with_iop.begin() + 60)));
+  EXPECT_FALSE(decode_identification(std::vector<std::uint8_t>(10, 0)));
+  EXPECT_STREQ(navcom_engine_name(0x42), "?");
 }
 
 TEST(NavcomCapture, UntrimmedHistoryCaptureGives22Epochs) {
@@ -176,31 +222,68 @@ TEST(NavcomPvt, ValidBitIsBitSevenNotGpsdsNegation) {
   EXPECT_FALSE(decode_pvt(std::vector<std::uint8_t>(40, 0)).has_value());
 }
 
-TEST(NavcomCommands, DataRequestFrameLayout) {
-  const auto f = nct_data_request(nct::kPvt, 0.0);
-  ASSERT_EQ(f.size(), 18u);
-  EXPECT_EQ(f[0], 0x02);
-  EXPECT_EQ(f[1], 0x99);
-  EXPECT_EQ(f[2], 0x66);
-  EXPECT_EQ(f[3], 0x20);
-  EXPECT_EQ(f[4] | (f[5] << 8), 14);
-  EXPECT_EQ(f[8], 0xB1);
-  EXPECT_EQ(f[10] | (f[11] << 8), 0x4000);  // on every new solution
-  EXPECT_EQ(f.back(), 0x03);
-  const auto g = nct_data_request(nct::kIdentification, 600.0);  // gpsd: every 10 min = 0x1770
-  EXPECT_EQ(g[10] | (g[11] << 8), 0x1770);
-  // The start-up sequence frames cleanly (the decoder reads host frames too).
+TEST(NavcomCommands, DataRequestBytesAreGpsdsAndTheReferences) {
+  // gpsd's navcom_cmd_0x20(session, 0xb1, 0x4000): STX 99 66, id 0x20, length 0x000e, action
+  // 0x00, one block, block 0xB1, logical port 0x02, rate 0x4000 (little-endian), 0x71 0x00, the
+  // third-party address 0x0000, the XOR of id through the last payload byte, ETX. The Technical
+  // Reference (Rev. N, 0x20) names the trailing fields Wf7 = 0x71, Wf8 = 0x00 and the address.
+  const std::vector<std::uint8_t> gpsd_pvt = {0x02, 0x99, 0x66, 0x20, 0x0e, 0x00, 0x00, 0x01, 0xb1,
+                                              0x02, 0x00, 0x40, 0x71, 0x00, 0x00, 0x00, 0xad, 0x03};
+  EXPECT_EQ(nct_data_request(nct::kPvt, 0x4000), gpsd_pvt);
+  // gpsd's identification every 10 min (rate 0x1770) and once (0x0000).
+  const std::vector<std::uint8_t> gpsd_ae = {0x02, 0x99, 0x66, 0x20, 0x0e, 0x00, 0x00, 0x01, 0xae,
+                                             0x02, 0x70, 0x17, 0x71, 0x00, 0x00, 0x00, 0x95, 0x03};
+  EXPECT_EQ(nct_data_request(nct::kIdentification, 0x1770), gpsd_ae);
+  const auto once = nct_data_request(nct::kIdentification, 0x0000);
+  EXPECT_EQ(once[10] | (once[11] << 8), 0);
+}
+
+TEST(NavcomCommands, RateCodesFollowTheReference) {
+  // Wn3: 0x0001 2 Hz, 0x0002 5 Hz, 0x0003 10 Hz, 0x0004 25 Hz, 0x0005 50 Hz, 0x0006-0x0009
+  // reserved, 0x000a-0x1ffe ten times the period in seconds, 0x2000 external trigger, 0x4000 on change.
+  EXPECT_EQ(nct_rate_code(0.0), 0x4000);
+  EXPECT_EQ(nct_rate_code(0.5), 0x0001);
+  EXPECT_EQ(nct_rate_code(0.2), 0x0002);
+  EXPECT_EQ(nct_rate_code(0.1), 0x0003) << "10 Hz is code 3, not 0.1 s in tenths";
+  EXPECT_EQ(nct_rate_code(0.04), 0x0004);
+  EXPECT_EQ(nct_rate_code(0.02), 0x0005);
+  EXPECT_EQ(nct_rate_code(1.0), 0x000a);
+  EXPECT_EQ(nct_rate_code(20.0), 0x00c8) << "gpsd's 0xB5 every 20 s";
+  EXPECT_EQ(nct_rate_code(600.0), 0x1770);
+  EXPECT_EQ(nct_rate_code(819.0), 0x1ffe);
+  EXPECT_FALSE(nct_rate_code(0.3)) << "between the Hz codes: none";
+  EXPECT_FALSE(nct_rate_code(1.05));
+  EXPECT_FALSE(nct_rate_code(820.0)) << "0x2000 would be the external trigger";
+  for (std::uint16_t code : {0x0001, 0x0003, 0x0005, 0x000a, 0x1770}) {
+    EXPECT_EQ(nct_rate_code(*nct_rate_interval_s(code)), code) << code;
+  }
+  EXPECT_FALSE(nct_rate_interval_s(0x0007)) << "reserved";
+  EXPECT_FALSE(nct_rate_interval_s(0x2000)) << "external trigger";
+  EXPECT_EQ(nct_rate_interval_s(0x4000), 0.0);
+
+  NavcomOptions o;
+  o.output_interval_s = 0.3;
+  try {
+    check_navcom_interval(o);
+    FAIL() << "0.3 s accepted";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("gps.decoder.navcom.output_interval_s"), std::string::npos) << e.what();
+  }
+}
+
+TEST(NavcomCommands, StartUpAsksForPvtChannelStatusAndIdentificationOnce) {
   NavcomOptions opts;
   opts.output_interval_s = 0.1;
   NctFramer framer;
   std::vector<NctFrame> frames;
-  framer.push(navcom_startup_commands(opts), frames);
+  framer.push(navcom_startup_commands(opts), frames);  // the decoder reads host frames too
   ASSERT_EQ(frames.size(), 3u);
   EXPECT_EQ(frames[0].payload[2], nct::kPvt);
-  EXPECT_EQ(frames[0].payload[4], 1);  // 0.1 s
+  EXPECT_EQ(frames[0].payload[4] | (frames[0].payload[5] << 8), 0x0003);  // 10 Hz
   EXPECT_EQ(frames[1].payload[2], nct::kChannelStatus);
   EXPECT_EQ(frames[2].payload[2], nct::kIdentification);
   EXPECT_EQ(frames[2].payload[4] | (frames[2].payload[5] << 8), 0);  // once
+  for (const auto& f : frames) EXPECT_EQ(f.payload[6], 0x71);
 }
 
 }  // namespace

@@ -18,7 +18,8 @@ struct ReceivedFix {
 
 class GpsReceiver {
  public:
-  /// `stream` and `clock` must outlive the receiver.
+  /// `stream` and `clock` must outlive the receiver. Throws core::InputError for a Navcom
+  /// output interval the receiver has no rate code for (check_navcom_interval).
   GpsReceiver(ByteStream& stream, const core::Clock& clock, GpsDecoderOptions options = {}, bool configure_navcom = true);
 
   /// Reads what the stream has (waiting at most timeout_s for the first byte) and appends the

@@ -1,6 +1,8 @@
 #pragma once
 // Navcom NCT binary protocol (Navcom SF-2040G and relatives), as described in
-// ../shared/data/gps/README.md from gpsd's driver_navcom.c and checked against navcom.log:
+// ../shared/data/gps/README.md from gpsd's driver_navcom.c, in Navcom's Technical Reference
+// Manual Rev. N (the 0x20 data request's page: its rate codes and trailing fields; reprinted in
+// the LAND-PAK Rev. N user manual) and checked against navcom.log:
 //   0x02 0x99 0x66 | id | length L (u16 LE) | payload (L - 4) | XOR(id .. payload) | 0x03
 // Blocks decoded: 0xB1 PVT, 0x86 channel status, 0xAE identification, 0x06 ACK / 0x15 NAK.
 // Host commands encoded: 0x20 data request (which blocks the receiver outputs, and how often).
@@ -38,8 +40,9 @@ struct NavcomOptions {
                                    "velocity scale of the 0xB1 PVT block (gpsd: 0.1; before 2019: 2^-10)")
                               .add(SLEIPNIR_PARAM(max_frame_bytes), "bytes", 16, 65539,
                                    "longest NCT frame accepted; a longer length field is garbage")
-                              .add(SLEIPNIR_PARAM(output_interval_s), "s", 0.0, 6553.5,
-                                   "PVT interval requested at start-up (0 = on every new solution)");
+                              .add(SLEIPNIR_PARAM(output_interval_s), "s", 0.0, 819.0,
+                                   "PVT and channel-status interval requested at start-up: 0 (on every new "
+                                   "solution), 0.02, 0.04, 0.1, 0.2, 0.5 (the receiver's 50 to 2 Hz) or 1 to 819 in tenths");
     return t;
   }
 };
@@ -119,18 +122,48 @@ struct NavcomChannelStatus {
 };
 std::optional<NavcomChannelStatus> decode_channel_status(std::span<const std::uint8_t> payload);
 
-/// The 0xAE identification block: the engine configuration byte and the printable strings it holds.
+/// The 0xAE identification block, field by field as gpsd's handle_0xae reads it: 51 payload bytes
+/// (length 0x37) without an I/O processor, 71 with one. navcom.log's: "Black Box GIS (LBM)",
+/// M-ASIC, software 3.0.45, DC S/N 45716.3, RF S/N 45253.0, "DAT 060302.1151", "BootBlockV 0.040",
+/// IOP 2.9.0, PIC 8, " xxx041102.0953".
 struct NavcomIdentification {
-  std::uint8_t engine_config = 0;
-  std::vector<std::string> strings;  // e.g. "DAT 060302.1151", "BootBlockV 0.040"
+  std::uint8_t engine_config = 0;  // 0x08: "Black Box GIS (LBM)" (navcom_engine_name)
+  std::uint8_t asic = 0;           // 0x04: "M-ASIC"
+  int software_major = 0, software_minor = 0, software_build = 0;
+  std::uint16_t dc_serial = 0, rf_serial = 0;  // digital and RF cards' serial numbers ...
+  std::uint8_t dc_class = 0, rf_class = 0;     // ... and classes
+  std::string software_id;  // 16 characters, NULs dropped: "DAT 060302.1151"
+  std::string boot_software;  // "BootBlockV 0.040"
+  bool has_iop = false;       // the fields below only then
+  int iop_major = 0, iop_minor = 0, iop_build = 0, pic_version = 0;
+  std::string iop_software_id;
 };
+/// Nothing when the payload is neither 51 nor at least 71 bytes.
 std::optional<NavcomIdentification> decode_identification(std::span<const std::uint8_t> payload);
+/// gpsd's names for the engine configuration and the ASIC ("?" for an unknown code).
+const char* navcom_engine_name(std::uint8_t engine_config);
+const char* navcom_asic_name(std::uint8_t asic);
 
-/// Host command 0x20: ask for `block_id` every `interval_s` (0 = on every new solution; the
-/// receiver's rate field is in 0.1 s, with 0x4000 meaning "on change", as gpsd uses it).
-std::vector<std::uint8_t> nct_data_request(std::uint8_t block_id, double interval_s, std::uint8_t logical_port = 0x02);
+/// The 0x20 data request's rate field for an interval (Technical Reference, 0x20 Wn3): 0x4000
+/// "on change" for 0, codes 0x0001 to 0x0005 for 2, 5, 10, 25 and 50 Hz, 0x000A to 0x1FFE for
+/// 1 to 819 s in tenths; nothing for another interval (0x0006 to 0x0009 are reserved, 0x2000 is
+/// the external trigger).
+std::optional<std::uint16_t> nct_rate_code(double interval_s);
+/// The interval a rate field asks for: 0 for "once" (0x0000) and "on change" (0x4000); nothing
+/// for a code that is no interval (reserved, trigger, per-satellite).
+std::optional<double> nct_rate_interval_s(std::uint16_t code);
+
+/// Host command 0x20, as gpsd's navcom_cmd_0x20 sends it: action 0x00, one block, `block_id`,
+/// the logical port (0x02: the control port), the rate, then the fields the reference defines
+/// for the network port, 0x71 0x00 and a third-party address 0x0000 ("ignore"). `rate_code`:
+/// nct_rate_code(), or 0x0000 for once.
+std::vector<std::uint8_t> nct_data_request(std::uint8_t block_id, std::uint16_t rate_code, std::uint8_t logical_port = 0x02);
 /// The start-up commands: PVT, channel status at the configured interval, identification once.
+/// An interval the receiver has no code for (see nct_rate_code) is asked as "on change".
 std::vector<std::uint8_t> navcom_startup_commands(const NavcomOptions& options);
+/// Throws core::InputError naming gps.decoder.navcom.output_interval_s when the receiver has no
+/// rate code for it.
+void check_navcom_interval(const NavcomOptions& options);
 
 /// Frames and decodes NCT into fixes (one per PVT block).
 class NavcomDecoder {
