@@ -57,7 +57,8 @@ int record(const std::string& bus_spec, const std::string& out_path, const std::
   core::SteadyClock clock;
   const double epoch_at_start =
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() - clock.now_s();
-  auto bus = drivers::open_can_bus(bus_spec, clock);
+  // An slcan adapter's bus errors are logged as error frames, as candump logs SocketCAN's.
+  auto bus = drivers::open_can_bus(bus_spec, clock, drivers::CanOptions{}.slcan_status_period_s);
   std::ofstream out(out_path);
   if (!out) throw core::InputError(out_path, "", "cannot write the log");
   drivers::CandumpWriter writer(out);

@@ -89,7 +89,7 @@ void run_drive(const DriveArgs& a) {
     camera_rig = {rig->geometry(), rig->mount(), rig->transposed()};
   }
   drivers::SerialPortStream gps_port(cfg.gps.serial);
-  auto can = drivers::open_can_bus(cfg.can.bus, clock);
+  auto can = drivers::open_can_bus(cfg.can.bus, clock, cfg.can.slcan_status_period_s);
   std::unique_ptr<drivers::CameraSource> camera = use_camera ? drivers::open_camera(cfg.camera, clock) : nullptr;
 
   std::unique_ptr<record::LogWriter> log;

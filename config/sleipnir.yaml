@@ -13,7 +13,7 @@ gps:
     navcom:
       velocity_lsb_mps: 0.1  # m/s, [0.0001, 1.0]: velocity scale of the 0xB1 PVT block (gpsd: 0.1; before 2019: 2^-10)
       max_frame_bytes: 2048  # bytes, [16.0, 65539.0]: longest NCT frame accepted; a longer length field is garbage
-      output_interval_s: 0.0  # s, [0.0, 6553.5]: PVT interval requested at start-up (0 = on every new solution)
+      output_interval_s: 0.0  # s, [0.0, 819.0]: PVT and channel-status interval requested at start-up: 0 (on every new solution), 0.02, 0.04, 0.1, 0.2, 0.5 (the receiver's 50 to 2 Hz) or 1 to 819 in tenths
   serial:
     device: "/dev/ttyUSB0"  # serial device path
     baud: 57600  # bit/s, [4800.0, 115200.0]: line speed, 8N1: 4800, 9600, 19200, 38400, 57600 or 115200
@@ -22,6 +22,7 @@ can:
   bus: "slcan:/dev/ttyACM0@500000"  # the vehicle's CAN bus: socketcan:IFACE or slcan:DEVICE@BITRATE
   dbc: "config/atv.dbc"  # DBC file defining the ATV protocol, relative to the project
   log_interface: "can0"  # interface name written in candump logs
+  slcan_status_period_s: 0.5  # s, [0.0, 60.0]: an slcan adapter is asked for its status flags this often; its bus errors become error frames (0: never)
 
 camera:
   source: "none"  # none, device:N, device:N+M (two cameras), /dev/videoN or folder:DIR
@@ -290,7 +291,7 @@ sim:
     navcom:
       velocity_lsb_mps: 0.1  # m/s, [0.0001, 1.0]: velocity scale of the 0xB1 PVT block (gpsd: 0.1; before 2019: 2^-10)
       max_frame_bytes: 2048  # bytes, [16.0, 65539.0]: longest NCT frame accepted; a longer length field is garbage
-      output_interval_s: 0.0  # s, [0.0, 6553.5]: PVT interval requested at start-up (0 = on every new solution)
+      output_interval_s: 0.0  # s, [0.0, 819.0]: PVT and channel-status interval requested at start-up: 0 (on every new solution), 0.02, 0.04, 0.1, 0.2, 0.5 (the receiver's 50 to 2 Hz) or 1 to 819 in tenths
   actuator_ecu:
     command_timeout_s: 0.2  # s, [0.01, 5.0]: a steering/throttle/brake command older than this is stale
     heartbeat_timeout_s: 0.2  # s, [0.01, 5.0]: longest gap between the computer's heartbeats

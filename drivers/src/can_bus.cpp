@@ -58,7 +58,7 @@ bool passes_filters(const std::vector<CanFilter>& filters, const CanFrame& f) {
   return false;
 }
 
-std::unique_ptr<CanBus> open_can_bus(const std::string& spec, const core::Clock& clock) {
+std::unique_ptr<CanBus> open_can_bus(const std::string& spec, const core::Clock& clock, double slcan_status_period_s) {
   const auto colon = spec.find(':');
   const std::string kind = spec.substr(0, colon);
   const std::string rest = colon == std::string::npos ? "" : spec.substr(colon + 1);
@@ -83,6 +83,7 @@ std::unique_ptr<CanBus> open_can_bus(const std::string& spec, const core::Clock&
     }
     if (used != rate.size() || v <= 0) throw core::InputError(spec, "", "bitrate '" + rate + "' is not a whole number of bit/s");
     opts.bitrate_bps = int(v);
+    opts.status_period_s = slcan_status_period_s;
     if (!slcan_bitrate_command(opts.bitrate_bps)) {
       throw core::InputError(spec, "", "slcan has no bitrate " + rate + " bit/s; use one of " + slcan_bitrates_text());
     }

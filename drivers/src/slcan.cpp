@@ -179,6 +179,7 @@ SlcanBus::SlcanBus(SlcanOptions options, const core::Clock& clock) : options_(st
   command("C", false);  // close a channel left open; an adapter that is already closed may refuse
   command(*rate, true);
   command(options_.listen_only ? "L" : "O", true);
+  next_status_s_ = clock_.now_s();  // the first receive asks for the status
 }
 
 SlcanBus::~SlcanBus() {
@@ -278,6 +279,14 @@ bool SlcanBus::handle_line(const std::string& line, CanFrame& out) {
 
 CanStatus SlcanBus::receive(CanFrame& out, double timeout_s) {
   if (!port_) return CanStatus::kClosed;
+  if (options_.status_period_s > 0.0) {
+    const double now = clock_.now_s();
+    if (now >= next_status_s_) {  // the answer ("Fxx") arrives among the frames
+      if (!port_->write("F\r")) return CanStatus::kIoError;
+      ++status_requests_;
+      next_status_s_ = now + options_.status_period_s;
+    }
+  }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   for (;;) {
     while (next_line_ < lines_.size()) {

@@ -11,26 +11,37 @@
 namespace sleipnir::drivers {
 
 namespace {
-LibSerial::BaudRate to_baud(int baud) {
-  using B = LibSerial::BaudRate;
-  struct Rate { int bps; B code; };
-  static const Rate rates[] = {{9600, B::BAUD_9600},     {19200, B::BAUD_19200},   {38400, B::BAUD_38400},
-                               {57600, B::BAUD_57600},   {115200, B::BAUD_115200}, {230400, B::BAUD_230400},
-                               {460800, B::BAUD_460800}, {921600, B::BAUD_921600}};
-  for (const auto& r : rates) {
-    if (baud <= r.bps) return r.code;
-  }
-  return B::BAUD_921600;
-}
+struct Rate {
+  int bps;
+  LibSerial::BaudRate code;
+};
+using B = LibSerial::BaudRate;
+constexpr Rate kRates[] = {{9600, B::BAUD_9600},     {19200, B::BAUD_19200},   {38400, B::BAUD_38400},
+                           {57600, B::BAUD_57600},   {115200, B::BAUD_115200}, {230400, B::BAUD_230400},
+                           {460800, B::BAUD_460800}, {921600, B::BAUD_921600}};
 }  // namespace
 
+std::string slcan_serial_bauds_text() {
+  std::string s;
+  for (const auto& r : kRates) s += (s.empty() ? "" : ", ") + std::to_string(r.bps);
+  return s;
+}
+
 SlcanSerialPort::SlcanSerialPort(const std::string& device, int baud) {
+  const Rate* rate = nullptr;
+  for (const auto& r : kRates) {
+    if (r.bps == baud) rate = &r;
+  }
+  if (!rate) {  // a rate the line cannot run is refused, never rounded to a neighbour
+    throw std::runtime_error("serial baud " + std::to_string(baud) + " is not supported; use one of " +
+                             slcan_serial_bauds_text());
+  }
   if (::access(device.c_str(), R_OK | W_OK) != 0) {
     throw std::runtime_error(device + ": cannot open serial port: " + std::strerror(errno));
   }
   try {
     port_.Open(device);
-    port_.SetBaudRate(to_baud(baud));
+    port_.SetBaudRate(rate->code);
     port_.SetCharacterSize(LibSerial::CharacterSize::CHAR_SIZE_8);
     port_.SetParity(LibSerial::Parity::PARITY_NONE);
     port_.SetStopBits(LibSerial::StopBits::STOP_BITS_1);

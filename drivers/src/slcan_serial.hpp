@@ -11,10 +11,13 @@
 
 namespace sleipnir::drivers {
 
+/// "9600, 19200, ..., 921600": the serial rates an slcan line may run at.
+std::string slcan_serial_bauds_text();
+
 class SlcanSerialPort {
  public:
-  /// Opens `device` raw 8N1 at `baud` (or the nearest rate libserial knows). Throws
-  /// std::runtime_error with the device and the system's reason.
+  /// Opens `device` raw 8N1 at `baud`, one of slcan_serial_bauds_text(). Throws
+  /// std::runtime_error for another rate, or with the device and the system's reason.
   SlcanSerialPort(const std::string& device, int baud);
   ~SlcanSerialPort();
   /// Writes every byte; false on an I/O error.

@@ -186,6 +186,53 @@ TEST(SlcanBus, ASilentDeviceIsNamed) {
   }
 }
 
+TEST(SlcanBus, AnUnsupportedSerialBaudIsRefusedWithItsRateNotRoundedUp) {
+  FakeAdapter adapter;
+  core::SimClock clock;
+  SlcanOptions o = options_for(adapter.pty.device());
+  o.serial_baud = 100000;  // between 57600 and 115200: once silently run at 115200
+  try {
+    SlcanBus bus(o, clock);
+    FAIL() << "opened at 100000 baud";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "slcan:" + adapter.pty.device() +
+                                         "@500000: serial baud 100000 is not supported; use one of 9600, 19200, "
+                                         "38400, 57600, 115200, 230400, 460800, 921600");
+  }
+}
+
+TEST(SlcanBus, PollsTheAdaptersStatusAtItsPeriodAndItsBusErrorsComeOutAsErrorFrames) {
+  FakeAdapter adapter;
+  core::SimClock clock(10.0);
+  SlcanOptions o = options_for(adapter.pty.device());
+  o.status_period_s = 0.5;
+  auto opener = std::async(std::launch::async, [&] { return std::make_unique<SlcanBus>(o, clock); });
+  adapter.answer_commands(3);
+  auto bus = opener.get();
+  CanFrame f;
+  // The first receive asks at once; the adapter reports a bus error and error passive.
+  EXPECT_EQ(bus->receive(f, 0.0), CanStatus::kTimeout);
+  EXPECT_EQ(adapter.pty.read_line(1000), "F");
+  adapter.pty.write("FA0\r");
+  ASSERT_EQ(bus->receive(f, 1.0), CanStatus::kOk);
+  EXPECT_TRUE(f.error);
+  EXPECT_EQ(f.id, can_error::kController | can_error::kBusError);
+  EXPECT_EQ(f.data[1], slcan_status::kBusError | slcan_status::kErrorPassive);
+  EXPECT_EQ(bus->status_requests(), 1u);
+  // Within the period: no second request.
+  clock.set(10.4);
+  EXPECT_EQ(bus->receive(f, 0.05), CanStatus::kTimeout);
+  EXPECT_EQ(bus->status_requests(), 1u);
+  // At the period: asked again; all clear (F00) is no error frame.
+  clock.set(10.5);
+  EXPECT_EQ(bus->receive(f, 0.0), CanStatus::kTimeout);
+  EXPECT_EQ(adapter.pty.read_line(1000), "F");
+  adapter.pty.write("F00\r");
+  EXPECT_EQ(bus->receive(f, 0.2), CanStatus::kTimeout);
+  EXPECT_EQ(bus->status_requests(), 2u);
+  EXPECT_EQ(bus->health().error_frames, 1u);
+}
+
 // The real peer: python-can's slcan interface on the other end of a null-modem pty pair.
 TEST(SlcanBus, ExchangesFramesBothWaysWithPythonCan) {
   if (!testing::executable("/usr/bin/python3")) GTEST_SKIP() << "/usr/bin/python3 not installed";

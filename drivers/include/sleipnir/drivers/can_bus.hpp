@@ -60,8 +60,9 @@ class CanBus {
 bool passes_filters(const std::vector<CanFilter>& filters, const CanFrame& f);
 
 /// Opens a bus from its string: "socketcan:IFACE" or "slcan:DEVICE@BITRATE".
-/// Receive timestamps come from `clock`. Throws core::InputError naming the bus string when it
+/// Receive timestamps come from `clock`; an slcan adapter is asked for its status every
+/// `slcan_status_period_s` (0: never). Throws core::InputError naming the bus string when it
 /// is malformed and std::runtime_error with the system's reason when the transport cannot open.
-std::unique_ptr<CanBus> open_can_bus(const std::string& spec, const core::Clock& clock);
+std::unique_ptr<CanBus> open_can_bus(const std::string& spec, const core::Clock& clock, double slcan_status_period_s = 0.0);
 
 }  // namespace sleipnir::drivers

@@ -77,16 +77,20 @@ struct SlcanOptions {
   int serial_baud = 115200;       // the serial line's own rate (ignored by USB CDC adapters)
   double ack_timeout_s = 0.5;     // how long open() waits for the adapter to answer a command
   bool listen_only = false;       // "L" instead of "O": receive without acknowledging frames
+  double status_period_s = 0.0;   // ask the adapter for its status flags ("F") this often, on the bus's clock; 0: never
 };
 
 class SlcanSerialPort;
 
 /// An slcan adapter on a serial port (through libserial). Opening selects the bitrate and opens
-/// the channel, waiting for the adapter's acknowledgement of each command.
+/// the channel, waiting for the adapter's acknowledgement of each command. With a status period,
+/// receive() asks for the adapter's status flags ("F") that often; flags other than zero (bus
+/// error, error passive, overruns) come out of receive() as an error frame, as SocketCAN reports
+/// its controller's problems, so an adapter's bus errors reach the stack.
 class SlcanBus final : public CanBus {
  public:
-  /// Throws std::runtime_error naming the bus when the port cannot be opened or the adapter
-  /// refuses or does not answer a command.
+  /// Throws std::runtime_error naming the bus when the serial baud is not one the line can run
+  /// at, the port cannot be opened or the adapter refuses or does not answer a command.
   SlcanBus(SlcanOptions options, const core::Clock& clock);
   ~SlcanBus() override;
 
@@ -99,6 +103,8 @@ class SlcanBus final : public CanBus {
   /// Lines the adapter refused (BEL) after open, and host commands seen from the peer.
   std::uint64_t refused() const { return refused_; }
   std::uint64_t peer_commands() const { return peer_commands_; }
+  /// Status requests ("F") sent.
+  std::uint64_t status_requests() const { return status_requests_; }
 
  private:
   void command(const std::string& cmd, bool must_ack);
@@ -115,6 +121,8 @@ class SlcanBus final : public CanBus {
   CanBusHealth health_;
   std::uint64_t refused_ = 0;
   std::uint64_t peer_commands_ = 0;
+  std::uint64_t status_requests_ = 0;
+  double next_status_s_ = 0.0;
 };
 
 }  // namespace sleipnir::drivers
