@@ -69,11 +69,11 @@ void run_bench(const BenchArgs& a) {
   sim::Bench bench(corridor, clock, o);
   std::ostream& info = a.json ? std::cerr : std::cout;
   info << "gps: " << bench.gps_device() << "\ncan: " << bench.can_spec() << std::endl;
-  if (!a.write_config.empty()) write_atomically(a.write_config, bench.drive_config_yaml());
-
+  // The handlers before drive.yaml: whoever waits for that file may signal the bench at once.
   stop_requested = 0;
   const auto old_int = std::signal(SIGINT, request_stop);
   const auto old_term = std::signal(SIGTERM, request_stop);
+  if (!a.write_config.empty()) write_atomically(a.write_config, bench.drive_config_yaml());
   std::string stop_reason = "signal";
   double next_status_s = 1.0;
   for (;;) {

@@ -86,6 +86,10 @@ void Autopilot::observe(const perception::DisparityImage& disparity) {
 void Autopilot::read_gps(double now_s) {
   fixes_.clear();
   gps_.poll(0.0, fixes_);
+  // A fix read in this cycle is stamped with the cycle's time: the bytes arrived at most a cycle
+  // before, whenever within the cycle the read came (later on a busy computer), and a replay,
+  // which feeds each cycle the bytes that cycle read, sees the very same stamps.
+  for (auto& f : fixes_) f.received_s = now_s;
   for (const auto& f : fixes_) {
     const auto verdict = localization_.add_fix(f.fix, f.received_s);
     ++status_.gps_fixes;
@@ -97,7 +101,6 @@ void Autopilot::read_gps(double now_s) {
     r.satellites = f.fix.satellites_used.value_or(-1);
     supervisor_.on_gps(f.received_s, r);
   }
-  (void)now_s;
 }
 
 void Autopilot::read_can(double now_s) {

@@ -78,12 +78,15 @@ class FolderCamera final : public CameraSource {
     if (next_ >= frames_.size()) return CameraStatus::kEnd;
     if (start_s_ < 0.0) start_s_ = clock_.now_s();
     const Entry& e = frames_[next_];
-    if (!wait_until(clock_, start_s_ + e.t_s - frames_.front().t_s, timeout_s)) return CameraStatus::kTimeout;
+    // The frame is captured when it is due: that is its stamp, before any decoding, and also
+    // when this grab comes late (a device's buffered frame keeps its own capture time too).
+    const double due_s = start_s_ + e.t_s - frames_.front().t_s;
+    if (!wait_until(clock_, due_s, timeout_s)) return CameraStatus::kTimeout;
     ++next_;
+    out.t_s = due_s;
     out.image = read(e.left);
     out.second = e.right.empty() ? cv::Mat() : read(e.right);
     if (out.image.empty() || (!e.right.empty() && out.second.empty())) return CameraStatus::kError;
-    out.t_s = clock_.now_s();
     out.name = (images_ / e.left).string();
     return CameraStatus::kOk;
   }

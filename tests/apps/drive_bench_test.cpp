@@ -13,6 +13,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <cstdio>
 #include <filesystem>
@@ -65,13 +66,21 @@ std::string read_all(const fs::path& p) {
 class BenchProcess {
  public:
   /// The bench ends when the vehicle has stood 2 s at the end of the route, or after duration_s.
+  /// Waits (up to a minute, for a loaded machine) for the bench to write drive.yaml.
   BenchProcess(const fs::path& dir, const fs::path& route, double duration_s, const std::string& extra = "")
-      : config_(dir / "drive.yaml") {
-    const std::string cmd = kBin + " sim bench --route " + route.string() + " --write-config " + config_.string() +
-                            " --duration " + std::to_string(duration_s) + " --json " + extra + " 2>" +
-                            (dir / "bench.err").string();
+      : config_(dir / "drive.yaml"), pid_file_(dir / "bench.pid") {
+    // The shell's pid is the bench's once it execs: stop() signals it.
+    const std::string cmd = "echo $$ >" + pid_file_.string() + "; exec " + kBin + " sim bench --route " + route.string() +
+                            " --write-config " + config_.string() + " --duration " + std::to_string(duration_s) +
+                            " --json " + extra + " 2>" + (dir / "bench.err").string();
     pipe_ = ::popen(cmd.c_str(), "r");
-    for (int i = 0; i < 200 && !fs::exists(config_); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    for (int i = 0; i < 1200 && !fs::exists(config_); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  /// SIGINT: the bench stops now and writes its summary (finish() reads it).
+  void stop() const {
+    std::ifstream in(pid_file_);
+    pid_t pid = -1;
+    if (in >> pid && pid > 0) ::kill(pid, SIGINT);
   }
   ~BenchProcess() {
     if (pipe_) finish();
@@ -90,7 +99,7 @@ class BenchProcess {
   }
 
  private:
-  fs::path config_;
+  fs::path config_, pid_file_;
   FILE* pipe_ = nullptr;
 };
 
@@ -202,26 +211,56 @@ TEST(DriveBench, DrivesAShortCourseToItsEndAndTheRecordingReplays) {
   EXPECT_GE(close, compared * 95 / 100) << close << " of " << compared << " cycles within 0.001: " << j.dump(2);
 }
 
+/// The station of the last status line `sleipnir drive` wrote to `err` ("drive 4.0 s | station
+/// 12.3 / 98.0 m | ..."), -1 before the first.
+double last_status_station_m(const fs::path& err) {
+  std::ifstream in(err);
+  double station = -1.0;
+  for (std::string line; std::getline(in, line);) {
+    const auto at = line.find("| station ");
+    if (line.rfind("drive ", 0) == 0 && at != std::string::npos) station = std::atof(line.c_str() + at + 10);
+  }
+  return station;
+}
+
+/// The first entry of the supervisor's log with `cause` going to `to`, at or after t_s; -1 if none.
+double first_entry(const nlohmann::json& summary, const std::string& cause, const std::string& to, double after_s = 0.0) {
+  for (const auto& e : summary["supervisor_log"])
+    if (e["cause"] == cause && e["to"] == to && e["t_s"].get<double>() >= after_s) return e["t_s"].get<double>();
+  return -1.0;
+}
+
 TEST(DriveBench, CtrlCBringsTheVehicleToAControlledStop) {
+  // Interrupted once drive's own status line says it is 12 m along (not after a fixed time: a
+  // busy machine starts the processes later), then the bench is stopped once drive has ended.
   const auto dir = temp_dir("sigint");
   const fs::path route = "routes/site_visit.rddf";
-  BenchProcess bench(dir, route, 16.0);
+  BenchProcess bench(dir, route, 120.0);
   ASSERT_TRUE(bench.ready()) << read_all(dir / "bench.err");
   DriveProcess drive(dir, "--config " + bench.config().string() + " --route " + route.string() + " --json");
   ASSERT_GT(drive.pid, 0);
-  std::this_thread::sleep_for(std::chrono::seconds(7));  // under way at about 3.5 m/s
+  // Status lines come every second; a minute is for a machine that is very busy indeed.
+  double station = -1.0;
+  for (int i = 0; i < 1200 && (station = last_status_station_m(dir / "drive.err")) < 12.0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_GE(station, 12.0) << read_all(dir / "drive.err");
   ::kill(drive.pid, SIGINT);
-  const auto t0 = std::chrono::steady_clock::now();
   const int code = drive.wait();
-  const double exit_after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  bench.stop();
   const auto d = nlohmann::json::parse(read_all(dir / "drive.out"), nullptr, false);
   EXPECT_EQ(code, 3) << read_all(dir / "drive.err");
   ASSERT_TRUE(d.is_object()) << read_all(dir / "drive.err");
   EXPECT_EQ(d["end_reason"], "interrupted (SIGINT)");
   EXPECT_FALSE(d["completed"].get<bool>());
-  EXPECT_TRUE(logged(d, "operator_stop")) << d["supervisor_log"].dump();
   EXPECT_EQ(d["supervisor_state"], "stopped");
-  EXPECT_LT(exit_after_s, 5.0) << "a stop from 3.5 m/s at 2 m/s^2, then standing";
+  // The controlled stop, on drive's clock: stopping for the operator, then standing within the
+  // stop's limit from the course's 10 mph (4.47 m/s at 2 m/s^2, plus the margin).
+  const double stopping = first_entry(d, "operator_stop", "stopping");
+  ASSERT_GT(stopping, 0.0) << d["supervisor_log"].dump();
+  const double stopped = first_entry(d, "operator_stop", "stopped", stopping);
+  ASSERT_GT(stopped, stopping) << d["supervisor_log"].dump();
+  EXPECT_LE(stopped - stopping, 4.47 / 2.0 + 1.0) << d["supervisor_log"].dump();
   const auto b = bench.finish();
   ASSERT_TRUE(b.is_object()) << read_all(dir / "bench.err");
   EXPECT_FALSE(b["reached_end"].get<bool>());
@@ -232,12 +271,6 @@ TEST(DriveBench, CtrlCBringsTheVehicleToAControlledStop) {
   EXPECT_NE(err.find("stopping: operator stop: interrupted (SIGINT)"), std::string::npos) << "the status line says why: " << err;
 }
 
-/// The first entry of the supervisor's log with `cause` going to `to`, at or after t_s; -1 if none.
-double first_entry(const nlohmann::json& summary, const std::string& cause, const std::string& to, double after_s = 0.0) {
-  for (const auto& e : summary["supervisor_log"])
-    if (e["cause"] == cause && e["to"] == to && e["t_s"].get<double>() >= after_s) return e["t_s"].get<double>();
-  return -1.0;
-}
 
 TEST(DriveBench, StopsForAGpsDropoutAndACanLossAndRecoversToFinish) {
   // Drills on the bench's clock (drive starts a few tenths of a second later): the receiver goes

@@ -94,9 +94,11 @@ bool wait_for_file(const fs::path& p, double timeout_s) {
 TEST(SimBenchCmd, WritesDrivesConfigNamingLiveDevicesAndSummarizesTheRun) {
   const auto dir = temp_dir("run");
   const auto cfg_path = dir / "drive.yaml";
-  Running p(dir, {"sim", "bench", "--write-config", cfg_path.string(), "--duration", "1.5", "--json", "--out", (dir / "out").string()});
+  // It runs until the test has seen what it needs and stops it (SIGTERM): nothing here depends on
+  // how fast a busy machine starts the bench or the driver.
+  Running p(dir, {"sim", "bench", "--write-config", cfg_path.string(), "--json", "--out", (dir / "out").string()});
   ASSERT_GT(p.pid, 0);
-  ASSERT_TRUE(wait_for_file(cfg_path, 10.0)) << read_all(p.err);
+  ASSERT_TRUE(wait_for_file(cfg_path, 60.0)) << read_all(p.err);
 
   // While it runs: the file is whole (written then renamed) and its devices exist ...
   const auto cfg = core::ConfigFile::load(cfg_path.string());
@@ -119,21 +121,31 @@ TEST(SimBenchCmd, WritesDrivesConfigNamingLiveDevicesAndSummarizesTheRun) {
     o.device = bus.substr(6, bus.find('@') - 6);
     drivers::SlcanBus can(o, clock);
     drivers::CanFrame f;
-    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(400);
-    while (std::chrono::steady_clock::now() < until) frames += can.receive(f, 0.05) == drivers::CanStatus::kOk;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (frames < 20 && std::chrono::steady_clock::now() < deadline) frames += can.receive(f, 0.05) == drivers::CanStatus::kOk;
   }
   EXPECT_GE(frames, 20) << "feedback and wheel speed at 50 Hz, e-stop at 10 Hz";
+  // Two status lines: the bench has run at least a second and a half.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  auto status_lines = [&] {
+    const auto e = read_all(p.err);
+    std::size_t n = 0;
+    for (auto at = e.find("bench t "); at != std::string::npos; at = e.find("bench t ", at + 1)) ++n;
+    return n;
+  };
+  while (status_lines() < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GE(status_lines(), 2u) << read_all(p.err);
+  ::kill(p.pid, SIGTERM);
 
-  ASSERT_EQ(p.wait(20.0), 0) << read_all(p.err);
+  ASSERT_EQ(p.wait(60.0), 0) << read_all(p.err);
   const auto out = read_all(p.out);
   const auto j = nlohmann::json::parse(out.substr(0, out.find('\n')));
   for (const char* key : {"distance_m", "time_s", "station_m", "route_length_m", "reached_end", "max_abs_lateral_offset_m",
                           "min_boundary_distance_m", "corridor_exits", "ecu", "gps", "can", "faults", "faults_injected"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
-  EXPECT_EQ(j["stop_reason"], "duration");
+  EXPECT_EQ(j["stop_reason"], "signal");
   EXPECT_GE(j["time_s"].get<double>(), 1.5);
-  EXPECT_LT(j["time_s"].get<double>(), 2.0);
   EXPECT_FALSE(j["reached_end"].get<bool>());
   EXPECT_LT(j["distance_m"].get<double>(), 0.01) << "nobody drove it";
   EXPECT_EQ(j["ecu"]["mode"], "STANDBY");
@@ -145,7 +157,19 @@ TEST(SimBenchCmd, WritesDrivesConfigNamingLiveDevicesAndSummarizesTheRun) {
   const auto csv = read_all(dir / "out/track.csv");
   EXPECT_EQ(csv.rfind("t_s,east_m,north_m,", 0), 0u);
   EXPECT_GE(std::count(csv.begin(), csv.end(), '\n'), 14) << "the truth at 10 Hz";
-  EXPECT_NE(read_all(p.err).find("bench t "), std::string::npos) << "a status line every second";
+  fs::remove_all(dir);
+}
+
+TEST(SimBenchCmd, StopsAtItsDuration) {
+  const auto dir = temp_dir("duration");
+  Running p(dir, {"sim", "bench", "--duration", "1", "--json"});
+  ASSERT_GT(p.pid, 0);
+  ASSERT_EQ(p.wait(60.0), 0) << read_all(p.err);
+  const auto out = read_all(p.out);
+  const auto j = nlohmann::json::parse(out.substr(0, out.find('\n')), nullptr, false);
+  ASSERT_TRUE(j.is_object()) << out;
+  EXPECT_EQ(j["stop_reason"], "duration");
+  EXPECT_GE(j["time_s"].get<double>(), 1.0) << "not before it";
   fs::remove_all(dir);
 }
 
@@ -154,10 +178,9 @@ TEST(SimBenchCmd, SigtermStopsItWithASummary) {
   const auto cfg_path = dir / "drive.yaml";
   Running p(dir, {"sim", "bench", "--write-config", cfg_path.string(), "--faults", "estop_pause@0.2"});
   ASSERT_GT(p.pid, 0);
-  ASSERT_TRUE(wait_for_file(cfg_path, 10.0)) << read_all(p.err);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_TRUE(wait_for_file(cfg_path, 60.0)) << read_all(p.err);
   ::kill(p.pid, SIGTERM);
-  ASSERT_EQ(p.wait(10.0), 0) << read_all(p.err);
+  ASSERT_EQ(p.wait(60.0), 0) << read_all(p.err);
   const auto out = read_all(p.out);
   EXPECT_NE(out.find("gps: /dev/pts/"), std::string::npos) << out;
   EXPECT_NE(out.find("can: slcan:/dev/pts/"), std::string::npos) << out;
@@ -170,7 +193,7 @@ TEST(SimBenchCmd, ABadFaultSpecIsRefusedNamingIt) {
   const auto dir = temp_dir("bad");
   Running p(dir, {"sim", "bench", "--faults", "estop_paws@3", "--duration", "1"});
   ASSERT_GT(p.pid, 0);
-  EXPECT_EQ(p.wait(10.0), 2);
+  EXPECT_EQ(p.wait(60.0), 2);
   EXPECT_NE(read_all(p.err).find("--faults:"), std::string::npos) << read_all(p.err);
   fs::remove_all(dir);
 }

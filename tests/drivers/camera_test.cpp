@@ -83,8 +83,31 @@ TEST(Camera, AFolderWithALogsIndexPlaysPairsAtTheirRecordedSpacing) {
   EXPECT_EQ(a.image.at<std::uint8_t>(0, 0), 50);
   EXPECT_EQ(a.second.at<std::uint8_t>(0, 0), 60);
   EXPECT_EQ(b.second.at<std::uint8_t>(0, 0), 80);
-  EXPECT_GE(b.t_s - a.t_s, 0.145) << "the recorded 150 ms between frames";
-  EXPECT_LT(b.t_s - a.t_s, 0.6);
+  // Stamped when captured (due), not after decoding: the recorded 150 ms, on a busy machine too.
+  EXPECT_NEAR(b.t_s - a.t_s, 0.150, 1e-9);
+  EXPECT_LE(b.t_s, clock.now_s());
+}
+
+TEST(Camera, AFrameReadLateKeepsItsCaptureTime) {
+  // On a simulated clock: the second frame is due 0.15 s after the first; read at 1 s, it still
+  // says 0.15 s (the pose at its capture is what the obstacle grid needs).
+  testing::TempDir dir;
+  std::filesystem::create_directories(dir.path() / "frames");
+  write_grey(dir.file("frames/a.png"), 1);
+  write_grey(dir.file("frames/b.png"), 2);
+  std::ofstream(dir.file("frames.csv")) << "t_s,left,right\n7.00,a.png,a.png\n7.15,b.png,b.png\n";
+  CameraOptions o;
+  o.source = "folder:" + dir.path().string();
+  core::SimClock clock(0.0);
+  auto cam = open_camera(o, clock);
+  CapturedFrame f;
+  ASSERT_EQ(cam->grab(f, 0.1), CameraStatus::kOk);
+  EXPECT_DOUBLE_EQ(f.t_s, 0.0);
+  EXPECT_EQ(cam->grab(f, 0.05), CameraStatus::kTimeout) << "not due yet on the simulated clock";
+  clock.set(1.0);
+  ASSERT_EQ(cam->grab(f, 0.1), CameraStatus::kOk);
+  EXPECT_NEAR(f.t_s, 0.15, 1e-12) << "its due time, 7.15 - 7.00 s after the first";
+  EXPECT_EQ(f.image.at<std::uint8_t>(0, 0), 2);
 }
 
 TEST(Camera, AFrameNotYetDueIsATimeout) {

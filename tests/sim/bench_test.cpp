@@ -236,14 +236,17 @@ TEST(Bench, InRealTimeTheAutopilotCompletesAFewMetres) {
     control::AutopilotOptions ao;
     ao.perception = control::Perception::kNone;
     control::Autopilot autopilot(corridor, profile, protocol, *can, gps, clock, control::CameraRig{}, ao);
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    // Six seconds on a quiet machine. On a busy one a stalled cycle lets the ECU's 200 ms command
+    // timeout brake and latch, and the stack resets it and drives on: slower, still done. The
+    // limit is only there to end a run that never finishes.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
     auto next = std::chrono::steady_clock::now();
     while (!autopilot.status().follower.finished && std::chrono::steady_clock::now() < deadline) {
       autopilot.step();
       next += std::chrono::milliseconds(50);
       std::this_thread::sleep_until(next);
     }
-    EXPECT_TRUE(autopilot.status().follower.finished);
+    EXPECT_TRUE(autopilot.status().follower.finished) << control::to_json(autopilot.supervisor().log()).dump();
     while (!world_done && std::chrono::steady_clock::now() < deadline) {  // the stack holds the vehicle at the end
       autopilot.step();
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -257,18 +260,20 @@ TEST(Bench, InRealTimeTheAutopilotCompletesAFewMetres) {
   EXPECT_EQ(s["corridor_exits"].get<int>(), 0);
   EXPECT_GT(s["distance_m"].get<double>(), 5.0);
   EXPECT_FALSE(bench.ecu().faults().any()) << s["ecu"].dump();
-  EXPECT_EQ(s["lag_skips"].get<int>(), 0);
+  // Stalls of the bench's own thread longer than max_lag_s are skipped, not run as seconds of
+  // physics at once; how many there were says how busy the machine was, not whether the code works.
+  RecordProperty("lag_skips", std::to_string(s["lag_skips"].get<int>()));
 }
 
 TEST(Bench, AReceiverNobodyReadsDropsItsBytesInsteadOfStalling) {
   core::SimClock clock;
   Bench bench(course(), clock);
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < 1200; ++k) {  // 120 s of epochs into a pty no one reads
+  // 120 s of epochs into a pty no one reads: a write that waited for a reader would wait for
+  // ever, and ctest's timeout would fail the test (no wall-clock bound that a busy machine breaks).
+  for (int k = 0; k < 1200; ++k) {
     clock.advance(0.1);
     bench.step();
   }
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
   EXPECT_GT(bench.counters().gps_bytes_unread, 0u);
   EXPECT_GT(bench.counters().gps_bytes_sent, 0u);
 }

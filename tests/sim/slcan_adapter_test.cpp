@@ -203,7 +203,6 @@ TEST(SlcanAdapter, AHostThatStopsReadingLosesFramesNotTheAdapter) {
     ASSERT_EQ(::write(fd, "S6\rO\r", 6), 6);
     ::close(fd);
   }
-  const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < 200 && !adapter.is_open(); ++k) {
     adapter.step();
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -213,7 +212,8 @@ TEST(SlcanAdapter, AHostThatStopsReadingLosesFramesNotTheAdapter) {
     for (int i = 0; i < 80; ++i) peer->send(frame(0x123, {1, 2, 3, 4, 5, 6, 7, 8}));
     adapter.step();
   }
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5)) << "the adapter never waited";
+  // Reaching here is the proof that the adapter never waited: a write that waited for a reader
+  // would wait for ever (nobody reads the pty), and ctest's timeout would fail the test.
   EXPECT_GT(adapter.counters().host_bytes_dropped, 0u);
   EXPECT_EQ(adapter.counters().frames_to_host, 8000u);
 

@@ -14,12 +14,15 @@ class Clock {
   virtual double now_s() const = 0;
 };
 
-/// The vehicle's clock: std::chrono::steady_clock, zero when constructed.
+/// The vehicle's clock: std::chrono::steady_clock, zero when constructed, in whole microseconds
+/// (the resolution of the logs: a time read here is written and read back exactly, so a replay
+/// runs the stack on the very times the vehicle saw).
 class SteadyClock final : public Clock {
  public:
   SteadyClock() : start_(std::chrono::steady_clock::now()) {}
   double now_s() const override {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const auto us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start_);
+    return double(us.count()) / 1e6;
   }
 
  private:

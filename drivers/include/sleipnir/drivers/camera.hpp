@@ -4,9 +4,10 @@
 //     "device:N+M" is a two-camera rig, both grabbed before either is decoded so the pair is
 //     as close to simultaneous as the devices allow;
 //   - "folder:DIR": images played back in real time. With DIR/frames.csv (a log's, see
-//     sim/trial_log.hpp: t_s,left,right per frame) each frame comes at its recorded offset from
+//     record/log.hpp: t_s,left,right per frame) each frame comes at its recorded offset from
 //     the first and pairs come as pairs; without it the folder's images (.png, .pgm, .jpg), in
-//     name order, come at rate_hz. The folder ends when its frames do;
+//     name order, come at rate_hz. A frame's capture time is the moment it was due, however late
+//     it is read and however long it takes to decode. The folder ends when its frames do;
 //   - "none": no camera (the corridor alone).
 // The images are raw: the mirror box's whole sensor frame, or a pair before rectification;
 // turning them into the rectified pair is perception's (perception/rig_input.hpp).
@@ -33,7 +34,7 @@ struct CameraOptions {
 /// One capture: `image` is the mirror box's frame or the left camera's, `second` the right camera's (or empty).
 struct CapturedFrame {
   cv::Mat image, second;
-  double t_s = 0.0;      // capture time on the clock the source was given
+  double t_s = 0.0;      // capture time on the clock the source was given (before decoding)
   std::string name;      // the file or "device:0 frame 17", for messages
 };
 
