@@ -100,6 +100,7 @@ void run_drive(const DriveArgs& a) {
   vehicle::DriveLoop loop(corridor, profile, protocol, *can, gps_port, clock, camera_rig, options, cfg.drive,
                           camera ? &mailbox : nullptr, log.get());
   loop.on_message([](const std::string& line) { std::cerr << line << "\n"; });
+  loop.keep_cycles(!a.out.empty());  // only the report draws them
   if (a.duration_s > 0.0) loop.stop_at(a.duration_s);
   std::cerr << fmt::format("drive: {} ({:.1f} m), GPS {} at {} baud, CAN {}, camera {}, perception {}{}\n", route_path,
                            corridor.length_m(), cfg.gps.serial.device, cfg.gps.serial.baud, can->name(),
@@ -122,6 +123,7 @@ void run_drive(const DriveArgs& a) {
   if (camera_thread) camera_thread->stop();
 
   auto summary = loop.summary();
+  summary["clock_origin_monotonic_s"] = clock.origin_monotonic_s();  // puts time_s and the log beside the bench's
   summary["route"] = route_path;
   summary["camera"] = camera ? camera->name() : "none";
   if (log) {
@@ -146,7 +148,7 @@ void run_drive(const DriveArgs& a) {
   } else {
     const auto& st = loop.autopilot().status();
     std::cout << fmt::format("drive: {} after {:.1f} s at station {:.1f} of {:.1f} m; {} cycles ({} late), {} GPS fixes, {} frames\n",
-                             loop.end_reason(), t_end, st.follower.station_m, corridor.length_m(), loop.cycles().size(),
+                             loop.end_reason(), t_end, st.follower.station_m, corridor.length_m(), loop.cycle_count(),
                              loop.late_cycles(), st.gps_fixes, loop.frames_used());
   }
   if (!loop.completed()) exit_code = 3;

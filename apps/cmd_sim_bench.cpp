@@ -67,6 +67,7 @@ void run_bench(const BenchArgs& a) {
 
   core::SteadyClock clock;
   sim::Bench bench(corridor, clock, o);
+  bench.keep_track(!a.out.empty());  // only track.csv needs it
   std::ostream& info = a.json ? std::cerr : std::cout;
   info << "gps: " << bench.gps_device() << "\ncan: " << bench.can_spec() << std::endl;
   // The handlers before drive.yaml: whoever waits for that file may signal the bench at once.
@@ -100,6 +101,8 @@ void run_bench(const BenchArgs& a) {
 
   auto summary = bench.summary();
   summary["stop_reason"] = stop_reason;
+  // The bench's time 0 on CLOCK_MONOTONIC: its fault times beside drive's supervisor log.
+  summary["start_monotonic_s"] = clock.origin_monotonic_s() + bench.start_s();
   if (!a.out.empty()) {
     const std::filesystem::path out(a.out);
     std::filesystem::create_directories(out);

@@ -145,7 +145,7 @@ void Bench::substep(double t_s, double dt_s) {
     standing_at_end_since_s_ = -1.0;
   }
   if (t_end >= next_track_s_) {
-    track_.push_back({t_end - start_s_, y.east_m, y.north_m, y.yaw_rad, y.speed_mps, m.steering_angle_rad,
+    if (keep_track_) track_.push_back({t_end - start_s_, y.east_m, y.north_m, y.yaw_rad, y.speed_mps, m.steering_angle_rad,
                       query_.station_m, query_.lateral_offset_m, query_.boundary_distance_m, query_.inside});
     next_track_s_ += o_.track_period_s;
     if (next_track_s_ < t_end) next_track_s_ = t_end + o_.track_period_s;

@@ -57,7 +57,8 @@ bool DriveLoop::step() {
   command_ = autopilot_.step();
   auto cycle = autopilot_.cycle_record(command_);
   if (log_) log_->control_cycle(command_, cycle.mode);
-  cycles_.push_back(std::move(cycle));
+  ++cycle_count_;
+  if (keep_cycles_) cycles_.push_back(std::move(cycle));
 
   if (drive_.status_period_s > 0.0 && t >= next_status_s_) {
     if (t > last_status_s_) camera_fps_ = double(frames_used_ - frames_at_last_status_) / (t - last_status_s_);
@@ -113,7 +114,7 @@ nlohmann::json DriveLoop::summary() const {
       {"end_reason", end_reason_},
       {"time_s", clock_.now_s()},
       {"final_station_m", st.follower.station_m},
-      {"cycles", cycles_.size()},
+      {"cycles", cycle_count_},
       {"cycle_overruns", late_cycles_},
       {"gps_fixes", st.gps_fixes},
       {"can_bus", can_.name()},

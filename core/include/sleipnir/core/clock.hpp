@@ -24,6 +24,11 @@ class SteadyClock final : public Clock {
     const auto us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start_);
     return double(us.count()) / 1e6;
   }
+  /// Where this clock's zero lies on the system's CLOCK_MONOTONIC, seconds: two processes on one
+  /// machine put their times on a common axis with it.
+  double origin_monotonic_s() const {
+    return std::chrono::duration<double>(start_.time_since_epoch()).count();
+  }
 
  private:
   std::chrono::steady_clock::time_point start_;

@@ -89,6 +89,8 @@ class Bench {
 
   /// Seconds of world time since the bench started.
   double time_s() const { return world_s_ - start_s_; }
+  /// The clock's time when the bench started (its faults' time 0).
+  double start_s() const { return start_s_; }
   const VehicleState& state() const { return world_.state(); }
   double distance_m() const { return distance_m_; }
   /// The truth's relation to the corridor (searched near the last station).
@@ -98,7 +100,9 @@ class Bench {
   const SlcanAdapterEmulator& adapter() const { return adapter_; }
   const GpsEmulator& receiver() const { return world_.receiver(); }
   const BenchCounters& counters() const { return counters_; }
+  /// The truth every track_period_s, unless keep_track(false) (a long soak keeps none).
   const std::vector<TrackSample>& track() const { return track_; }
+  void keep_track(bool keep) { keep_track_ = keep; }
   const navigation::Corridor& corridor() const { return corridor_; }
 
   /// Within end_tolerance_m of the route's end and standing.
@@ -135,6 +139,7 @@ class Bench {
   double standing_at_end_since_s_ = -1.0;
   BenchCounters counters_;
   std::vector<TrackSample> track_;
+  bool keep_track_ = true;
 };
 
 }  // namespace sleipnir::sim

@@ -61,7 +61,11 @@ class DriveLoop {
   bool completed() const { return completed_; }
   const std::string& end_reason() const { return end_reason_; }
   const control::Autopilot& autopilot() const { return autopilot_; }
+  /// Every cycle's record (for the report's estimated track), unless keep_cycles(false): a run of
+  /// hours then holds none, and its memory stays flat.
   const std::vector<control::CycleRecord>& cycles() const { return cycles_; }
+  void keep_cycles(bool keep) { keep_cycles_ = keep; }
+  std::uint64_t cycle_count() const { return cycle_count_; }
   std::uint64_t late_cycles() const { return late_cycles_; }
   std::uint64_t frames_used() const { return frames_used_; }
 
@@ -89,6 +93,8 @@ class DriveLoop {
   std::function<void(const std::string&)> message_;
 
   std::vector<control::CycleRecord> cycles_;
+  bool keep_cycles_ = true;
+  std::uint64_t cycle_count_ = 0;
   control::ActuatorCommand command_;
   std::string end_reason_, camera_ended_;
   bool ended_ = false, completed_ = false;
