@@ -134,6 +134,8 @@ void register_gps(CLI::App& app) {
     drivers::SerialPortOptions serial;
     load_options(args, options, &serial);
     drivers::SerialPortStream port(serial);
+    // The port is open: what the receiver sends from now on is read (a test starts its device then).
+    std::cerr << "gps listen: " << serial.device << " at " << serial.baud << " baud" << std::endl;
     const core::SteadyClock clock;
     // Configures a Navcom (PVT, channel status, identification) once it is recognised.
     drivers::GpsReceiver receiver(port, clock, options, !args.no_configure);

@@ -2,7 +2,9 @@
 
 #include <poll.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <libserial/SerialPort.h>
 
 #include "sleipnir/core/error.hpp"
@@ -62,9 +64,11 @@ StreamResult SerialPortStream::read(std::span<std::uint8_t> out, double timeout_
     pollfd p{port_->port.GetFileDescriptor(), POLLIN, 0};
     const int ms = timeout_s <= 0.0 ? 0 : static_cast<int>(std::ceil(timeout_s * 1000.0));
     const int r = ::poll(&p, 1, ms);
-    if (r == 0) return {0, StreamStatus::kTimeout};
+    // A signal (Ctrl-C: the program's own handler asks it to stop) ends the wait early; that is
+    // no error of the port.
+    if (r == 0 || (r < 0 && errno == EINTR)) return {0, StreamStatus::kTimeout};
     if (r < 0 || (p.revents & (POLLERR | POLLNVAL))) {
-      last_error_ = "poll failed on " + options_.device;
+      last_error_ = "poll failed on " + options_.device + (r < 0 ? std::string(": ") + std::strerror(errno) : "");
       return {0, StreamStatus::kError};
     }
     if ((p.revents & POLLHUP) && !(p.revents & POLLIN)) return {0, StreamStatus::kEnd};

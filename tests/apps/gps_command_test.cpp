@@ -1,9 +1,16 @@
 // `sleipnir gps decode|listen`, run as a person would run them.
 
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -17,6 +24,8 @@
 #include "sleipnir/drivers/navcom.hpp"
 #include "sleipnir/drivers/pseudo_terminal.hpp"
 #include "test_data.hpp"
+
+extern char** environ;
 
 namespace sleipnir::apps {
 namespace {
@@ -105,13 +114,33 @@ TEST(GpsCommand, ShippedConfigLoadsAndBadConfigIsRefusedWithItsLine) {
   EXPECT_NE(out.text.find("velocity_lsb_mps"), std::string::npos);
 }
 
+std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 TEST(GpsCommand, ListenOnAPtyConfiguresTheNavcomAndPrintsItsEpochs) {
+  // Event by event, not by the clock, so that it holds on a busy machine: the capture is played
+  // once the listener says its port is open, and the listener is stopped (SIGINT, as a person
+  // stops it) once it has printed the capture's six epochs.
   SLEIPNIR_REQUIRE_SHARED_DATA(log, "gps/gpsd/navcom.log");
   const auto capture = drivers::read_gpsd_capture(log.string());
   drivers::PseudoTerminal pty;
+  const std::filesystem::path dir = ::testing::TempDir() + "/gps_listen_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string cmd = "exec " + std::string(SLEIPNIR_BINARY) + " gps listen --device " + pty.slave_path() +
+                          " --baud 115200 >" + (dir / "out").string() + " 2>" + (dir / "err").string();
+  const char* argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
+  pid_t pid = -1;
+  ASSERT_EQ(::posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  auto wait_for = [&](const char* file, auto done) {  // a minute: for a very busy machine
+    for (int i = 0; i < 1200 && !done(read_file(dir / file)); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    return done(read_file(dir / file));
+  };
+  const bool opened = wait_for("err", [](const std::string& s) { return s.find(" baud\n") != std::string::npos; });
+
   std::vector<std::uint8_t> from_host;
-  std::thread receiver([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let the listener open the port
+  if (opened) {
     const double bytes_per_s = 115200 / 10.0;
     for (std::size_t sent = 0; sent < capture.bytes.size();) {
       const std::size_t n = std::min<std::size_t>(115, capture.bytes.size() - sent);  // 10 ms of line time
@@ -119,14 +148,31 @@ TEST(GpsCommand, ListenOnAPtyConfiguresTheNavcomAndPrintsItsEpochs) {
       sent += n;
       std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(n / bytes_per_s * 1e6)));
     }
-    std::vector<std::uint8_t> buf(256);
-    for (auto r = pty.read(buf, 0.5); r.bytes > 0; r = pty.read(buf, 0.5)) {
-      from_host.insert(from_host.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.bytes));
-    }
-  });
-  const auto out = run("gps listen --device " + pty.slave_path() + " --baud 115200 --duration 2");
-  receiver.join();
-  ASSERT_EQ(out.rc, 0) << out.text;
+  }
+  auto tpv_lines = [](const std::string& s) {
+    std::size_t n = 0;
+    for (auto at = s.find("\"class\":\"TPV\""); at != std::string::npos; at = s.find("\"class\":\"TPV\"", at + 1)) ++n;
+    return n;
+  };
+  const bool six = opened && wait_for("out", [&](const std::string& s) { return tpv_lines(s) >= 6; });
+  // The host's data requests (sent on recognising a Navcom) are waiting in the pty.
+  std::vector<std::uint8_t> buf(256);
+  for (auto r = pty.read(buf, 0.2); r.bytes > 0; r = pty.read(buf, 0.2)) {
+    from_host.insert(from_host.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.bytes));
+  }
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(opened) << read_file(dir / "err");
+  ASSERT_TRUE(six) << read_file(dir / "out") << read_file(dir / "err");
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status << read_file(dir / "err");
+
+  Output out;
+  std::istringstream lines(read_file(dir / "out"));
+  for (std::string line; std::getline(lines, line);) {
+    out.text += line + "\n";
+    if (!line.empty() && line[0] == '{') out.lines.push_back(nlohmann::json::parse(line));
+  }
   ASSERT_EQ(out.lines.size(), 7u) << out.text;
   EXPECT_EQ(out.lines[0]["time"], "2007-01-15T10:20:10.000Z");
   EXPECT_EQ(out.lines.back()["epochs"], 6);
@@ -138,6 +184,7 @@ TEST(GpsCommand, ListenOnAPtyConfiguresTheNavcomAndPrintsItsEpochs) {
   EXPECT_EQ(frames[0].id, drivers::nct::kDataRequest);
   EXPECT_EQ(frames[0].payload[2], drivers::nct::kPvt);
   EXPECT_EQ(frames[2].payload[2], drivers::nct::kIdentification);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
