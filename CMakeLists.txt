@@ -35,6 +35,14 @@ include(cmake/SleipnirLibrary.cmake)
 include(cmake/CheckLayering.cmake)
 
 
+# Sanitizers over the whole build (scripts/sanitize.sh): "address,undefined" or "thread". Every
+# finding stops the program (-fno-sanitize-recover), so a test that triggers one fails with the report.
+set(SLEIPNIR_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined or thread (empty: none)")
+if(SLEIPNIR_SANITIZE)
+  add_compile_options(-fsanitize=${SLEIPNIR_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${SLEIPNIR_SANITIZE})
+endif()
+
 if(SLEIPNIR_BUILD_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   # Coverage and sanitizers in every library the fuzz targets (fuzz/*_fuzz.cpp) reach.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
