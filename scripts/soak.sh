@@ -104,8 +104,9 @@ drive_pid=$!
 rss_kb() { awk '/^VmRSS:/ {print $2}' "/proc/$1/status" 2>/dev/null || echo 0; }
 echo "minute,drive_rss_kb,bench_rss_kb" >"$out/rss.csv"
 echo "soak: $minutes min, seed $seed, faults $(cat "$out/faults.txt")"
-for ((m = 1; m <= minutes; m++)); do
-  for _ in $(seq 60); do kill -0 "$drive_pid" 2>/dev/null || break; sleep 1; done
+started=$(date +%s)
+for ((m = 1; m <= minutes; m++)); do  # on the minute from drive's start, however long each wait took
+  while kill -0 "$drive_pid" 2>/dev/null && [ "$(date +%s)" -lt $((started + 60 * m)) ]; do sleep 1; done
   kill -0 "$drive_pid" 2>/dev/null || break
   echo "$m,$(rss_kb "$drive_pid"),$(rss_kb "$bench_pid")" | tee -a "$out/rss.csv"
 done
