@@ -109,7 +109,10 @@ TEST(CanRecord, WritesWhatAnSlcanAdapterReceivesAsACandumpLog) {
   EXPECT_EQ(frames, (std::vector<std::string>{"100#ABCD", "18FF0A50#03", "200#R8"}));
   const double now_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   EXPECT_NEAR(first_s, now_s, 60.0) << "log times are seconds since the Unix epoch, as candump writes";
-  EXPECT_EQ(adapter.read_line(2000), "C") << "the channel is closed at the end";
+  // Status requests (F, every can.slcan_status_period_s) come among the commands; the last is C.
+  std::string last = adapter.read_line(2000);
+  while (last == "F") last = adapter.read_line(2000);
+  EXPECT_EQ(last, "C") << "the channel is closed at the end";
 }
 
 TEST(CanPlay, SendsALogOntoAnSlcanBusInOrderAndAtItsPace) {

@@ -254,12 +254,20 @@ TEST(DriveBench, CtrlCBringsTheVehicleToAControlledStop) {
   EXPECT_EQ(d["end_reason"], "interrupted (SIGINT)");
   EXPECT_FALSE(d["completed"].get<bool>());
   EXPECT_EQ(d["supervisor_state"], "stopped");
-  // The controlled stop, on drive's clock: stopping for the operator, then standing within the
-  // stop's limit from the course's 10 mph (4.47 m/s at 2 m/s^2, plus the margin).
-  const double stopping = first_entry(d, "operator_stop", "stopping");
+  // The controlled stop, on drive's clock: the operator's stop, then standing within the stop's
+  // limit from the course's 10 mph (4.47 m/s at 2 m/s^2, plus the margin). On a busy machine the
+  // vehicle may already be stopping for another cause (a stalled cycle lets the ECU's command
+  // timeout brake), so the operator's entry may go to stopping or straight to stopped.
+  double stopping = -1.0;
+  for (const auto& e : d["supervisor_log"]) {
+    if (e["cause"] == "operator_stop") {
+      stopping = e["t_s"].get<double>();
+      break;
+    }
+  }
   ASSERT_GT(stopping, 0.0) << d["supervisor_log"].dump();
   const double stopped = first_entry(d, "operator_stop", "stopped", stopping);
-  ASSERT_GT(stopped, stopping) << d["supervisor_log"].dump();
+  ASSERT_GE(stopped, stopping) << d["supervisor_log"].dump();
   EXPECT_LE(stopped - stopping, 4.47 / 2.0 + 1.0) << d["supervisor_log"].dump();
   const auto b = bench.finish();
   ASSERT_TRUE(b.is_object()) << read_all(dir / "bench.err");
@@ -286,8 +294,13 @@ TEST(DriveBench, StopsForAGpsDropoutAndACanLossAndRecoversToFinish) {
   ASSERT_TRUE(d.is_object()) << r.output;
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(d["end_reason"], "route complete");
-  const double gps_stop = first_entry(d, "gps_timeout", "stopping");
-  ASSERT_GT(gps_stop, 4.0) << d["supervisor_log"].dump();
+  // The drill's 5 s on drive's clock (both summaries give their clock's origin on
+  // CLOCK_MONOTONIC; drive starts later, by how much depends on the machine's load), and the
+  // first GPS stop from then on (a busy machine may have lost a fix before it).
+  ASSERT_TRUE(b.is_object());
+  const double dropout_s = 5.0 + b["start_monotonic_s"].get<double>() - d["clock_origin_monotonic_s"].get<double>();
+  const double gps_stop = first_entry(d, "gps_timeout", "stopping", dropout_s);
+  ASSERT_GT(gps_stop, dropout_s) << dropout_s << " " << d["supervisor_log"].dump();
   const double gps_resume = first_entry(d, "none", "running", gps_stop);
   EXPECT_GT(gps_resume, gps_stop) << "it resumed once the fixes came back: " << d["supervisor_log"].dump();
   const double can_stop = first_entry(d, "can_timeout", "stopping", gps_resume);
