@@ -6,6 +6,7 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include <fmt/format.h>
 
 #include "gpsd_oracle.hpp"
 #include "test_data.hpp"
@@ -156,8 +157,7 @@ TEST(NmeaDecoder, EpochIsEmittedAtTheLearnedCycleEndNotOneCycleLate) {
   std::vector<GpsFix> fixes;
   auto push = [&](const std::string& s) { d.push(std::span(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()), fixes); };
   for (int i = 0; i < 3; ++i) {
-    char t[16];
-    std::snprintf(t, sizeof t, "1200%02d.00", i);
+    const std::string t = fmt::format("1200{:02d}.00", i);
     push(nmea_sentence(std::string("GPGGA,") + t + ",4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,"));
     push(nmea_sentence(std::string("GPRMC,") + t + ",A,4807.038,N,01131.000,E,0.0,0.0,230394,,"));
     push(nmea_sentence("GPVTG,0.0,T,,M,0.0,N,0.0,K,A"));
