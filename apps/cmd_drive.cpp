@@ -106,7 +106,7 @@ void run_drive(const DriveArgs& a) {
     camera_rig = {rig->geometry(), rig->mount(), rig->transposed()};
   }
   drivers::SerialPortStream gps_port(cfg.gps.serial);
-  auto can = drivers::open_can_bus(cfg.can.bus, clock);
+  auto can = drivers::open_can_bus(cfg.can.bus, clock, cfg.can.slcan_status_period_s);
   std::unique_ptr<drivers::CameraSource> camera = use_camera ? drivers::open_camera(cfg.camera, clock) : nullptr;
 
   std::unique_ptr<record::LogWriter> log;
@@ -118,6 +118,7 @@ void run_drive(const DriveArgs& a) {
   vehicle::DriveLoop loop(corridor, profile, protocol, *can, gps_port, clock, camera_rig, options, cfg.drive,
                           camera ? &mailbox : nullptr, log.get(), outputs.observer());
   loop.on_message([](const std::string& line) { std::cerr << line << "\n"; });
+  loop.keep_cycles(!a.out.empty());  // only the report draws them
   if (a.duration_s > 0.0) loop.stop_at(a.duration_s);
   std::cerr << fmt::format("drive: {} ({:.1f} m), GPS {} at {} baud, CAN {}, camera {}, perception {}{}\n", route_path,
                            corridor.length_m(), cfg.gps.serial.device, cfg.gps.serial.baud, can->name(),
@@ -141,6 +142,7 @@ void run_drive(const DriveArgs& a) {
 
   auto summary = loop.summary();
   summary.update(outputs.finish());
+  summary["clock_origin_monotonic_s"] = clock.origin_monotonic_s();  // puts time_s and the log beside the bench's
   summary["route"] = route_path;
   summary["camera"] = camera ? camera->name() : "none";
   if (log) {
@@ -165,7 +167,7 @@ void run_drive(const DriveArgs& a) {
   } else {
     const auto& st = loop.autopilot().status();
     std::cout << fmt::format("drive: {} after {:.1f} s at station {:.1f} of {:.1f} m; {} cycles ({} late), {} GPS fixes, {} frames\n",
-                             loop.end_reason(), t_end, st.follower.station_m, corridor.length_m(), loop.cycles().size(),
+                             loop.end_reason(), t_end, st.follower.station_m, corridor.length_m(), loop.cycle_count(),
                              loop.late_cycles(), st.gps_fixes, loop.frames_used());
   }
   if (!loop.completed()) exit_code = 3;

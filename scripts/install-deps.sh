@@ -42,6 +42,10 @@ checks=(
 )
 [ "$program_only" -eq 1 ] || packages+=("${checks[@]}")
 
+# Debian 12's nodejs has no npm of its own: the npm package installs candied (scripts/install-node-deps.sh).
+# A Node.js that brings its own npm (NodeSource's nodejs declares Conflicts: npm) needs no package.
+command -v npm >/dev/null || packages+=(npm)
+
 if [ "$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi
 
 missing=()

@@ -46,6 +46,7 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
       localization_(corridor.to_geodetic(Eigen::Vector2d::Zero()), options_.localization),
       follower_(corridor, profile, options_.follower),
       avoidance_(options_.avoidance),
+      can_(can),
       link_(protocol, can),
       supervisor_(options_.supervisor, options_.perception != Perception::kNone),
       front_end_(rig, options_.perception, options_.stereo, options_.supervisor.black_mean_max) {
@@ -85,6 +86,10 @@ void Autopilot::observe(const perception::DisparityImage& disparity) {
 void Autopilot::read_gps(double now_s) {
   fixes_.clear();
   gps_.poll(0.0, fixes_);
+  // A fix read in this cycle is stamped with the cycle's time: the bytes arrived at most a cycle
+  // before, whenever within the cycle the read came (later on a busy computer), and a replay,
+  // which feeds each cycle the bytes that cycle read, sees the very same stamps.
+  for (auto& f : fixes_) f.received_s = now_s;
   for (const auto& f : fixes_) {
     const auto verdict = localization_.add_fix(f.fix, f.received_s);
     ++status_.gps_fixes;
@@ -96,11 +101,13 @@ void Autopilot::read_gps(double now_s) {
     r.satellites = f.fix.satellites_used.value_or(-1);
     supervisor_.on_gps(f.received_s, r);
   }
-  (void)now_s;
 }
 
 void Autopilot::read_can(double now_s) {
   link_.poll();
+  status_.can_error_frames = link_.counters().error_frames;
+  status_.can_bus_off = can_.health().bus_off;
+  supervisor_.on_can_bus(status_.can_bus_off, status_.can_bus_off ? can_.name() : std::string());
   if (const auto& fb = link_.feedback()) {
     status_.feedback = fb->value;
     if (fb->time_s != last_feedback_s_) supervisor_.on_can_feedback(fb->time_s, fb->value);

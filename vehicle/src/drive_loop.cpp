@@ -65,7 +65,8 @@ bool DriveLoop::step() {
   auto cycle = autopilot_.cycle_record(command_);
   if (log_) log_->control_cycle(command_, cycle.mode);
   if (observer_) observer_->on_cycle(autopilot_, cycle);
-  cycles_.push_back(std::move(cycle));
+  ++cycle_count_;
+  if (keep_cycles_) cycles_.push_back(std::move(cycle));
 
   if (drive_.status_period_s > 0.0 && t >= next_status_s_) {
     if (t > last_status_s_) camera_fps_ = double(frames_used_ - frames_at_last_status_) / (t - last_status_s_);
@@ -101,6 +102,7 @@ std::string DriveLoop::status_line() const {
       clock_.now_s(), st.follower.station_m, corridor_.length_m(), st.wheel_speed_mps, command_.steering_angle_rad,
       command_.throttle, command_.brake, st.gps_fixes);
   if (camera_) line += fmt::format(" | cam {:.1f} fps", camera_fps_);
+  if (st.can_error_frames > 0) line += fmt::format(" | can errors {}", st.can_error_frames);
   line += fmt::format(" | e-stop {} | {}", drivers::to_string(st.estop), control::to_string(sup.state));
   if (!std::isnan(sup.resume_in_s)) {
     line += fmt::format(": every input fresh, resuming in {:.1f} s", sup.resume_in_s);
@@ -120,12 +122,14 @@ nlohmann::json DriveLoop::summary() const {
       {"end_reason", end_reason_},
       {"time_s", clock_.now_s()},
       {"final_station_m", st.follower.station_m},
-      {"cycles", cycles_.size()},
+      {"cycles", cycle_count_},
       {"cycle_overruns", late_cycles_},
       {"gps_fixes", st.gps_fixes},
       {"can_bus", can_.name()},
       {"can_frames_sent", health.tx_frames},
       {"can_frames_received", health.rx_frames},
+      {"can_error_frames", st.can_error_frames},
+      {"can_bus_off", st.can_bus_off},
       {"control_cycles_sent", st.control_cycles_sent},
       {"send_failures", st.send_failures},
       {"frames_used", frames_used_},

@@ -48,7 +48,8 @@ class CanBus {
   virtual CanStatus send(const CanFrame& frame) = 0;
   /// Waits up to timeout_s for one frame that passes the filters; error frames always pass.
   virtual CanStatus receive(CanFrame& out, double timeout_s) = 0;
-  /// Replaces the receive filters; an empty list accepts every frame.
+  /// Replaces the receive filters; an empty list accepts every frame. Throws std::runtime_error
+  /// naming the bus when the transport refuses them (SocketCAN: the kernel's reason).
   virtual void set_filters(const std::vector<CanFilter>& filters) = 0;
   virtual CanBusHealth health() const = 0;
   /// The bus string it was opened with ("slcan:/dev/ttyACM0@500000").
@@ -59,8 +60,9 @@ class CanBus {
 bool passes_filters(const std::vector<CanFilter>& filters, const CanFrame& f);
 
 /// Opens a bus from its string: "socketcan:IFACE" or "slcan:DEVICE@BITRATE".
-/// Receive timestamps come from `clock`. Throws core::InputError naming the bus string when it
+/// Receive timestamps come from `clock`; an slcan adapter is asked for its status every
+/// `slcan_status_period_s` (0: never). Throws core::InputError naming the bus string when it
 /// is malformed and std::runtime_error with the system's reason when the transport cannot open.
-std::unique_ptr<CanBus> open_can_bus(const std::string& spec, const core::Clock& clock);
+std::unique_ptr<CanBus> open_can_bus(const std::string& spec, const core::Clock& clock, double slcan_status_period_s = 0.0);
 
 }  // namespace sleipnir::drivers
