@@ -2,6 +2,19 @@
 
 namespace sleipnir::eval {
 
+sim::GpsEmulatorOptions trial_receiver() { return sim::gps_receiver_preset("starfire", {}, "trial_receiver"); }
+
+sim::ActuatorEcuOptions trial_ecu() {
+  sim::ActuatorEcuOptions o;
+  o.steering_delay_s = 0.04;        // the ECU's 100 Hz loop and the motor drive
+  o.steering_backlash_rad = 0.01;   // about 0.6 degree of play at the wheels
+  o.wheel_speed_noise_mps = 0.03;
+  o.wheel_speed_resolution_mps = 0.02;
+  o.wheel_slip_at_full_throttle = 0.05;  // on dirt
+  o.wheel_slip_at_full_brake = 0.10;
+  return o;
+}
+
 const core::ParamTable<SimConfig>& SimConfig::params() {
   static const auto sim_table = [] {
     using O = SimConfig::Sim;

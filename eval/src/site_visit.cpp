@@ -216,6 +216,7 @@ class SiteVisitRun {
     w.gps = o.gps;
     w.gps.seed = int(seed);
     w.ecu = o.ecu;
+    w.ecu.seed = int(seed);
     w.faults = o.faults;
     return w;
   }

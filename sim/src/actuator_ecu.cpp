@@ -24,7 +24,19 @@ const core::ParamTable<ActuatorEcuOptions>& ActuatorEcuOptions::params() {
           .add(SLEIPNIR_PARAM(throttle_time_constant_s), "s", 0.001, 2.0, "throttle servo time constant")
           .add(SLEIPNIR_PARAM(throttle_rate_max_per_s), "1/s", 0.01, 100.0, "throttle servo speed limit, travel per second")
           .add(SLEIPNIR_PARAM(brake_time_constant_s), "s", 0.001, 2.0, "brake actuator time constant")
-          .add(SLEIPNIR_PARAM(brake_rate_max_per_s), "1/s", 0.01, 100.0, "brake actuator speed limit, force fraction per second");
+          .add(SLEIPNIR_PARAM(brake_rate_max_per_s), "1/s", 0.01, 100.0, "brake actuator speed limit, force fraction per second")
+          .add(SLEIPNIR_PARAM(steering_delay_s), "s", 0.0, 1.0,
+               "dead time from a steering command's arrival to the actuator's response (the ECU's loop and the motor drive)")
+          .add(SLEIPNIR_PARAM(steering_backlash_rad), "rad", 0.0, 0.2,
+               "play in the linkage between the steering actuator and the wheels (total, both ways)")
+          .add(SLEIPNIR_PARAM(wheel_speed_noise_mps), "m/s", 0.0, 5.0, "1-sigma noise of each wheel-speed report")
+          .add(SLEIPNIR_PARAM(wheel_speed_resolution_mps), "m/s", 0.0, 5.0,
+               "wheel-speed sensor resolution: reports are whole multiples of it (0: continuous)")
+          .add(SLEIPNIR_PARAM(wheel_slip_at_full_throttle), "fraction", 0.0, 1.0,
+               "wheels turn this much faster than the ground goes at full throttle (proportional below)")
+          .add(SLEIPNIR_PARAM(wheel_slip_at_full_brake), "fraction", 0.0, 1.0,
+               "wheels turn this much slower than the ground goes at full brake (proportional below)")
+          .add(SLEIPNIR_PARAM(seed), "", 0, 2147483647, "random seed of the wheel-speed noise");
   return t;
 }
 
@@ -34,6 +46,21 @@ double first_order_rate_limited(double position, double target, double dt_s, dou
   const double max_step = max_rate_per_s * dt_s;
   return position + std::clamp(exact - position, -max_step, max_step);
 }
+
+namespace {
+// SplitMix64: the wheel-speed noise is counter-based (seed, report, wheel), so it depends on nothing else.
+std::uint64_t mix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+// A standard normal deviate from two 32-bit halves of a hash (Box-Muller).
+double gaussian(std::uint64_t h) {
+  const double u1 = (double(h >> 32) + 1.0) / 4294967297.0, u2 = double(h & 0xFFFFFFFFu) / 4294967296.0;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
+}
+}  // namespace
 
 ActuatorEcu::ActuatorEcu(const drivers::AtvProtocol& protocol, drivers::CanBus& bus, ActuatorEcuOptions options)
     : protocol_(protocol), bus_(bus), options_(options), encoder_(protocol) {
@@ -84,6 +111,7 @@ void ActuatorEcu::handle(const drivers::CanFrame& f, double now_s) {
   if (const auto* s = std::get_if<drivers::SteeringCommand>(&d.message)) {
     steering_target_rad_ = s->angle_rad;
     steering_rx_s_ = now_s;
+    steering_queue_.emplace_back(now_s + options_.steering_delay_s, s->angle_rad);
   } else if (const auto* t = std::get_if<drivers::ThrottleCommand>(&d.message)) {
     throttle_target_ = t->throttle;
     throttle_rx_s_ = now_s;
@@ -158,10 +186,15 @@ void ActuatorEcu::update_mode(double now_s) {
 void ActuatorEcu::move_actuators(double now_s) {
   const double dt = last_step_s_ ? now_s - *last_step_s_ : 0.0;
   last_step_s_ = now_s;
-  double steer = measured_.steering_angle_rad, throttle = 0.0, brake = options_.hold_brake;
+  // The steering target the actuator answers now: the newest command older than the dead time.
+  while (!steering_queue_.empty() && steering_queue_.front().first <= now_s + 1e-9) {
+    delayed_steering_target_rad_ = steering_queue_.front().second;
+    steering_queue_.pop_front();
+  }
+  double steer = measured_.steering_actuator_rad, throttle = 0.0, brake = options_.hold_brake;
   switch (mode_) {
     case EcuMode::kActive:
-      steer = std::clamp(steering_target_rad_, -options_.steering_limit_rad, options_.steering_limit_rad);
+      steer = std::clamp(delayed_steering_target_rad_, -options_.steering_limit_rad, options_.steering_limit_rad);
       throttle = throttle_target_;
       brake = brake_target_;
       break;
@@ -175,12 +208,17 @@ void ActuatorEcu::move_actuators(double now_s) {
       break;
   }
   if (override_) {  // the person drives; the actuators let go
-    steer = measured_.steering_angle_rad;
+    steer = measured_.steering_actuator_rad;
     throttle = 0.0;
     brake = 0.0;
   }
-  measured_.steering_angle_rad = first_order_rate_limited(measured_.steering_angle_rad, steer, dt,
-                                                          options_.steering_time_constant_s, options_.steering_rate_max_radps);
+  measured_.steering_actuator_rad = first_order_rate_limited(measured_.steering_actuator_rad, steer, dt,
+                                                             options_.steering_time_constant_s, options_.steering_rate_max_radps);
+  // Backlash: the wheels move only once the actuator has taken up the play (a dead band of the
+  // linkage's total play, centred on the actuator).
+  const double half_play = 0.5 * options_.steering_backlash_rad;
+  measured_.steering_angle_rad = std::clamp(measured_.steering_angle_rad, measured_.steering_actuator_rad - half_play,
+                                            measured_.steering_actuator_rad + half_play);
   measured_.throttle = first_order_rate_limited(measured_.throttle, throttle, dt, options_.throttle_time_constant_s,
                                                 options_.throttle_rate_max_per_s);
   measured_.brake =
@@ -194,7 +232,7 @@ void ActuatorEcu::send_feedback(double now_s) {
   if (*next_feedback_s_ <= now_s) *next_feedback_s_ = now_s + options_.feedback_period_s;  // fell behind: no burst
 
   drivers::ActuatorFeedback fb;
-  fb.steering_angle_rad = measured_.steering_angle_rad;
+  fb.steering_angle_rad = measured_.steering_actuator_rad;  // the sensor sits on the actuator, before the play
   fb.throttle = std::clamp(measured_.throttle, 0.0, 1.0);
   fb.brake = std::clamp(measured_.brake, 0.0, 1.0);
   fb.faults = faults_;
@@ -203,7 +241,25 @@ void ActuatorEcu::send_feedback(double now_s) {
   drivers::CanFrame f;
   if (encoder_.encode(fb, f)) bus_.send(f);
   drivers::WheelSpeed w = wheels_;
-  for (double* v : {&w.front_left_mps, &w.front_right_mps, &w.rear_left_mps, &w.rear_right_mps}) *v = std::clamp(*v, -30.0, 30.0);
+  // The sensors: slip under drive and braking torque, noise, then the sensor's resolution.
+  const double slip = options_.wheel_slip_at_full_throttle * std::clamp(measured_.throttle, 0.0, 1.0) -
+                      options_.wheel_slip_at_full_brake * std::clamp(measured_.brake, 0.0, 1.0);
+  const std::uint64_t report = wheel_reports_++;
+  int wheel = 0;
+  for (double* v : {&w.front_left_mps, &w.front_right_mps, &w.rear_left_mps, &w.rear_right_mps}) {
+    double x = *v * (1.0 + slip);
+    if (options_.wheel_speed_noise_mps > 0.0 && *v != 0.0) {
+      // A turning wheel's pulses jitter; a standing one gives none (and noise never turns it backwards).
+      const std::uint64_t h = mix64(mix64(std::uint64_t(options_.seed)) ^ mix64(report * 4 + std::uint64_t(wheel)));
+      const double noisy = x + options_.wheel_speed_noise_mps * gaussian(h);
+      x = *v > 0.0 ? std::max(0.0, noisy) : std::min(0.0, noisy);
+    }
+    if (options_.wheel_speed_resolution_mps > 0.0) {
+      x = options_.wheel_speed_resolution_mps * std::round(x / options_.wheel_speed_resolution_mps);
+    }
+    *v = std::clamp(x, -30.0, 30.0);
+    ++wheel;
+  }
   if (encoder_.encode(w, f)) bus_.send(f);
 }
 

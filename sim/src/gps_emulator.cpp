@@ -40,6 +40,47 @@ UtcFields utc_fields(double utc_s) {
 }
 }  // namespace
 
+const std::vector<std::string>& gps_receiver_presets() {
+  static const std::vector<std::string> words{"starfire", "plain", "ideal"};
+  return words;
+}
+
+GpsEmulatorOptions gps_receiver_preset(const std::string& name, GpsEmulatorOptions o, const std::string& source) {
+  if (name == "starfire") {
+    o.position_noise_m = 0.12;
+    o.position_noise_correlation_s = 60.0;
+    o.position_jitter_m = 0.03;
+    o.height_noise_m = 0.2;
+    o.velocity_noise_mps = 0.02;
+    o.multipath_probability_per_s = 1.0 / 300.0;
+    o.multipath_jump_m = 0.5;
+    o.multipath_duration_s = 3.0;
+    o.dropout_probability = 0.005;
+    o.hdop = 0.9;
+    o.differential = true;
+  } else if (name == "plain") {
+    o.position_noise_m = 1.2;
+    o.position_noise_correlation_s = 120.0;
+    o.position_jitter_m = 0.3;
+    o.height_noise_m = 2.5;
+    o.velocity_noise_mps = 0.1;
+    o.multipath_probability_per_s = 1.0 / 60.0;
+    o.multipath_jump_m = 3.0;
+    o.multipath_duration_s = 5.0;
+    o.dropout_probability = 0.02;
+    o.hdop = 1.6;
+    o.differential = false;
+  } else if (name == "ideal") {
+    o.position_noise_m = o.position_noise_correlation_s = o.position_jitter_m = 0.0;
+    o.height_noise_m = o.velocity_noise_mps = 0.0;
+    o.multipath_probability_per_s = o.multipath_jump_m = 0.0;
+    o.dropout_probability = 0.0;
+  } else {
+    throw core::InputError(source, "", "'" + name + "' is not a receiver class: starfire, plain or ideal");
+  }
+  return o;
+}
+
 struct GpsEmulator::Geo {
   GeographicLib::LocalCartesian local;
 };
@@ -50,6 +91,7 @@ GpsEmulator::GpsEmulator(const navigation::GeodeticPoint& origin, GpsEmulatorOpt
       options_(std::move(options)),
       interval_s_(1.0 / options_.rate_hz),
       rng_(static_cast<std::mt19937::result_type>(options_.seed)),
+      error_rng_(static_cast<std::mt19937::result_type>(options_.seed) ^ 0x5DEECE66Du),
       host_framer_(options_.navcom) {
   GpsEmulatorOptions::params().validate(options_, "sim.gps_emulator");
   if (options_.protocol != "navcom" && options_.protocol != "nmea") {
@@ -137,8 +179,47 @@ std::vector<std::uint8_t> GpsEmulator::step(double t_s, const GpsTruth& truth) {
     at.east_m -= truth.velocity_east_mps * back;
     at.north_m -= truth.velocity_north_mps * back;
     at.up_m -= truth.velocity_up_mps * back;
-    at.east_m += options_.position_noise_m * gauss(rng_);
-    at.north_m += options_.position_noise_m * gauss(rng_);
+    const double white_east = gauss(rng_), white_north = gauss(rng_);  // drawn either way: the faults' sequence stays
+    if (options_.position_noise_correlation_s > 0.0) {
+      // A first-order Gauss-Markov bias: exact discretisation over the time since the last epoch,
+      // stationary at position_noise_m per axis (drawn from that at the first epoch).
+      std::normal_distribution<double> g(0.0, 1.0);
+      if (!bias_started_) {
+        bias_east_m_ = options_.position_noise_m * g(error_rng_);
+        bias_north_m_ = options_.position_noise_m * g(error_rng_);
+        bias_started_ = true;
+      } else {
+        const double phi = std::exp(-std::max(0.0, te - last_error_epoch_s_) / options_.position_noise_correlation_s);
+        const double drive = options_.position_noise_m * std::sqrt(std::max(0.0, 1.0 - phi * phi));
+        bias_east_m_ = phi * bias_east_m_ + drive * g(error_rng_);
+        bias_north_m_ = phi * bias_north_m_ + drive * g(error_rng_);
+      }
+      last_error_epoch_s_ = te;
+      at.east_m += bias_east_m_;
+      at.north_m += bias_north_m_;
+    } else {
+      at.east_m += options_.position_noise_m * white_east;
+      at.north_m += options_.position_noise_m * white_north;
+    }
+    if (options_.position_jitter_m > 0.0 || options_.multipath_probability_per_s > 0.0) {
+      std::normal_distribution<double> g(0.0, 1.0);
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      at.east_m += options_.position_jitter_m * g(error_rng_);
+      at.north_m += options_.position_jitter_m * g(error_rng_);
+      // Multipath: a reflection pulls the solution aside for a while, then it snaps back.
+      if (multipath_until_s_ <= te && u(error_rng_) < options_.multipath_probability_per_s * interval_s_) {
+        const double size = options_.multipath_jump_m * (0.5 + 0.5 * u(error_rng_));
+        const double dir = 2.0 * std::numbers::pi * u(error_rng_);
+        multipath_east_m_ = size * std::cos(dir);
+        multipath_north_m_ = size * std::sin(dir);
+        multipath_until_s_ = te + options_.multipath_duration_s;
+        ++counters_.multipath;
+      }
+      if (te < multipath_until_s_) {
+        at.east_m += multipath_east_m_;
+        at.north_m += multipath_north_m_;
+      }
+    }
     at.up_m += options_.height_noise_m * gauss(rng_);
     at.velocity_east_mps += options_.velocity_noise_mps * gauss(rng_);
     at.velocity_north_mps += options_.velocity_noise_mps * gauss(rng_);

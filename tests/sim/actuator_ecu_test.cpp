@@ -30,6 +30,9 @@ struct Rig {
   std::unique_ptr<MemoryCanNode> computer = net.attach("computer");
   std::unique_ptr<MemoryCanNode> estop_node = net.attach("estop");
   ActuatorEcu ecu{protocol(), *ecu_node};
+
+  Rig() = default;
+  explicit Rig(const ActuatorEcuOptions& o) : ecu{protocol(), *ecu_node, o} {}
   AtvCommandEncoder computer_enc{protocol()};
   AtvCommandEncoder estop_enc{protocol()};
 
@@ -41,6 +44,7 @@ struct Rig {
   EstopState estop = EstopState::kRun;
   long tick_ms = 0;
   std::vector<ActuatorFeedback> feedback;
+  std::vector<WheelSpeed> wheels;
   std::vector<double> feedback_times_s;
   std::vector<double> last_steering_sent_s, last_heartbeat_sent_s, last_throttle_sent_s, last_estop_sent_s;
 
@@ -81,6 +85,7 @@ struct Rig {
         feedback.push_back(std::get<ActuatorFeedback>(d.message));
         feedback_times_s.push_back(f.timestamp_s);
       }
+      if (d.status == AtvStatus::kOk && std::holds_alternative<WheelSpeed>(d.message)) wheels.push_back(std::get<WheelSpeed>(d.message));
     }
     ++tick_ms;
   }
@@ -370,9 +375,110 @@ namespace {
 
 TEST(ActuatorEcuOptions, TheShippedConfigurationLoadsAndMatchesTheDefaults) {
   const auto cfg = core::ConfigFile::load((testing::project_root() / "config/sleipnir.yaml").string());
-  const auto o = cfg.section<ActuatorEcuOptions>("sim.actuator_ecu");
-  EXPECT_EQ(ActuatorEcuOptions::params().to_json(o), ActuatorEcuOptions::params().to_json(ActuatorEcuOptions{}));
+  auto o = cfg.section<ActuatorEcuOptions>("sim.actuator_ecu");
+  // Trials run the linkage and the wheel sensors as they are (eval::trial_ecu()); the emulator's
+  // own defaults are ideal. Everything else is the code's default.
+  EXPECT_GT(o.steering_delay_s, 0.0);
+  EXPECT_GT(o.steering_backlash_rad, 0.0);
+  EXPECT_GT(o.wheel_speed_noise_mps, 0.0);
+  EXPECT_GT(o.wheel_speed_resolution_mps, 0.0);
+  EXPECT_GT(o.wheel_slip_at_full_throttle, 0.0);
+  EXPECT_GT(o.wheel_slip_at_full_brake, 0.0);
+  const ActuatorEcuOptions ideal;
+  o.steering_delay_s = ideal.steering_delay_s;
+  o.steering_backlash_rad = ideal.steering_backlash_rad;
+  o.wheel_speed_noise_mps = ideal.wheel_speed_noise_mps;
+  o.wheel_speed_resolution_mps = ideal.wheel_speed_resolution_mps;
+  o.wheel_slip_at_full_throttle = ideal.wheel_slip_at_full_throttle;
+  o.wheel_slip_at_full_brake = ideal.wheel_slip_at_full_brake;
+  EXPECT_EQ(ActuatorEcuOptions::params().to_json(o), ActuatorEcuOptions::params().to_json(ideal));
   EXPECT_EQ(cfg.section<drivers::CanOptions>("can").bus, "slcan:/dev/ttyACM0@500000");
+}
+
+// ---- the steering linkage and the wheel sensors as they are ----
+
+TEST(ActuatorEcu, SteeringAnswersAfterItsDeadTime) {
+  ActuatorEcuOptions o;
+  o.steering_delay_s = 0.06;
+  Rig rig(o);
+  rig.run_for(0.2);  // active, steering at 0
+  ASSERT_EQ(rig.ecu.mode(), EcuMode::kActive);
+  rig.steering.angle_rad = 0.3;
+  const double sent = rig.now();  // the next tick (a multiple of 20 ms) sends it
+  const double moved = rig.run_until([&] { return rig.ecu.measured().steering_actuator_rad > 1e-4; }, 1.0);
+  ASSERT_FALSE(std::isnan(moved));
+  EXPECT_NEAR(moved - sent, 0.06, 1.5e-3);  // not before the dead time, within a step after it
+  rig.run_for(1.0);
+  EXPECT_NEAR(rig.ecu.measured().steering_angle_rad, 0.3, 1e-3);
+}
+
+TEST(ActuatorEcu, BacklashLagsTheWheelsBehindTheActuatorOnAReversal) {
+  ActuatorEcuOptions o;
+  o.steering_backlash_rad = 0.02;
+  Rig rig(o);
+  rig.steering.angle_rad = 0.2;
+  rig.run_for(1.5);
+  const auto& m = rig.ecu.measured();
+  // Turning left, the wheels trail the actuator by half the play; the feedback is the actuator's.
+  EXPECT_NEAR(m.steering_actuator_rad, 0.2, 1e-3);
+  EXPECT_NEAR(m.steering_angle_rad, 0.2 - 0.01, 1e-3);
+  EXPECT_NEAR(rig.feedback.back().steering_angle_rad, 0.2, 2e-3);
+  // A small reversal inside the play moves the actuator, not the wheels.
+  rig.steering.angle_rad = 0.19;
+  rig.run_for(1.0);
+  EXPECT_NEAR(m.steering_actuator_rad, 0.19, 1e-3);
+  EXPECT_NEAR(m.steering_angle_rad, 0.19, 1e-3);  // still where it was: 0.19 = 0.2 - half the play
+  rig.steering.angle_rad = 0.0;
+  rig.run_for(1.5);
+  EXPECT_NEAR(m.steering_angle_rad, 0.01, 1e-3);  // turning right, it trails on the other side
+}
+
+// The wheel-speed reports of a driving rig whose wheels turn at `speed_mps` (after the throttle settles).
+std::vector<WheelSpeed> wheel_reports(const ActuatorEcuOptions& o, double speed_mps, double throttle, double seconds) {
+  Rig rig(o);
+  rig.throttle.throttle = throttle;
+  rig.ecu.set_wheel_speeds({speed_mps, speed_mps, speed_mps, speed_mps});
+  rig.run_for(0.5);
+  rig.wheels.clear();
+  rig.run_for(seconds);
+  return rig.wheels;
+}
+
+TEST(ActuatorEcu, WheelSpeedsCarryNoiseResolutionAndSlipSeeded) {
+  ActuatorEcuOptions o;
+  o.wheel_speed_noise_mps = 0.05;
+  o.wheel_speed_resolution_mps = 0.02;
+  o.wheel_slip_at_full_throttle = 0.1;
+  o.seed = 7;
+  // Throttle 0.5: the wheels turn 5 % faster than the ground's 4 m/s.
+  const auto a = wheel_reports(o, 4.0, 0.5, 4.0);
+  ASSERT_GE(a.size(), 150u);  // 50 Hz
+  double sum = 0.0, sum2 = 0.0;
+  int n = 0;
+  for (const auto& w : a) {
+    for (double v : {w.front_left_mps, w.front_right_mps, w.rear_left_mps, w.rear_right_mps}) {
+      // Whole multiples of the resolution (the DBC's own scale is finer).
+      EXPECT_NEAR(v / 0.02, std::round(v / 0.02), 1e-6) << v;
+      sum += v;
+      sum2 += v * v;
+      ++n;
+    }
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 4.0 * 1.05, 0.01);
+  EXPECT_NEAR(sd, 0.05, 0.012);  // the noise, with the rounding's 0.006 beside it
+  // The same seed gives the same reports; another seed others.
+  const auto b = wheel_reports(o, 4.0, 0.5, 4.0);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.front().rear_left_mps, b.front().rear_left_mps);
+  EXPECT_EQ(a.back().front_right_mps, b.back().front_right_mps);
+  o.seed = 8;
+  const auto c = wheel_reports(o, 4.0, 0.5, 4.0);
+  int differ = 0;
+  for (std::size_t i = 0; i < std::min(a.size(), c.size()); ++i) differ += a[i].rear_left_mps != c[i].rear_left_mps;
+  EXPECT_GT(differ, int(a.size()) / 2);
+  // A standing wheel reports zero: no noise without pulses.
+  for (const auto& w : wheel_reports(o, 0.0, 0.0, 1.0)) EXPECT_EQ(w.rear_left_mps, 0.0);
 }
 
 TEST(ActuatorEcuOptions, RefusesAnOutOfRangeTimeoutWithFileAndLine) {

@@ -225,5 +225,111 @@ TEST(GpsEmulator, LocalizationFedThroughEmulatorAndDecoderTracksTheTruth) {
   EXPECT_GT(ok_steps, steps * 9 / 10);
 }
 
+// ---- the receiver classes trials run with ----
+
+struct ErrorStats {
+  double rms_horizontal_m = 0.0;   // fix minus truth
+  double rms_step_m = 0.0;         // epoch-to-epoch change of the error (white noise: sqrt(2) x the error)
+  double lost_fraction = 0.0;
+  std::uint64_t multipath = 0;
+};
+
+// A long standing drive of `seconds` through the receiver and the stack's decoder.
+ErrorStats error_stats(const GpsEmulatorOptions& o, double seconds) {
+  GpsEmulator emu(kOrigin, o);
+  drivers::GpsDecoder decoder;
+  const GeographicLib::LocalCartesian local(kOrigin.latitude_deg, kOrigin.longitude_deg, kOrigin.height_m);
+  std::vector<drivers::GpsFix> fixes;
+  double sum2 = 0.0, step2 = 0.0, prev_e = 0.0, prev_n = 0.0, prev_t = -1.0;
+  int n = 0, steps = 0;
+  const double dt = 1.0 / o.rate_hz;
+  for (int k = 0; k * dt <= seconds; ++k) {
+    const double t = k * dt;
+    const GpsTruth truth{10.0, -5.0, 1.0, 0.0, 0.0, 0.0};
+    const auto bytes = emu.step(t, truth);
+    decoder.push(std::span(bytes.data(), bytes.size()), fixes);
+    for (const auto& f : fixes) {
+      if (!f.has_position()) continue;
+      double e = 0, nn = 0, u = 0;
+      local.Forward(*f.latitude_deg, *f.longitude_deg, *f.altitude_hae_m, e, nn, u);
+      const double ex = e - truth.east_m, ny = nn - truth.north_m;
+      sum2 += ex * ex + ny * ny;
+      ++n;
+      const double te = *f.time_utc_s - o.start_utc_s;
+      if (prev_t >= 0.0 && std::abs(te - prev_t - dt) < 1e-3) {
+        step2 += (ex - prev_e) * (ex - prev_e) + (ny - prev_n) * (ny - prev_n);
+        ++steps;
+      }
+      prev_e = ex;
+      prev_n = ny;
+      prev_t = te;
+    }
+    fixes.clear();
+  }
+  ErrorStats s;
+  s.rms_horizontal_m = std::sqrt(sum2 / std::max(1, n));
+  s.rms_step_m = std::sqrt(step2 / std::max(1, steps));
+  s.lost_fraction = double(emu.counters().dropped) / double(emu.counters().epochs);
+  s.multipath = emu.counters().multipath;
+  return s;
+}
+
+TEST(GpsReceiverPreset, StarFireClassIsATenthToThreeTenthsOfAMetre) {
+  const auto o = gps_receiver_preset("starfire", {}, "test");
+  const auto s = error_stats(o, 3600.0);
+  EXPECT_GE(s.rms_horizontal_m, 0.1);
+  EXPECT_LE(s.rms_horizontal_m, 0.3);
+  // The error wanders (a bias over a minute): white noise would change by sqrt(2) times itself per epoch.
+  EXPECT_LT(s.rms_step_m, 0.5 * s.rms_horizontal_m);
+  EXPECT_GT(s.multipath, 3u);   // a jump every five minutes or so
+  EXPECT_NEAR(s.lost_fraction, 0.005, 0.002);
+}
+
+TEST(GpsReceiverPreset, APlainReceiverIsOneToThreeMetres) {
+  const auto o = gps_receiver_preset("plain", {}, "test");
+  EXPECT_FALSE(o.differential);
+  const auto s = error_stats(o, 3600.0);
+  EXPECT_GE(s.rms_horizontal_m, 1.0);
+  EXPECT_LE(s.rms_horizontal_m, 3.0);
+  EXPECT_LT(s.rms_step_m, 0.5 * s.rms_horizontal_m);
+  EXPECT_GT(s.multipath, 30u);
+  EXPECT_NEAR(s.lost_fraction, 0.02, 0.004);
+}
+
+TEST(GpsReceiverPreset, IdealIsTheTruthAndAnotherWordIsRefused) {
+  auto noisy = gps_receiver_preset("plain", {}, "test");
+  noisy.rate_hz = 20.0;
+  const auto o = gps_receiver_preset("ideal", noisy, "test");
+  EXPECT_EQ(o.rate_hz, 20.0);  // the rest of the receiver is kept
+  const auto s = error_stats(o, 60.0);
+  EXPECT_LT(s.rms_horizontal_m, 0.01);  // the encoding's resolution only
+  EXPECT_EQ(s.lost_fraction, 0.0);
+  try {
+    gps_receiver_preset("survey", {}, "--gps");
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--gps"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'survey'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(GpsReceiverPreset, TheNoiseIsTheSeedsAlone) {
+  auto o = gps_receiver_preset("starfire", {}, "test");
+  o.seed = 11;
+  auto run = [](const GpsEmulatorOptions& opt) {
+    GpsEmulator emu(kOrigin, opt);
+    std::vector<std::uint8_t> all;
+    for (int k = 0; k <= 600; ++k) {
+      const auto b = emu.step(k * 0.1, GpsTruth{1.0, 2.0, 0.0, 0.0, 0.0, 0.0});
+      all.insert(all.end(), b.begin(), b.end());
+    }
+    return all;
+  };
+  EXPECT_EQ(run(o), run(o));
+  auto other = o;
+  other.seed = 12;
+  EXPECT_NE(run(o), run(other));
+}
+
 }  // namespace
 }  // namespace sleipnir::sim

@@ -15,14 +15,20 @@
 
 namespace sleipnir::eval {
 
+/// The receiver trials run with by default: StarFire-class (sim::gps_receiver_preset("starfire")).
+sim::GpsEmulatorOptions trial_receiver();
+/// The ECU trials run with by default: the steering linkage's delay and backlash and the
+/// wheel-speed sensors' noise, resolution and slip as on the ATV.
+sim::ActuatorEcuOptions trial_ecu();
+
 struct SimConfig {
   vehicle::VehicleConfig vehicle;  // its sections sit at the top level
   struct Sim {
     sim::VehicleModelOptions vehicle;
     RouteTrialOptions trial;
     SiteVisitOptions site_visit;
-    sim::GpsEmulatorOptions gps_emulator;
-    sim::ActuatorEcuOptions actuator_ecu;
+    sim::GpsEmulatorOptions gps_emulator = trial_receiver();
+    sim::ActuatorEcuOptions actuator_ecu = trial_ecu();
     sim::StereoCameraOptions camera;
     sim::WorldOptions world;
     Table2Options table2;

@@ -1,7 +1,11 @@
 #pragma once
 // The emulated actuator ECU of the ATV: it reads the computer's command frames from a CAN bus
 // (the in-memory bus in lock-step), moves the steering, throttle and brake actuators through
-// first-order, rate-limited dynamics, and reports ActuatorFeedback and WheelSpeed at 50 Hz.
+// first-order, rate-limited dynamics, and reports ActuatorFeedback and WheelSpeed at 50 Hz. As on
+// the ATV (when configured; the defaults are ideal): the steering answers a command after a dead
+// time and drives the wheels through a linkage with backlash (the feedback reports the actuator's
+// angle, the plant gets the wheels'); the wheel-speed sensors slip under throttle and brake, carry
+// noise and report in whole steps of their resolution.
 // It fails safe as drive-by-wire modules do:
 //   - a steering/throttle/brake command older than command_timeout_s, a missing heartbeat, a
 //     wrong rolling counter, a wrong checksum or a command outside its DBC range latches a
@@ -11,7 +15,10 @@
 //   - latched faults clear only when the heartbeat asks (FaultReset) and every input is fresh.
 // Time is the simulated clock's, given to step(); nothing here reads a clock itself.
 
+#include <cstdint>
+#include <deque>
 #include <optional>
+#include <utility>
 
 #include "sleipnir/core/params.hpp"
 #include "sleipnir/drivers/atv_protocol.hpp"
@@ -33,13 +40,23 @@ struct ActuatorEcuOptions {
   double throttle_rate_max_per_s = 4.0;
   double brake_time_constant_s = 0.05;
   double brake_rate_max_per_s = 6.0;
+  // The steering linkage and the wheel-speed sensors as they are (0: ideal, the emulator's default;
+  // trials use the values in config/sleipnir.yaml).
+  double steering_delay_s = 0.0;
+  double steering_backlash_rad = 0.0;
+  double wheel_speed_noise_mps = 0.0;
+  double wheel_speed_resolution_mps = 0.0;
+  double wheel_slip_at_full_throttle = 0.0;
+  double wheel_slip_at_full_brake = 0.0;
+  int seed = 1;
 
   static const core::ParamTable<ActuatorEcuOptions>& params();
 };
 
 /// What the actuators measure now, for the vehicle dynamics to consume.
 struct ActuatorPositions {
-  double steering_angle_rad = 0.0;  // front wheel angle, positive left
+  double steering_angle_rad = 0.0;  // front wheel angle, positive left (after the linkage's backlash)
+  double steering_actuator_rad = 0.0;  // the steering actuator's own angle: what its sensor reports
   double throttle = 0.0;            // fraction of travel
   double brake = 0.0;               // fraction of full force
 };
@@ -57,7 +74,9 @@ class ActuatorEcu {
   /// now_s and sends the feedback frames that are due. Call it at the simulation's rate.
   void step(double now_s);
 
-  /// Wheel speeds from the vehicle dynamics, reported in the next WheelSpeed frame.
+  /// Wheel speeds from the vehicle dynamics (the true ground speed at each wheel), reported in the
+  /// next WheelSpeed frame as the sensors measure them: with slip under throttle and brake, noise
+  /// and the sensor's resolution (seeded by `seed` and the frame's number).
   void set_wheel_speeds(const drivers::WheelSpeed& w) { wheels_ = w; }
   /// A person holding the controls: commands are ignored and DriverOverride is reported.
   void set_driver_override(bool on) { override_ = on; }
@@ -109,6 +128,9 @@ class ActuatorEcu {
   std::optional<double> last_step_s_;
   std::optional<double> next_feedback_s_;
   std::optional<double> stop_since_s_;
+  std::deque<std::pair<double, double>> steering_queue_;  // (due time, target) through the steering delay
+  double delayed_steering_target_rad_ = 0.0;
+  std::uint64_t wheel_reports_ = 0;
 };
 
 }  // namespace sleipnir::sim
