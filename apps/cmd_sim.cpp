@@ -31,6 +31,7 @@
 #include "sleipnir/navigation/rddf.hpp"
 #include "sleipnir/navigation/route_section.hpp"
 #include "sleipnir/record/log.hpp"
+#include "sleipnir/sim/gps_emulator.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
 
 namespace sleipnir::apps {
@@ -49,6 +50,7 @@ struct SimArgs {
   int cans = -1;           // -1: the configuration's
   std::string perception;  // "": the configuration's
   std::string faults;      // "": the configuration's sim.faults
+  std::string gps;         // receiver class ("": the configuration's sim.gps_emulator)
   int jobs = 0;            // 0: one per core
   std::string record;      // log directory ("": no log)
   bool json = false;
@@ -129,15 +131,20 @@ void run_sim(const SimArgs& a) {
   const auto route_path = core::resolve_project_file(a.route).string();
   navigation::Corridor full(navigation::load_rddf(route_path));
   const bool section = a.from_station_m > 0.0 || a.distance_m >= 0.0;
-  navigation::Corridor corridor = section
-      ? navigation::Corridor(navigation::route_section(full, a.from_station_m,
-                                                       a.distance_m >= 0.0 ? a.distance_m : full.length_m()))
-      : std::move(full);
+  // The trial drives the route as its RDDF text says it (7 decimals of a degree, offsets and speeds
+  // to 0.01 ft and mph): the text a log keeps (route.rddf) and a campaign hashes, so a replay's
+  // corridor is this very one, bit for bit. A section's cut ends (and a file with more digits)
+  // would otherwise differ from their text by a centimetre.
+  const auto section_route = section ? navigation::route_section(full, a.from_station_m,
+                                                                 a.distance_m >= 0.0 ? a.distance_m : full.length_m())
+                                     : full.route();
+  const navigation::Corridor corridor(navigation::parse_rddf(navigation::format_rddf(section_route), section_route.source));
   const auto cfg = eval::sim_config(vehicle::load_config_file(a.config));
   auto options = cfg.site_visit();
   if (a.cans >= 0) options.obstacles.cans = a.cans;
   if (!a.perception.empty()) options.autopilot.perception = control::parse_perception(a.perception, "--perception");
   if (!a.faults.empty()) options.faults = sim::FaultSchedule::parse(a.faults, "--faults");
+  if (!a.gps.empty()) options.gps = sim::gps_receiver_preset(a.gps, options.gps, "--gps");
   const navigation::SpeedProfile profile(corridor, cfg.vehicle.navigation.speed_profile);
   const bool transposed = options.camera.layout == "mirror_box";
 
@@ -204,6 +211,7 @@ void run_sim(const SimArgs& a) {
   if (a.cans >= 0) id.overrides["cans"] = a.cans;
   if (!a.perception.empty()) id.overrides["perception"] = a.perception;
   if (!a.faults.empty()) id.overrides["faults"] = a.faults;
+  if (!a.gps.empty()) id.overrides["gps"] = a.gps;
   id.versions = record::build_versions();
 
   eval::CampaignOptions campaign;
@@ -297,6 +305,10 @@ void register_sim(CLI::App& app) {
   sim->add_option("--faults", args.faults,
                   "injected faults, TYPE@AT[+DURATION][:VALUE],... e.g. gps_dropout@20+5,estop_pause@50,estop_run@55 "
                   "(sim/faults.hpp; replaces the configuration's sim.faults)");
+  sim->add_option("--gps", args.gps,
+                  "receiver class: starfire (0.1 to 0.3 m, the configuration's default), plain (1 to 3 m) or ideal "
+                  "(the truth); replaces sim.gps_emulator's noise, multipath and lost epochs")
+      ->check(CLI::IsMember(sim::gps_receiver_presets()));
   sim->add_option("--jobs", args.jobs, "trials run in parallel (default: one per core)")->check(CLI::Range(1, 256));
   sim->add_option("--record", args.record, "log the trial to this directory for `sleipnir replay` (one trial)");
   sim->add_flag("--json", args.json, "print the summary as one JSON object");

@@ -274,10 +274,15 @@ sim:
   gps_emulator:
     protocol: "navcom"  # navcom|nmea: what the emulated receiver speaks
     rate_hz: 10.0  # Hz, [5.0, 20.0]: epochs per second
-    position_noise_m: 0.0  # m, [0.0, 100.0]: 1-sigma horizontal noise per axis
-    height_noise_m: 0.0  # m, [0.0, 100.0]: 1-sigma vertical noise
-    velocity_noise_mps: 0.0  # m/s, [0.0, 10.0]: 1-sigma noise per velocity component
-    dropout_probability: 0.0  # [0.0, 1.0]: probability an epoch is not sent
+    position_noise_m: 0.12  # m, [0.0, 100.0]: 1-sigma horizontal position error per axis (a wandering bias when position_noise_correlation_s > 0)
+    position_noise_correlation_s: 60.0  # s, [0.0, 3600.0]: time constant of the position error (first-order Gauss-Markov); 0: independent per epoch
+    position_jitter_m: 0.03  # m, [0.0, 100.0]: 1-sigma independent per-epoch noise per axis, on top
+    height_noise_m: 0.2  # m, [0.0, 100.0]: 1-sigma vertical noise
+    velocity_noise_mps: 0.02  # m/s, [0.0, 10.0]: 1-sigma noise per velocity component
+    multipath_probability_per_s: 0.0033333333333333335  # 1/s, [0.0, 10.0]: rate at which multipath jumps begin (a reflected signal pulls the solution aside)
+    multipath_jump_m: 0.5  # m, [0.0, 100.0]: size of a multipath jump, in a random horizontal direction (uniform in 0.5 to 1 times this)
+    multipath_duration_s: 3.0  # s, [0.0, 600.0]: how long a multipath jump lasts
+    dropout_probability: 0.005  # [0.0, 1.0]: probability an epoch is not sent
     no_fix_probability_per_s: 0.0  # 1/s, [0.0, 10.0]: rate at which no-fix spells begin
     no_fix_duration_s: 2.0  # s, [0.0, 600.0]: length of a no-fix spell
     corrupt_byte_probability: 0.0  # [0.0, 1.0]: probability that a byte sent has one bit flipped
@@ -305,6 +310,13 @@ sim:
     throttle_rate_max_per_s: 4.0  # 1/s, [0.01, 100.0]: throttle servo speed limit, travel per second
     brake_time_constant_s: 0.05  # s, [0.001, 2.0]: brake actuator time constant
     brake_rate_max_per_s: 6.0  # 1/s, [0.01, 100.0]: brake actuator speed limit, force fraction per second
+    steering_delay_s: 0.04  # s, [0.0, 1.0]: dead time from a steering command's arrival to the actuator's response (the ECU's loop and the motor drive)
+    steering_backlash_rad: 0.01  # rad, [0.0, 0.2]: play in the linkage between the steering actuator and the wheels (total, both ways)
+    wheel_speed_noise_mps: 0.03  # m/s, [0.0, 5.0]: 1-sigma noise of each wheel-speed report
+    wheel_speed_resolution_mps: 0.02  # m/s, [0.0, 5.0]: wheel-speed sensor resolution: reports are whole multiples of it (0: continuous)
+    wheel_slip_at_full_throttle: 0.05  # fraction, [0.0, 1.0]: wheels turn this much faster than the ground goes at full throttle (proportional below)
+    wheel_slip_at_full_brake: 0.1  # fraction, [0.0, 1.0]: wheels turn this much slower than the ground goes at full brake (proportional below)
+    seed: 1  # [0.0, 2147483647.0]: random seed of the wheel-speed noise
   camera:
     layout: "mirror_box"  # mirror_box|pair: mirror_box: one frame, upper/lower views; pair: two cameras
     width_px: 1280  # px, [16.0, 8192.0]: sensor frame width (each camera for a pair)
