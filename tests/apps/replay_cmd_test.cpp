@@ -56,7 +56,8 @@ TEST_P(RecordedTrial, ReplaysToTheVeryCommandsItSent) {
   ASSERT_EQ(live.exit_code, 3) << live.output;  // the time limit ends it before the finish
   const auto trial = first_json_line(live.output);
   EXPECT_EQ(trial["stop_reason"], "time limit") << trial.dump();
-  EXPECT_GT(trial["distance_m"].get<double>(), 10.0) << "it drove";
+  // It drove (with the faults it stops for the dropout at 3 s and moves again between them).
+  EXPECT_GT(trial["distance_m"].get<double>(), *c.faults ? 2.0 : 10.0) << "it drove";
 
   const auto r = run_command(kBin + " replay --json " + (dir / "log").string() + " --out " + (dir / "rp").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
