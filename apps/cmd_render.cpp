@@ -100,14 +100,14 @@ void register_render(CLI::App& app) {
   auto* cmd = app.add_subcommand("render", "Render one stereo frame of a scene from a pose (PNG pictures and obstacle boxes)");
   static RenderArgs args;
   cmd->add_option("--scene", args.scene, "scene YAML (world options and obstacles); default: two cans, a rock, a box, a post")
-      ->check(CLI::ExistingFile);
+      ->check(input_file());
   cmd->add_option("--config", args.config,
                   "configuration file: sim.camera, and sim.world without --scene (default config/sleipnir.yaml)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--east", args.east_m, "vehicle body origin, ENU east (m)");
-  cmd->add_option("--north", args.north_m, "vehicle body origin, ENU north (m)");
-  cmd->add_option("--yaw", args.yaw_rad, "vehicle heading, CCW from east (rad)");
-  cmd->add_option("--frame", args.frame, "frame index (selects the sensor noise)")->check(CLI::NonNegativeNumber);
+      ->check(input_file());
+  cmd->add_option("--east", args.east_m, "vehicle body origin, ENU east (m)")->check(finite_number());
+  cmd->add_option("--north", args.north_m, "vehicle body origin, ENU north (m)")->check(finite_number());
+  cmd->add_option("--yaw", args.yaw_rad, "vehicle heading, CCW from east (rad)")->check(finite_number());
+  cmd->add_option("--frame", args.frame, "frame index (selects the sensor noise)")->check(number_in(0.0));
   cmd->add_option("--layout", args.layout, "override the camera layout")->check(CLI::IsMember({"mirror_box", "pair"}));
   cmd->add_option("--out", args.out, "output folder")->capture_default_str();
   cmd->add_flag("--json", args.json, "print one JSON object");

@@ -129,10 +129,10 @@ void register_sim_bench(CLI::App& sim) {
   cmd->add_option("--config", args.config,
                   "configuration file: sim.bench, sim.vehicle, sim.gps_emulator, sim.actuator_ecu, sim.faults "
                   "(default config/sleipnir.yaml)")
-      ->check(CLI::ExistingFile);
+      ->check(input_file());
   cmd->add_option("--write-config", args.write_config, "write drive's configuration (the two devices) to this file");
   cmd->add_option("--duration", args.duration_s, "stop after this many seconds (default: at the end of the route)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--faults", args.faults,
                   "drills, TYPE@AT[+DURATION][:VALUE],... from the bench's start, e.g. estop_pause@20,estop_run@25 "
                   "(sim/faults.hpp; replaces sim.faults)");

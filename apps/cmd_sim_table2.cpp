@@ -15,6 +15,7 @@
 #include "sleipnir/core/files.hpp"
 #include "sleipnir/eval/sim_config.hpp"
 #include "sleipnir/eval/table2.hpp"
+#include "sleipnir/report/track_plot.hpp"
 
 namespace sleipnir::apps {
 
@@ -57,9 +58,7 @@ void run_table2_command(const Table2Args& a) {
     core::write_text(out / "table2.md", md);
     core::write_text(out / "table2.json", j.dump(2) + "\n");
     const cv::Mat picture = eval::table2_picture(r, setup.camera.layout == "mirror_box");
-    if (!picture.empty() && !cv::imwrite((out / "table2.png").string(), picture)) {
-      throw core::InputError((out / "table2.png").string(), "", "cannot write file");
-    }
+    if (!picture.empty()) report::write_png((out / "table2.png").string(), picture);  // a failed write: exit 1
   }
   std::cout << (a.json ? j.dump() + "\n" : md);
   exit_code = 0;
@@ -73,7 +72,7 @@ void register_sim_table2(CLI::App& sim) {
   cmd->add_option("--config", args.config,
                   "configuration file: sim.camera, sim.world, control.autopilot.perception, perception.*, sim.table2 "
                   "(default config/sleipnir.yaml)")
-      ->check(CLI::ExistingFile);
+      ->check(input_file());
   cmd->add_option("--out", args.out, "write table2.md, table2.json and table2.png into this folder");
   cmd->add_option("--ranges", args.ranges_m, "custom true ranges (m), two cans per picture, instead of the paper's rows")
       ->delimiter(',');
@@ -82,7 +81,7 @@ void register_sim_table2(CLI::App& sim) {
                   "stereo matcher (default: control.autopilot.perception; none = dense; bm = OpenCV StereoBM, the peer)")
       ->check(CLI::IsMember({"dense", "sparse", "bm", "none"}));
   cmd->add_option("--camera-scale", args.camera_scale, "render at this fraction of sim.camera (default sim.table2.camera_scale)")
-      ->check(CLI::Range(0.1, 1.0));
+      ->check(number_in(0.1, 1.0));
   cmd->add_flag("--json", args.json, "print one JSON object instead of the Markdown table");
   cmd->callback([] { run_table2_command(args); });
 }

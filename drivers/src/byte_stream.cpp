@@ -7,6 +7,7 @@
 #include <iterator>
 
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/core/files.hpp"
 
 namespace sleipnir::drivers {
 
@@ -52,9 +53,8 @@ StreamResult MemoryStream::write(std::span<const std::uint8_t> bytes) {
 }
 
 std::vector<std::uint8_t> read_file_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw core::InputError(path, "", std::string("cannot open: ") + std::strerror(errno));
-  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  const std::string text = core::read_text_file(path);  // a missing file or a directory is named
+  return std::vector<std::uint8_t>(text.begin(), text.end());
 }
 
 ReplayStream ReplayStream::from_file(const std::string& path, std::size_t chunk_bytes) {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/core/files.hpp"
 
 namespace sleipnir::drivers {
 
@@ -659,12 +660,6 @@ Dbc Dbc::parse(std::string_view text, const std::string& source) {
   return dbc;
 }
 
-Dbc Dbc::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw core::InputError(path, "", "cannot open DBC file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), path);
-}
+Dbc Dbc::load(const std::string& path) { return parse(core::read_text_file(path, 64 << 20, "the 64 MiB a DBC file may hold"), path); }
 
 }  // namespace sleipnir::drivers

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <vector>
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/core/files.hpp"
 
 namespace sleipnir::report {
 
@@ -21,13 +24,16 @@ double nice_tick_step(double span, int target_ticks) {
 }
 
 void write_png(const std::string& path, const cv::Mat& image) {
-  bool ok = false;
+  // Encoded here and written by core::write_bytes: imwrite reports no full disk or short write.
+  std::string ext = std::filesystem::path(path).extension().string();
+  if (ext.empty()) ext = ".png";
+  std::vector<std::uint8_t> bytes;
   try {
-    ok = cv::imwrite(path, image);
+    if (!cv::imencode(ext, image, bytes)) throw core::IoError(path, "cannot encode the picture as " + ext);
   } catch (const cv::Exception& e) {
-    throw core::InputError(path, "", std::string("cannot write the PNG: ") + e.what());
+    throw core::IoError(path, "cannot encode the picture as " + ext + ": OpenCV: " + e.err);
   }
-  if (!ok) throw core::InputError(path, "", "cannot write the PNG");
+  core::write_bytes(path, bytes);
 }
 
 namespace {

@@ -50,7 +50,7 @@ TEST(ReplayStream, MissingFileNamesIt) {
     FAIL() << "no error";
   } catch (const core::InputError& e) {
     EXPECT_EQ(e.source(), "/nonexistent/gps.log");
-    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/gps.log: no such file"), std::string::npos);
   }
 }
 

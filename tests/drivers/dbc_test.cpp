@@ -228,7 +228,7 @@ TEST(Dbc, MissingFileIsNamed) {
     Dbc::load("/nonexistent/atv.dbc");
     FAIL();
   } catch (const core::InputError& e) {
-    EXPECT_EQ(std::string(e.what()), "/nonexistent/atv.dbc: cannot open DBC file");
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/atv.dbc: no such file");
   }
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 // Bad input is refused at the boundary with a message naming the source, the position and what
-// was expected (InputError). Hot loops return status values instead of throwing.
+// was expected (InputError, exit status 2). A file the program cannot read or write for a reason
+// that is not its content (a full disk, a missing folder, permissions) is an IoError (exit
+// status 1). Hot loops return status values instead of throwing.
 
 #include <cstddef>
 #include <stdexcept>
@@ -30,6 +32,19 @@ class InputError : public std::runtime_error {
     return p.empty() ? s + ": " + r : s + ":" + p + ": " + r;
   }
   std::string source_, position_, reason_;
+};
+
+/// An input or output the system failed (a full disk, a short write, permissions, a read error):
+/// what() reads "path: reason", e.g. "/dev/full: cannot write: No space left on device".
+class IoError : public std::runtime_error {
+ public:
+  IoError(std::string path, std::string reason)
+      : std::runtime_error(path + ": " + reason), path_(std::move(path)), reason_(std::move(reason)) {}
+  const std::string& path() const { return path_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string path_, reason_;
 };
 
 }  // namespace sleipnir::core

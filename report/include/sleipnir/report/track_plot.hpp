@@ -50,7 +50,8 @@ inline cv::Mat plot_track(const navigation::Corridor& corridor, const std::vecto
 /// A tick step of 1, 2 or 5 times a power of ten giving about `target_ticks` ticks over `span`.
 double nice_tick_step(double span, int target_ticks = 8);
 
-/// Writes `image` as a PNG at `path`; throws core::InputError naming the file when it cannot.
+/// Writes `image` as a PNG (or the format of the path's extension) at `path`; throws
+/// core::IoError naming the file when any byte of it cannot be written.
 void write_png(const std::string& path, const cv::Mat& image);
 
 }  // namespace sleipnir::report
