@@ -24,8 +24,8 @@ struct RouteArgs {
 };
 
 void route_info(const RouteArgs& a) {
-  const navigation::Corridor corridor(navigation::load_rddf(a.file));
   const auto cfg = vehicle::vehicle_config(vehicle::load_config_file(a.config));
+  const navigation::Corridor corridor(navigation::load_rddf(a.file, cfg.limits.max_route_waypoints));
   const navigation::SpeedProfile profile(corridor, cfg.navigation.speed_profile);
   const auto& wps = corridor.route().waypoints;
   double lat0 = 90, lat1 = -90, lon0 = 180, lon1 = -180, off0 = 1e300, off1 = 0, v0 = 1e300, v1 = 0;
@@ -64,10 +64,11 @@ void route_info(const RouteArgs& a) {
 }
 
 void route_export(const RouteArgs& a) {
-  const navigation::Corridor corridor(navigation::load_rddf(a.file));
   if (a.kml.empty() && a.geojson.empty() && a.gpx.empty()) {
     throw core::InputError("route export", "", "name at least one of --kml, --geojson, --gpx");
   }
+  const auto cfg = vehicle::vehicle_config(vehicle::load_config_file(a.config));  // limits.max_route_waypoints
+  const navigation::Corridor corridor(navigation::load_rddf(a.file, cfg.limits.max_route_waypoints));
   if (!a.kml.empty()) core::write_text(a.kml, navigation::to_kml(corridor));
   if (!a.geojson.empty()) core::write_text(a.geojson, navigation::to_geojson(corridor));
   if (!a.gpx.empty()) core::write_text(a.gpx, navigation::to_gpx(corridor));
@@ -80,15 +81,16 @@ void register_route(CLI::App& app) {
   auto* route = app.add_subcommand("route", "Route files (RDDF): information and exports");
   route->require_subcommand(1);
   auto* info = route->add_subcommand("info", "Waypoints, length, bounding box, offsets, speeds, estimated time");
-  info->add_option("file", args.file, "RDDF file")->required()->check(CLI::ExistingFile);
+  info->add_option("file", args.file, "RDDF file")->required()->check(input_file());
   info->add_flag("--json", args.json, "one JSON object");
   info->add_option("--config", args.config, "configuration file (default config/sleipnir.yaml)");
   info->callback([] { route_info(args); });
   auto* exp = route->add_subcommand("export", "Write the corridor as KML, GeoJSON and/or GPX");
-  exp->add_option("file", args.file, "RDDF file")->required()->check(CLI::ExistingFile);
+  exp->add_option("file", args.file, "RDDF file")->required()->check(input_file());
   exp->add_option("--kml", args.kml, "KML output (corridor polygon, centerline, waypoints)");
   exp->add_option("--geojson", args.geojson, "GeoJSON output (corridor polygon, centerline, waypoints)");
   exp->add_option("--gpx", args.gpx, "GPX output (waypoints and route)");
+  exp->add_option("--config", args.config, "configuration file (default config/sleipnir.yaml): limits");
   exp->callback([] { route_export(args); });
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,12 +21,16 @@
 #include "sleipnir/core/clock.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/core/params.hpp"
+#include "sleipnir/core/limits.hpp"
 #include "sleipnir/perception/calibration.hpp"
+#include "sleipnir/perception/image_file.hpp"
 #include "sleipnir/perception/mirror_box.hpp"
 #include "sleipnir/perception/sparse_stereo.hpp"
 #include "sleipnir/perception/stereo_metrics.hpp"
 #include "sleipnir/report/depth_plot.hpp"
 #include "sleipnir/report/sparse_stereo_plot.hpp"
+#include "sleipnir/report/track_plot.hpp"
+#include "sleipnir/vehicle/vehicle_config.hpp"
 
 namespace sleipnir::apps {
 
@@ -42,10 +47,24 @@ struct StereoArgs {
   bool json = false;
 };
 
-cv::Mat read_grey(const std::string& path) {
-  cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (img.empty()) throw core::InputError(path, "", "cannot read the image");
-  return img;
+cv::Mat read_grey(const std::string& path, std::int64_t max_pixels) {
+  return p::read_image(path, cv::IMREAD_GRAYSCALE, max_pixels, "image");
+}
+
+// What OpenCV's matchers need of a pair, checked here (an assertion inside StereoSGBM escapes its
+// destructor and aborts): BM's 15-px window fits the image; SGBM searches fewer disparities than
+// the image is wide.
+void check_opencv_matcher(const std::string& method, const cv::Mat& left, int max_disparity, const std::string& source) {
+  const int nd = std::max(16, (max_disparity + 15) / 16 * 16);
+  if (method == "bm" && (left.cols < 16 || left.rows < 16)) {
+    throw core::InputError(source, "", fmt::format("{}x{} px is smaller than StereoBM's 15 px window needs (16 x 16 px)",
+                                                   left.cols, left.rows));
+  }
+  if (method == "sgbm" && left.cols <= nd) {
+    throw core::InputError(source, "", fmt::format("{} px wide, but --max-disparity {} searches {} disparities (rounded "
+                                                   "up to 16s): StereoSGBM needs an image wider than that",
+                                                   left.cols, max_disparity, nd));
+  }
 }
 
 double median(std::vector<double> v) {
@@ -86,25 +105,37 @@ void write_disparity_png(const std::string& path, const cv::Mat& d) {
       const float v = d.at<float>(y, x);
       if (std::isfinite(v) && v > 0.0f) out.at<std::uint16_t>(y, x) = cv::saturate_cast<std::uint16_t>(v * 256.0f);
     }
-  if (!cv::imwrite(path, out)) throw core::InputError(path, "", "cannot write the disparity image");
+  report::write_png(path, out);
 }
 
 void run_stereo(const StereoArgs& a) {
+  // --config is read as the program reads a configuration (the root table: an unknown section or
+  // a duplicate key is refused); its perception.sparse_stereo goes over the preset below.
+  std::optional<core::ConfigFile> config;
+  core::InputLimits limits;
+  if (!a.config.empty()) {
+    config = core::ConfigFile::load(a.config);
+    limits = vehicle::vehicle_config(*config).limits;
+  }
   cv::Mat left, right;
   if (!a.frame.empty()) {
-    const auto pair = p::split_mirror_frame(read_grey(a.frame), a.frame);
+    const auto pair = p::split_mirror_frame(read_grey(a.frame, limits.max_image_pixels), a.frame);
     left = pair.reference;
     right = pair.other;
   } else {
     if (a.left.empty() || a.right.empty()) throw core::InputError("sleipnir stereo", "", "give --left and --right, or --frame");
-    left = read_grey(a.left);
-    right = read_grey(a.right);
+    left = read_grey(a.left, limits.max_image_pixels);
+    right = read_grey(a.right, limits.max_image_pixels);
     if (left.size() != right.size())
       throw core::InputError(a.right, "", fmt::format("size {}x{} differs from the left image's {}x{}", right.cols,
                                                        right.rows, left.cols, left.rows));
   }
   cv::Mat gt, mask;
   if (!a.gt.empty()) {
+    for (const auto& path : {a.gt, a.mask}) {
+      if (path.empty()) continue;
+      if (const auto h = p::read_image_header(path)) p::check_image_pixels(h->width_px, h->height_px, limits.max_image_pixels, path);
+    }
     gt = p::load_ground_truth(a.gt, a.gt_scale);
     if (gt.size() != left.size()) throw core::InputError(a.gt, "", "ground truth size differs from the images'");
     if (!a.mask.empty()) mask = p::load_mask(a.mask, left.size());
@@ -121,22 +152,25 @@ void run_stereo(const StereoArgs& a) {
     p::SparseStereoOptions o = a.preset == "paper" ? p::SparseStereoOptions::paper() : p::SparseStereoOptions::accurate();
     o.matching.max_disparity_px = a.max_disparity;
     o.threads = a.threads;
-    if (!a.config.empty()) {
-      const auto cfg = core::ConfigFile::load(a.config);
+    if (config) {
       // Apply the file's section over the preset.
-      const YAML::Node root = cfg.root();
+      const YAML::Node root = config->root();
       if (root["perception"] && root["perception"]["sparse_stereo"])
-        p::SparseStereoOptions::params().apply(root["perception"]["sparse_stereo"], o, cfg.source(), "perception.sparse_stereo");
+        p::SparseStereoOptions::params().apply(root["perception"]["sparse_stereo"], o, config->source(), "perception.sparse_stereo");
     }
     const p::SparseStereo matcher(o);  // filter tables: one-time set-up, not timed
     core::SteadyClock clock;
     std::vector<double> times;
     p::SparseStereoResult res;
     p::SparseStereoStats stats;
-    for (int k = 0; k < a.repeat; ++k) {
-      const double t0 = clock.now_s();
-      res = matcher.compute(left, right, p::RectifiedStereo{}, &stats);
-      times.push_back((clock.now_s() - t0) * 1e3);
+    try {
+      for (int k = 0; k < a.repeat; ++k) {
+        const double t0 = clock.now_s();
+        res = matcher.compute(left, right, p::RectifiedStereo{}, &stats);
+        times.push_back((clock.now_s() - t0) * 1e3);
+      }
+    } catch (const cv::Exception& e) {
+      throw core::InputError(a.frame.empty() ? a.left : a.frame, "", "the sparse matcher cannot match it: OpenCV: " + e.err);
     }
     ms = median(times);
     points = int(res.matches.size());
@@ -149,15 +183,21 @@ void run_stereo(const StereoArgs& a) {
       err = p::evaluate_points(pts, gt, mask);
     }
     if (!a.out.empty()) write_disparity_png(a.out, matcher.rasterize(res, left.cols, left.rows).disparity);
-    if (!a.viz.empty()) cv::imwrite(a.viz, report::draw_polylines_by_range(left, res, a.max_disparity));
-    if (!a.viz_segments.empty()) cv::imwrite(a.viz_segments, report::draw_segments(left, res.left_features, o.features.diameter_px));
+    if (!a.viz.empty()) report::write_png(a.viz, report::draw_polylines_by_range(left, res, a.max_disparity));
+    if (!a.viz_segments.empty()) report::write_png(a.viz_segments, report::draw_segments(left, res.left_features, o.features.diameter_px));
   } else {
+    const std::string source = a.frame.empty() ? a.left : a.frame;
+    check_opencv_matcher(a.method, left, a.max_disparity, source);
     cv::setNumThreads(a.threads);
-    dense = opencv_disparity(a.method, left, right, a.max_disparity, a.repeat, ms);
+    try {
+      dense = opencv_disparity(a.method, left, right, a.max_disparity, a.repeat, ms);
+    } catch (const cv::Exception& e) {
+      throw core::InputError(source, "", "OpenCV's " + a.method + " cannot match it: " + e.err);
+    }
     points = cv::countNonZero(dense == dense);  // NaN != NaN
     if (!gt.empty()) err = p::evaluate_dense(dense, gt, mask);
     if (!a.out.empty()) write_disparity_png(a.out, dense);
-    if (!a.viz.empty()) cv::imwrite(a.viz, report::colour_disparity(dense, a.max_disparity));
+    if (!a.viz.empty()) report::write_png(a.viz, report::colour_disparity(dense, a.max_disparity));
   }
   j["ms"] = ms;
   j["points"] = points;
@@ -194,7 +234,7 @@ void register_stereo(CLI::App& app) {
   cmd->add_option("--max-disparity", a.max_disparity, "largest disparity searched, px (rounded up to 16s for bm/sgbm)")
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--gt", a.gt, "ground-truth disparity PNG (read unchanged; disparity = value / scale, 0 unknown)");
-  cmd->add_option("--gt-scale", a.gt_scale, "ground-truth scale")->check(CLI::PositiveNumber);
+  cmd->add_option("--gt-scale", a.gt_scale, "ground-truth scale")->check(positive_number());
   cmd->add_option("--mask", a.mask, "evaluation mask PNG (255 = evaluated)");
   cmd->add_option("--repeat", a.repeat, "matching runs; ms is their median")->check(CLI::Range(1, 1000));
   cmd->add_option("--threads", a.threads, "threads")->check(CLI::Range(1, 64));

@@ -23,6 +23,7 @@
 #include "sleipnir/perception/contour_scene.hpp"
 #include "sleipnir/perception/cutting_surface.hpp"
 #include "sleipnir/perception/dense_stereo.hpp"
+#include "sleipnir/perception/image_file.hpp"
 #include "sleipnir/report/track_plot.hpp"
 #include "sleipnir/report/vfh_figure.hpp"
 #include "sleipnir/vehicle/vehicle_config.hpp"
@@ -39,27 +40,6 @@ struct VfhArgs {
   double speed_limit_mps = 6.0;
   bool json = false;
 };
-
-// Reads a disparity PNG (16-bit: value / scale, KITTI's 256 by default; 8-bit: value / scale, 1 by
-// default; 0 = unknown) or a float image (px as is).
-cv::Mat read_disparity(const std::string& path, double scale, int width, int height) {
-  const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
-  if (raw.empty()) throw core::InputError(path, "", "cannot read a disparity image");
-  if (raw.cols != width || raw.rows != height) {
-    throw core::InputError(path, "", fmt::format("image is {}x{} but the rig is {}x{}", raw.cols, raw.rows, width, height));
-  }
-  cv::Mat d;
-  if (raw.depth() == CV_32F) {
-    d = raw.clone();
-  } else if (raw.depth() == CV_16U || raw.depth() == CV_8U) {
-    const double s = scale > 0.0 ? scale : (raw.depth() == CV_16U ? 256.0 : 1.0);
-    raw.convertTo(d, CV_32F, 1.0 / s);
-    d.setTo(perception::DisparityImage::unknown(), raw == 0);
-  } else {
-    throw core::InputError(path, "", "expected an 8-bit, 16-bit or float single-channel image");
-  }
-  return d;
-}
 
 perception::ContourScene synthetic_scene(const std::string& name) {
   perception::ContourScene s;
@@ -89,10 +69,13 @@ void register_vfh(CLI::App& app) {
   cmd->add_option("--synthetic", a.synthetic, "Instead of --disparity, a ray-cast scene: open, can, gap, wall");
   cmd->add_option("--rig", a.rig_path, "Rig YAML (section rig: stereo + mount)")->capture_default_str();
   cmd->add_option("--config", a.config_path, "Configuration (default config/sleipnir.yaml): sections navigation.vfh, navigation.vfh_image, perception.contour");
-  cmd->add_option("--disparity-scale", a.disparity_scale, "Divide stored values by this (default 256 for 16-bit, 1 for 8-bit)");
-  cmd->add_option("--target-deg", a.target_deg, "Target direction, degrees left of straight ahead")->capture_default_str();
-  cmd->add_option("--speed", a.speed_mps, "Current speed, m/s (turning-radius mask)")->capture_default_str();
-  cmd->add_option("--speed-limit", a.speed_limit_mps, "Speed profile's limit, m/s")->capture_default_str();
+  cmd->add_option("--disparity-scale", a.disparity_scale, "Divide stored values by this (default 256 for 16-bit, 1 for 8-bit)")
+      ->check(positive_number());
+  cmd->add_option("--target-deg", a.target_deg, "Target direction, degrees left of straight ahead")
+      ->capture_default_str()
+      ->check(number_in(-180.0, 180.0));
+  cmd->add_option("--speed", a.speed_mps, "Current speed, m/s (turning-radius mask)")->capture_default_str()->check(number_in(0.0, 100.0));
+  cmd->add_option("--speed-limit", a.speed_limit_mps, "Speed profile's limit, m/s")->capture_default_str()->check(number_in(0.0, 100.0));
   cmd->add_flag("--json", a.json, "One JSON object");
   cmd->add_option("--viz", a.viz_path, "Write a picture like the paper's Fig. 9(c) (PNG)");
   cmd->callback([] {
@@ -100,9 +83,12 @@ void register_vfh(CLI::App& app) {
     if (sources != 1 || a.left_path.empty() != a.right_path.empty()) {
       throw core::InputError("vfh", "", "give exactly one of --disparity, --synthetic or --left with --right");
     }
-    const auto rig = perception::load_contour_rig(core::resolve_project_file(a.rig_path).string());
     const core::ConfigFile file = vehicle::load_config_file(a.config_path);  // config/sleipnir.yaml by default
     const auto cfg = vehicle::vehicle_config(file);
+    const std::string rig_path = core::resolve_project_file(a.rig_path).string();
+    const auto rig = perception::load_contour_rig(rig_path);
+    // The rig's image is what every table below is sized by: refused before they are built.
+    perception::check_image_pixels(rig.stereo.width_px, rig.stereo.height_px, cfg.limits.max_image_pixels, rig_path + ":rig.stereo");
     const auto& selector_opts = cfg.navigation.vfh;
     const auto& image_opts = cfg.navigation.vfh_image;
     const auto& contour_opts = cfg.perception.contour;
@@ -113,17 +99,27 @@ void register_vfh(CLI::App& app) {
     if (!a.synthetic.empty()) {
       img = perception::render_scene_disparity(synthetic_scene(a.synthetic), rig.stereo, rig.mount);
     } else if (!a.left_path.empty()) {
-      const cv::Mat left = cv::imread(a.left_path, cv::IMREAD_GRAYSCALE), right = cv::imread(a.right_path, cv::IMREAD_GRAYSCALE);
-      if (left.empty()) throw core::InputError(a.left_path, "", "cannot read the left image");
-      if (right.empty()) throw core::InputError(a.right_path, "", "cannot read the right image");
-      if (left.cols != rig.stereo.width_px || left.rows != rig.stereo.height_px) {
-        throw core::InputError(a.left_path, "", fmt::format("image is {}x{} but the rig is {}x{}", left.cols, left.rows,
-                                                            rig.stereo.width_px, rig.stereo.height_px));
+      const std::int64_t max_pixels = cfg.limits.max_image_pixels;
+      const cv::Mat left = perception::read_image(a.left_path, cv::IMREAD_GRAYSCALE, max_pixels, "left image");
+      const cv::Mat right = perception::read_image(a.right_path, cv::IMREAD_GRAYSCALE, max_pixels, "right image");
+      for (const auto& [m, path] : {std::pair{&left, &a.left_path}, std::pair{&right, &a.right_path}}) {
+        if (m->cols != rig.stereo.width_px || m->rows != rig.stereo.height_px) {
+          throw core::InputError(*path, "", fmt::format("image is {}x{} but the rig is {}x{}", m->cols, m->rows,
+                                                        rig.stereo.width_px, rig.stereo.height_px));
+        }
       }
       perception::DenseStereoMatcher matcher(cfg.perception.dense_stereo);
-      matcher.compute(left, right, rig.stereo, img);
+      try {
+        matcher.compute(left, right, rig.stereo, img);
+      } catch (const cv::Exception& e) {
+        throw core::InputError(a.left_path, "", "cannot match the pair: OpenCV: " + e.err);
+      }
     } else {
-      img.disparity = read_disparity(a.disparity_path, a.disparity_scale, rig.stereo.width_px, rig.stereo.height_px);
+      img.disparity = perception::read_disparity_image(a.disparity_path, a.disparity_scale, cfg.limits.max_image_pixels);
+      if (img.disparity.cols != rig.stereo.width_px || img.disparity.rows != rig.stereo.height_px) {
+        throw core::InputError(a.disparity_path, "", fmt::format("image is {}x{} but the rig is {}x{}", img.disparity.cols,
+                                                                 img.disparity.rows, rig.stereo.width_px, rig.stereo.height_px));
+      }
       img.geometry = rig.stereo;
     }
     const perception::CuttingSurfaceTables tables(rig.stereo, rig.mount, contour_opts);

@@ -1,14 +1,14 @@
 #include "sleipnir/navigation/rddf.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <string_view>
 
 #include <fmt/format.h>
 
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/core/files.hpp"
 #include "sleipnir/core/units.hpp"
 
 namespace sleipnir::navigation {
@@ -75,13 +75,34 @@ std::optional<PhaseLine> parse_phase_line(const LineParser& p, std::string_view 
   return pl;
 }
 
+// Lines holding anything but blanks: the waypoints a text states, counted before parsing them.
+std::size_t content_lines(const std::string& text) {
+  std::size_t n = 0;
+  bool content = false;
+  for (const char c : text) {
+    if (c == '\n') {
+      n += content;
+      content = false;
+    } else if (c != ' ' && c != '\t' && c != '\r') {
+      content = true;
+    }
+  }
+  return n + content;
+}
+
 }  // namespace
 
-Route parse_rddf(const std::string& text, const std::string& source) {
+Route parse_rddf(const std::string& text, const std::string& source, int max_waypoints) {
+  const std::size_t lines = content_lines(text);
+  if (lines > std::size_t(max_waypoints)) {
+    throw core::InputError(source, "",
+                           fmt::format("{} lines, more than limits.max_route_waypoints = {} waypoints", lines, max_waypoints));
+  }
   Route route;
   route.source = source;
+  route.waypoints.reserve(lines);
   std::size_t line_no = 0;
-  std::size_t pos = 0;
+  std::size_t pos = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;  // a UTF-8 byte-order mark is not content
   std::size_t last_content_line = 0;
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
@@ -115,7 +136,13 @@ Route parse_rddf(const std::string& text, const std::string& source) {
       p.fail(fmt::format("longitude {} out of range [-180, 180]", f[2]));
     }
     if (lbo_ft < 0.0) p.fail(fmt::format("lateral boundary offset {} ft is negative", f[3]));
+    if (lbo_ft > kMaxLateralBoundaryOffsetFt) {
+      p.fail(fmt::format("lateral boundary offset {} ft is more than {:.0f} ft", f[3], kMaxLateralBoundaryOffsetFt));
+    }
     if (speed_mph < 0.0) p.fail(fmt::format("speed limit {} mph is negative", f[4]));
+    if (speed_mph > kMaxSpeedLimitMph) {
+      p.fail(fmt::format("speed limit {} mph is more than {:.0f} mph", f[4], kMaxSpeedLimitMph));
+    }
     w.lateral_boundary_offset_m = core::feet_to_m(lbo_ft);
     w.speed_limit_mps = core::mph_to_mps(speed_mph);
     if (f.size() == 8) w.phase_line = parse_phase_line(p, f[5], f[6], f[7]);
@@ -128,12 +155,15 @@ Route parse_rddf(const std::string& text, const std::string& source) {
   return route;
 }
 
-Route load_rddf(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw core::InputError(path, "", "cannot open route file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_rddf(ss.str(), path);
+std::string read_rddf_text(const std::string& path, int max_waypoints) {
+  const std::uint64_t max_bytes = std::uint64_t(max_waypoints) * 256 + 4096;
+  return core::read_text_file(
+      path, max_bytes,
+      fmt::format("the {} bytes (256 a waypoint) that limits.max_route_waypoints = {} allows", max_bytes, max_waypoints));
+}
+
+Route load_rddf(const std::string& path, int max_waypoints) {
+  return parse_rddf(read_rddf_text(path, max_waypoints), path, max_waypoints);
 }
 
 std::string format_rddf(const Route& route) {

@@ -85,6 +85,47 @@ TEST(Params, SyntaxErrorNamesLine) {
   }
 }
 
+TEST(Params, ADuplicateKeyIsRefusedWithBothLines) {
+  // YAML keeps one of the two silently; a configuration refuses both.
+  const auto e = error_of("ctl:\n  gain: 1.0\n  inner:\n    count: 2\n  gain: 1.5\n");
+  EXPECT_NE(e.find("test.yaml:5: duplicate key 'gain' (first given on line 2)"), std::string::npos) << e;
+  EXPECT_NE(error_of("ctl: {}\nctl: {}\n").find("test.yaml:2: duplicate key 'ctl'"), std::string::npos);
+}
+
+TEST(Params, FilesBeyondTheSizeOrNestingLimitOrExpandingThroughAliasesAreRefused) {
+  ConfigFileLimits limits;
+  limits.max_bytes = 64;
+  limits.max_depth = 3;
+  auto refused = [&](const std::string& yaml) {
+    try {
+      ConfigFile::parse(yaml, "test.yaml", limits);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(refused(std::string(65, '#')).find("test.yaml: is 65 bytes, more than limits.max_config_bytes = 64 bytes"),
+            std::string::npos);
+  EXPECT_EQ(refused("a:\n  b:\n    c: 1\n"), "");
+  EXPECT_NE(refused("a:\n  b:\n    c:\n      d: 1\n").find("test.yaml:4: nested deeper than limits.max_config_depth = 3"),
+            std::string::npos);
+  EXPECT_NE(refused("a: [[[[1]]]]").find("nested deeper than limits.max_config_depth = 3"), std::string::npos);
+  limits.max_bytes = 1 << 20;
+  limits.max_depth = 32;
+  std::string bomb = "a: &a [x, x, x, x, x, x, x, x]\n";
+  for (int k = 1; k < 8; ++k) {
+    bomb += "b" + std::to_string(k) + ": &b" + std::to_string(k) + " [";
+    for (int j = 0; j < 8; ++j) bomb += (j ? ", *" : "*") + std::string(k == 1 ? "a" : "b" + std::to_string(k - 1));
+    bomb += "]\n";
+  }
+  EXPECT_NE(refused(bomb).find("aliases repeated within each other"), std::string::npos);
+}
+
+TEST(Params, ANotANumberIsNamedAsYamlWritesIt) {
+  const auto e = error_of("ctl:\n  gain: .nan\n");
+  EXPECT_NE(e.find("test.yaml:2: 'ctl.gain' = .nan 1/s is out of range [0.0, 2.0]"), std::string::npos) << e;
+}
+
 TEST(Params, DescribeListsEveryParameterWithUnitAndRange) {
   const auto info = Opts::params().describe(Opts{});
   ASSERT_EQ(info.size(), 4u);

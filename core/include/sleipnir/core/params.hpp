@@ -18,6 +18,7 @@
 // Ceres's OPTION_GE does), and `O` names the options struct in the table's scope.
 
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <string>
@@ -52,6 +53,8 @@ inline std::string node_position(const YAML::Node& n) {
   return m.line >= 0 ? std::to_string(m.line + 1) : std::string();
 }
 inline std::string number_text(double v) {
+  if (std::isnan(v)) return ".nan";  // as YAML writes it (JSON would print null)
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
   nlohmann::json j = v;
   return j.dump();
 }
@@ -344,15 +347,24 @@ class ParamTable {
   std::vector<Nested> nested_;
 };
 
+/// How large and how deep a configuration file may be (core/limits.hpp holds the defaults as the
+/// `limits` parameters).
+struct ConfigFileLimits {
+  std::uint64_t max_bytes = 4 << 20;
+  int max_depth = 32;
+};
+
 /// One YAML configuration file; sections are read into options structs.
 class ConfigFile {
  public:
   /// An empty configuration: every section takes its defaults.
   ConfigFile() : root_(YAML::Node(YAML::NodeType::Map)), source_("<defaults>") {}
-  /// Loads `path`; throws InputError naming the file and line on a YAML syntax error.
-  static ConfigFile load(const std::string& path);
-  /// Parses YAML text; `source` names it in messages.
-  static ConfigFile parse(const std::string& text, const std::string& source);
+  /// Loads `path`; throws InputError naming the file (and line) for a file that is not there or is
+  /// larger than the limit (before it is parsed), a YAML syntax error, nesting deeper than the
+  /// limit, or a key given twice in one map (YAML keeps one of them silently; this refuses both).
+  static ConfigFile load(const std::string& path, const ConfigFileLimits& limits = {});
+  /// Parses YAML text; `source` names it in messages. The same checks as load().
+  static ConfigFile parse(const std::string& text, const std::string& source, const ConfigFileLimits& limits = {});
 
   /// The options struct for the dotted section `key` ("control.pursuit"), defaults overridden.
   template <class Options>

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "sleipnir/core/limits.hpp"
+
 namespace sleipnir::navigation {
 
 struct PhaseLine {
@@ -28,14 +30,26 @@ struct Route {
   std::vector<Waypoint> waypoints;
 };
 
-/// Parses RDDF text. Accepts LF or CRLF, a last line without a newline and trailing blank lines.
-/// Throws core::InputError "source:line: reason" for a wrong field count, a non-number, latitude or
-/// longitude out of range, non-consecutive numbering from 1, a negative offset or speed, or fewer
-/// than two waypoints.
-Route parse_rddf(const std::string& text, const std::string& source);
+/// The widest corridor and the highest speed limit a route may state: the 2004 race's widest
+/// offset was 800 ft and its highest limit 60 mph; beyond these a number is a mistake, not a course.
+inline constexpr double kMaxLateralBoundaryOffsetFt = 10000.0;
+inline constexpr double kMaxSpeedLimitMph = 300.0;
+/// The longest route read unless the configuration says otherwise (limits.max_route_waypoints).
+inline const int kDefaultMaxRouteWaypoints = core::InputLimits{}.max_route_waypoints;
 
-/// Reads and parses an RDDF file.
-Route load_rddf(const std::string& path);
+/// Parses RDDF text. Accepts LF or CRLF, a UTF-8 byte-order mark, a last line without a newline
+/// and trailing blank lines. Throws core::InputError "source:line: reason" for a wrong field
+/// count, a non-number, latitude or longitude out of range, non-consecutive numbering from 1, an
+/// offset outside [0, 10000] ft or a speed outside [0, 300] mph, or fewer than two waypoints; and,
+/// before parsing any, "source: ..." when the text holds more than `max_waypoints` lines.
+Route parse_rddf(const std::string& text, const std::string& source, int max_waypoints = kDefaultMaxRouteWaypoints);
+
+/// An RDDF file's text: a file larger than 256 bytes a waypoint at `max_waypoints` is refused
+/// before it is read, naming limits.max_route_waypoints.
+std::string read_rddf_text(const std::string& path, int max_waypoints = kDefaultMaxRouteWaypoints);
+
+/// Reads and parses an RDDF file (read_rddf_text, then parse_rddf).
+Route load_rddf(const std::string& path, int max_waypoints = kDefaultMaxRouteWaypoints);
 
 /// Writes a route in the 2005 layout (offsets in feet, speeds in mph).
 std::string format_rddf(const Route& route);
