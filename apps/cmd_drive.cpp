@@ -77,7 +77,9 @@ void run_drive(const DriveArgs& a) {
   }
 
   const std::string route_path = core::resolve_project_file(a.route.empty() ? cfg.drive.route : a.route).string();
-  const navigation::Corridor corridor(navigation::load_rddf(route_path));
+  // The route file's text as read: a log keeps it byte for byte.
+  const std::string route_text = navigation::read_rddf_text(route_path, cfg.limits.max_route_waypoints);
+  const navigation::Corridor corridor(navigation::parse_rddf(route_text, route_path, cfg.limits.max_route_waypoints));
   const navigation::SpeedProfile profile(corridor, cfg.navigation.speed_profile);
   const auto protocol = drivers::AtvProtocol::load(core::resolve_project_file(cfg.can.dbc).string());
 
@@ -93,8 +95,12 @@ void run_drive(const DriveArgs& a) {
   std::unique_ptr<drivers::CameraSource> camera = use_camera ? drivers::open_camera(cfg.camera, clock) : nullptr;
 
   std::unique_ptr<record::LogWriter> log;
-  if (!a.record.empty()) {
-    log = std::make_unique<record::LogWriter>(a.record, navigation::format_rddf(corridor.route()), cfg.gps.serial.baud);
+  if (!a.record.empty()) {  // the manifest first: a log cut by a crash or a power cut is readable
+    auto m = record::LogManifest::for_run("system", vehicle::config_text(a.config), camera_rig,
+                                          "pair");  // the rectified pairs perception matched
+    m.route_source = route_path;
+    m.gps_baud = cfg.gps.serial.baud;
+    log = std::make_unique<record::LogWriter>(a.record, std::move(m), route_text, cfg.record);
   }
   vehicle::FrameMailbox mailbox;
   vehicle::DriveLoop loop(corridor, profile, protocol, *can, gps_port, clock, camera_rig, options, cfg.drive,
@@ -125,8 +131,7 @@ void run_drive(const DriveArgs& a) {
   summary["route"] = route_path;
   summary["camera"] = camera ? camera->name() : "none";
   if (log) {
-    log->finish(record::LogManifest::for_run("system", vehicle::config_text(a.config), camera_rig,
-                                             "pair"));  // the rectified pairs perception matched
+    log->finish();
     summary["log"] = a.record;
   }
   const double t_end = summary["time_s"].get<double>();
@@ -163,7 +168,7 @@ void register_drive(CLI::App& app) {
   c->add_option("--out", args.out, "write summary.json, track.csv, track.png and track.kml here");
   c->add_option("--record", args.record, "log the run here (GPS bytes, CAN frames, camera frames, manifest) for replay");
   c->add_option("--duration", args.duration_s, "stop (controlled) after this many seconds; 0 = until the route is done")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_in(0.0));
   c->add_flag("--json", args.json, "print the summary as JSON on stdout");
   c->callback([] { run_drive(args); });
 }

@@ -34,11 +34,14 @@ struct ReplayArgs {
 void run_replay(const ReplayArgs& a) {
   const fs::path dir = a.dir;
   const auto log = record::Log::read(dir);
-  const navigation::Corridor corridor(navigation::load_rddf((dir / "route.rddf").string()));
+  // A log cut short (killed, a power cut) replays as far as its last checkpoint: say what was left out.
+  for (const auto& line : log.cut) std::cerr << "replay: " << dir.string() << ": " << line << "\n";
   const auto file = log.manifest.config_yaml.empty()
                         ? core::ConfigFile()
                         : core::ConfigFile::parse(log.manifest.config_yaml, (dir / "manifest.json").string() + ":config_yaml");
   const auto cfg = vehicle::vehicle_config(file);
+  // The route driven: route.rddf as the run read it, and the section it drove.
+  const navigation::Corridor corridor(record::log_route(log, cfg.limits.max_route_waypoints));
   auto options = cfg.autopilot();
   if (log.manifest.overrides.contains("perception")) {
     options.perception = control::parse_perception(log.manifest.overrides["perception"].get<std::string>(),
@@ -70,6 +73,9 @@ void run_replay(const ReplayArgs& a) {
       {"first_mismatch_t_s", r.first_mismatch_cycle >= 0 ? nlohmann::json(r.cycles[std::size_t(r.first_mismatch_cycle)].command.t_s)
                                                           : nlohmann::json(nullptr)},
       {"clock", log.manifest.clock},
+      {"clean_end", log.clean_end},
+      {"complete_to_s", log.complete_to_s},
+      {"cut", log.cut},
       {"max_steering_difference_rad", r.max_steering_difference_rad},
       {"max_throttle_difference", r.max_throttle_difference},
       {"max_brake_difference", r.max_brake_difference},
@@ -101,7 +107,7 @@ void run_replay(const ReplayArgs& a) {
 void register_replay(CLI::App& app) {
   static ReplayArgs args;
   auto* cmd = app.add_subcommand("replay", "Run the stack on a recorded log and compare its commands with the log's");
-  cmd->add_option("dir", args.dir, "log directory (sleipnir sim --record DIR)")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("dir", args.dir, "log directory (sleipnir sim --record DIR)")->required();
   cmd->add_option("--out", args.out, "report directory (default DIR/replay)");
   cmd->add_flag("--json", args.json, "print the summary as one JSON object");
   cmd->callback([] { run_replay(args); });

@@ -92,14 +92,16 @@ void run_sim(const SimArgs& a) {
   if (!a.record.empty() && a.trials != 1) {
     throw core::InputError("--record", "", "logs one trial; run it with --trials 1 and the trial's --seed");
   }
-  const auto route_path = core::resolve_project_file(a.route).string();
-  navigation::Corridor full(navigation::load_rddf(route_path));
-  const bool section = a.from_station_m > 0.0 || a.distance_m >= 0.0;
-  navigation::Corridor corridor = section
-      ? navigation::Corridor(navigation::route_section(full, a.from_station_m,
-                                                       a.distance_m >= 0.0 ? a.distance_m : full.length_m()))
-      : std::move(full);
   const auto cfg = eval::sim_config(vehicle::load_config_file(a.config));
+  const auto route_path = core::resolve_project_file(a.route).string();
+  // The route file's text as read: a log keeps it byte for byte, and the section beside it.
+  const std::string route_text = navigation::read_rddf_text(route_path, cfg.vehicle.limits.max_route_waypoints);
+  navigation::Corridor full(navigation::parse_rddf(route_text, route_path, cfg.vehicle.limits.max_route_waypoints));
+  const bool section = a.from_station_m > 0.0 || a.distance_m >= 0.0;
+  const double section_distance_m = a.distance_m >= 0.0 ? a.distance_m : full.length_m();
+  navigation::Corridor corridor = section
+      ? navigation::Corridor(navigation::route_section(full, a.from_station_m, section_distance_m))
+      : std::move(full);
   auto options = cfg.site_visit();
   if (a.cans >= 0) options.obstacles.cans = a.cans;
   if (!a.perception.empty()) options.autopilot.perception = control::parse_perception(a.perception, "--perception");
@@ -120,21 +122,24 @@ void run_sim(const SimArgs& a) {
     const auto seed = std::uint32_t(a.seed);
     const auto cans = eval::place_cans(corridor, options.obstacles, seed);
     std::unique_ptr<record::LogWriter> log;
-    if (!a.record.empty()) {
-      log = std::make_unique<record::LogWriter>(a.record, navigation::format_rddf(corridor.route()), 57600);
-    }
-    const auto r = eval::run_site_visit(corridor, profile, cans, options, seed, [&](double f, double t) {
-      bar.show(f, fmt::format("t = {:.1f} s", t));
-    }, log.get());
-    if (log) {
+    if (!a.record.empty()) {  // the manifest first: a log killed at any moment is readable
       const sim::StereoRenderer camera(eval::trial_camera(options, seed));
       auto m = record::LogManifest::for_run("simulation", vehicle::config_text(a.config),
                                             {camera.geometry(), options.camera.mount, camera.mirror_box()},
                                             options.camera.layout);
       m.seed = seed;
       if (!a.perception.empty()) m.overrides["perception"] = a.perception;
-      log->finish(m);
+      m.route_source = route_path;
+      if (section) {
+        m.route_from_station_m = a.from_station_m;
+        m.route_distance_m = section_distance_m;
+      }
+      log = std::make_unique<record::LogWriter>(a.record, std::move(m), route_text, cfg.vehicle.record);
     }
+    const auto r = eval::run_site_visit(corridor, profile, cans, options, seed, [&](double f, double t) {
+      bar.show(f, fmt::format("t = {:.1f} s", t));
+    }, log.get());
+    if (log) log->finish();
     eval::write_trial_report(out, corridor, profile, r, transposed);
     const auto& s = r.summary;
     if (a.json) {
@@ -190,8 +195,8 @@ void register_sim(CLI::App& app) {
   static SimArgs args;
   auto* sim = app.add_subcommand("sim", "Closed-loop site-visit simulation with the whole stack in the loop");
   sim->add_option("--route", args.route, "RDDF route to drive")->capture_default_str();
-  sim->add_option("--from-station", args.from_station_m, "start this far along the route (m)")->check(CLI::NonNegativeNumber);
-  sim->add_option("--distance", args.distance_m, "drive this far from the start station (m)")->check(CLI::PositiveNumber);
+  sim->add_option("--from-station", args.from_station_m, "start this far along the route (m)")->check(number_in(0.0));
+  sim->add_option("--distance", args.distance_m, "drive this far from the start station (m)")->check(positive_number());
   sim->add_option("--out", args.out, "report directory (default: a fresh sim-DATE-TIME folder)");
   sim->add_option("--config", args.config, "configuration file (default config/sleipnir.yaml)");
   sim->add_option("--trials", args.trials, "number of trials (seeds seed, seed+1, ...)")->check(CLI::Range(1, 100000));

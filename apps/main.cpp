@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   apps::register_render(app);
 #endif
   apps::register_replay(app);
+  apps::register_log(app);
   apps::register_drive(app);
   return apps::run_program(app, argc, argv);
 }

@@ -235,6 +235,16 @@ drive:
   standing_speed_mps: 0.05  # m/s, [0.0, 1.0]: wheel speed at which the vehicle stands
   stood_for_good_s: 2.0  # s, [0.0, 60.0]: stopped for good (e-stop DISABLE) and standing this long ends the run
 
+record:
+  flush_period_s: 0.5  # s, [0.0, 1.0]: a log's streams are written out together at least this often (at a cycle's end); a crash loses at most this much of the log
+  sync: true  # each write-out of a log is synced to the disk (survives a power cut, not only a crash)
+
+limits:
+  max_image_pixels: 100000000  # px, [1.0, 1000000000.0]: largest image read (width x height), refused from its header before it is decoded
+  max_route_waypoints: 1000000  # waypoints, [2.0, 100000000.0]: longest route read (RDDF lines), refused before it is parsed
+  max_config_bytes: 4194304  # bytes, [1024.0, 1000000000.0]: largest configuration file, refused before it is parsed (files are read under the default)
+  max_config_depth: 32  # levels, [2.0, 400.0]: deepest nesting of maps and lists in a configuration file (files are read under the default)
+
 sim:
   vehicle:
     wheelbase_m: 1.3  # m, [0.5, 5.0]: front to rear axle

@@ -12,9 +12,7 @@ void write_gpsd_capture_header(std::ostream& out, const std::string& name, int s
 
 RecordingByteStream::RecordingByteStream(ByteStream& inner, const core::Clock& clock, std::ostream& capture,
                                          std::ostream& index)
-    : inner_(inner), clock_(clock), capture_(capture), index_(index) {
-  index_ << "t_s,bytes\n";
-}
+    : inner_(inner), clock_(clock), capture_(capture), index_(index) {}
 
 StreamResult RecordingByteStream::read(std::span<std::uint8_t> out, double timeout_s) {
   const StreamResult r = inner_.read(out, timeout_s);

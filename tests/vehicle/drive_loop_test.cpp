@@ -263,12 +263,13 @@ TEST(DriveLoop, ALockStepRecordingReplaysToTheSameCommands) {
   fs::remove_all(dir);
   const auto corridor = first_leg(30.0);
   {
-    record::LogWriter log(dir, navigation::format_rddf(corridor.route()), 57600);
+    record::LogWriter log(dir,
+                          record::LogManifest::for_run("simulation", "control:\n  autopilot:\n    perception: none\n", {}, "pair"),
+                          navigation::format_rddf(corridor.route()));
     DrivenVehicle v({.log = &log});
     v.run(60.0);
     ASSERT_TRUE(v.loop().completed());
-    auto m = record::LogManifest::for_run("simulation", "control:\n  autopilot:\n    perception: none\n", {}, "pair");
-    log.finish(m);
+    log.finish();
   }
   const auto log = record::Log::read(dir);
   ASSERT_GT(log.cycles.size(), 100u);

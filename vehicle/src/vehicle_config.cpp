@@ -1,8 +1,8 @@
 #include "sleipnir/vehicle/vehicle_config.hpp"
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
+
+#include "sleipnir/core/files.hpp"
 
 #include "sleipnir/core/paths.hpp"
 
@@ -46,7 +46,9 @@ const core::ParamTable<VehicleConfig>& VehicleConfig::params() {
                             .nest(SLEIPNIR_PARAM(perception), &perception_table)
                             .nest(SLEIPNIR_PARAM(navigation), &navigation_table)
                             .nest(SLEIPNIR_PARAM(control), &control_table)
-                            .nest(SLEIPNIR_PARAM(drive));
+                            .nest(SLEIPNIR_PARAM(drive))
+                            .nest(SLEIPNIR_PARAM(record))
+                            .nest(SLEIPNIR_PARAM(limits));
   return t;
 }
 
@@ -72,8 +74,9 @@ core::ConfigFile load_config_file(const std::string& path) {
 
 std::string config_text(const std::string& path) {
   const auto p = path.empty() ? core::resolve_project_file(kDefaultConfig) : std::filesystem::path(path);
-  std::ifstream f(p);
-  return f ? std::string((std::istreambuf_iterator<char>(f)), {}) : std::string();
+  if (path.empty() && !std::filesystem::exists(p)) return "";
+  const auto limit = core::InputLimits{}.config_file().max_bytes;
+  return core::read_text_file(p, limit, "limits.max_config_bytes = " + std::to_string(limit) + " bytes");
 }
 
 VehicleConfig vehicle_config(const core::ConfigFile& file) {

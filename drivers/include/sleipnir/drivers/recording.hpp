@@ -23,8 +23,9 @@ void write_gpsd_capture_header(std::ostream& out, const std::string& name, int s
 
 class RecordingByteStream final : public ByteStream {
  public:
-  /// `capture` receives the header and then the bytes read; `index` one CSV line "t_s,bytes" per
-  /// read that returned data (t_s with microsecond resolution, the clock's time at the read).
+  /// `capture` receives the bytes read (after any header the caller wrote); `index` one CSV line
+  /// "t_s,bytes" per read that returned data (t_s with microsecond resolution, the clock's time at
+  /// the read; the caller writes any header line). Each read is one whole record on each stream.
   RecordingByteStream(ByteStream& inner, const core::Clock& clock, std::ostream& capture, std::ostream& index);
 
   StreamResult read(std::span<std::uint8_t> out, double timeout_s) override;

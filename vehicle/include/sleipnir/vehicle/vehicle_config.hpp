@@ -8,13 +8,14 @@
 //   gps.decoder, gps.serial, can, camera,
 //   perception.{rig, sparse_stereo, dense_stereo, contour},
 //   navigation.{speed_profile, gps_localization, vfh, vfh_image, corridor_view},
-//   control.{route_follower, autopilot, supervisor}, drive
+//   control.{route_follower, autopilot, supervisor}, drive, record, limits
 
 #include <string>
 
 #include "sleipnir/control/autopilot.hpp"
 #include "sleipnir/control/route_follower.hpp"
 #include "sleipnir/control/supervisor.hpp"
+#include "sleipnir/core/limits.hpp"
 #include "sleipnir/core/params.hpp"
 #include "sleipnir/drivers/camera.hpp"
 #include "sleipnir/drivers/can_options.hpp"
@@ -29,6 +30,7 @@
 #include "sleipnir/perception/dense_stereo.hpp"
 #include "sleipnir/perception/rig_input.hpp"
 #include "sleipnir/perception/sparse_stereo.hpp"
+#include "sleipnir/record/log.hpp"
 #include "sleipnir/vehicle/drive_options.hpp"
 
 namespace sleipnir::vehicle {
@@ -62,6 +64,8 @@ struct VehicleConfig {
     control::SupervisorOptions supervisor;
   } control;
   DriveOptions drive;
+  record::LogOptions record;
+  core::InputLimits limits;
 
   static const core::ParamTable<VehicleConfig>& params();
 
@@ -69,7 +73,8 @@ struct VehicleConfig {
   control::AutopilotOptions autopilot() const;
 };
 
-/// `path` ("" = the shipped config/sleipnir.yaml if present, else the defaults in code).
+/// `path` ("" = the shipped config/sleipnir.yaml if present, else the defaults in code), read
+/// under the default limits.max_config_bytes and max_config_depth.
 core::ConfigFile load_config_file(const std::string& path);
 /// The text of the configuration in effect (the file given, else the shipped one, else ""), for logs.
 std::string config_text(const std::string& path);
