@@ -31,6 +31,10 @@ extern "C" void on_interrupt(int) { g_stop = true; }
 
 void print_problems(const drivers::GpsDecodeSummary& s, const std::string& source) {
   for (const auto& p : s.problems) std::cerr << source << ":byte " << p.offset << ": " << p.reason << "\n";
+  if (s.problems_unlisted > 0) {
+    std::cerr << source << ": " << s.problems_unlisted << " more problems not listed (the first " << s.problems.size()
+              << " are)\n";
+  }
 }
 
 /// The decoded track on a local ENU plane around its first fix (report::plot_track): 3D fixes
@@ -126,7 +130,7 @@ void register_gps(CLI::App& app) {
   listen->add_option("--baud", args.baud, "4800, 9600, 19200, 38400, 57600 or 115200 (default 57600)");
   listen->add_option("--protocol", args.protocol, "auto (default), nmea or navcom")->check(protocols);
   listen->add_option("--config", args.config, "YAML file with gps.decoder and gps.serial settings");
-  listen->add_option("--duration", args.duration_s, "stop after this many seconds (default: until Ctrl-C)");
+  listen->add_option("--duration", args.duration_s, "stop after this many seconds (default: until Ctrl-C)")->check(number_in(0.0));
   listen->add_flag("--no-configure", args.no_configure, "do not send the Navcom data requests at start-up");
   listen->add_flag("--problems", args.problems, "list refused sentences/frames on stderr at the end");
   listen->callback([] {

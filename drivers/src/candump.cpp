@@ -169,12 +169,19 @@ std::optional<CandumpRecord> CandumpReader::next() {
   std::string text;
   while (std::getline(in_, text)) {
     ++line_;
+    if (line_ == 1 && text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // a UTF-8 byte-order mark
     if (!text.empty() && text.back() == '\r') text.pop_back();
     if (text.empty() || text[0] == '#') continue;  // blank lines and comments
     CandumpRecord r;
     std::string error;
     if (parse_candump_line(text, r, error)) return r;
     errors_.push_back(core::InputError::at_line(source_, line_, error));
+    // A record glued to the end of a broken one (its newline lost): the search restarts at each
+    // later "(", which begins a record and appears nowhere else in one.
+    for (std::size_t p = text.find('(', 1); p != std::string::npos; p = text.find('(', p + 1)) {
+      std::string e2;
+      if (parse_candump_line(std::string_view(text).substr(p), r, e2)) return r;
+    }
   }
   return std::nullopt;
 }

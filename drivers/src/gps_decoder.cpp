@@ -72,6 +72,7 @@ GpsDecodeSummary GpsDecoder::summary() const {
     s.garbage_bytes = n.garbage_bytes;
     s.epochs = n.epochs;
     s.problems = navcom_.problems();
+    s.problems_unlisted = navcom_.problems_unlisted();
   } else {
     const NmeaStats& n = nmea_.stats();
     s.units = n.sentences;
@@ -80,6 +81,7 @@ GpsDecodeSummary GpsDecoder::summary() const {
     s.garbage_bytes = n.garbage_bytes;
     s.epochs = n.epochs;
     s.problems = nmea_.problems();
+    s.problems_unlisted = nmea_.problems_unlisted();
   }
   return s;
 }

@@ -80,13 +80,45 @@ std::vector<std::uint8_t> encode_nct_frame(std::uint8_t id, std::span<const std:
   return f;
 }
 
+namespace {
+
+enum class Check { kIncomplete, kGood, kBadLength, kBadEnd, kBadChecksum };
+
+// The frame whose STX is at b[i] (the sync bytes already seen), checked as far as `b` goes.
+Check check_frame(std::span<const std::uint8_t> b, std::size_t i, int max_frame_bytes) {
+  if (b.size() - i < 6) return Check::kIncomplete;
+  const std::size_t length = u16(b, i + 4);
+  if (length < 4 || length + 4 > static_cast<std::size_t>(max_frame_bytes)) return Check::kBadLength;
+  const std::size_t total = length + 4;
+  if (b.size() - i < total) return Check::kIncomplete;
+  if (b[i + total - 1] != kNctEtx) return Check::kBadEnd;
+  return nct_checksum(b[i + 3], b.subspan(i + 6, length - 4)) == b[i + total - 2] ? Check::kGood : Check::kBadChecksum;
+}
+
+// The first whole, checked frame that starts after `i` and before `end` in what `b` holds: the
+// proof that a frame claimed at `i` lies about its length.
+std::optional<std::size_t> checked_frame_inside(std::span<const std::uint8_t> b, std::size_t i, std::size_t end,
+                                                int max_frame_bytes) {
+  for (std::size_t j = i + 1; j + 2 < b.size() && j < end; ++j) {
+    if (b[j] == kNctStx && b[j + 1] == kNctSync1 && b[j + 2] == kNctSync2 &&
+        check_frame(b, j, max_frame_bytes) == Check::kGood) {
+      return j;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 void NctFramer::push(std::span<const std::uint8_t> bytes, std::vector<NctFrame>& frames) {
   buf_.insert(buf_.end(), bytes.begin(), bytes.end());
+  scan(frames, false);
+}
+
+void NctFramer::scan(std::vector<NctFrame>& frames, bool at_end) {
   const std::span<const std::uint8_t> b(buf_);
   std::size_t i = 0;
-  auto problem = [&](std::size_t at, const std::string& reason) {
-    if (problems_.size() < kMaxProblems) problems_.push_back({buf_offset_ + at, reason});
-  };
+  auto problem = [&](std::size_t at, const std::string& reason) { problem_at(buf_offset_ + at, reason); };
   auto skip = [&] {  // not a frame start: one byte of garbage, look again from the next byte
     ++stats_.garbage_bytes;
     ++i;
@@ -108,7 +140,25 @@ void NctFramer::push(std::span<const std::uint8_t> bytes, std::vector<NctFrame>&
       continue;
     }
     const std::size_t total = length + 4;
-    if (b.size() - i < total) break;  // wait for the rest
+    if (b.size() - i < total) {
+      // A length that runs past a whole, checked frame is a lie (a corrupt header): drop it now
+      // and search again from the byte after its STX, so the frames inside it are kept.
+      if (const auto inner = checked_frame_inside(b, i, i + total, options_.max_frame_bytes)) {
+        ++stats_.bad_length;
+        char buf[112];
+        std::snprintf(buf, sizeof buf, "NCT frame 0x%02X claims %zu bytes, running past the frame at byte %llu: dropped",
+                      b[i + 3], total, static_cast<unsigned long long>(buf_offset_ + *inner));
+        problem(i, buf);
+        skip();
+        continue;
+      }
+      if (!at_end) break;  // wait for the rest
+      ++stats_.truncated;
+      problem(i, "stream ended inside an NCT frame (" + std::to_string(b.size() - i) + " bytes)");
+      stats_.garbage_bytes += b.size() - i - 1;
+      i = b.size();
+      break;
+    }
     const std::uint8_t id = b[i + 3];
     const auto payload = b.subspan(i + 6, length - 4);
     if (b[i + total - 1] != kNctEtx) {
@@ -136,19 +186,26 @@ void NctFramer::push(std::span<const std::uint8_t> bytes, std::vector<NctFrame>&
   buf_offset_ += i;
 }
 
-void NctFramer::flush() {
-  if (!buf_.empty()) {
+void NctFramer::flush(std::vector<NctFrame>& frames) {
+  scan(frames, true);
+  if (!buf_.empty()) {  // a header cut short
     if (buf_[0] == kNctStx) {
       ++stats_.truncated;
-      if (problems_.size() < kMaxProblems) {
-        problems_.push_back({buf_offset_, "stream ended inside an NCT frame (" + std::to_string(buf_.size()) + " bytes)"});
-      }
+      problem_at(buf_offset_, "stream ended inside an NCT frame (" + std::to_string(buf_.size()) + " bytes)");
       stats_.garbage_bytes += buf_.size() - 1;
     } else {
       stats_.garbage_bytes += buf_.size();
     }
     buf_offset_ += buf_.size();
     buf_.clear();
+  }
+}
+
+void NctFramer::problem_at(std::uint64_t offset, std::string reason) {
+  if (problems_.size() < kMaxProblems) {
+    problems_.push_back({offset, std::move(reason)});
+  } else {
+    ++problems_unlisted_;
   }
 }
 
@@ -291,7 +348,11 @@ void NavcomDecoder::push(std::span<const std::uint8_t> bytes, std::vector<GpsFix
   for (const auto& f : frames_) handle(f, fixes);
 }
 
-void NavcomDecoder::flush(std::vector<GpsFix>&) { framer_.flush(); }
+void NavcomDecoder::flush(std::vector<GpsFix>& fixes) {
+  frames_.clear();
+  framer_.flush(frames_);
+  for (const auto& f : frames_) handle(f, fixes);
+}
 
 void NavcomDecoder::handle(const NctFrame& frame, std::vector<GpsFix>& fixes) {
   NctStats& st = framer_.stats();

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include <GeographicLib/Geodesic.hpp>
+#include <fmt/format.h>
 
 #include "sleipnir/core/units.hpp"
 #include "sleipnir/drivers/gps_time.hpp"
@@ -179,7 +180,11 @@ void NmeaDecoder::set_assumed_date(int year, int month, int day) {
 }
 
 void NmeaDecoder::problem(std::uint64_t offset, std::string reason) {
-  if (problems_.size() < kMaxProblems) problems_.push_back({offset, std::move(reason)});
+  if (problems_.size() < kMaxProblems) {
+    problems_.push_back({offset, std::move(reason)});
+  } else {
+    ++problems_unlisted_;
+  }
 }
 
 void NmeaDecoder::push(std::span<const std::uint8_t> bytes, std::vector<GpsFix>& fixes) {
@@ -264,6 +269,27 @@ void NmeaDecoder::decode(const NmeaSentence& s, std::uint64_t offset, std::vecto
     ++stats_.malformed;
     problem(offset, std::string("unreadable ") + what + " in " + std::string(s.fields[0]));
   };
+  // A speed below zero or a course outside [0, 360) degrees: the field is dropped, the epoch kept.
+  auto speed_field = [&](std::size_t i, const char* unit) -> std::optional<double> {
+    const auto v = number(field(s, i));
+    if (!v) return std::nullopt;
+    if (*v < 0.0) {
+      ++stats_.malformed;
+      problem(offset, fmt::format("{} speed {} {} is negative: the speed is dropped", s.fields[0], field(s, i), unit));
+      return std::nullopt;
+    }
+    return v;
+  };
+  auto course_field = [&](std::size_t i, const char* what) -> std::optional<double> {
+    const auto v = number(field(s, i));
+    if (!v) return std::nullopt;
+    if (!(*v >= 0.0 && *v < 360.0)) {
+      ++stats_.malformed;
+      problem(offset, fmt::format("{} {} {} deg is outside [0, 360): the {} is dropped", s.fields[0], what, field(s, i), what));
+      return std::nullopt;
+    }
+    return v;
+  };
   auto position = [&](std::size_t lat_i) {
     const auto lat_f = field(s, lat_i), lon_f = field(s, lat_i + 2);
     if (lat_f.empty() && lon_f.empty()) return;
@@ -285,8 +311,8 @@ void NmeaDecoder::decode(const NmeaSentence& s, std::uint64_t offset, std::vecto
   } else if (type == "RMC") {
     if (!field(s, 2).empty()) epoch_.rmc_status = field(s, 2)[0];
     position(3);
-    if (auto kn = number(field(s, 7))) f.speed_mps = core::knots_to_mps(*kn);
-    if (auto tr = number(field(s, 8))) f.track_deg = *tr;
+    if (auto kn = speed_field(7, "kn")) f.speed_mps = core::knots_to_mps(*kn);
+    if (auto tr = course_field(8, "course")) f.track_deg = tr;
     const auto date = field(s, 9);
     if (date.size() == 6) {
       const auto d = integer(date.substr(0, 2)), m = integer(date.substr(2, 2)), y = integer(date.substr(4, 2));
@@ -300,11 +326,11 @@ void NmeaDecoder::decode(const NmeaSentence& s, std::uint64_t offset, std::vecto
     if (!f.latitude_deg) position(1);
     if (!field(s, 6).empty()) epoch_.gll_status = field(s, 6)[0];
   } else if (type == "VTG") {
-    if (auto tr = number(field(s, 1))) f.track_deg = *tr;
+    if (auto tr = course_field(1, "course")) f.track_deg = tr;
     // NMEA 2.3 and later: "course,T,course,M,knots,N,km/h,K,mode"; older receivers omit the unit letters.
-    if (auto kn = number(field(s, 5))) {
-      f.speed_mps = core::knots_to_mps(*kn);
-    } else if (auto kmh = number(field(s, 7))) {
+    if (number(field(s, 5))) {
+      if (auto kn = speed_field(5, "kn")) f.speed_mps = core::knots_to_mps(*kn);
+    } else if (auto kmh = speed_field(7, "km/h")) {
       f.speed_mps = *kmh / 3.6;
     }
   } else if (type == "GSA") {
@@ -327,7 +353,7 @@ void NmeaDecoder::decode(const NmeaSentence& s, std::uint64_t offset, std::vecto
       epoch_.day = *d, epoch_.month = *m, epoch_.year = *y;
     }
   } else if (type == "HDT") {
-    f.heading_deg = number(field(s, 1));
+    f.heading_deg = course_field(1, "heading");
   } else if (type == "GNS") {
     position(2);
     epoch_.gga_satellites = integer(field(s, 7));

@@ -154,6 +154,14 @@ void SlcanLineSplitter::feed(std::string_view bytes, std::vector<std::string>& l
       if (!discarding_) lines.push_back(partial_);
       partial_.clear();
       discarding_ = false;
+    } else if ((c == 't' || c == 'T' || c == 'r' || c == 'R') &&
+               (discarding_ || (!partial_.empty() && partial_[0] != 'N' && partial_[0] != 'V'))) {
+      // No slcan line holds a frame letter after its first character (a frame's holds hex
+      // digits; only a serial number or a version reply may hold letters): one starts the next
+      // frame, the carriage return before it lost. The broken line before it is refused.
+      if (!discarding_) lines.push_back(partial_);
+      partial_.assign(1, c);
+      discarding_ = false;
     } else if (!discarding_) {
       partial_ += c;
       if (partial_.size() > kMaxLineLength) {

@@ -83,6 +83,19 @@ TEST(Candump, OneBadLineDoesNotLoseTheRest) {
   EXPECT_EQ(reader.errors()[1].position(), "5");
 }
 
+TEST(Candump, ARecordGluedToABrokenLineAndAByteOrderMarkAreRead) {
+  std::istringstream in("\xEF\xBB\xBF(1.000000) can0 100#01\n(2.000000) can0 1(3.000000) can0 101#02\n");
+  CandumpReader reader(in, "glued.log");
+  const auto a = reader.next(), b = reader.next();
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->frame.id, 0x100u);
+  EXPECT_EQ(b->frame.id, 0x101u);
+  EXPECT_DOUBLE_EQ(b->time_s, 3.0);
+  EXPECT_FALSE(reader.next());
+  ASSERT_EQ(reader.errors().size(), 1u);  // the broken record is still reported
+  EXPECT_NE(std::string(reader.errors()[0].what()).find("glued.log:2:"), std::string::npos);
+}
+
 TEST(Candump, WritesWhatItReads) {
   const char* lines[] = {"(1436509052.249713) can0 123#DEADBEEF", "(0000000001.000001) vcan0 18FF0A50#020300",
                          "(0000000002.500000) can0 7FF#R3", "(0000000003.000000) can0 20000040#0000000000000000",

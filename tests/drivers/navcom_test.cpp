@@ -2,7 +2,9 @@
 
 #include "sleipnir/drivers/navcom.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <span>
 
 #include <gtest/gtest.h>
 
@@ -106,7 +108,7 @@ TEST(NctFramer, ResynchronisesAfterGarbageFalseStartsAndBadFrames) {
   std::vector<NctFrame> frames;
   // Byte by byte: a frame split over reads must come out the same.
   for (const std::uint8_t b : stream) framer.push(std::span(&b, 1), frames);
-  framer.flush();
+  framer.flush(frames);
   ASSERT_EQ(frames.size(), 2u);
   EXPECT_EQ(frames[0].id, 0x42);
   EXPECT_EQ(frames[0].payload, payload);
@@ -125,13 +127,87 @@ TEST(NctFramer, RejectsLengthBelowFourAndCountsAFrameCutByTheEnd) {
   NctFramer framer;
   std::vector<NctFrame> frames;
   framer.push(stream, frames);
-  framer.flush();
+  framer.flush(frames);
   EXPECT_TRUE(frames.empty());
   EXPECT_EQ(framer.stats().bad_length, 1u);
   EXPECT_EQ(framer.stats().truncated, 1u);
   ASSERT_FALSE(framer.problems().empty());
   EXPECT_EQ(framer.problems()[0].offset, 0u);
   EXPECT_NE(framer.problems()[0].reason.find("length 3"), std::string::npos);
+}
+
+// A corrupt header whose length (2044, the longest accepted) runs over good frames: inserted at
+// every offset of navcom.log, it costs at most the one frame it lands inside (and that frame's
+// epoch, when it is a PVT); before, the framer waited for the claimed length and, 1565 bytes
+// before the end, lost 11 frames and 2 epochs.
+TEST(NctFramer, ABadLengthAtEveryOffsetOfNavcomLogLosesAtMostTheFrameItLandsIn) {
+  SLEIPNIR_REQUIRE_SHARED_DATA(log, "gps/gpsd/navcom.log");
+  const auto bytes = read_gpsd_capture(log.string()).bytes;
+  NctFramer clean;
+  std::vector<NctFrame> frames;
+  clean.push(bytes, frames);
+  clean.flush(frames);
+  ASSERT_EQ(frames.size(), 77u);
+  const std::uint8_t bad[] = {kNctStx, kNctSync1, kNctSync2, nct::kPvt, 0xFC, 0x07};  // length 2044
+  for (std::size_t at = 0; at <= bytes.size(); ++at) {
+    std::vector<std::uint8_t> corrupted(bytes.begin(), bytes.begin() + std::ptrdiff_t(at));
+    corrupted.insert(corrupted.end(), std::begin(bad), std::end(bad));
+    corrupted.insert(corrupted.end(), bytes.begin() + std::ptrdiff_t(at), bytes.end());
+    // The frame the insertion lands strictly inside, if any.
+    const NctFrame* inside = nullptr;
+    for (const auto& f : frames) {
+      if (f.offset < at && at < f.offset + f.payload.size() + 8) inside = &f;
+    }
+    // In reads of 64 bytes, as a serial port delivers them.
+    NctFramer framer;
+    NavcomDecoder decoder;
+    std::vector<NctFrame> found;
+    std::vector<GpsFix> fixes;
+    for (std::size_t i = 0; i < corrupted.size(); i += 64) {
+      const auto read = std::span(corrupted).subspan(i, std::min<std::size_t>(64, corrupted.size() - i));
+      framer.push(read, found);
+      decoder.push(read, fixes);
+    }
+    framer.flush(found);
+    decoder.flush(fixes);
+    // Every frame the insertion does not land inside is found where it now lies, whole. (The one
+    // it lands inside is lost, or, once in a while, the 8-bit checksum and the ETX pass by chance
+    // with the six bytes in it: a frame with a wrong payload, which no framer can tell.)
+    std::size_t kept = 0;
+    for (const auto& f : frames) {
+      if (&f == inside) continue;
+      const std::uint64_t now_at = f.offset >= at ? f.offset + sizeof bad : f.offset;
+      const auto it = std::find_if(found.begin(), found.end(), [&](const NctFrame& g) { return g.offset == now_at; });
+      ASSERT_NE(it, found.end()) << "bad header at byte " << at << ": the frame at byte " << f.offset << " was lost";
+      ASSERT_EQ(it->payload, f.payload) << "bad header at byte " << at;
+      ++kept;
+    }
+    ASSERT_EQ(kept, inside ? 76u : 77u);
+    ASSERT_GE(fixes.size(), inside && inside->id == nct::kPvt ? 5u : 6u) << "bad header at byte " << at;
+  }
+}
+
+TEST(NctFramer, FramesInsideALengthCutByTheEndOfTheStreamAreStillFound) {
+  const auto a = encode_nct_frame(0x42, std::vector<std::uint8_t>{1, 2, 3});
+  const auto b = encode_nct_frame(0x43, std::vector<std::uint8_t>{4, 5});
+  std::vector<std::uint8_t> stream = {kNctStx, kNctSync1, kNctSync2, 0x41, 0x00, 0x04};  // claims 1024 bytes
+  stream.insert(stream.end(), a.begin(), a.end());
+  stream.insert(stream.end(), b.begin(), b.end());
+  NctFramer framer;
+  std::vector<NctFrame> frames;
+  for (const std::uint8_t byte : stream) framer.push(std::span(&byte, 1), frames);
+  // As soon as the first good frame inside it is whole, the lie is known: no waiting for 1024 bytes.
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0].id, 0x42);
+  EXPECT_EQ(frames[0].offset, 6u);
+  EXPECT_EQ(frames[1].id, 0x43);
+  EXPECT_EQ(framer.stats().bad_length, 1u);
+  ASSERT_FALSE(framer.problems().empty());
+  EXPECT_NE(framer.problems()[0].reason.find("claims 1028 bytes, running past the frame at byte 6"), std::string::npos)
+      << framer.problems()[0].reason;
+  framer.flush(frames);
+  EXPECT_EQ(frames.size(), 2u);
+  EXPECT_EQ(framer.stats().truncated, 0u);
 }
 
 TEST(NavcomPvt, EncodeDecodeRoundTripKeepsSubMillimetrePositions) {

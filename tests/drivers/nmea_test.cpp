@@ -50,6 +50,25 @@ TEST(NmeaDecoder, OneEpochFromGgaAndRmc) {
   EXPECT_EQ(d.stats().epochs, 1u);
 }
 
+TEST(NmeaDecoder, ANegativeSpeedOrACourseOutsideTheCircleIsDroppedAndListedTheEpochKept) {
+  NmeaDecoder d;
+  const auto fixes = decode(kGga + nmea_sentence("GPRMC,123519.00,A,4807.038,N,01131.000,E,-5.0,-400.0,230394,003.1,W") +
+                                nmea_sentence("GPVTG,360.0,T,,M,-1.0,N,,K,A") + nmea_sentence("GPHDT,400.0,T"),
+                            d);
+  ASSERT_EQ(fixes.size(), 1u);
+  EXPECT_TRUE(fixes[0].has_position());  // the epoch is kept
+  EXPECT_FALSE(fixes[0].speed_mps);
+  EXPECT_FALSE(fixes[0].track_deg);
+  EXPECT_FALSE(fixes[0].heading_deg);
+  ASSERT_EQ(d.problems().size(), 5u);
+  EXPECT_NE(d.problems()[0].reason.find("GPRMC speed -5.0 kn is negative"), std::string::npos) << d.problems()[0].reason;
+  EXPECT_NE(d.problems()[1].reason.find("GPRMC course -400.0 deg is outside [0, 360)"), std::string::npos);
+  EXPECT_NE(d.problems()[2].reason.find("GPVTG course 360.0 deg"), std::string::npos);
+  EXPECT_NE(d.problems()[3].reason.find("GPVTG speed -1.0 kn"), std::string::npos);
+  EXPECT_NE(d.problems()[4].reason.find("GPHDT heading 400.0 deg"), std::string::npos);
+  EXPECT_EQ(d.stats().malformed, 5u);
+}
+
 TEST(NmeaDecoder, TalkersAndSentenceTypes) {
   struct Case {
     const char* body;

@@ -79,6 +79,16 @@ TEST(SlcanLineSplitter, SplitsOnCrAndBelAndDropsOverlongLines) {
   EXPECT_EQ(s.overlong(), 1u);
 }
 
+TEST(SlcanLineSplitter, AFrameWhoseCarriageReturnWasLostDoesNotTakeTheNextFrameWithIt) {
+  SlcanLineSplitter splitter;
+  std::vector<std::string> lines;
+  // A cut frame, garbage, and a frame overlong by its lost CR, each glued to a good frame.
+  splitter.feed("t12t1232AABB\rxyzT123456781CC\rt12345678DEADBEEF0000111122223333t1230\rV1013\r", lines);
+  const std::vector<std::string> expected = {"t12", "t1232AABB", "xyz", "T123456781CC", "t1230", "V1013"};
+  EXPECT_EQ(lines, expected);
+  EXPECT_EQ(splitter.overlong(), 1u);
+}
+
 TEST(SlcanBitrates, FollowLawicelsTable) {
   EXPECT_EQ(slcan_bitrate_command(10000), "S0");
   EXPECT_EQ(slcan_bitrate_command(500000), "S6");

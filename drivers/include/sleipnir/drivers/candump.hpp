@@ -32,7 +32,8 @@ bool parse_candump_line(std::string_view line, CandumpRecord& out, std::string& 
 std::string format_candump_line(const CandumpRecord& r);
 
 /// Reads a log record by record; a malformed line is recorded as an InputError ("FILE:LINE:
-/// reason") and skipped, so one bad line does not lose the rest.
+/// reason") and skipped, so one bad line does not lose the rest; a good record glued to its end
+/// (a newline lost) is still read. A UTF-8 byte-order mark before the first line is skipped.
 class CandumpReader {
  public:
   CandumpReader(std::istream& in, std::string source) : in_(in), source_(std::move(source)) {}

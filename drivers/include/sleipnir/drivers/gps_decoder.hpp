@@ -48,6 +48,7 @@ struct GpsDecodeSummary {
   std::uint64_t garbage_bytes = 0;
   std::uint64_t epochs = 0;
   std::vector<StreamProblem> problems;  // the first few, with stream offsets
+  std::uint64_t problems_unlisted = 0;  // and how many more there were
 };
 /// `{"class":"SUMMARY","protocol":..,"sentences"|"frames":..,"bad_checksum":..,"truncated":..,"epochs":..}`
 std::string summary_json(const GpsDecodeSummary& s);

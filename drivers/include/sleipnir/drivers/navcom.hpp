@@ -59,7 +59,7 @@ struct NctStats {
   std::uint64_t frames = 0;        // checksum and ETX verified
   std::uint64_t bad_checksum = 0;
   std::uint64_t bad_end = 0;       // no ETX where the length says the frame ends
-  std::uint64_t bad_length = 0;    // length field below 4 or above max_frame_bytes
+  std::uint64_t bad_length = 0;    // length field below 4, above max_frame_bytes, or running past a checked frame
   std::uint64_t truncated = 0;     // the stream ended inside a frame
   std::uint64_t garbage_bytes = 0;
   std::uint64_t epochs = 0;        // PVT blocks decoded into fixes
@@ -67,25 +67,33 @@ struct NctStats {
   std::uint64_t unsupported = 0;   // valid frames of blocks not decoded (0xB0, 0x81, 0x44, ...)
 };
 
-/// Finds frames in a byte stream; after a bad frame it resumes at the byte after that frame's STX,
-/// so a false start in garbage never hides a real frame behind it.
+/// Finds frames in a byte stream. A frame whose end (ETX) or checksum fails, or whose claimed
+/// length runs past a whole, checked frame (a corrupt length: the next plausible header), is
+/// dropped and the search resumes at the byte after its STX; so a false start in garbage or a
+/// lying length never hides the real frames behind or inside it.
 class NctFramer {
  public:
   explicit NctFramer(NavcomOptions options = {}) : options_(options) {}
   /// Appends the frames completed by `bytes` to `frames`.
   void push(std::span<const std::uint8_t> bytes, std::vector<NctFrame>& frames);
-  /// End of stream: a frame still incomplete is counted truncated.
-  void flush();
+  /// End of stream: a frame still incomplete is counted truncated, and the frames inside its
+  /// claimed length are still found (appended to `frames`).
+  void flush(std::vector<NctFrame>& frames);
   const NctStats& stats() const { return stats_; }
   NctStats& stats() { return stats_; }
+  /// The first problems (at most 64), and how many more there were.
   const std::vector<StreamProblem>& problems() const { return problems_; }
+  std::uint64_t problems_unlisted() const { return problems_unlisted_; }
 
  private:
+  void scan(std::vector<NctFrame>& frames, bool at_end);
+  void problem_at(std::uint64_t offset, std::string reason);
   NavcomOptions options_;
   std::vector<std::uint8_t> buf_;
   std::uint64_t buf_offset_ = 0;  // stream offset of buf_[0]
   NctStats stats_;
   std::vector<StreamProblem> problems_;
+  std::uint64_t problems_unlisted_ = 0;
 };
 
 /// The 0xB1 PVT block.
@@ -140,6 +148,7 @@ class NavcomDecoder {
   void flush(std::vector<GpsFix>& fixes);
   const NctStats& stats() const { return framer_.stats(); }
   const std::vector<StreamProblem>& problems() const { return framer_.problems(); }
+  std::uint64_t problems_unlisted() const { return framer_.problems_unlisted(); }
   const std::optional<NavcomIdentification>& identification() const { return identification_; }
   const std::optional<NavcomChannelStatus>& channel_status() const { return channel_status_; }
   /// Command IDs acknowledged (0x06) and refused (0x15), in arrival order.

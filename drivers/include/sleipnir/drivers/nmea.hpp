@@ -83,7 +83,7 @@ struct NmeaStats {
   std::uint64_t truncated = 0;
   std::uint64_t missing_checksum_accepted = 0;
   std::uint64_t unsupported = 0;      // accepted but not decoded (GSV, TXT, proprietary, ...)
-  std::uint64_t malformed = 0;        // good checksum, but a field that does not parse
+  std::uint64_t malformed = 0;        // good checksum, but a field that does not parse or is impossible (dropped)
   std::uint64_t epochs = 0;
   std::uint64_t garbage_bytes = 0;
 };
@@ -123,8 +123,9 @@ class NmeaDecoder {
   void set_assumed_date(int year, int month, int day);
 
   const NmeaStats& stats() const { return stats_; }
-  /// The first problems seen (at most 64), for messages.
+  /// The first problems seen (at most 64), for messages, and how many more there were.
   const std::vector<StreamProblem>& problems() const { return problems_; }
+  std::uint64_t problems_unlisted() const { return problems_unlisted_; }
   /// Sentences accepted so far, verbatim, when recording is on (tests compare them with gpsd's echo).
   void record_sentences(bool on) { record_ = on; }
   const std::vector<std::string>& recorded() const { return recorded_; }
@@ -139,6 +140,7 @@ class NmeaDecoder {
   NmeaFramer framer_;
   NmeaStats stats_;
   std::vector<StreamProblem> problems_;
+  std::uint64_t problems_unlisted_ = 0;
   std::vector<std::string> recorded_;
   bool record_ = false;
   detail::NmeaEpoch epoch_;

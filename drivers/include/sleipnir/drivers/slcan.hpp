@@ -61,7 +61,9 @@ bool parse_slcan_line(std::string_view line, SlcanLine& out, std::string& error)
 class SlcanLineSplitter {
  public:
   /// Adds bytes; complete lines are appended to `lines`. A line longer than any slcan line
-  /// is discarded (counted in overlong()).
+  /// is discarded (counted in overlong()). A frame letter (t, T, r, R) after the first character
+  /// of a line (but a serial number's or version's, N or V) starts a new line: a broken line
+  /// whose carriage return was lost does not take the next frame with it.
   void feed(std::string_view bytes, std::vector<std::string>& lines);
   std::uint64_t overlong() const { return overlong_; }
 
