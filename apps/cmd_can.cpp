@@ -15,6 +15,7 @@
 
 #include "commands.hpp"
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/core/files.hpp"
 #include "sleipnir/core/paths.hpp"
 #include "sleipnir/drivers/atv_protocol.hpp"
 #include "sleipnir/drivers/can_bus.hpp"
@@ -59,7 +60,7 @@ int record(const std::string& bus_spec, const std::string& out_path, const std::
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() - clock.now_s();
   auto bus = drivers::open_can_bus(bus_spec, clock);
   std::ofstream out(out_path);
-  if (!out) throw core::InputError(out_path, "", "cannot write the log");
+  if (!out) throw core::IoError(out_path, "cannot create the log");
   drivers::CandumpWriter writer(out);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -74,6 +75,7 @@ int record(const std::string& bus_spec, const std::string& out_path, const std::
     }
     writer.write(f, iface, epoch_at_start + f.timestamp_s);
     out.flush();
+    if (!out) throw core::IoError(out_path, "cannot write (the disk full?) after " + std::to_string(n) + " frames");
     ++n;
   }
   const auto h = bus->health();
@@ -90,11 +92,12 @@ int decode(const std::string& path, const std::string& dbc_path) {
   } catch (const core::InputError&) {
     // not the ATV database: decode signals, skip the counter/checksum check
   }
+  core::require_input_file(path);
   std::ifstream in(path);
   if (!in) throw core::InputError(path, "", "cannot open the log");
   drivers::CandumpReader reader(in, path);
   std::map<std::string, long> unknown;
-  long decoded = 0;
+  long decoded = 0, remote = 0;
   std::vector<double> values;
   while (auto r = reader.next()) {
     const auto& f = r->frame;
@@ -103,6 +106,14 @@ int decode(const std::string& path, const std::string& dbc_path) {
       j["error_frame"] = true;
       j["error_class"] = f.id;
       std::cout << j.dump() << "\n";
+      continue;
+    }
+    if (f.remote) {  // a request for the message, carrying no data: nothing to decode
+      j["remote"] = true;
+      j["dlc"] = f.dlc;
+      if (const auto* m = dbc.find(f.id, f.extended)) j["message"] = m->name;
+      std::cout << j.dump() << "\n";
+      ++remote;
       continue;
     }
     const auto st = dbc.decode(f, values);
@@ -139,15 +150,17 @@ int decode(const std::string& path, const std::string& dbc_path) {
   }
   for (const auto& e : reader.errors()) std::cerr << "sleipnir: " << e.what() << "\n";
   std::cerr << "decoded " << decoded << " frames";
+  if (remote > 0) std::cerr << "; " << remote << " remote requests";
   if (!unknown.empty()) {
     std::cerr << "; ids not in " << dbc_path << ":";
     for (const auto& [id, n] : unknown) std::cerr << " " << id << " (" << n << ")";
   }
   std::cerr << "; " << reader.errors().size() << " bad lines\n";
-  return reader.errors().empty() ? 0 : 1;
+  return reader.errors().empty() ? 0 : 2;  // bad input, each line named above
 }
 
 int play(const std::string& path, const std::string& bus_spec, double speed, bool loop) {
+  core::require_input_file(path);
   std::ifstream probe(path);
   if (!probe) throw core::InputError(path, "", "cannot open the log");
   probe.close();
@@ -182,7 +195,7 @@ int play(const std::string& path, const std::string& bus_spec, double speed, boo
   } while (loop && !g_stop);
   std::cerr << "played " << sent << " frames onto " << bus->name() << " (" << failed << " refused, " << bad_lines
             << " bad lines)\n";
-  return failed == 0 && bad_lines == 0 ? 0 : 1;
+  return failed > 0 ? 1 : bad_lines > 0 ? 2 : 0;  // the bus refused frames (I/O); the log had bad lines (input)
 }
 
 }  // namespace
@@ -199,7 +212,7 @@ CLI::App* register_can(CLI::App& app) {
   rec->add_option("--bus", rec_bus, "socketcan:IFACE or slcan:DEVICE@BITRATE")->required();
   rec->add_option("-o,--output", rec_out, "candump log to write")->required();
   rec->add_option("--interface", rec_iface, "interface name written in the log")->capture_default_str();
-  rec->add_option("--duration", rec_duration_s, "stop after this many seconds (0: until Ctrl-C)");
+  rec->add_option("--duration", rec_duration_s, "stop after this many seconds (0: until Ctrl-C)")->check(number_in(0.0));
   rec->add_option("--count", rec_count, "stop after this many frames (0: no limit)");
   rec->callback([] { exit_code = record(rec_bus, rec_out, rec_iface, rec_duration_s, rec_count); });
 
@@ -215,7 +228,7 @@ CLI::App* register_can(CLI::App& app) {
   static bool play_loop = false;
   pl->add_option("file", play_file, "candump log")->required();
   pl->add_option("--bus", play_bus, "socketcan:IFACE or slcan:DEVICE@BITRATE")->required();
-  pl->add_option("--speed", play_speed, "time scale: 2 plays twice as fast")->check(CLI::PositiveNumber);
+  pl->add_option("--speed", play_speed, "time scale: 2 plays twice as fast")->check(positive_number());
   pl->add_flag("--loop", play_loop, "start again at the end until Ctrl-C");
   pl->callback([] { exit_code = play(play_file, play_bus, play_speed, play_loop); });
   return can;

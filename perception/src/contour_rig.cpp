@@ -36,8 +36,17 @@ const core::ParamTable<ContourRig>& ContourRig::params() {
   return t;
 }
 
-ContourRig parse_contour_rig(const std::string& yaml_text, const std::string& source) {
-  const auto file = core::ConfigFile::parse(yaml_text, source);
+namespace {
+
+ContourRig read_contour_rig(const core::ConfigFile& file) {
+  const std::string& source = file.source();
+  for (const auto& kv : file.root()) {  // a misspelled section is a mistake, not a comment
+    if (!kv.first.IsScalar() || kv.first.Scalar() != "rig") {
+      throw core::InputError(source, core::detail::node_position(kv.first),
+                             "unknown section '" + (kv.first.IsScalar() ? kv.first.Scalar() : std::string("?")) +
+                                 "'; a rig file holds only 'rig' (stereo and mount)");
+    }
+  }
   if (!file.root()["rig"]) throw core::InputError(source, "", "no 'rig' section (stereo and mount)");
   const auto rig = file.section<ContourRig>("rig");
   const auto& s = rig.stereo;
@@ -47,12 +56,12 @@ ContourRig parse_contour_rig(const std::string& yaml_text, const std::string& so
   return rig;
 }
 
-ContourRig load_contour_rig(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw core::InputError(path, "", "cannot open rig file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_contour_rig(ss.str(), path);
+}  // namespace
+
+ContourRig parse_contour_rig(const std::string& yaml_text, const std::string& source) {
+  return read_contour_rig(core::ConfigFile::parse(yaml_text, source));
 }
+
+ContourRig load_contour_rig(const std::string& path) { return read_contour_rig(core::ConfigFile::load(path)); }
 
 }  // namespace sleipnir::perception

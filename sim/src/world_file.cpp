@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/core/files.hpp"
 
 namespace sleipnir::sim {
 
@@ -57,12 +58,9 @@ std::string line_of(const YAML::Node& n) {
 }  // namespace
 
 World parse_world(const std::string& yaml_text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw core::InputError(source, std::to_string(e.mark.line + 1), "YAML syntax: " + e.msg);
-  }
+  // Read as a configuration is: a key given twice, a file too large or nested too deep is refused.
+  const auto file = core::ConfigFile::parse(yaml_text, source);
+  const YAML::Node root = file.root();
   WorldOptions options;
   std::vector<Obstacle> obstacles;
   if (root && !root.IsNull()) {
@@ -92,11 +90,10 @@ World parse_world(const std::string& yaml_text, const std::string& source) {
 }
 
 World load_world(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw core::InputError(path, "", "cannot open scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_world(ss.str(), path);
+  const core::ConfigFileLimits limits;  // a scene file is read as a configuration file is
+  return parse_world(
+      core::read_text_file(path, limits.max_bytes, "limits.max_config_bytes = " + std::to_string(limits.max_bytes) + " bytes"),
+      path);
 }
 
 }  // namespace sleipnir::sim

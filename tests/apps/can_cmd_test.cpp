@@ -49,7 +49,7 @@ TEST(CanDecode, EveryFrameBecomesAJsonLineWithUnitsAndUnknownIdsAreListed) {
   }
   const auto r = testing::run_process(sleipnir_cmd() + " can decode " + log + " 2>" + dir.file("err.txt"));
   const std::string err = testing::read_text(dir.file("err.txt"));
-  EXPECT_EQ(r.exit_code, 1) << "a bad line makes the exit status 1; " << err;
+  EXPECT_EQ(r.exit_code, 2) << "a bad line is bad input: exit status 2; " << err;
   const auto lines = json_lines(r.output);
   ASSERT_EQ(lines.size(), 4u) << r.output;
   EXPECT_DOUBLE_EQ(lines[0]["time_s"].get<double>(), 1700000000.5);
