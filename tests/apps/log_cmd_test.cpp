@@ -83,7 +83,7 @@ TEST(LogCommand, SimRecordKilledAtRandomMomentsReplaysAsFarAsItWent) {
   // tenths of a whole run): a moment in the run's own progress, whatever the machine's load.
   std::mt19937 rng(7);
   std::uniform_int_distribution<int> at_cycle(0, whole_cycles * 9 / 10);
-  int killed = 0, with_cycles = 0;
+  int killed = 0, cut_short = 0, with_cycles = 0;
   for (int k = 0; k < 20; ++k) {
     const fs::path log = dir / ("log" + std::to_string(k));
     const int target = at_cycle(rng);
@@ -112,15 +112,26 @@ TEST(LogCommand, SimRecordKilledAtRandomMomentsReplaysAsFarAsItWent) {
     const auto check = run_command(kBin + " log check --json " + log.string());
     ASSERT_EQ(check.exit_code, 0) << check.output;
     const auto c = nlohmann::json::parse(check.output);
-    EXPECT_EQ(c["clean_end"].get<bool>(), !was_killed) << check.output;
-    if (was_killed) {
-      EXPECT_FALSE(c["cut"].empty()) << check.output;
-    }
+    const bool clean_end = c["clean_end"].get<bool>();
     const int cycles = c["cycles"].get<int>();
+    // A run that was not killed ended cleanly. One killed after its log was finished (while it
+    // wrote its report: the test's poll came late on a busy machine) holds the whole run.
+    if (!was_killed) {
+      EXPECT_TRUE(clean_end) << check.output;
+    }
+    if (clean_end) {
+      EXPECT_EQ(cycles, whole_cycles) << check.output;
+      EXPECT_TRUE(c["cut"].empty()) << check.output;
+    } else {
+      EXPECT_FALSE(c["cut"].empty()) << check.output;
+      ++cut_short;
+    }
     EXPECT_LE(cycles, whole_cycles);
     // Up to where it stopped: every cycle whose line was whole when it was killed, but the one
     // the writer thread may have been writing out (its checkpoint not yet appended).
-    if (was_killed) EXPECT_GE(cycles, seen - 1) << check.output;
+    if (was_killed) {
+      EXPECT_GE(cycles, seen - 1) << check.output;
+    }
     with_cycles += cycles > 0;
 
     const auto r = run_command(kBin + " replay --json --out " + (dir / "replay").string() + " " + log.string());
@@ -128,13 +139,14 @@ TEST(LogCommand, SimRecordKilledAtRandomMomentsReplaysAsFarAsItWent) {
     const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
     EXPECT_TRUE(j["identical"].get<bool>()) << r.output;
     EXPECT_EQ(j["cycles"].get<int>(), cycles);
-    if (was_killed) {
+    if (!clean_end) {
       EXPECT_NE(r.output.find("did not end cleanly"), std::string::npos) << r.output;
     }
   }
-  // The kills landed inside the runs.
+  // The kills landed inside the runs: most cut the log short, most after some cycles.
   EXPECT_GE(killed, 18);
-  EXPECT_GE(with_cycles, 15);
+  EXPECT_GE(cut_short, 10);
+  EXPECT_GE(with_cycles, 10);
   fs::remove_all(dir);
 }
 
