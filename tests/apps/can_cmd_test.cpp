@@ -73,7 +73,7 @@ TEST(CanDecode, EveryFrameBecomesAJsonLineWithUnitsAndUnknownIdsAreListed) {
 TEST(CanDecode, AMissingLogIsNamed) {
   const auto r = testing::run_process(sleipnir_cmd() + " can decode /nonexistent.log 2>&1");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("sleipnir: /nonexistent.log: cannot open the log"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sleipnir: /nonexistent.log: no such file"), std::string::npos) << r.output;
 }
 
 TEST(CanRecord, WritesWhatAnSlcanAdapterReceivesAsACandumpLog) {
