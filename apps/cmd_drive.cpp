@@ -94,7 +94,9 @@ void run_drive(const DriveArgs& a) {
   }
 
   const std::string route_path = core::resolve_project_file(a.route.empty() ? cfg.drive.route : a.route).string();
-  const navigation::Corridor corridor(navigation::load_rddf(route_path));
+  // The route file's text as read: a log keeps it byte for byte.
+  const std::string route_text = navigation::read_rddf_text(route_path, cfg.limits.max_route_waypoints);
+  const navigation::Corridor corridor(navigation::parse_rddf(route_text, route_path, cfg.limits.max_route_waypoints));
   const navigation::SpeedProfile profile(corridor, cfg.navigation.speed_profile);
   const auto protocol = drivers::AtvProtocol::load(core::resolve_project_file(cfg.can.dbc).string());
 
@@ -110,8 +112,12 @@ void run_drive(const DriveArgs& a) {
   std::unique_ptr<drivers::CameraSource> camera = use_camera ? drivers::open_camera(cfg.camera, clock) : nullptr;
 
   std::unique_ptr<record::LogWriter> log;
-  if (!a.record.empty()) {
-    log = std::make_unique<record::LogWriter>(a.record, navigation::format_rddf(corridor.route()), cfg.gps.serial.baud);
+  if (!a.record.empty()) {  // the manifest first: a log cut by a crash or a power cut is readable
+    auto m = record::LogManifest::for_run("system", vehicle::config_text(a.config), camera_rig,
+                                          "pair");  // the rectified pairs perception matched
+    m.route_source = route_path;
+    m.gps_baud = cfg.gps.serial.baud;
+    log = std::make_unique<record::LogWriter>(a.record, std::move(m), route_text, cfg.record);
   }
   TelemetryOutputs outputs(a.mcap, a.view, cfg.telemetry, corridor, protocol.dbc(), true);
   vehicle::FrameMailbox mailbox;
@@ -146,8 +152,7 @@ void run_drive(const DriveArgs& a) {
   summary["route"] = route_path;
   summary["camera"] = camera ? camera->name() : "none";
   if (log) {
-    log->finish(record::LogManifest::for_run("system", vehicle::config_text(a.config), camera_rig,
-                                             "pair"));  // the rectified pairs perception matched
+    log->finish();
     summary["log"] = a.record;
   }
   const double t_end = summary["time_s"].get<double>();
@@ -186,10 +191,10 @@ void register_drive(CLI::App& app) {
   c->add_option("--mcap", args.mcap, "also write the run's topics as an MCAP file for Foxglove");
   c->add_option("--view", args.view, "serve the run live to Foxglove on HOST:PORT, e.g. 127.0.0.1:8765 (loopback: this machine only)");
   c->add_option("--duration", args.duration_s, "stop (controlled) after this many seconds; 0 = until the route is done")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_in(0.0));
   c->add_option("--wait-config", args.wait_config_s,
                 "wait up to this many seconds for --config to appear (a bench started beside drive writes it)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_in(0.0));
   c->add_flag("--json", args.json, "print the summary as JSON on stdout");
   c->callback([] { run_drive(args); });
 }

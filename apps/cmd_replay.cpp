@@ -43,6 +43,8 @@ void run_replay(const ReplayArgs& a) {
   const auto protocol = drivers::AtvProtocol::load(core::resolve_project_file(stack.config.can.dbc).string());
   TelemetryOutputs outputs(a.mcap, a.view, stack.config.telemetry, corridor, protocol.dbc(), false);
   outputs.wait_for_viewer(a.view_wait_s);
+  // A log cut short (killed, a power cut) replays as far as its last checkpoint: say what was left out.
+  for (const auto& line : log.cut) std::cerr << "replay: " << dir.string() << ": " << line << "\n";
 
   const auto r = record::replay_log(log, corridor, *stack.profile, stack.options, outputs.observer());
 
@@ -68,6 +70,9 @@ void run_replay(const ReplayArgs& a) {
       {"first_mismatch_t_s", r.first_mismatch_cycle >= 0 ? nlohmann::json(r.cycles[std::size_t(r.first_mismatch_cycle)].command.t_s)
                                                           : nlohmann::json(nullptr)},
       {"clock", log.manifest.clock},
+      {"clean_end", log.clean_end},
+      {"complete_to_s", log.complete_to_s},
+      {"cut", log.cut},
       {"max_steering_difference_rad", r.max_steering_difference_rad},
       {"max_throttle_difference", r.max_throttle_difference},
       {"max_brake_difference", r.max_brake_difference},
@@ -100,7 +105,7 @@ void run_replay(const ReplayArgs& a) {
 void register_replay(CLI::App& app) {
   static ReplayArgs args;
   auto* cmd = app.add_subcommand("replay", "Run the stack on a recorded log and compare its commands with the log's");
-  cmd->add_option("dir", args.dir, "log directory (sleipnir sim --record DIR)")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("dir", args.dir, "log directory (sleipnir sim --record DIR)")->required();
   cmd->add_option("--out", args.out, "report directory (default DIR/replay)");
   cmd->add_option("--mcap", args.mcap, "also write the replay's topics as an MCAP file (as `sleipnir log mcap`)");
   cmd->add_option("--view", args.view, "serve the replay live to Foxglove on HOST:PORT (e.g. 127.0.0.1:8765)");

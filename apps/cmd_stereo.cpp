@@ -7,6 +7,7 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,11 +22,16 @@
 #include "sleipnir/core/clock.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/core/params.hpp"
+#include "sleipnir/core/limits.hpp"
+#include "sleipnir/perception/calibration.hpp"
+#include "sleipnir/perception/image_file.hpp"
 #include "sleipnir/perception/mirror_box.hpp"
 #include "sleipnir/perception/stereo_matcher.hpp"
 #include "sleipnir/perception/stereo_metrics.hpp"
 #include "sleipnir/report/depth_plot.hpp"
 #include "sleipnir/report/sparse_stereo_plot.hpp"
+#include "sleipnir/report/track_plot.hpp"
+#include "sleipnir/vehicle/vehicle_config.hpp"
 
 namespace sleipnir::apps {
 
@@ -42,11 +48,8 @@ struct StereoArgs {
   bool json = false;
 };
 
-// An image file as 8-bit grey; an unreadable, empty or truncated file is named.
-cv::Mat read_grey(const std::string& path, const std::string& option) {
-  const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (img.empty()) throw core::InputError(path, "", "cannot read the image (" + option + ": missing, empty or truncated)");
-  return img;
+cv::Mat read_grey(const std::string& path, std::int64_t max_pixels) {
+  return p::read_image(path, cv::IMREAD_GRAYSCALE, max_pixels, "image");
 }
 
 double median(std::vector<double> v) {
@@ -62,7 +65,7 @@ void write_disparity_png(const std::string& path, const cv::Mat& d) {
       const float v = d.at<float>(y, x);
       if (std::isfinite(v) && v > 0.0f) out.at<std::uint16_t>(y, x) = cv::saturate_cast<std::uint16_t>(v * 256.0f);
     }
-  if (!cv::imwrite(path, out)) throw core::InputError(path, "", "cannot write the disparity image");
+  report::write_png(path, out);
 }
 
 // The options of every matcher: the sparse preset, the search range, the threads, and the
@@ -97,15 +100,23 @@ std::vector<cv::Point3f> points_of(const p::SparseStereoResult& r) {
 }
 
 void run_stereo(const StereoArgs& a) {
+  // --config is read as the program reads a configuration (the root table: an unknown section or
+  // a duplicate key is refused); its perception.sparse_stereo goes over the preset below.
+  std::optional<core::ConfigFile> config;
+  core::InputLimits limits;
+  if (!a.config.empty()) {
+    config = core::ConfigFile::load(a.config);
+    limits = vehicle::vehicle_config(*config).limits;
+  }
   cv::Mat left, right;
   if (!a.frame.empty()) {
-    const auto pair = p::split_mirror_frame(read_grey(a.frame, "--frame"), a.frame);
+    const auto pair = p::split_mirror_frame(read_grey(a.frame, limits.max_image_pixels), a.frame);
     left = pair.reference;
     right = pair.other;
   } else {
     if (a.left.empty() || a.right.empty()) throw core::InputError("sleipnir stereo", "", "give --left and --right, or --frame");
-    left = read_grey(a.left, "--left");
-    right = read_grey(a.right, "--right");
+    left = read_grey(a.left, limits.max_image_pixels);
+    right = read_grey(a.right, limits.max_image_pixels);
     if (left.size() != right.size())
       throw core::InputError(a.right, "", fmt::format("--right image is {}x{}, the --left image {}x{}", right.cols,
                                                       right.rows, left.cols, left.rows));
@@ -115,6 +126,10 @@ void run_stereo(const StereoArgs& a) {
                            fmt::format("{} px is not narrower than the image ({} px wide)", a.max_disparity, left.cols));
   cv::Mat gt, mask;
   if (!a.gt.empty()) {
+    for (const auto& path : {a.gt, a.mask}) {
+      if (path.empty()) continue;
+      if (const auto h = p::read_image_header(path)) p::check_image_pixels(h->width_px, h->height_px, limits.max_image_pixels, path);
+    }
     gt = p::load_ground_truth(a.gt, a.gt_scale);
     if (gt.size() != left.size()) throw core::InputError(a.gt, "", "ground truth size differs from the images'");
     if (!a.mask.empty()) mask = p::load_mask(a.mask, left.size());
@@ -177,12 +192,11 @@ void run_stereo(const StereoArgs& a) {
   if (!a.viz.empty()) {
     const cv::Mat picture = sparse ? report::draw_polylines_by_range(left, out.sparse, a.max_disparity)
                                    : report::colour_disparity(out.disparity.disparity, a.max_disparity);
-    if (!cv::imwrite(a.viz, picture)) throw core::InputError(a.viz, "", "cannot write the picture");
+    report::write_png(a.viz, picture);
   }
   if (!a.viz_segments.empty()) {
     if (!sparse) throw core::InputError("--viz-segments", "", "only the sparse method has line segments");
-    if (!cv::imwrite(a.viz_segments, report::draw_segments(left, out.sparse.left_features, options.sparse.features.diameter_px)))
-      throw core::InputError(a.viz_segments, "", "cannot write the picture");
+    report::write_png(a.viz_segments, report::draw_segments(left, out.sparse.left_features, options.sparse.features.diameter_px));
   }
   if (a.json) {
     std::cout << j.dump() << "\n";
@@ -216,7 +230,7 @@ void register_stereo(CLI::App& app) {
                   "disparities searched, 0 to N - 1 px (rounded up to 16s for bm/sgbm); less than the image width")
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--gt", a.gt, "ground-truth disparity PNG (read unchanged; disparity = value / scale, 0 unknown)");
-  cmd->add_option("--gt-scale", a.gt_scale, "ground-truth scale")->check(CLI::PositiveNumber);
+  cmd->add_option("--gt-scale", a.gt_scale, "ground-truth scale")->check(positive_number());
   cmd->add_option("--mask", a.mask, "evaluation mask PNG (255 = evaluated)");
   cmd->add_option("--repeat", a.repeat, "matching runs; ms is their median")->check(CLI::Range(1, 1000));
   cmd->add_option("--threads", a.threads, "threads")->check(CLI::Range(1, 64));

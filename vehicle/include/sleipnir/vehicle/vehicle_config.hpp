@@ -8,13 +8,14 @@
 //   gps.decoder, gps.serial, can, camera,
 //   perception.{rig, sparse_stereo, fovea, dense_stereo, contour},
 //   navigation.{speed_profile, gps_localization, vfh, vfh_image, corridor_view},
-//   control.{route_follower, autopilot, supervisor}, drive, telemetry.{mcap, view}
+//   control.{route_follower, autopilot, supervisor}, drive, telemetry.{mcap, view}, record, limits
 
 #include <string>
 
 #include "sleipnir/control/autopilot.hpp"
 #include "sleipnir/control/route_follower.hpp"
 #include "sleipnir/control/supervisor.hpp"
+#include "sleipnir/core/limits.hpp"
 #include "sleipnir/core/params.hpp"
 #include "sleipnir/drivers/camera.hpp"
 #include "sleipnir/drivers/can_options.hpp"
@@ -31,6 +32,7 @@
 #include "sleipnir/perception/sparse_detail.hpp"
 #include "sleipnir/perception/sparse_stereo.hpp"
 #include "sleipnir/telemetry/stack_publisher.hpp"
+#include "sleipnir/record/log.hpp"
 #include "sleipnir/vehicle/drive_options.hpp"
 
 namespace sleipnir::vehicle {
@@ -66,6 +68,8 @@ struct VehicleConfig {
   } control;
   DriveOptions drive;
   telemetry::TelemetryOptions telemetry;  // MCAP files and the live view
+  record::LogOptions record;
+  core::InputLimits limits;
 
   static const core::ParamTable<VehicleConfig>& params();
 
@@ -73,7 +77,8 @@ struct VehicleConfig {
   control::AutopilotOptions autopilot() const;
 };
 
-/// `path` ("" = the shipped config/sleipnir.yaml if present, else the defaults in code).
+/// `path` ("" = the shipped config/sleipnir.yaml if present, else the defaults in code), read
+/// under the default limits.max_config_bytes and max_config_depth.
 core::ConfigFile load_config_file(const std::string& path);
 /// The text of the configuration in effect (the file given, else the shipped one, else ""), for logs.
 std::string config_text(const std::string& path);
