@@ -352,7 +352,7 @@ TEST(CampaignRunner, ResumesWithoutRunningAFinishedTrialAgain) {
 TEST(CampaignRunner, ACancelledTrialEndsAtOnceWithoutAResult) {
   const CheapCampaign cheap;
   int asked = 0;
-  const auto r = run_site_visit(cheap.corridor, cheap.profile, {}, cheap.options, 1, {}, nullptr,
+  const auto r = run_site_visit(cheap.corridor, cheap.profile, {}, cheap.options, 1, {}, nullptr, nullptr,
                                 [&] { return ++asked > 10; });
   EXPECT_TRUE(r.interrupted);
   EXPECT_EQ(asked, 11);

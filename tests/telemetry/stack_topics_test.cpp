@@ -55,18 +55,18 @@ TEST(StackTopics, ATrialWrittenLiveAndItsLogExportedHoldEveryTopicWithTheRightCo
   // The trial, logged and published live.
   eval::SiteVisitResult live;
   {
-    record::LogWriter log(dir / "log", navigation::format_rddf(corridor.route()), 57600);
+    auto m = record::LogManifest::for_run("simulation", "", {}, o.camera.layout);
+    const sim::StereoRenderer camera(eval::trial_camera(o, 5));
+    m.rig = {camera.geometry(), o.camera.mount, camera.mirror_box()};
+    m.seed = 5;
+    record::LogWriter log(dir / "log", std::move(m), navigation::format_rddf(corridor.route()));
     McapWriter mcap(dir / "live.mcap", t.mcap);
     {
       StackPublisher publisher(corridor, protocol.dbc(), {&mcap}, t, false);
       live = eval::run_site_visit(corridor, profile, eval::place_cans(corridor, o.obstacles, 5), o, 5, {}, &log, &publisher);
     }
     mcap.close();
-    auto m = record::LogManifest::for_run("simulation", "", {}, o.camera.layout);
-    const sim::StereoRenderer camera(eval::trial_camera(o, 5));
-    m.rig = {camera.geometry(), o.camera.mount, camera.mirror_box()};
-    m.seed = 5;
-    log.finish(m);
+    log.finish();
   }
   // Its log, exported.
   const auto log = record::Log::read(dir / "log");
