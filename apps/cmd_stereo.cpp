@@ -52,6 +52,22 @@ cv::Mat read_grey(const std::string& path, std::int64_t max_pixels) {
   return p::read_image(path, cv::IMREAD_GRAYSCALE, max_pixels, "image");
 }
 
+// What OpenCV's matchers need of a pair, checked here (an assertion inside StereoSGBM escapes its
+// destructor and aborts): BM's 15-px window fits the image; SGBM searches fewer disparities than
+// the image is wide.
+void check_opencv_matcher(const std::string& method, const cv::Mat& left, int max_disparity, const std::string& source) {
+  const int nd = std::max(16, (max_disparity + 15) / 16 * 16);
+  if (method == "bm" && (left.cols < 16 || left.rows < 16)) {
+    throw core::InputError(source, "", fmt::format("{}x{} px is smaller than StereoBM's 15 px window needs (16 x 16 px)",
+                                                   left.cols, left.rows));
+  }
+  if (method == "sgbm" && left.cols <= nd) {
+    throw core::InputError(source, "", fmt::format("{} px wide, but --max-disparity {} searches {} disparities (rounded "
+                                                   "up to 16s): StereoSGBM needs an image wider than that",
+                                                   left.cols, max_disparity, nd));
+  }
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
@@ -121,6 +137,7 @@ void run_stereo(const StereoArgs& a) {
       throw core::InputError(a.right, "", fmt::format("--right image is {}x{}, the --left image {}x{}", right.cols,
                                                       right.rows, left.cols, left.rows));
   }
+  check_opencv_matcher(a.method, left, a.max_disparity, a.frame.empty() ? a.left : a.frame);
   if (a.max_disparity >= left.cols)
     throw core::InputError("--max-disparity", "",
                            fmt::format("{} px is not narrower than the image ({} px wide)", a.max_disparity, left.cols));

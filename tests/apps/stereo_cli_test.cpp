@@ -73,7 +73,7 @@ TEST(StereoCli, MirrorBoxFrameMatchesLikeThePair) {
 TEST(StereoCli, BadInputIsNamed) {
   const auto r = run_command(kBin + " stereo --left /nonexistent/l.png --right /nonexistent/r.png");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("/nonexistent/l.png: cannot read the image"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("/nonexistent/l.png: no such file"), std::string::npos) << r.output;
   const std::string odd = (std::filesystem::temp_directory_path() / "sleipnir_odd_frame.png").string();
   cv::imwrite(odd, cv::Mat(101, 64, CV_8UC1, cv::Scalar(9)));
   const auto f = run_command(kBin + " stereo --frame " + odd);
