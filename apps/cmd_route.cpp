@@ -71,9 +71,15 @@ void route_export(const RouteArgs& a) {
   }
   const auto cfg = vehicle::vehicle_config(vehicle::load_config_file(a.config));  // limits.max_route_waypoints
   const navigation::Corridor corridor(navigation::load_rddf(a.file, cfg.limits.max_route_waypoints));
-  if (!a.kml.empty()) core::write_text(a.kml, navigation::to_kml(corridor));
-  if (!a.geojson.empty()) core::write_text(a.geojson, navigation::to_geojson(corridor));
-  if (!a.gpx.empty()) core::write_text(a.gpx, navigation::to_gpx(corridor));
+  // Streamed to the files: a million waypoints are hundreds of MB of text. One union serves both
+  // outline formats.
+  std::vector<navigation::CorridorPolygon> outline;
+  if (!a.kml.empty() || !a.geojson.empty()) outline = navigation::corridor_union(corridor);
+  if (!a.kml.empty()) core::write_stream(a.kml, [&](std::ostream& o) { navigation::write_kml(o, corridor, outline); });
+  if (!a.geojson.empty()) {
+    core::write_stream(a.geojson, [&](std::ostream& o) { navigation::write_geojson(o, corridor, outline); });
+  }
+  if (!a.gpx.empty()) core::write_stream(a.gpx, [&](std::ostream& o) { navigation::write_gpx(o, corridor); });
   if (!a.qgc.empty()) core::write_text(a.qgc, navigation::to_qgc_wpl(corridor.route()));
 }
 

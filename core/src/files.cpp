@@ -6,6 +6,8 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <memory>
 #include <string>
 
 namespace sleipnir::core {
@@ -54,6 +56,22 @@ void write_text(const fs::path& path, const std::string& text) { write_file(path
 
 void write_bytes(const fs::path& path, std::span<const std::uint8_t> bytes) {
   write_file(path, bytes.data(), bytes.size());
+}
+
+void write_stream(const fs::path& path, const std::function<void(std::ostream&)>& write) {
+  constexpr std::size_t kBuffer = 1 << 20;
+  const auto buffer = std::make_unique<char[]>(kBuffer);
+  std::ofstream out;
+  out.rdbuf()->pubsetbuf(buffer.get(), kBuffer);  // before open, as libstdc++ requires
+  errno = 0;
+  out.open(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw IoError(path.string(), "cannot create: " + errno_text(errno != 0 ? errno : EIO));
+  write(out);
+  out.flush();
+  // The stream keeps the errno of the write that failed (ENOSPC on a full disk).
+  if (!out) throw IoError(path.string(), "cannot write: " + errno_text(errno != 0 ? errno : EIO));
+  out.close();
+  if (!out) throw IoError(path.string(), "cannot write: " + errno_text(errno != 0 ? errno : EIO));
 }
 
 void write_text_atomically(const fs::path& path, const std::string& text) {

@@ -210,26 +210,30 @@ double Corridor::heading_at_station_rad(double s) const {
   return std::atan2(d.y(), d.x());
 }
 
+std::vector<Eigen::Vector2d> Corridor::segment_outline(std::size_t i, int points_per_semicircle) const {
+  const int n = std::max(points_per_semicircle, 2);
+  const Eigen::Vector2d a = points_[i], b = points_[i + 1];
+  const double r = half_width_m(i);
+  const Eigen::Vector2d d = b - a;
+  const double yaw = d.norm() > 1e-9 ? std::atan2(d.y(), d.x()) : 0.0;
+  std::vector<Eigen::Vector2d> poly;
+  poly.reserve(2 * (n + 1));
+  // Counter-clockwise: right side a->b, the semicircle around b, left side b->a, around a.
+  for (int k = 0; k <= n; ++k) {
+    const double ang = yaw - std::numbers::pi / 2 + std::numbers::pi * k / n;
+    poly.push_back(b + r * Eigen::Vector2d(std::cos(ang), std::sin(ang)));
+  }
+  for (int k = 0; k <= n; ++k) {
+    const double ang = yaw + std::numbers::pi / 2 + std::numbers::pi * k / n;
+    poly.push_back(a + r * Eigen::Vector2d(std::cos(ang), std::sin(ang)));
+  }
+  return poly;
+}
+
 std::vector<std::vector<Eigen::Vector2d>> Corridor::segment_outlines(int points_per_semicircle) const {
   std::vector<std::vector<Eigen::Vector2d>> out;
-  const int n = std::max(points_per_semicircle, 2);
-  for (std::size_t i = 0; i < segment_count(); ++i) {
-    const Eigen::Vector2d a = points_[i], b = points_[i + 1];
-    const double r = half_width_m(i);
-    const Eigen::Vector2d d = b - a;
-    const double yaw = d.norm() > 1e-9 ? std::atan2(d.y(), d.x()) : 0.0;
-    std::vector<Eigen::Vector2d> poly;
-    // Counter-clockwise: right side a->b, the semicircle around b, left side b->a, around a.
-    for (int k = 0; k <= n; ++k) {
-      const double ang = yaw - std::numbers::pi / 2 + std::numbers::pi * k / n;
-      poly.push_back(b + r * Eigen::Vector2d(std::cos(ang), std::sin(ang)));
-    }
-    for (int k = 0; k <= n; ++k) {
-      const double ang = yaw + std::numbers::pi / 2 + std::numbers::pi * k / n;
-      poly.push_back(a + r * Eigen::Vector2d(std::cos(ang), std::sin(ang)));
-    }
-    out.push_back(std::move(poly));
-  }
+  out.reserve(segment_count());
+  for (std::size_t i = 0; i < segment_count(); ++i) out.push_back(segment_outline(i, points_per_semicircle));
   return out;
 }
 

@@ -50,9 +50,12 @@ void write_png_header(const fs::path& p, std::uint32_t w, std::uint32_t h) {
 // --- the exit-status rule -----------------------------------------------------------------------
 
 TEST(BadInput, AFailedWriteIsExitStatus1WithThePath) {
-  const auto r = run_command(kBin + " route export " + site_visit() + " --kml /dev/full");
-  EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("sleipnir: /dev/full: cannot write: No space left on device"), std::string::npos) << r.output;
+  for (const std::string format : {"--kml", "--geojson", "--gpx", "--qgc"}) {  // streamed or whole, the same
+    const auto r = run_command(kBin + " route export " + site_visit() + " " + format + " /dev/full");
+    EXPECT_EQ(r.exit_code, 1) << format << ": " << r.output;
+    EXPECT_NE(r.output.find("sleipnir: /dev/full: cannot write: No space left on device"), std::string::npos)
+        << format << ": " << r.output;
+  }
   const auto png = run_command(kBin + " vfh --synthetic can --viz /dev/full");
   EXPECT_EQ(png.exit_code, 1) << png.output;
   EXPECT_NE(png.output.find("/dev/full: cannot write"), std::string::npos) << png.output;

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sstream>
+
 #include "route_fixtures.hpp"
 
 namespace sleipnir::navigation {
@@ -48,6 +50,33 @@ TEST(RouteExport, KmlAndGpxNameEveryWaypoint) {
   const std::string gpx = to_gpx(c);
   EXPECT_EQ(std::count(gpx.begin(), gpx.end(), '\n'), 2 + 3 + 1 + 3 + 2);  // header, wpt, rte, rtept, closing
   EXPECT_NE(gpx.find("<rtept lat=\"35.00000000\" lon=\"-117.00000000\"><name>1</name><extensions>"), std::string::npos);
+}
+
+TEST(RouteExport, StreamedExportsAreTheWholeOnes) {
+  const Corridor c(route_from_enu({{0, 0, 5, 3}, {100, 0, 5, 3}, {100, 100, 5, 3}, {0, 100, 5, 0}}));
+  const auto outline = corridor_union(c);
+  std::ostringstream kml, geojson, gpx;
+  write_kml(kml, c, outline);
+  write_geojson(geojson, c, outline);
+  write_gpx(gpx, c);
+  EXPECT_EQ(kml.str(), to_kml(c));
+  EXPECT_EQ(geojson.str(), to_geojson(c));
+  EXPECT_EQ(gpx.str(), to_gpx(c));
+  // The streamed GeoJSON's numbers read back as the route's own doubles.
+  const auto j = nlohmann::json::parse(geojson.str());
+  ASSERT_EQ(j["features"].size(), 2u + 4u);
+  const auto& last = j["features"][5];
+  EXPECT_EQ(last["properties"]["number"], 4);
+  EXPECT_EQ(last["geometry"]["coordinates"][0].get<double>(), c.route().waypoints[3].longitude_deg);
+  EXPECT_EQ(last["geometry"]["coordinates"][1].get<double>(), c.route().waypoints[3].latitude_deg);
+  EXPECT_EQ(last["properties"]["lateral_boundary_offset_m"].get<double>(), c.route().waypoints[3].lateral_boundary_offset_m);
+}
+
+TEST(RouteExport, SegmentOutlineIsTheOneInTheList) {
+  const Corridor c(route_from_enu({{0, 0, 5, 3}, {100, 0, 4, 3}, {100, 100, 5, 0}}));
+  const auto all = c.segment_outlines(6);
+  ASSERT_EQ(all.size(), 2u);
+  for (std::size_t i = 0; i < all.size(); ++i) EXPECT_EQ(c.segment_outline(i, 6), all[i]);
 }
 
 }  // namespace

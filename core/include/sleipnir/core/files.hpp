@@ -5,6 +5,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <iosfwd>
 #include <span>
 #include <string>
 
@@ -16,6 +18,10 @@ namespace sleipnir::core {
 /// it could not be written (a full disk, a missing folder, permissions).
 void write_text(const std::filesystem::path& path, const std::string& text);
 void write_bytes(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
+
+/// Streams a file too large to build in memory first: `write` is given a buffered stream on
+/// `path` (replacing it); when any byte of it could not be written, core::IoError names the file.
+void write_stream(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
 
 /// Writes `text` to PATH.tmp-PID, syncs it and renames it over `path` (and syncs the folder): a
 /// reader (or a run killed at any moment, or a power cut) sees the old file or the whole new one,

@@ -67,6 +67,8 @@ class Corridor {
   double speed_limit_at_station_mps(double station_m) const { return segment_speed_limit_mps(segment_at_station(station_m)); }
 
   /// The corridor's outline as one polygon per segment (band plus end discs), ENU, for exports and pictures.
+  /// Segment i's outline alone (the same polygon as segment_outlines()[i]).
+  std::vector<Eigen::Vector2d> segment_outline(std::size_t i, int points_per_semicircle = 8) const;
   std::vector<std::vector<Eigen::Vector2d>> segment_outlines(int points_per_semicircle = 8) const;
 
  private:

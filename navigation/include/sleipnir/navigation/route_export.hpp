@@ -1,6 +1,7 @@
 #pragma once
 // Exports a person can open in other tools: KML (Google Earth), GeoJSON (QGIS, geojson.io), GPX.
 
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,15 @@ struct TrackLine {
   std::string colour_rgb = "ff0000";  // hex
 };
 
+/// The exports written as they are made, for routes too long to hold as text (a million waypoints
+/// are hundreds of MB of KML or GeoJSON); `outline` is corridor_union(corridor), so that one union
+/// serves both formats.
+void write_kml(std::ostream& out, const Corridor& corridor, const std::vector<CorridorPolygon>& outline,
+               const std::vector<TrackLine>& tracks = {});
+void write_geojson(std::ostream& out, const Corridor& corridor, const std::vector<CorridorPolygon>& outline);
+void write_gpx(std::ostream& out, const Corridor& corridor);
+
+/// The same as whole strings, for small routes (trial reports, the live view).
 std::string to_kml(const Corridor& corridor, const std::vector<TrackLine>& tracks = {});
 std::string to_geojson(const Corridor& corridor);
 std::string to_gpx(const Corridor& corridor);
