@@ -143,13 +143,9 @@ void run_stereo(const StereoArgs& a) {
                            fmt::format("{} px is not narrower than the image ({} px wide)", a.max_disparity, left.cols));
   cv::Mat gt, mask;
   if (!a.gt.empty()) {
-    for (const auto& path : {a.gt, a.mask}) {
-      if (path.empty()) continue;
-      if (const auto h = p::read_image_header(path)) p::check_image_pixels(h->width_px, h->height_px, limits.max_image_pixels, path);
-    }
-    gt = p::load_ground_truth(a.gt, a.gt_scale);
+    gt = p::load_ground_truth(a.gt, a.gt_scale, limits.max_image_pixels);
     if (gt.size() != left.size()) throw core::InputError(a.gt, "", "ground truth size differs from the images'");
-    if (!a.mask.empty()) mask = p::load_mask(a.mask, left.size());
+    if (!a.mask.empty()) mask = p::load_mask(a.mask, left.size(), limits.max_image_pixels);
   }
 
   const p::StereoOptions options = stereo_options(a);

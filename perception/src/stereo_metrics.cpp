@@ -7,13 +7,13 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/perception/image_file.hpp"
 
 namespace sleipnir::perception {
 
-cv::Mat load_ground_truth(const std::string& path, double scale) {
+cv::Mat load_ground_truth(const std::string& path, double scale, std::int64_t max_pixels) {
   if (!(scale > 0.0)) throw core::InputError(path, "", "ground-truth scale must be positive");
-  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (raw.empty()) throw core::InputError(path, "", "cannot read the ground-truth image");
+  const cv::Mat raw = read_image(path, cv::IMREAD_UNCHANGED, max_pixels, "ground-truth image");
   if (raw.channels() != 1 || (raw.depth() != CV_8U && raw.depth() != CV_16U))
     throw core::InputError(path, "", "ground truth must be a single-channel 8- or 16-bit PNG");
   cv::Mat f;
@@ -22,9 +22,8 @@ cv::Mat load_ground_truth(const std::string& path, double scale) {
   return f;
 }
 
-cv::Mat load_mask(const std::string& path, cv::Size expected) {
-  const cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (m.empty()) throw core::InputError(path, "", "cannot read the mask image");
+cv::Mat load_mask(const std::string& path, cv::Size expected, std::int64_t max_pixels) {
+  const cv::Mat m = read_image(path, cv::IMREAD_GRAYSCALE, max_pixels, "mask image");
   if (m.size() != expected)
     throw core::InputError(path, "", "mask is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
                                          ", the images are " + std::to_string(expected.width) + "x" +

@@ -255,6 +255,33 @@ TEST(BadInput, StereoRefusesPairsOpenCvsMatchersCannotTakeInsteadOfAborting) {
   fs::remove_all(dir);
 }
 
+TEST(BadInput, StereoGroundTruthAndMaskAreReadAsEveryImageIs) {
+  const auto dir = temp_dir("gt");
+  cv::Mat img(48, 64, CV_8UC1);
+  cv::randu(img, 0, 255);
+  ASSERT_TRUE(cv::imwrite((dir / "l.png").string(), img));
+  ASSERT_TRUE(cv::imwrite((dir / "g.png").string(), cv::Mat(48, 64, CV_16UC1, cv::Scalar(16 * 4))));
+  write(dir / "text.png", "not an image\n");
+  write_png_header(dir / "big.png", 20000, 20000);
+  const std::string pair = " stereo --json --max-disparity 16 --left " + (dir / "l.png").string() + " --right " + (dir / "l.png").string();
+  struct Case {
+    std::string args, says;
+  } cases[] = {
+      {" --gt " + (dir / "text.png").string(), "text.png: cannot read the ground-truth image"},
+      {" --gt " + (dir / "big.png").string(), "big.png: 20000 x 20000 = 400000000 pixels is more than limits.max_image_pixels"},
+      {" --gt " + (dir / "g.png").string() + " --gt-scale 16 --mask " + (dir / "text.png").string(),
+       "text.png: cannot read the mask image"},
+      {" --gt " + (dir / "g.png").string() + " --gt-scale 16 --mask " + (dir / "big.png").string(),
+       "big.png: 20000 x 20000 = 400000000 pixels is more than limits.max_image_pixels"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run_command(kBin + pair + c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << c.args << "\n" << r.output;
+  }
+  fs::remove_all(dir);
+}
+
 // --- limits with names ----------------------------------------------------------------------------
 
 TEST(BadInput, InputsBeyondTheLimitsAreRefusedBeforeTheWorkWithTheLimitNamed) {

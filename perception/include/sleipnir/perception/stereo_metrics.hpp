@@ -3,18 +3,24 @@
 // of evaluated positions whose error exceeds 1, 2 and 3 px, and the median error. Dense
 // matchers are scored over pixels, the sparse matcher over its matched points.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "sleipnir/core/limits.hpp"
+
 namespace sleipnir::perception {
 
 /// Ground-truth disparity (CV_32FC1, NaN unknown) from a PNG read unchanged (8 or 16 bit):
-/// disparity = value / scale, value 0 = unknown. Throws core::InputError naming the file.
-cv::Mat load_ground_truth(const std::string& path, double scale);
+/// disparity = value / scale, value 0 = unknown. Read as every image is (perception/image_file:
+/// refused from its header beyond `max_pixels`); throws core::InputError naming the file.
+cv::Mat load_ground_truth(const std::string& path, double scale,
+                          std::int64_t max_pixels = core::InputLimits{}.max_image_pixels);
 /// An evaluation mask (CV_8UC1, 255 = evaluated). Throws core::InputError naming the file.
-cv::Mat load_mask(const std::string& path, cv::Size expected);
+cv::Mat load_mask(const std::string& path, cv::Size expected,
+                  std::int64_t max_pixels = core::InputLimits{}.max_image_pixels);
 
 struct DisparityErrors {
   int evaluated = 0;     // positions with known ground truth inside the mask
