@@ -281,22 +281,9 @@ void run_sim(const SimArgs& a) {
   report_options.interrupted = run.interrupted;
   const auto summary = eval::write_campaign_report(out, eval::read_campaign({out}), report_options);
   if (a.json) {
-    nlohmann::json brief = summary;
-    brief.erase("per_trial");
-    brief.erase("gallery");
-    std::cout << brief.dump() << "\n";
+    std::cout << eval::campaign_brief(summary).dump() << "\n";
   } else {
-    const auto& w = summary["success_rate_wilson95"];
-    std::cout << fmt::format("{}{} of {} trials succeeded ({:.1f} %, 95 % interval [{:.1f}, {:.1f}] %); collisions {}; "
-                             "corridor exits {}; closest approach {}; mean speed {:.2f} m/s\n",
-                             run.interrupted ? "PARTIAL (interrupted): " : "", summary["succeeded"].get<int>(),
-                             summary["trials"].get<int>(), 100.0 * w["estimate"].get<double>(),
-                             100.0 * w["lower"].get<double>(), 100.0 * w["upper"].get<double>(),
-                             summary["collisions"].get<int>(), summary["corridor_exits"].get<int>(),
-                             summary["min_clearance_m"].is_number()
-                                 ? fmt::format("{:.2f} m", summary["min_clearance_m"].get<double>())
-                                 : std::string("-"),
-                             summary["mean_speed_mps"].get<double>())
+    std::cout << (run.interrupted ? "PARTIAL (interrupted): " : "") << eval::campaign_line(summary) << "\n"
               << fmt::format("report: {}/report.html, summary.json{}\n", out.string(),
                              run.interrupted ? "; run the same command again to finish the campaign" : "");
   }

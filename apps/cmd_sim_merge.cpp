@@ -40,19 +40,10 @@ void run_merge(const MergeArgs& a) {
                              eval::seed_list(campaign.missing));
   }
   if (a.json) {
-    nlohmann::json brief = summary;
-    brief.erase("per_trial");
-    brief.erase("gallery");
-    std::cout << brief.dump() << "\n";
+    std::cout << eval::campaign_brief(summary).dump() << "\n";
   } else {
-    const auto& w = summary["success_rate_wilson95"];
-    std::cout << fmt::format("{}{} trials from {} folder(s): {} succeeded ({:.1f} %, 95 % interval [{:.1f}, {:.1f}] %); "
-                             "collisions {}; corridor exits {}; {:.2f} km\n",
-                             campaign.complete() ? "" : "INCOMPLETE: ", summary["trials"].get<int>(), dirs.size(),
-                             summary["succeeded"].get<int>(), 100.0 * w["estimate"].get<double>(),
-                             100.0 * w["lower"].get<double>(), 100.0 * w["upper"].get<double>(),
-                             summary["collisions"].get<int>(), summary["corridor_exits"].get<int>(),
-                             summary["distance_km"].get<double>())
+    std::cout << (campaign.complete() ? "" : "INCOMPLETE: ") << eval::campaign_line(summary)
+              << fmt::format(" ({} folder{})\n", dirs.size(), dirs.size() == 1 ? "" : "s")
               << fmt::format("report: {}/report.html, summary.json\n", a.out);
   }
   exit_code = campaign.complete() ? 0 : 3;

@@ -230,4 +230,24 @@ nlohmann::json write_campaign_report(const fs::path& out, const MergedCampaign& 
   return summary;
 }
 
+nlohmann::json campaign_brief(const nlohmann::json& summary) {
+  nlohmann::json brief = summary;
+  brief.erase("per_trial");
+  brief.erase("gallery");
+  return brief;
+}
+
+std::string campaign_line(const nlohmann::json& summary) {
+  const auto& w = summary.at("success_rate_wilson95");
+  const auto& clearance = summary.at("min_clearance_m");
+  return fmt::format("{} of {} trials succeeded ({:.1f} %, 95 % interval [{:.1f}, {:.1f}] %); collisions {}; "
+                     "corridor exits {}; {:.2f} km; closest approach {}; mean speed {:.2f} m/s",
+                     summary.at("succeeded").get<int>(), summary.at("trials").get<int>(),
+                     100.0 * w.at("estimate").get<double>(), 100.0 * w.at("lower").get<double>(),
+                     100.0 * w.at("upper").get<double>(), summary.at("collisions").get<int>(),
+                     summary.at("corridor_exits").get<int>(), summary.at("distance_km").get<double>(),
+                     clearance.is_number() ? fmt::format("{:.2f} m", clearance.get<double>()) : std::string("-"),
+                     summary.at("mean_speed_mps").get<double>());
+}
+
 }  // namespace sleipnir::eval

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "sleipnir/core/error.hpp"
@@ -274,6 +275,15 @@ TEST(CampaignMerge, NamesMissingAndDuplicatedSeedsAndSumsTheShards) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   EXPECT_NE(read_file(out / "report.html").find("Missing seeds: 11, 14, 15"), std::string::npos);
+  // What sim and sim merge print: the line and the brief, from the same summary.
+  const std::string head = fmt::format("2 of 3 trials succeeded (66.7 %, 95 % interval [{:.1f}, {:.1f}] %);",
+                                       100 * wilson_interval(2, 3).lower, 100 * wilson_interval(2, 3).upper);
+  EXPECT_EQ(campaign_line(s).substr(0, head.size()), head);
+  EXPECT_NE(campaign_line(s).find("; collisions 1; corridor exits 0; 0.60 km; closest approach -0.10 m"), std::string::npos)
+      << campaign_line(s);
+  EXPECT_FALSE(campaign_brief(s).contains("per_trial"));
+  EXPECT_FALSE(campaign_brief(s).contains("gallery"));
+  EXPECT_EQ(campaign_brief(s)["trials"], 3);
   // A report inside a trials folder is refused; a different campaign's folder too.
   EXPECT_THROW(write_campaign_report(trials_dir(a) / "r", merged), core::InputError);
   const auto c = fresh_dir("merge-c");

@@ -6,6 +6,7 @@
 // campaign run on one machine write the same report.
 
 #include <filesystem>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -35,5 +36,12 @@ nlohmann::json campaign_summary(const MergedCampaign& campaign, const std::files
 /// there is refused (core::InputError). Returns the summary.
 nlohmann::json write_campaign_report(const std::filesystem::path& out, const MergedCampaign& campaign,
                                      const CampaignReportOptions& options = {});
+
+/// The summary without its per-trial lists (per_trial, gallery): what `--json` prints.
+nlohmann::json campaign_brief(const nlohmann::json& summary);
+
+/// One line for a person: "S of N trials succeeded (P %, 95 % interval [L, U] %); collisions C;
+/// corridor exits E; D km; closest approach X m; mean speed V m/s".
+std::string campaign_line(const nlohmann::json& summary);
 
 }  // namespace sleipnir::eval
