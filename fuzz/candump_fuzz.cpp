@@ -38,8 +38,11 @@ void broken_line_costs_only_itself(const std::uint8_t* data, std::size_t size) {
     const char c = char(data[(2 + j) % size]);
     if (c != '\n' && c != '\r') bad += c;
   }
-  if (!bad.empty() && bad[0] == '#') bad[0] = '(';  // a comment line is not a broken record
   const std::size_t k = data[0] % lines.size();
+  // A comment line is not a broken record: a '#' first, or on the first line after a UTF-8
+  // byte-order mark (which the reader drops there), would make the glued record a comment.
+  const std::size_t first = k == 0 && bad.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
+  if (bad.size() > first && bad[first] == '#') bad[first] = '(';
   std::string text;
   for (std::size_t i = 0; i < lines.size(); ++i) text += (i == k ? bad : std::string()) + lines[i] + "\n";
   std::istringstream in(text);
