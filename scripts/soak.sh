@@ -4,7 +4,10 @@
 # delay, an ECU fault, e-stop PAUSE then RUN) and a camera folder played at 10 Hz through dense
 # perception. Each minute it samples both processes' resident memory. At the end it reports the
 # late control cycles, each fault's response against its deadline (sim/fault_response.hpp's
-# rules: detection within the input's deadline plus a cycle, standing within the stop's limit),
+# rules: detection within the input's deadline plus a cycle, standing within the stop's limit
+# from the true speed at the fault; on the ptys plus what the lock-step simulator does not have:
+# the bench's step gap, and for a watchdog on an input's age one more cycle, since drive reads its
+# buses once a cycle and stamps a frame when it reads it),
 # and the memory growth after the first minute; it fails (exit 1) when a cycle was late, a fault
 # went unanswered in time or memory grew 5 % or more.
 #   scripts/soak.sh 30                  # the soak in BENCHMARKS.md
@@ -25,6 +28,7 @@ out="${SOAK_OUT:-soak-out}"
 seed="${SOAK_SEED:-1}"
 rm -rf "$out"
 mkdir -p "$out/frames"
+out=$(cd "$out" && pwd)  # absolute: the configuration below names files in it
 py=/usr/bin/python3
 
 # The route, the camera folder, the fault schedule.
@@ -95,7 +99,7 @@ if [ "$perception" = none ]; then
 else
   cfg=$(sed '/^camera:/,$d' "$out/drive.yaml")
   printf '%s\ncamera:\n  source: "folder:%s"\n  rate_hz: 10\nperception:\n  rig:\n    file: "%s"\ncontrol:\n  autopilot:\n    perception: "%s"\n' \
-    "$cfg" "$PWD/$out" "$PWD/$out/rig.yaml" "$perception" >"$out/soak.yaml"
+    "$cfg" "$out" "$out/rig.yaml" "$perception" >"$out/soak.yaml"
 fi
 "$bin" drive --config "$out/soak.yaml" --route "$out/route.rddf" --duration "$((duration + 10))" --json \
   >"$out/drive.json" 2>"$out/drive.err" &
@@ -133,10 +137,18 @@ gps_deadline, can_deadline, cycle, gps_period, estop_period, feedback_period = 0
 decel, margin = 2.0, 1.0
 detect = {"gps_dropout": gps_deadline + gps_period, "gps_jump": gps_deadline + gps_period, "can_loss": can_deadline,
           "can_delay": can_deadline, "ecu_fault": feedback_period, "estop_pause": estop_period}
+# Two latencies the lock-step simulator's rule does not have, which drive's timing on the ptys does:
+# - the bench moves frames onto the ptys once a step, so a frame can wait up to its longest step
+#   gap before drive can read it (measured by the bench, max_step_gap_s);
+# - drive reads its buses once a cycle and stamps each frame when it reads it (a serial adapter
+#   gives no arrival time), so an input's age can start up to a cycle after the frame arrived, and
+#   a watchdog on that age fires up to a cycle later than one counting from the arrival.
+transport = b["max_step_gap_s"]
+by_age = {"gps_dropout", "can_loss", "can_delay"}  # detected when the last input grows too old
 # Bench time 0 and drive's clock on one axis (CLOCK_MONOTONIC).
 shift = b["start_monotonic_s"] - d["clock_origin_monotonic_s"]
 log = d["supervisor_log"]
-top_speed = 4.47  # the route's 10 mph: the bound on the speed at a fault (the log carries none)
+speed_at = {o["fault"]: o["speed_mps"] for o in b["fault_onsets"]}  # the truth's speed at each onset
 faults = []
 for spec in b["faults"]:
     kind, rest = spec.split("@", 1)
@@ -152,12 +164,14 @@ for spec in b["faults"]:
         continue
     stop = next((e["t_s"] for e in log if e["t_s"] >= at - 1e-6 and e["to"] in ("stopping", "stopped", "disabled")), None)
     stood = next((e["t_s"] for e in log if stop is not None and e["t_s"] >= stop and e["to"] in ("stopped", "disabled")), None)
-    det_deadline = detect[kind] + cycle
-    stop_deadline = det_deadline + top_speed / decel + margin
+    speed = speed_at.get(spec)
+    det_deadline = detect[kind] + cycle + transport + (cycle if kind in by_age else 0.0)
+    stop_deadline = det_deadline + (speed if speed is not None else 0.0) / decel + margin
     ok = stop is not None and stood is not None and stop - at <= det_deadline + 1e-6 and stood - at <= stop_deadline + 1e-6
     faults.append({"fault": spec, "drive_t_s": round(at, 3), "stop_command_after_s": None if stop is None else round(stop - at, 3),
                    "detection_deadline_s": round(det_deadline, 3), "stood_after_s": None if stood is None else round(stood - at, 3),
-                   "stop_deadline_s": round(stop_deadline, 3), "state_at_fault": state, "ok": ok})
+                   "stop_deadline_s": round(stop_deadline, 3), "speed_at_fault_mps": None if speed is None else round(speed, 2),
+                   "state_at_fault": state, "ok": ok})
 rows = list(csv.DictReader(open(os.path.join(out, "rss.csv"))))
 growth = {}
 for who in ("drive", "bench"):
@@ -166,7 +180,7 @@ for who in ("drive", "bench"):
 report = {"minutes": minutes, "drive_exit": drive_rc, "end_reason": d["end_reason"], "cycles": d["cycles"],
           "late_cycles": d["cycle_overruns"], "gps_fixes": d["gps_fixes"], "frames_used": d.get("frames_used"),
           "frames_dropped": d.get("frames_dropped"), "distance_m": b["distance_m"], "corridor_exits": b["corridor_exits"],
-          "faults_while_driving": sum(f["ok"] is not None for f in faults),
+          "bench_max_step_gap_s": round(transport, 4), "faults_while_driving": sum(f["ok"] is not None for f in faults),
           "faults_answered_in_time": sum(f["ok"] is True for f in faults), "faults": faults,
           "rss_growth_after_first_minute_pct": growth, "rss_kb": rows}
 json.dump(report, open(os.path.join(out, "report.json"), "w"), indent=2)
@@ -175,8 +189,8 @@ for f in faults:
     if f["ok"] is None:
         print(f"soak: {f['fault']:<24} came while the vehicle was {f['state_at_fault']} already: not counted")
         continue
-    print(f"soak: {f['fault']:<24} stop command after {f['stop_command_after_s']} s (deadline {f['detection_deadline_s']}), "
-          f"standing after {f['stood_after_s']} s (deadline {f['stop_deadline_s']}): {'ok' if f['ok'] else 'LATE'}")
+    print(f"soak: {f['fault']:<24} at {f['speed_at_fault_mps']} m/s: stop command after {f['stop_command_after_s']} s "
+          f"(deadline {f['detection_deadline_s']}), standing after {f['stood_after_s']} s (deadline {f['stop_deadline_s']}): {'ok' if f['ok'] else 'LATE'}")
 bad = report["late_cycles"] > 0 or any(f["ok"] is False for f in faults) or any(g is not None and g >= 5.0 for g in growth.values())
 sys.exit(1 if bad else 0)
 EOF

@@ -92,6 +92,8 @@ void Bench::step() {
   adapter_.step();  // the host's commands onto the bus before the ECU reads it
   pump_gps_host();
   const double now = clock_.now_s();
+  if (last_step_s_ >= 0.0) counters_.max_step_gap_s = std::max(counters_.max_step_gap_s, now - last_step_s_);
+  last_step_s_ = now;
   if (now - world_s_ > o_.max_lag_s) {  // the loop stalled: do not run seconds of physics at once
     world_s_ = now - o_.physics_dt_s;
     ++counters_.lag_skips;
@@ -130,6 +132,15 @@ void Bench::substep(double t_s, double dt_s) {
   }
   distance_m_ += world_.step_plant(dt_s);
   const auto& y = world_.state();
+  const auto& schedule = o_.faults.faults();
+  if (speed_at_fault_mps_.size() != schedule.size()) {
+    speed_at_fault_mps_.assign(schedule.size(), std::numeric_limits<double>::quiet_NaN());
+  }
+  for (std::size_t i = 0; i < schedule.size(); ++i) {
+    if (std::isnan(speed_at_fault_mps_[i]) && schedule[i].at_s <= t_s + dt_s - start_s_) {
+      speed_at_fault_mps_[i] = std::abs(y.speed_mps);
+    }
+  }
   const auto& m = world_.ecu().measured();
 
   query_ = corridor_.query_near_station({y.east_m, y.north_m}, query_.station_m - 20.0, query_.station_m + 40.0);
@@ -164,11 +175,16 @@ double Bench::standing_at_end_s() const {
 nlohmann::json Bench::summary() const {
   const auto& x = world_.state();
   const double t = time_s();
-  nlohmann::json faults = nlohmann::json::array();
+  nlohmann::json faults = nlohmann::json::array(), onsets = nlohmann::json::array();
   int injected = 0;
-  for (const auto& f : o_.faults.faults()) {
-    faults.push_back(f.to_string());
-    if (f.at_s <= t) ++injected;
+  const auto& schedule = o_.faults.faults();
+  for (std::size_t i = 0; i < schedule.size(); ++i) {
+    faults.push_back(schedule[i].to_string());
+    if (schedule[i].at_s > t) continue;
+    ++injected;
+    const double v = i < speed_at_fault_mps_.size() ? speed_at_fault_mps_[i] : std::numeric_limits<double>::quiet_NaN();
+    onsets.push_back({{"fault", schedule[i].to_string()}, {"at_s", schedule[i].at_s},
+                      {"speed_mps", std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v)}});
   }
   const auto& a = adapter_.counters();
   const auto& g = world_.receiver().counters();
@@ -204,7 +220,9 @@ nlohmann::json Bench::summary() const {
         {"impaired_drops", bus_.impaired_drops()}}},
       {"faults", faults},
       {"faults_injected", injected},
+      {"fault_onsets", onsets},
       {"lag_skips", counters_.lag_skips},
+      {"max_step_gap_s", counters_.max_step_gap_s},
   };
 }
 

@@ -162,7 +162,13 @@ TEST(Bench, AnEstopPauseDrillReachesTheHostAndStopsTheVehicle) {
   EXPECT_EQ(host.link->estop()->value.state, EstopState::kPause);
   EXPECT_EQ(bench.ecu_mode(), EcuMode::kPaused);
   EXPECT_LT(bench.state().speed_mps, 0.05) << "PAUSE brakes to a stop";
-  EXPECT_EQ(bench.summary()["faults_injected"].get<int>(), 1);
+  const auto summary = bench.summary();
+  EXPECT_EQ(summary["faults_injected"].get<int>(), 1);
+  // The soak's stop deadline reads the speed at the onset, not a bound on it.
+  ASSERT_EQ(summary["fault_onsets"].size(), 1u);
+  EXPECT_EQ(summary["fault_onsets"][0]["fault"], "estop_pause@2");
+  EXPECT_NEAR(summary["fault_onsets"][0]["speed_mps"].get<double>(), moving_mps, 0.05);
+  EXPECT_NEAR(summary["max_step_gap_s"].get<double>(), 0.01, 1e-9) << "run() steps the bench every 10 ms";
 }
 
 // The stack's Autopilot (perception none, as drive runs on the bench) on the bench's two devices,

@@ -66,6 +66,9 @@ struct BenchCounters {
   std::uint64_t gps_bytes_sent = 0;
   std::uint64_t gps_bytes_unread = 0;   // dropped: nobody read the GPS line and the pty was full
   std::uint64_t gps_host_bytes = 0;     // bytes the driver wrote to the receiver
+  // The longest time between two step() calls: how long a frame the ECU sent can have waited in
+  // the emulated adapter before it went out on the pty (the bench's share of the CAN latency).
+  double max_step_gap_s = 0.0;
 };
 
 class Bench {
@@ -111,7 +114,8 @@ class Bench {
   double standing_at_end_s() const;
 
   /// distance_m, time_s, station_m, route_length_m, reached_end, corridor relation, ECU mode
-  /// and faults, GPS epochs, CAN frames each way, faults injected.
+  /// and faults, GPS epochs, CAN frames each way, faults injected with the true speed at each
+  /// onset, the longest gap between steps.
   nlohmann::json summary() const;
 
  private:
@@ -128,7 +132,8 @@ class Bench {
   SlcanAdapterEmulator adapter_;
   VehicleWorld world_;
 
-  double start_s_ = 0.0, world_s_ = 0.0;
+  double start_s_ = 0.0, world_s_ = 0.0, last_step_s_ = -1.0;
+  std::vector<double> speed_at_fault_mps_;  // the truth's speed at each scheduled fault's onset (NaN: not yet)
   double next_estop_s_ = 0.0, next_track_s_ = 0.0;
   double distance_m_ = 0.0;
   navigation::CorridorQuery query_;
