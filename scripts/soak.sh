@@ -163,13 +163,19 @@ for spec in b["faults"]:
         faults.append({"fault": spec, "drive_t_s": round(at, 3), "state_at_fault": state, "ok": None})
         continue
     stop = next((e["t_s"] for e in log if e["t_s"] >= at - 1e-6 and e["to"] in ("stopping", "stopped", "disabled")), None)
-    stood = next((e["t_s"] for e in log if stop is not None and e["t_s"] >= stop and e["to"] in ("stopped", "disabled")), None)
+    # What ended the stop: standing, or driving on because the input came back first (a fault
+    # shorter than the stop: the supervisor resumes once every input is fresh again).
+    after = next((e for e in log if stop is not None and e["t_s"] > stop and e["to"] != "stopping"), None)
+    stood = after["t_s"] if after is not None and after["to"] in ("stopped", "disabled") else None
+    resumed = after["t_s"] if after is not None and after["to"] in ("running", "degraded") else None
     speed = speed_at.get(spec)
     det_deadline = detect[kind] + cycle + transport + (cycle if kind in by_age else 0.0)
     stop_deadline = det_deadline + (speed if speed is not None else 0.0) / decel + margin
-    ok = stop is not None and stood is not None and stop - at <= det_deadline + 1e-6 and stood - at <= stop_deadline + 1e-6
+    ended = stood if stood is not None else resumed
+    ok = stop is not None and ended is not None and stop - at <= det_deadline + 1e-6 and ended - at <= stop_deadline + 1e-6
     faults.append({"fault": spec, "drive_t_s": round(at, 3), "stop_command_after_s": None if stop is None else round(stop - at, 3),
                    "detection_deadline_s": round(det_deadline, 3), "stood_after_s": None if stood is None else round(stood - at, 3),
+                   "resumed_before_standing_after_s": None if resumed is None else round(resumed - at, 3),
                    "stop_deadline_s": round(stop_deadline, 3), "speed_at_fault_mps": None if speed is None else round(speed, 2),
                    "state_at_fault": state, "ok": ok})
 rows = list(csv.DictReader(open(os.path.join(out, "rss.csv"))))
@@ -189,8 +195,11 @@ for f in faults:
     if f["ok"] is None:
         print(f"soak: {f['fault']:<24} came while the vehicle was {f['state_at_fault']} already: not counted")
         continue
+    end = (f"standing after {f['stood_after_s']} s" if f["stood_after_s"] is not None else
+           f"input back, driving on after {f['resumed_before_standing_after_s']} s" if f["resumed_before_standing_after_s"] is not None
+           else "never stood")
     print(f"soak: {f['fault']:<24} at {f['speed_at_fault_mps']} m/s: stop command after {f['stop_command_after_s']} s "
-          f"(deadline {f['detection_deadline_s']}), standing after {f['stood_after_s']} s (deadline {f['stop_deadline_s']}): {'ok' if f['ok'] else 'LATE'}")
+          f"(deadline {f['detection_deadline_s']}), {end} (deadline {f['stop_deadline_s']}): {'ok' if f['ok'] else 'LATE'}")
 bad = report["late_cycles"] > 0 or any(f["ok"] is False for f in faults) or any(g is not None and g >= 5.0 for g in growth.values())
 sys.exit(1 if bad else 0)
 EOF
