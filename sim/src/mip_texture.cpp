@@ -2,6 +2,10 @@
 
 #include "sleipnir/core/check.hpp"
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 namespace sleipnir::sim::detail {
 
 namespace {
@@ -30,11 +34,51 @@ void add_value_noise(std::vector<float>& out, int size, int cell, float amplitud
   }
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#define SLEIPNIR_AVX2 [[gnu::target("avx2"), gnu::always_inline]] inline
+
+// The low 32 bits of std::int64_t(x) for |x| < 2^62: the truncation reduced modulo 2^32 (every step
+// exact), shifted into int32 range for the conversion and back.
+SLEIPNIR_AVX2 __m128i low32_of_int64(__m256d x) {
+  const __m256d t = _mm256_round_pd(x, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
+  const __m256d q = _mm256_floor_pd(_mm256_mul_pd(t, _mm256_set1_pd(1.0 / 4294967296.0)));
+  const __m256d r = _mm256_sub_pd(_mm256_sub_pd(t, _mm256_mul_pd(q, _mm256_set1_pd(4294967296.0))),
+                                  _mm256_set1_pd(2147483648.0));
+  return _mm_xor_si128(_mm256_cvttpd_epi32(r), _mm_set1_epi32(INT32_MIN));
+}
+
+// MipTexture::bilinear() in eight lanes, each at its own level.
+SLEIPNIR_AVX2 __m256 bilinear8(const float* texels, const int* level_offset, __m256i size0, __m256i level,
+                               __m256i u_fixed, __m256i v_fixed) {
+  const __m256i low16 = _mm256_set1_epi32(0xFFFF), one = _mm256_set1_epi32(1);
+  const __m256 fraction = _mm256_set1_ps(1.0f / 65536.0f);
+  const __m256i u = _mm256_srav_epi32(u_fixed, level), v = _mm256_srav_epi32(v_fixed, level);
+  const __m256 wu = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(u, low16)), fraction);
+  const __m256 wv = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(v, low16)), fraction);
+  const __m256i size = _mm256_srlv_epi32(size0, level);
+  const __m256i mask = _mm256_sub_epi32(size, one);
+  const __m256i u0 = _mm256_and_si256(_mm256_srai_epi32(u, 16), mask);
+  const __m256i v0 = _mm256_and_si256(_mm256_srai_epi32(v, 16), mask);
+  const __m256i u1 = _mm256_and_si256(_mm256_add_epi32(u0, one), mask);
+  const __m256i v1 = _mm256_and_si256(_mm256_add_epi32(v0, one), mask);
+  const __m256i base = _mm256_i32gather_epi32(level_offset, level, 4);
+  const __m256i r0 = _mm256_add_epi32(base, _mm256_mullo_epi32(v0, size));
+  const __m256i r1 = _mm256_add_epi32(base, _mm256_mullo_epi32(v1, size));
+  const __m256 a0 = _mm256_i32gather_ps(texels, _mm256_add_epi32(r0, u0), 4);
+  const __m256 a1 = _mm256_i32gather_ps(texels, _mm256_add_epi32(r0, u1), 4);
+  const __m256 b0 = _mm256_i32gather_ps(texels, _mm256_add_epi32(r1, u0), 4);
+  const __m256 b1 = _mm256_i32gather_ps(texels, _mm256_add_epi32(r1, u1), 4);
+  const __m256 t0 = _mm256_add_ps(a0, _mm256_mul_ps(wu, _mm256_sub_ps(a1, a0)));
+  const __m256 t1 = _mm256_add_ps(b0, _mm256_mul_ps(wu, _mm256_sub_ps(b1, b0)));
+  return _mm256_add_ps(t0, _mm256_mul_ps(wv, _mm256_sub_ps(t1, t0)));
+}
+#endif
+
 }  // namespace
 
 MipTexture::MipTexture(int size, double texel_m, int finest_cell, int coarsest_cell, double exponent,
                        std::uint64_t seed)
-    : size0_(size), inv_texel_m_(1.0 / texel_m) {
+    : size0_(size), fixed_per_m_(1.0 / texel_m * 65536.0) {
   SLEIPNIR_CHECK(texel_m > 0.0) << "texel " << texel_m << " m";
   SLEIPNIR_CHECK(size >= 2 && (size & (size - 1)) == 0) << "texture size " << size << " is not a power of two";
   std::vector<float> base(std::size_t(size) * size, 0.0f);
@@ -51,9 +95,10 @@ MipTexture::MipTexture(int size, double texel_m, int finest_cell, int coarsest_c
   const double sd = std::sqrt(std::max(sum2 / double(base.size()) - mean * mean, 1e-12));
   for (float& v : base) v = float((v - mean) / sd);
 
-  levels_.push_back(std::move(base));
+  std::vector<std::vector<float>> levels;
+  levels.push_back(std::move(base));
   for (int s = size / 2; s >= 1; s /= 2) {
-    const std::vector<float>& fine = levels_.back();
+    const std::vector<float>& fine = levels.back();
     std::vector<float> coarse(std::size_t(s) * s);
     const int fs = s * 2;
     for (int y = 0; y < s; ++y) {
@@ -63,19 +108,99 @@ MipTexture::MipTexture(int size, double texel_m, int finest_cell, int coarsest_c
                                                   fine[std::size_t(2 * y + 1) * fs + 2 * x + 1]);
       }
     }
-    levels_.push_back(std::move(coarse));
+    levels.push_back(std::move(coarse));
   }
   // Above the level where the coarsest octave has averaged out, the texture is its mean: stop there.
-  top_lod_ = float(levels_.size() - 1);
-  for (std::size_t l = 1; l < levels_.size(); ++l) {
+  top_lod_ = float(levels.size() - 1);
+  for (std::size_t l = 1; l < levels.size(); ++l) {
     double v2 = 0.0;
-    for (float v : levels_[l]) v2 += double(v) * v;
-    if (std::sqrt(v2 / double(levels_[l].size())) < 0.02) {
+    for (float v : levels[l]) v2 += double(v) * v;
+    if (std::sqrt(v2 / double(levels[l].size())) < 0.02) {
       top_lod_ = float(l);
       break;
     }
   }
   log2_texel_m_ = fast_log2(float(texel_m));
+  while ((1 << log2_size0_) < size) ++log2_size0_;
+  for (const auto& level : levels) {
+    level_offset_.push_back(int(texels_.size()));
+    texels_.insert(texels_.end(), level.begin(), level.end());
+  }
 }
+
+void MipTexture::sample_many(const double* x_m, const double* y_m, const Frame& f, const float* log2_footprint_m,
+                             int count, float* out) const {
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) {
+    sample_many_avx2(x_m, y_m, f, log2_footprint_m, count, out);
+    return;
+  }
+#endif
+  for (int i = 0; i < count; ++i) {
+    out[i] = sample(f.xx * x_m[i] + f.xy * y_m[i], f.yx * x_m[i] + f.yy * y_m[i], log2_footprint_m[i]);
+  }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// sample() for eight points in the lanes of AVX2 registers, with the same operations in the same
+// order (no FMA: the avx2 target does not enable it), so the results are identical. Only the low
+// 16 + log2(size) bits of the 16.16 coordinates are ever used (fraction and wrapped texel index at
+// every level), so 32-bit lanes holding the low 32 bits of sample()'s 64-bit integers are exact. A
+// group with a non-finite footprint or a coordinate beyond 2^62 goes through sample() instead.
+[[gnu::target("avx2")]] void MipTexture::sample_many_avx2(const double* x_m, const double* y_m, const Frame& f,
+                                                          const float* log2_footprint_m, int count, float* out) const {
+  const __m256d xx = _mm256_set1_pd(f.xx), xy = _mm256_set1_pd(f.xy), yx = _mm256_set1_pd(f.yx),
+                yy = _mm256_set1_pd(f.yy);
+  const __m256d scale = _mm256_set1_pd(fixed_per_m_);
+  const __m256d limit = _mm256_set1_pd(4611686018427387904.0);  // 2^62
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  const __m256 top = _mm256_set1_ps(top_lod_), zero = _mm256_setzero_ps();
+  const __m256 log2_texel = _mm256_set1_ps(log2_texel_m_);
+  const __m256i one = _mm256_set1_epi32(1);
+  const __m256i size0 = _mm256_set1_epi32(size0_);
+  const float* texels = texels_.data();
+  const int* offsets = level_offset_.data();
+  int i = 0;
+  for (; i + 8 <= count; i += 8) {
+    const __m256 lod = _mm256_sub_ps(_mm256_loadu_ps(log2_footprint_m + i), log2_texel);
+    const __m256 live = _mm256_cmp_ps(lod, top, _CMP_LT_OQ);  // sample() returns 0 for the others
+    const int live_bits = _mm256_movemask_ps(live);
+    if (live_bits == 0 && _mm256_movemask_ps(_mm256_cmp_ps(lod, lod, _CMP_UNORD_Q)) == 0) {
+      _mm256_storeu_ps(out + i, zero);
+      continue;
+    }
+    __m256d xs[2], ys[2];
+    bool fits = _mm256_movemask_ps(_mm256_cmp_ps(lod, lod, _CMP_UNORD_Q)) == 0;
+    for (int h = 0; h < 2; ++h) {
+      const __m256d x = _mm256_loadu_pd(x_m + i + 4 * h), y = _mm256_loadu_pd(y_m + i + 4 * h);
+      xs[h] = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(xx, x), _mm256_mul_pd(xy, y)), scale);
+      ys[h] = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(yx, x), _mm256_mul_pd(yy, y)), scale);
+      const __m256d ax = _mm256_andnot_pd(sign, xs[h]), ay = _mm256_andnot_pd(sign, ys[h]);
+      fits = fits && _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(ax, limit, _CMP_LT_OQ),
+                                                      _mm256_cmp_pd(ay, limit, _CMP_LT_OQ))) == 0xF;
+    }
+    if (!fits) {
+      for (int k = i; k < i + 8; ++k) {
+        out[k] = sample(f.xx * x_m[k] + f.xy * y_m[k], f.yx * x_m[k] + f.yy * y_m[k], log2_footprint_m[k]);
+      }
+      continue;
+    }
+    const __m256i u = _mm256_set_m128i(low32_of_int64(xs[1]), low32_of_int64(xs[0]));
+    const __m256i v = _mm256_set_m128i(low32_of_int64(ys[1]), low32_of_int64(ys[0]));
+    const __m256 finest = _mm256_cmp_ps(lod, zero, _CMP_LE_OQ);  // sample(): level 0 alone
+    // Level int(lod) for the trilinear lanes, 0 for the others (whose second level is not used).
+    const __m256i level0 =
+        _mm256_and_si256(_mm256_cvttps_epi32(lod), _mm256_castps_si256(_mm256_andnot_ps(finest, live)));
+    const __m256 frac = _mm256_sub_ps(lod, _mm256_cvtepi32_ps(level0));
+    const __m256 a = bilinear8(texels, offsets, size0, level0, u, v);
+    const __m256 b = bilinear8(texels, offsets, size0, _mm256_add_epi32(level0, one), u, v);
+    const __m256 mixed = _mm256_add_ps(a, _mm256_mul_ps(frac, _mm256_sub_ps(b, a)));
+    const __m256 value = _mm256_blendv_ps(mixed, a, finest);
+    _mm256_storeu_ps(out + i, _mm256_and_ps(value, live));
+  }
+  for (; i < count; ++i) out[i] = sample(f.xx * x_m[i] + f.xy * y_m[i], f.yx * x_m[i] + f.yy * y_m[i], log2_footprint_m[i]);
+}
+#endif
 
 }  // namespace sleipnir::sim::detail

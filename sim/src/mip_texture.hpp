@@ -36,7 +36,7 @@ class MipTexture {
     const float lod = log2_footprint_m - log2_texel_m_;
     if (lod >= top_lod_) return 0.0f;
     // Texel coordinates in 16.16 fixed point: each level is a shift, floor is an arithmetic shift.
-    const auto u = std::int64_t(x_m * inv_texel_m_ * 65536.0), v = std::int64_t(y_m * inv_texel_m_ * 65536.0);
+    const auto u = std::int64_t(x_m * fixed_per_m_), v = std::int64_t(y_m * fixed_per_m_);
     if (lod <= 0.0f) return bilinear(0, u, v);
     const int l0 = int(lod);
     const float f = lod - float(l0);
@@ -44,6 +44,16 @@ class MipTexture {
     const float b = bilinear(l0 + 1, u, v);
     return a + f * (b - a);
   }
+
+  /// The texture's axes in world coordinates: it is sampled at (xx x + xy y, yx x + yy y).
+  struct Frame {
+    double xx, xy, yx, yy;
+  };
+
+  /// out[i] = sample(f.xx x_m[i] + f.xy y_m[i], f.yx x_m[i] + f.yy y_m[i], log2_footprint_m[i]) for i
+  /// in [0, count), bit for bit; eight points at a time with AVX2 where the processor has it.
+  void sample_many(const double* x_m, const double* y_m, const Frame& f, const float* log2_footprint_m, int count,
+                   float* out) const;
 
  private:
   [[gnu::always_inline]] float bilinear(int level, std::int64_t u_fixed, std::int64_t v_fixed) const {
@@ -55,7 +65,7 @@ class MipTexture {
     // Wrap with a mask: the tile is periodic (two's complement keeps negatives right).
     const int u0 = int((u >> 16) & mask), v0 = int((v >> 16) & mask);
     const int u1 = int((u0 + 1) & mask), v1 = int((v0 + 1) & mask);
-    const float* p = levels_[level].data();
+    const float* p = texels_.data() + level_offset_[level];
     const float* r0 = p + v0 * size;
     const float* r1 = p + v1 * size;
     const float t0 = r0[u0] + wu * (r0[u1] - r0[u0]);
@@ -63,11 +73,18 @@ class MipTexture {
     return t0 + wv * (t1 - t0);
   }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+  [[gnu::target("avx2")]] void sample_many_avx2(const double* x_m, const double* y_m, const Frame& f,
+                                                const float* log2_footprint_m, int count, float* out) const;
+#endif
+
   int size0_ = 1;
-  double inv_texel_m_ = 1.0;
+  int log2_size0_ = 0;
+  double fixed_per_m_ = 65536.0;  // 16.16 texel coordinates per metre: 65536 / texel (a power-of-two scaling)
   float log2_texel_m_ = 0.0f;
   float top_lod_ = 0.0f;
-  std::vector<std::vector<float>> levels_;
+  std::vector<float> texels_;           // every level, finest first
+  std::vector<int> level_offset_;       // where each level starts in texels_
 };
 
 /// A 64-bit mixing function (splitmix64 finaliser): counter-based random numbers, so results do not

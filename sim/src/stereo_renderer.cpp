@@ -26,8 +26,10 @@ Eigen::Matrix3d rotation_zyx(double yaw, double pitch, double roll) {
 }
 
 // Standard normal deviate from a 64-bit hash: the sum of four 16-bit uniforms (Irwin-Hall), rescaled.
+// The sum is formed in integers, two halves at a time (exact, as the float sum of the four was).
 inline float gaussian_from_hash(std::uint64_t h) {
-  const float s = float(h & 0xFFFF) + float((h >> 16) & 0xFFFF) + float((h >> 32) & 0xFFFF) + float(h >> 48);
+  const std::uint64_t pairs = (h & 0x0000FFFF0000FFFFull) + ((h >> 16) & 0x0000FFFF0000FFFFull);
+  const float s = float(std::uint32_t(pairs) + std::uint32_t(pairs >> 32));
   return (s * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
 }
 
@@ -166,17 +168,18 @@ void StereoRenderer::render_view(const World& world, const View& view, cv::Mat& 
   const Eigen::Vector3d step = view.enu_from_camera.col(0) / view.f;
   const double pixel_angle = 1.0 / view.f;
   auto rows = [&](int r0, int r1) {
+    std::vector<RaySample> samples(std::size_t(view.w));
     for (int v = r0; v < r1; ++v) {
       const Eigen::Vector3d row0 = view.enu_from_camera.col(2) + view.enu_from_camera.col(1) * ((v - view.cy) / view.f) -
                                    step * view.cx;
+      // Camera z component of each ray 1: t is depth Z.
+      world.trace_row(view.origin, row0, step, view.w, pixel_angle, &tile_lists[std::size_t(v / kTile) * tiles_x], kTile,
+                      filter, samples.data());
       std::uint8_t* out = image.ptr<std::uint8_t>(v);
       float* zrow = depth ? depth->ptr<float>(v) : nullptr;
       int* lrow = labels ? labels->ptr<int>(v) : nullptr;
-      const std::vector<int>* tile_row = &tile_lists[std::size_t(v / kTile) * tiles_x];
       for (int u = 0; u < view.w; ++u) {
-        const Eigen::Vector3d d = row0 + step * double(u);  // camera z component 1: t is depth Z
-        const std::vector<int>& cand = tile_row[u / kTile];
-        const RaySample s = world.trace(view.origin, d, pixel_angle, cand.data(), int(cand.size()), filter);
+        const RaySample& s = samples[std::size_t(u)];
         float dn = gain * s.radiance;
         if (noisy) {
           const std::uint64_t h = detail::mix64(noise_key + std::uint64_t(v) * std::uint64_t(view.w) + std::uint64_t(u));

@@ -30,6 +30,18 @@ struct Hit {
   double u_m = 0.0, v_m = 0.0;  // surface coordinates for the texture
 };
 
+// Ground hits on their way through World::trace_row(), up to kChunk of them: everything but the
+// texture first, then the texture of all of them in one pass.
+constexpr int kChunk = 128;
+struct GroundChunk {
+  int count = 0;
+  int pixel[kChunk];
+  double x_m[kChunk], y_m[kChunk], t[kChunk];
+  double sun_cos[kChunk];  // max(0, normal . sun)
+  float log2_footprint_m[kChunk];
+  float texture[kChunk];
+};
+
 // log2 of the texture footprint (m) of a pixel whose across-view size is `across_m`, on a surface
 // seen at cosine `cos_inc`: the long axis is across / cos, the geometric mean across / sqrt(cos).
 inline float log2_footprint(double across_m, double cos_inc, TextureFilter filter) {
@@ -260,11 +272,18 @@ struct World::Impl {
     return Eigen::Vector3d(-g.x(), -g.y(), 1.0).normalized();
   }
 
-  double ground_t(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const {
+  // Height of `o` above the graded plane: the a of ground_t(), the same for every ray from o.
+  double above_plane(const Eigen::Vector3d& o) const {
+    const auto& tr = opt.terrain;
+    return o.z() - tr.base_height_m - tr.grade_east * o.x() - tr.grade_north * o.y();
+  }
+
+  double ground_t(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const { return ground_t(o, d, above_plane(o)); }
+
+  double ground_t(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double a) const {
     const auto& tr = opt.terrain;
     const double t_vis = opt.visibility_m / d.norm();
     // Height of the ray above the graded plane: a + b t.
-    const double a = o.z() - tr.base_height_m - tr.grade_east * o.x() - tr.grade_north * o.y();
     const double b = d.z() - tr.grade_east * d.x() - tr.grade_north * d.y();
     const double amp = tr.undulation_m;
     if (amp <= 0.0) {
@@ -493,6 +512,101 @@ struct World::Impl {
     const double up = std::max(0.0, d.z() / d.norm());
     return float(opt.sky_radiance * (1.0 - 0.35 * up));
   }
+
+  // trace() in steps, so that trace_row() can sample the ground's texture for many pixels at once
+  // with the same arithmetic.
+  // The nearest of the ground and the listed obstacles (all when `candidates` is null): its ray
+  // parameter (infinity for the sky); `which` is the obstacle (-1: the ground), `hit` its surface.
+  // `a` is above_plane(o). (obstacle_hit() writes `hit` only when it returns true.)
+  double primary_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double a, const int* candidates, int count,
+                     int& which, Hit& hit) const {
+    double t_best = ground_t(o, d, a);
+    which = -1;
+    for (int k = 0; k < count; ++k) {
+      const int i = candidates ? candidates[k] : k;
+      if (obstacle_hit(i, o, d, t_best, hit)) {
+        t_best = hit.t;
+        which = i;
+      }
+    }
+    return t_best;
+  }
+
+  RaySample sky_sample(const Eigen::Vector3d& d) const {
+    RaySample out;
+    out.radiance = sky(d);
+    out.t = std::numeric_limits<float>::infinity();
+    out.obstacle = RaySample::kSky;
+    return out;
+  }
+
+  RaySample shade_obstacle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_best, int which, const Hit& hit,
+                           double pixel_angle_rad, TextureFilter filter) const {
+    const Eigen::Vector3d p = o + t_best * d;
+    const double len = d.norm(), inv_len = 1.0 / len;
+    const double footprint_per_t = len * pixel_angle_rad;
+    const Eigen::Vector3d& n = hit.normal;
+    const double cos_inc = std::max(std::abs(n.dot(d)) * inv_len, 0.05);
+    const float lf = log2_footprint(t_best * footprint_per_t, cos_inc, filter);
+    const double albedo = hit.albedo * double(std::exp(0.3f * tex->medium.sample(hit.u_m, hit.v_m, lf) - 0.045f));
+    double lit = 1.0;
+    if (n.dot(sun) > 0.0) {
+      const Eigen::Vector3d q = p + 1e-4 * n;
+      Hit h;
+      for (const int i : shadow_casters[which]) {
+        if (obstacle_hit(i, q, sun, kInf, h)) {
+          lit = 0.0;
+          break;
+        }
+      }
+    }
+    const double direct = std::max(0.0, n.dot(sun)) * lit;
+    RaySample out;
+    out.radiance = float(albedo * (opt.ambient + direct));
+    out.t = float(t_best);
+    out.obstacle = which;
+    return out;
+  }
+
+  // Appends a ground hit to `g`, up to its texture: where, the texture footprint, the cosine to the sun.
+  void add_ground_point(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_best, double pixel_angle_rad,
+                        TextureFilter filter, int pixel, GroundChunk& g) const {
+    const Eigen::Vector3d p = o + t_best * d;
+    const double len = d.norm(), inv_len = 1.0 / len;
+    const double footprint_per_t = len * pixel_angle_rad;
+    const Eigen::Vector3d n = normal(p.x(), p.y());
+    const double cos_inc = std::max(std::abs(n.dot(d)) * inv_len, 0.02);
+    const int k = g.count++;
+    g.pixel[k] = pixel;
+    g.x_m[k] = p.x();
+    g.y_m[k] = p.y();
+    g.t[k] = t_best;
+    // The footprint's long axis runs along the view; see TextureFilter.
+    g.log2_footprint_m[k] = log2_footprint(t_best * footprint_per_t, cos_inc, filter);
+    g.sun_cos[k] = std::max(0.0, n.dot(sun));
+  }
+
+  // The ground texture of the points in `g`: three bands, each in its own rotated frame, so that no
+  // lattice direction lines up with the view.
+  void ground_texture(GroundChunk& g) const {
+    float band[3][kChunk];
+    tex->detail.sample_many(g.x_m, g.y_m, {0.80, -0.60, 0.60, 0.80}, g.log2_footprint_m, g.count, band[0]);
+    tex->medium.sample_many(g.x_m, g.y_m, {0.96, 0.28, -0.28, 0.96}, g.log2_footprint_m, g.count, band[1]);
+    tex->large.sample_many(g.x_m, g.y_m, {0.5, -0.866, 0.866, 0.5}, g.log2_footprint_m, g.count, band[2]);
+    for (int k = 0; k < g.count; ++k) g.texture[k] = 0.55f * band[0][k] + 0.65f * band[1][k] + 0.5f * band[2][k];
+  }
+
+  RaySample shade_ground(const GroundChunk& g, int k) const {
+    const float c = float(opt.terrain.texture_contrast);
+    const double albedo = opt.terrain.albedo * double(std::exp(c * g.texture[k] - 0.5f * c * c));
+    const double lit = sunlight_on_ground(g.x_m[k], g.y_m[k]);
+    const double direct = g.sun_cos[k] * lit;
+    RaySample out;
+    out.radiance = float(albedo * (opt.ambient + direct));
+    out.t = float(g.t[k]);
+    out.obstacle = RaySample::kGround;
+    return out;
+  }
 };
 
 World::World(WorldOptions options, std::vector<Obstacle> obstacles) : impl_(std::make_unique<Impl>()) {
@@ -602,67 +716,49 @@ double World::intersect_ground(const Eigen::Vector3d& origin, const Eigen::Vecto
 RaySample World::trace(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double pixel_angle_rad,
                        const int* candidates, int candidate_count, TextureFilter filter) const {
   const Impl& m = *impl_;
-  RaySample out;
-  const double t_ground = m.ground_t(o, d);
-  double t_best = t_ground;
   int which = -1;
-  Hit hit, h;
-  const bool all = candidate_count < 0;
-  const int count = all ? int(m.obstacles.size()) : candidate_count;
-  for (int k = 0; k < count; ++k) {
-    const int i = all ? k : candidates[k];
-    if (m.obstacle_hit(i, o, d, t_best, h)) {
-      t_best = h.t;
-      which = i;
-      hit = h;
-    }
-  }
-  if (!(t_best < kInf)) {
-    out.radiance = m.sky(d);
-    out.t = std::numeric_limits<float>::infinity();
-    out.obstacle = RaySample::kSky;
-    return out;
-  }
-  const Eigen::Vector3d p = o + t_best * d;
-  const double len = d.norm(), inv_len = 1.0 / len;
-  const double footprint_per_t = len * pixel_angle_rad;
-  double albedo, lit;
-  Eigen::Vector3d n;
-  if (which < 0) {
-    n = m.normal(p.x(), p.y());
-    const double cos_inc = std::max(std::abs(n.dot(d)) * inv_len, 0.02);
-    // The footprint's long axis runs along the view; see TextureFilter.
-    const float lf = log2_footprint(t_best * footprint_per_t, cos_inc, filter);
-    // Each band in its own rotated frame, so that no lattice direction lines up with the view.
-    const double x = p.x(), y = p.y();
-    const float tex = 0.55f * m.tex->detail.sample(0.80 * x - 0.60 * y, 0.60 * x + 0.80 * y, lf) +
-                      0.65f * m.tex->medium.sample(0.96 * x + 0.28 * y, -0.28 * x + 0.96 * y, lf) +
-                      0.5f * m.tex->large.sample(0.5 * x - 0.866 * y, 0.866 * x + 0.5 * y, lf);
-    const float c = float(m.opt.terrain.texture_contrast);
-    albedo = m.opt.terrain.albedo * double(std::exp(c * tex - 0.5f * c * c));
-    lit = m.sunlight_on_ground(p.x(), p.y());
-    out.obstacle = RaySample::kGround;
-  } else {
-    n = hit.normal;
-    const double cos_inc = std::max(std::abs(n.dot(d)) * inv_len, 0.05);
-    const float lf = log2_footprint(t_best * footprint_per_t, cos_inc, filter);
-    albedo = hit.albedo * double(std::exp(0.3f * m.tex->medium.sample(hit.u_m, hit.v_m, lf) - 0.045f));
-    lit = 1.0;
-    if (n.dot(m.sun) > 0.0) {
-      const Eigen::Vector3d q = p + 1e-4 * n;
-      for (const int i : m.shadow_casters[which]) {
-        if (m.obstacle_hit(i, q, m.sun, kInf, h)) {
-          lit = 0.0;
-          break;
+  Hit hit;
+  const double a = m.above_plane(o);
+  const double t = candidate_count < 0 ? m.primary_hit(o, d, a, nullptr, int(m.obstacles.size()), which, hit)
+                                       : m.primary_hit(o, d, a, candidates, candidate_count, which, hit);
+  if (!(t < kInf)) return m.sky_sample(d);
+  if (which >= 0) return m.shade_obstacle(o, d, t, which, hit, pixel_angle_rad, filter);
+  GroundChunk g;
+  m.add_ground_point(o, d, t, pixel_angle_rad, filter, 0, g);
+  m.ground_texture(g);
+  return m.shade_ground(g, 0);
+}
+
+void World::trace_row(const Eigen::Vector3d& o, const Eigen::Vector3d& row0, const Eigen::Vector3d& step, int count,
+                      double pixel_angle_rad, const std::vector<int>* tiles, int tile_px, TextureFilter filter,
+                      RaySample* out) const {
+  const Impl& m = *impl_;
+  const double a = m.above_plane(o);
+  GroundChunk g;
+  Hit hit;
+  for (int c0 = 0; c0 < count; c0 += kChunk) {
+    const int c1 = std::min(count, c0 + kChunk);
+    g.count = 0;
+    for (int u0 = c0; u0 < c1;) {  // runs of pixels in one tile
+      const std::vector<int>& cand = tiles[u0 / tile_px];
+      const int u1 = std::min(c1, (u0 / tile_px + 1) * tile_px);
+      for (int u = u0; u < u1; ++u) {
+        const Eigen::Vector3d d = row0 + step * double(u);  // as the caller of trace() would step
+        int which = -1;
+        const double t = m.primary_hit(o, d, a, cand.data(), int(cand.size()), which, hit);
+        if (!(t < kInf)) {
+          out[u] = m.sky_sample(d);
+        } else if (which >= 0) {
+          out[u] = m.shade_obstacle(o, d, t, which, hit, pixel_angle_rad, filter);
+        } else {
+          m.add_ground_point(o, d, t, pixel_angle_rad, filter, u, g);
         }
       }
+      u0 = u1;
     }
-    out.obstacle = which;
+    m.ground_texture(g);
+    for (int k = 0; k < g.count; ++k) out[g.pixel[k]] = m.shade_ground(g, k);
   }
-  const double direct = std::max(0.0, n.dot(m.sun)) * lit;
-  out.radiance = float(albedo * (m.opt.ambient + direct));
-  out.t = float(t_best);
-  return out;
 }
 
 }  // namespace sleipnir::sim

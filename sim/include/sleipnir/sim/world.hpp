@@ -141,6 +141,13 @@ class World {
                   const int* candidates = nullptr, int candidate_count = -1,
                   TextureFilter filter = TextureFilter::kBalanced) const;
 
+  /// trace() for one image row: the rays origin + t * (row0 + u * step) for u in [0, count), with
+  /// pixel u testing the obstacles in tiles[u / tile_px]; out[u] is what trace() gives for that ray,
+  /// bit for bit. Faster than a call per pixel: the ground's texture is sampled many pixels at a time.
+  void trace_row(const Eigen::Vector3d& origin, const Eigen::Vector3d& row0, const Eigen::Vector3d& step, int count,
+                 double pixel_angle_rad, const std::vector<int>* tiles, int tile_px, TextureFilter filter,
+                 RaySample* out) const;
+
   /// Ray parameter of the first obstacle hit (obstacle index in `hit`), or infinity.
   double intersect_obstacles(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, int* hit = nullptr) const;
   /// Ray parameter of the first ground hit before visibility, or infinity.
