@@ -1,6 +1,7 @@
 #include "sleipnir/sim/stereo_renderer.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 
@@ -206,6 +207,21 @@ TEST(StereoRenderer, SameSeedSameFrameAtAnyThreadCount) {
   cam.threads = 3;
   const StereoFrame b = StereoRenderer(cam).render(world, at(0.0, 0.0, kNorth), 0.0, 5);
   EXPECT_EQ(cv::norm(a.frame, b.frame, cv::NORM_INF), 0.0);
+  // Everything else bit for bit too (the truth is NaN for the sky, so bytes, not values).
+  const auto same_bytes = [](const cv::Mat& x, const cv::Mat& y) {
+    return x.size() == y.size() && x.type() == y.type() && x.isContinuous() && y.isContinuous() &&
+           std::memcmp(x.data, y.data, x.total() * x.elemSize()) == 0;
+  };
+  EXPECT_TRUE(same_bytes(a.left, b.left));
+  EXPECT_TRUE(same_bytes(a.right, b.right));
+  EXPECT_TRUE(same_bytes(a.truth.disparity, b.truth.disparity));
+  EXPECT_TRUE(same_bytes(a.labels, b.labels));
+  ASSERT_EQ(a.boxes.size(), b.boxes.size());
+  for (std::size_t i = 0; i < a.boxes.size(); ++i) {
+    EXPECT_EQ(a.boxes[i].box_px, b.boxes[i].box_px);
+    EXPECT_EQ(a.boxes[i].visible_px, b.boxes[i].visible_px);
+    EXPECT_EQ(a.boxes[i].median_depth_m, b.boxes[i].median_depth_m);
+  }
   const StereoFrame next = StereoRenderer(cam).render(world, at(0.0, 0.0, kNorth), 0.0, 6);
   EXPECT_GT(cv::norm(a.frame, next.frame, cv::NORM_L1), 0.0);
   cam.seed = 2;

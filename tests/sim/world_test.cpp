@@ -1,6 +1,8 @@
 #include "sleipnir/sim/world.hpp"
 
 #include <cmath>
+#include <cstring>
+#include <vector>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -96,6 +98,56 @@ TEST(World, RaysLandOnRollingHills) {
   EXPECT_GT(ground, 2000);
   EXPECT_LT(worst, 0.01);
   EXPECT_NEAR(world.base_height_m(0), world.ground_height_m(1.0, 9.0), 1e-12);
+}
+
+// The renderer traces a row at a time; each pixel must be what trace() gives for its ray, bit for bit
+// (the texture is sampled eight pixels at a time where the processor has AVX2). Rows of a camera
+// looking down past obstacles, over flat, graded and rolling ground, near the origin and far from it.
+TEST(World, TraceRowGivesTraceOfEachPixelBitForBit) {
+  struct Case {
+    const char* name;
+    double grade_east, undulation_m, east_m, north_m;
+  };
+  const Case cases[] = {{"flat", 0.0, 0.0, 0.0, 0.0},
+                        {"graded, west of the origin", 0.05, 0.0, -180.0, 35.0},
+                        {"rolling hills", 0.0, 0.3, 3.0, -2.0},
+                        {"far from the origin", 0.0, 0.0, 25000.0, -9000.0}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    WorldOptions o;
+    o.terrain.grade_east = c.grade_east;
+    o.terrain.undulation_m = c.undulation_m;
+    const double e = c.east_m, n = c.north_m;
+    const World world(o, {trash_can(e + 6.0, n + 0.5), rock(e + 4.0, n - 1.5), box(e + 9.0, n + 2.0), post(e + 12.0, n)});
+    const Eigen::Vector3d origin(e, n, world.ground_height_m(e, n) + 1.2);
+    const std::vector<int> all = {0, 1, 2, 3};
+    const int width = 333;  // not a multiple of the chunks or of eight
+    const int tile_px = 16;
+    std::vector<std::vector<int>> tiles((width + tile_px - 1) / tile_px, all);
+    tiles[2].clear();  // some tiles test no obstacle
+    const double f = 300.0;
+    for (int row = 0; row < 60; row += 7) {
+      // Camera looking east, pitched down: x right (south), y down, z forward.
+      const Eigen::Vector3d right(0, -1, 0), down(-0.3, 0, -0.95), forward(0.95, 0, -0.3);
+      const Eigen::Vector3d step = right / f;
+      const Eigen::Vector3d row0 = forward + down * ((row - 30.0) / f) - step * (0.5 * (width - 1));
+      for (const TextureFilter filter : {TextureFilter::kAlongView, TextureFilter::kBalanced}) {
+        std::vector<RaySample> got(width);
+        world.trace_row(origin, row0, step, width, 1.0 / f, tiles.data(), tile_px, filter, got.data());
+        int ground = 0;
+        for (int u = 0; u < width; ++u) {
+          const std::vector<int>& cand = tiles[u / tile_px];
+          const RaySample want =
+              world.trace(origin, row0 + step * double(u), 1.0 / f, cand.data(), int(cand.size()), filter);
+          ASSERT_EQ(std::memcmp(&got[u].radiance, &want.radiance, sizeof(float)), 0) << "row " << row << " px " << u;
+          ASSERT_EQ(std::memcmp(&got[u].t, &want.t, sizeof(float)), 0) << "row " << row << " px " << u;
+          ASSERT_EQ(got[u].obstacle, want.obstacle) << "row " << row << " px " << u;
+          ground += want.obstacle == RaySample::kGround;
+        }
+        EXPECT_GT(ground, width / 2) << "row " << row;
+      }
+    }
+  }
 }
 
 TEST(World, SceneFileBuildsTheWorld) {
