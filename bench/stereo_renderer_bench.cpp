@@ -36,10 +36,18 @@ void render(benchmark::State& state, const std::string& layout, double undulatio
   const int w = int(state.range(0)), h = int(state.range(1)), threads = int(state.range(2));
   const sim::StereoRenderer r(camera(layout, w, h, threads));
   std::uint64_t frame = 0;
+  double pixels = 0.0;
   for (auto _ : state) {
     auto f = r.render(world, {}, 0.0, frame++);
     benchmark::DoNotOptimize(f.frame.data);
+    // The work happened: both views rendered, and the scene's obstacles are in the labels.
+    pixels += double(f.left.total() + f.right.total());
+    if (f.boxes.empty()) {
+      state.SkipWithError("no obstacle in the rendered view");
+      break;
+    }
   }
+  state.counters["px_per_frame"] = benchmark::Counter(pixels, benchmark::Counter::kAvgIterations);
   state.counters["Mpx_per_s"] = benchmark::Counter(double(w) * h * (layout == "pair" ? 2 : 1),
                                                    benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
 }
