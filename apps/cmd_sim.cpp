@@ -52,6 +52,7 @@ struct SimArgs {
   std::string perception;  // "": the configuration's
   std::string faults;      // "": the configuration's sim.faults
   std::string gps;         // receiver class ("": the configuration's sim.gps_emulator)
+  std::string course;      // course preset ("": the configuration's sim.site_visit.course)
   int jobs = 0;            // 0: one per core
   std::string record;      // log directory ("": no log)
   std::string mcap;        // MCAP file ("": none)
@@ -150,6 +151,8 @@ void run_sim(const SimArgs& a) {
   if (!a.perception.empty()) options.autopilot.perception = control::parse_perception(a.perception, "--perception");
   if (!a.faults.empty()) options.faults = sim::FaultSchedule::parse(a.faults, "--faults");
   if (!a.gps.empty()) options.gps = sim::gps_receiver_preset(a.gps, options.gps, "--gps");
+  if (!a.course.empty()) eval::apply_course_preset(a.course, options, "--course");
+  eval::check_course(options);
   const navigation::SpeedProfile profile(corridor, cfg.vehicle.navigation.speed_profile);
   const bool transposed = options.camera.layout == "mirror_box";
 
@@ -164,7 +167,9 @@ void run_sim(const SimArgs& a) {
 
   if (!is_campaign) {
     const auto seed = seeds.first;
-    const auto cans = eval::place_cans(corridor, options.obstacles, seed);
+    const auto scene = eval::site_visit_scene(corridor, options, seed);  // the cans and the course's draws
+    auto trial = options;
+    trial.world = scene.world;
     std::unique_ptr<record::LogWriter> log;
     if (!a.record.empty()) {  // the manifest first: a log killed at any moment is readable
       const sim::StereoRenderer camera(eval::trial_camera(options, seed));
@@ -173,6 +178,7 @@ void run_sim(const SimArgs& a) {
                                             options.camera.layout);
       m.seed = seed;
       if (!a.perception.empty()) m.overrides["perception"] = a.perception;
+      if (!a.course.empty()) m.overrides["course"] = a.course;
       m.route_source = route_path;
       if (section) {
         m.route_from_station_m = a.from_station_m;
@@ -183,7 +189,7 @@ void run_sim(const SimArgs& a) {
     const auto protocol = drivers::AtvProtocol::load();
     TelemetryOutputs outputs(a.mcap, a.view, cfg.vehicle.telemetry, corridor, protocol.dbc(), false);
     outputs.wait_for_viewer(a.view_wait_s);
-    const auto r = eval::run_site_visit(corridor, profile, cans, options, seed, [&](double f, double t) {
+    const auto r = eval::run_site_visit(corridor, profile, scene.obstacles, trial, seed, [&](double f, double t) {
       bar.show(f, fmt::format("t = {:.1f} s", t));
     }, log.get(), outputs.observer());
     const auto telemetry = outputs.finish();
@@ -233,6 +239,7 @@ void run_sim(const SimArgs& a) {
   if (!a.perception.empty()) id.overrides["perception"] = a.perception;
   if (!a.faults.empty()) id.overrides["faults"] = a.faults;
   if (!a.gps.empty()) id.overrides["gps"] = a.gps;
+  if (!a.course.empty()) id.overrides["course"] = a.course;
   id.versions = record::build_versions();
 
   eval::CampaignOptions campaign;
@@ -317,6 +324,11 @@ void register_sim(CLI::App& app) {
                   "receiver class: starfire (0.1 to 0.3 m, the configuration's default), plain (1 to 3 m) or ideal "
                   "(the truth); replaces sim.gps_emulator's noise, multipath and lost epochs")
       ->check(CLI::IsMember(sim::gps_receiver_presets()));
+  sim->add_option("--course", args.course,
+                  "course: paper (the paper's two cans on flat ground, the configuration's default) or hard (rocks, "
+                  "posts, a gate, flat rocks to drive over, shadows across the route, rolling terrain, the sun, ground "
+                  "and cans' albedo drawn per trial); replaces sim.site_visit.course (eval/course.hpp)")
+      ->check(CLI::IsMember(eval::course_presets()));
   sim->add_option("--jobs", args.jobs, "trials run in parallel (default: one per core)")->check(CLI::Range(1, 256));
   sim->add_option("--record", args.record, "log the trial to this directory for `sleipnir replay` (one trial)");
   sim->add_option("--mcap", args.mcap, "also write the trial's topics (and the true pose) as an MCAP file for Foxglove (one trial)");

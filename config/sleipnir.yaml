@@ -318,6 +318,27 @@ sim:
       rear_m: 0.35  # m, [0.0, 5.0]: footprint behind the rear axle
       front_m: 1.65  # m, [0.1, 10.0]: footprint ahead of the rear axle
       half_width_m: 0.6  # m, [0.1, 3.0]: half the vehicle's width
+    course:
+      rocks: 0  # [0.0, 20.0]: rocks to steer around (0.25 to 0.45 m radius, 0.25 to 0.5 m tall), passable as the cans
+      posts: 0  # [0.0, 20.0]: lone posts (0.12 m across, 1.2 to 1.6 m tall) inside the corridor, passable as the cans
+      gate: false  # a gate across the route: two posts in a fence line that reaches past the corridor's edges
+      gate_gap_m: 3.0  # m, [1.0, 10.0]: between the gate posts' surfaces; at least the footprint's width plus 0.2 m each side
+      fence_post_spacing_m: 1.0  # m, [0.3, 5.0]: the gate's fence posts, centre to centre
+      flat_rocks: 0  # [0.0, 40.0]: flat rocks the vehicle drives over (traversable: no collision is counted), anywhere in the corridor
+      flat_rock_height_m: 0.08  # m, [0.01, 0.2]: the flat rocks' height above the ground
+      shade_poles: 0  # [0.0, 20.0]: tall poles outside the corridor on the sun's side, as tall as their shadows need to cross the route
+      spacing_m: 12.0  # m, [0.0, 1000.0]: along-route distance between any two of the cans, rocks, posts and the gate
+      draw_sun: false  # draw the sun per trial: azimuth anywhere, elevation in [min, max]
+      sun_elevation_min_rad: 0.15  # rad, [0.05, 1.5707963267948966]: lowest sun drawn
+      sun_elevation_max_rad: 1.2  # rad, [0.05, 1.5707963267948966]: highest sun drawn
+      draw_ground: false  # draw the ground's albedo and texture contrast per trial (gravel, dust)
+      ground_albedo_min: 0.2  # [0.02, 0.95]: darkest ground drawn
+      ground_albedo_max: 0.45  # [0.02, 0.95]: brightest ground drawn
+      ground_contrast_min: 0.08  # [0.0, 1.5]: least texture contrast drawn (dust)
+      ground_contrast_max: 0.3  # [0.0, 1.5]: most texture contrast drawn
+      draw_can_albedo: false  # draw each can's body albedo per trial (cans of other colours)
+      can_albedo_min: 0.05  # [0.02, 0.95]: darkest can drawn
+      can_albedo_max: 0.6  # [0.02, 0.95]: brightest can drawn
   gps_emulator:
     protocol: "navcom"  # navcom|nmea: what the emulated receiver speaks
     rate_hz: 10.0  # Hz, [5.0, 20.0]: epochs per second

@@ -135,8 +135,10 @@ CampaignRun run_campaign(const navigation::Corridor& corridor, const navigation:
       }
       try {
         const double t0 = clock.now_s(), cpu0 = cpu_seconds(RUSAGE_THREAD);
-        const auto cans = place_cans(corridor, options.obstacles, seed);
-        const auto r = run_site_visit(corridor, profile, cans, options, seed, {}, nullptr, nullptr, cancelled);
+        const auto scene = site_visit_scene(corridor, options, seed);  // the cans and the course's draws
+        auto trial = options;
+        trial.world = scene.world;
+        const auto r = run_site_visit(corridor, profile, scene.obstacles, trial, seed, {}, nullptr, nullptr, cancelled);
         if (r.interrupted) {
           std::lock_guard lock(mutex);
           --p.running;

@@ -188,6 +188,7 @@ std::string CampaignManifest::rerun_command(std::uint32_t seed, const std::strin
   if (i.overrides.contains("perception")) c += " --perception " + shell_quoted(i.overrides["perception"].get<std::string>());
   if (i.overrides.contains("faults")) c += " --faults " + shell_quoted(i.overrides["faults"].get<std::string>());
   if (i.overrides.contains("gps")) c += " --gps " + shell_quoted(i.overrides["gps"].get<std::string>());
+  if (i.overrides.contains("course")) c += " --course " + shell_quoted(i.overrides["course"].get<std::string>());
   c += " --config " + shell_quoted(config_file) + fmt::format(" --seed {} --out ", seed) + shell_quoted(out);
   return c;
 }

@@ -49,7 +49,8 @@ const core::ParamTable<SiteVisitOptions>& SiteVisitOptions::params() {
       .add(SLEIPNIR_PARAM(camera_scale), "", 0.1, 1.0,
            "trials render sim.camera at this fraction of its resolution and focal length (quick trials)")
       .nest(SLEIPNIR_PARAM(obstacles))
-      .nest(SLEIPNIR_PARAM(footprint));
+      .nest(SLEIPNIR_PARAM(footprint))
+      .nest(SLEIPNIR_PARAM(course));
   return t;
 }
 
@@ -113,9 +114,16 @@ nlohmann::json SiteVisitSummary::to_json() const {
   j["perception_ms_mean"] = perception_ms_mean;
   nlohmann::json obs = nlohmann::json::array();
   for (const auto& o : obstacles) {
-    obs.push_back({{"kind", to_string(o.kind)}, {"east_m", o.east_m}, {"north_m", o.north_m}, {"radius_m", o.radius_m}});
+    nlohmann::json ob = {{"kind", to_string(o.kind)}, {"east_m", o.east_m}, {"north_m", o.north_m}, {"radius_m", o.radius_m}};
+    if (!course.is_null()) {  // a harder course's (the paper's summary keeps its keys)
+      ob["height_m"] = o.height_m;
+      ob["albedo"] = o.albedo;
+    }
+    if (o.traversable) ob["traversable"] = true;
+    obs.push_back(ob);
   }
   j["obstacles"] = obs;
+  if (!course.is_null()) j["course"] = course;
   // Injected faults and the safety supervisor (faults.hpp, fault_response.hpp).
   nlohmann::json faults_json = nlohmann::json::array();
   for (const auto& f : faults) faults_json.push_back(f.to_json());
@@ -180,6 +188,13 @@ class SiteVisitRun {
     s.obstacles = obstacles;
     s.route.min_boundary_distance_m = std::numeric_limits<double>::infinity();
     s.min_clearance_m = std::numeric_limits<double>::infinity();
+    if (!o.course.is_paper()) {  // what the trial's world drew (course.hpp)
+      s.course = {{"sun_azimuth_rad", o.world.sun_azimuth_rad},
+                  {"sun_elevation_rad", o.world.sun_elevation_rad},
+                  {"ground_albedo", o.world.terrain.albedo},
+                  {"ground_texture_contrast", o.world.terrain.texture_contrast},
+                  {"undulation_m", o.world.terrain.undulation_m}};
+    }
   }
 
   SiteVisitResult run() {
@@ -262,12 +277,13 @@ class SiteVisitRun {
     double in_view_m = std::numeric_limits<double>::infinity();
     const cv::Rect inner(1, 1, frame.left.cols - 2, frame.left.rows - 2);
     for (const auto& b : frame.boxes)
-      if (b.visible_px >= 100 && b.range_m >= 4.0 && (b.box_px & inner) == b.box_px) in_view_m = std::min(in_view_m, b.range_m);
+      if (b.obstacle >= 0 && !obstacles_[std::size_t(b.obstacle)].traversable && b.visible_px >= 100 && b.range_m >= 4.0 && (b.box_px & inner) == b.box_px) in_view_m = std::min(in_view_m, b.range_m);
     auto& closest = result_.closest;
     if (!std::isfinite(in_view_m) || (closest.t_s >= 0.0 && in_view_m >= closest_in_view_m_)) return;
     closest_in_view_m_ = in_view_m;
     double c = std::numeric_limits<double>::infinity();
-    for (const auto& ob : obstacles_) c = std::min(c, footprint_clearance_m(o_.footprint, x.east_m, x.north_m, x.yaw_rad, ob));
+    for (const auto& ob : obstacles_)
+      if (!ob.traversable) c = std::min(c, footprint_clearance_m(o_.footprint, x.east_m, x.north_m, x.yaw_rad, ob));
     closest.t_s = t;
     closest.clearance_m = c;
     closest.left = frame.left.clone();
@@ -336,10 +352,12 @@ class SiteVisitRun {
   }
 
   // The footprint's clearance to the nearest obstacle; each obstacle first overlapped is a collision.
+  // The vehicle drives over a traversable one (a flat rock): neither clearance nor collision.
   double score_clearance(const sim::VehicleState& x) {
     auto& s = result_.summary;
     double nearest = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+      if (obstacles_[i].traversable) continue;
       const double c = footprint_clearance_m(o_.footprint, x.east_m, x.north_m, x.yaw_rad, obstacles_[i]);
       nearest = std::min(nearest, c);
       if (c < 0.0 && !hit_[i]) {

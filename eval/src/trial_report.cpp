@@ -39,7 +39,9 @@ report::FaultInput fault_input(sim::FaultType t) {
 report::TrackPlotOptions trial_plot_options(const SiteVisitSummary& s, const std::string& title) {
   report::TrackPlotOptions plot;
   plot.title = title;
-  for (const auto& o : s.obstacles) plot.obstacles.push_back({{o.east_m, o.north_m}, o.radius_m, to_string(o.kind)});
+  for (const auto& o : s.obstacles) {
+    plot.obstacles.push_back({{o.east_m, o.north_m}, o.radius_m, o.traversable ? "flat rock" : to_string(o.kind)});
+  }
   return plot;
 }
 }  // namespace

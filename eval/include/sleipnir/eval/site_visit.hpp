@@ -15,6 +15,7 @@
 
 #include "sleipnir/control/autopilot.hpp"
 #include "sleipnir/control/stack_observer.hpp"
+#include "sleipnir/eval/course.hpp"
 #include "sleipnir/eval/route_trial.hpp"
 #include "sleipnir/navigation/corridor.hpp"
 #include "sleipnir/navigation/speed_profile.hpp"
@@ -70,6 +71,7 @@ struct SiteVisitOptions {
   double camera_scale = 0.5;
   ObstaclePlacementOptions obstacles;
   FootprintOptions footprint;
+  CourseOptions course;  // what the course holds beyond the cans (course.hpp)
   sim::VehicleModelOptions vehicle;
   sim::GpsEmulatorOptions gps;
   sim::ActuatorEcuOptions ecu;
@@ -82,6 +84,23 @@ struct SiteVisitOptions {
   /// world and autopilot options come from their own sections of the configuration.
   static const core::ParamTable<SiteVisitOptions>& params();
 };
+
+/// `--course NAME` (course_presets()): "paper" is CourseOptions{}; "hard" rocks, posts, a gate, flat
+/// rocks, shade poles, the sun, ground and cans drawn per trial, and rolling terrain
+/// (sim.world.terrain.undulation_m 0.3 m). Refuses another word naming `source`.
+void apply_course_preset(const std::string& name, SiteVisitOptions& options, const std::string& source);
+
+/// What the ranges cannot check: each drawn range's min <= max, a gate the vehicle fits through.
+/// Throws core::InputError naming the parameter (sim.site_visit.course.KEY).
+void check_course(const SiteVisitOptions& options);
+
+/// One trial's scene: the cans (place_cans), then the course's obstacles, and the world with the
+/// trial's sun and ground; the course's draws come from the seed through their own generator.
+struct SiteVisitScene {
+  std::vector<sim::Obstacle> obstacles;  // the cans first, in place_cans' order
+  sim::WorldOptions world;
+};
+SiteVisitScene site_visit_scene(const navigation::Corridor& corridor, const SiteVisitOptions& options, std::uint32_t seed);
 
 struct SiteVisitSample {
   sim::TrackSample truth;       // the vehicle's true state and corridor relation
@@ -115,6 +134,7 @@ struct SiteVisitSummary {
   std::vector<sim::FaultResponse> faults;               // each injected fault and the stack's response
   std::vector<control::SupervisorEvent> supervisor_log;  // every state change of the safety supervisor
   bool stopped_for_good = false;  // the trial ended standing after a fault without end (DISABLE, ...)
+  nlohmann::json course;  // a harder course's draws (sun, ground; course.hpp); null on the paper's course
 
   /// Every fault answered as it should be (fault_response.hpp).
   bool faults_ok() const;

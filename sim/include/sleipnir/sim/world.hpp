@@ -40,6 +40,9 @@ struct Obstacle {
   double length_m = 0.0;  // boxes: side lengths (radius_m is their half diagonal)
   double width_m = 0.0;
   double albedo = 0.12;   // diffuse reflectance of the body (the can's lid is lighter)
+  // The vehicle drives over it (a flat rock under its ground clearance): it is seen and shades as
+  // any solid, but trials count no collision or clearance with it.
+  bool traversable = false;
 };
 
 /// A trash can as DARPA's site visit used: 0.6 m across, 1 m tall, a dark body and a lighter lid.
