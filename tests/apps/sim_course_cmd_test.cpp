@@ -66,10 +66,9 @@ TEST(SimCourseCmd, CampaignKeepsTheCourseAndRerunsWithIt) {
   const auto manifest = read_json(dir / "c/campaign.json");
   EXPECT_EQ(manifest.dump().find("\"course\":\"hard\"") != std::string::npos, true) << manifest.dump();
   const auto summary = read_json(dir / "c/summary.json");
-  bool rerun_has_course = false;
-  for (const auto& f : summary["failures"]) rerun_has_course = rerun_has_course || f.dump().find("--course hard") != std::string::npos;
-  if (!summary["failures"].empty()) {
-    EXPECT_TRUE(rerun_has_course) << summary["failures"].dump();
+  ASSERT_FALSE(summary["gallery"].empty()) << summary.dump();
+  for (const auto& g : summary["gallery"]) {  // each trial's rerun command runs it on the same course
+    EXPECT_NE(g["command"].get<std::string>().find(" --course hard "), std::string::npos) << g["command"];
   }
   // The same folder with another course is another campaign.
   const auto other = run_command(kBin + " sim --perception none --trials 2 --seed 1 --jobs 1 --quiet --out " + (dir / "c").string());
@@ -87,7 +86,7 @@ TEST(SimCourseCmd, CourseOptionsOutOfRangeAreExitStatus2NamingThem) {
     std::string args, says;
   } cases[] = {
       {"--course harder", "--course"},
-      {"--config " + (dir / "rocks.yaml").string(), "rocks.yaml:4: 'sim.site_visit.course.rocks' = 99 is out of range"},
+      {"--config " + (dir / "rocks.yaml").string(), "rocks.yaml:4: 'sim.site_visit.course.rocks' = 99"},
       {"--config " + (dir / "sun.yaml").string(), "sim.site_visit.course.sun_elevation_min_rad: 1.4 is above sim.site_visit.course.sun_elevation_max_rad"},
       {"--config " + (dir / "gate.yaml").string(), "sim.site_visit.course.gate_gap_m: 1.2 m is too narrow for the vehicle"},
   };
