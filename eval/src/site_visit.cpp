@@ -120,10 +120,15 @@ nlohmann::json SiteVisitSummary::to_json() const {
       ob["albedo"] = o.albedo;
     }
     if (o.traversable) ob["traversable"] = true;
+    const std::size_t i = obs.size();
+    if (!course.is_null() && i < hit_t_s.size() && hit_t_s[i] >= 0.0) ob["hit_t_s"] = hit_t_s[i];
     obs.push_back(ob);
   }
   j["obstacles"] = obs;
-  if (!course.is_null()) j["course"] = course;
+  if (!course.is_null()) {
+    j["course"] = course;
+    j["course"]["standing_s"] = standing_s;
+  }
   // Injected faults and the safety supervisor (faults.hpp, fault_response.hpp).
   nlohmann::json faults_json = nlohmann::json::array();
   for (const auto& f : faults) faults_json.push_back(f.to_json());
@@ -186,6 +191,7 @@ class SiteVisitRun {
     auto& s = result_.summary;
     s.seed = seed;
     s.obstacles = obstacles;
+    s.hit_t_s.assign(obstacles.size(), -1.0);
     s.route.min_boundary_distance_m = std::numeric_limits<double>::infinity();
     s.min_clearance_m = std::numeric_limits<double>::infinity();
     if (!o.course.is_paper()) {  // what the trial's world drew (course.hpp)
@@ -318,7 +324,8 @@ class SiteVisitRun {
       observer_->on_truth({t, x.east_m, x.north_m, x.yaw_rad, x.speed_mps, 0.0});
       observer_->on_cycle(autopilot_, cycle);
     }
-    sample.clearance_m = score_clearance(x);
+    sample.clearance_m = score_clearance(x, t);
+    if (x.speed_mps < 0.05 && t > 1.0) s.standing_s += 1.0 / o_.control_rate_hz;  // standing after the start
     s.route.max_abs_lateral_offset_m = std::max(s.route.max_abs_lateral_offset_m, std::abs(q.lateral_offset_m));
     s.route.min_boundary_distance_m = std::min(s.route.min_boundary_distance_m, q.boundary_distance_m);
     if (was_inside_ && !q.inside) ++s.route.corridor_exits;
@@ -353,7 +360,7 @@ class SiteVisitRun {
 
   // The footprint's clearance to the nearest obstacle; each obstacle first overlapped is a collision.
   // The vehicle drives over a traversable one (a flat rock): neither clearance nor collision.
-  double score_clearance(const sim::VehicleState& x) {
+  double score_clearance(const sim::VehicleState& x, double t) {
     auto& s = result_.summary;
     double nearest = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < obstacles_.size(); ++i) {
@@ -363,6 +370,7 @@ class SiteVisitRun {
       if (c < 0.0 && !hit_[i]) {
         hit_[i] = true;
         ++s.collisions;
+        s.hit_t_s[i] = t;
       }
     }
     s.min_clearance_m = std::min(s.min_clearance_m, nearest);
