@@ -41,6 +41,12 @@ set(SLEIPNIR_SANITIZE "" CACHE STRING "Sanitizers for every target: address,unde
 if(SLEIPNIR_SANITIZE)
   add_compile_options(-fsanitize=${SLEIPNIR_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${SLEIPNIR_SANITIZE})
+  if(SLEIPNIR_SANITIZE MATCHES "thread")
+    # Boost.Asio (the Foxglove server in telemetry/) orders its handlers with
+    # std::atomic_thread_fence, which ThreadSanitizer does not model; GCC says so (-Wtsan). Kept
+    # as a warning, not an error: a race TSan then reports inside Asio's fences is checked by hand.
+    add_compile_options(-Wno-error=tsan)
+  endif()
 endif()
 
 if(SLEIPNIR_BUILD_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")

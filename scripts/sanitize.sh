@@ -39,6 +39,7 @@ for kind in "${kinds[@]}"; do
     [ -d "tests/$f" ] || { echo "sanitize: no test folder tests/$f" >&2; exit 2; }
     targets+=("${f}_tests")
     [ "$f" = apps ] && targets+=(sleipnir sleipnir-vehicle)
+    [ "$f" = eval ] && targets+=(sleipnir)  # the Slurm campaign test runs the program
   done
   if [ "${#targets[@]}" -gt 0 ]; then
     cmake --build "$dir" --parallel "$jobs" --target "${targets[@]}"

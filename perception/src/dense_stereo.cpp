@@ -89,8 +89,10 @@ struct Search {
 // extensions, kVec floats): each loops over a pixel's disparities, consecutive in memory, kVec at a
 // time (8 floats: one AVX2 register). A clone for x86-64-v3 (AVX2 and FMA) is picked at load time
 // where the processor has it; elsewhere the same code runs on SSE2, two instructions per vector.
-// Every helper is forced inline, so that it is compiled for the clone that calls it.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+// Every helper is forced inline, so that it is compiled for the clone that calls it. Not under
+// ThreadSanitizer: the clones' ifunc resolver runs while the dynamic loader relocates, before the
+// TSan runtime is up, and its instrumented code crashes the program there.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
 #define SLEIPNIR_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define SLEIPNIR_SIMD_CLONES

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <future>
+#include <mutex>
 #include <thread>
 
 #include "sleipnir/drivers/memory_can_bus.hpp"
@@ -115,20 +116,30 @@ TEST(SlcanAdapter, OneBadLineDoesNotLoseTheRest) {
 }
 
 // The real driver against the emulator through a pseudo-terminal; the adapter steps on its own thread
-// as the bench's real-time loop does.
+// as the bench's real-time loop does. The emulator belongs to that thread (it is not thread-safe,
+// and the bench never shares it): the test reads its state between two steps, through `between`.
 struct PtyRig {
   core::SimClock clock;
   MemoryCanNetwork net{clock};
   std::unique_ptr<MemoryCanNode> adapter_node = net.attach("adapter"), peer = net.attach("peer");
   PseudoTerminal pty;
   SlcanAdapterEmulator adapter{pty, *adapter_node};
+  std::mutex stepping;
   std::atomic<bool> stop{false};
   std::thread loop{[this] {
     while (!stop) {
-      adapter.step();
+      {
+        const std::lock_guard lock(stepping);
+        adapter.step();
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   }};
+  template <class Read>
+  auto between(Read read) {
+    const std::lock_guard lock(stepping);
+    return read(static_cast<const SlcanAdapterEmulator&>(adapter));
+  }
   ~PtyRig() {
     stop = true;
     loop.join();
@@ -141,9 +152,9 @@ TEST(SlcanAdapter, TheRealSlcanBusOpensItAndFramesPassBothWaysIntact) {
   o.device = rig.pty.slave_path();
   o.bitrate_bps = 250000;
   SlcanBus bus(o, rig.clock);  // C (refused: closed), S5, O: throws if any answer were wrong
-  ASSERT_TRUE(rig.adapter.is_open());
-  EXPECT_EQ(rig.adapter.bitrate_bps(), 250000);
-  EXPECT_FALSE(rig.adapter.listen_only());
+  ASSERT_TRUE(rig.between([](const auto& a) { return a.is_open(); }));
+  EXPECT_EQ(rig.between([](const auto& a) { return a.bitrate_bps(); }), 250000);
+  EXPECT_FALSE(rig.between([](const auto& a) { return a.listen_only(); }));
 
   const CanFrame out[] = {frame(0x123, {0xDE, 0xAD, 0xBE, 0xEF}), frame(0x18FF0A50, {1, 2, 3, 4, 5, 6, 7, 8}, true),
                           frame(0x000, {})};
@@ -167,10 +178,11 @@ TEST(SlcanAdapter, TheRealSlcanBusOpensItAndFramesPassBothWaysIntact) {
     EXPECT_EQ(got, expected);
     EXPECT_DOUBLE_EQ(got.timestamp_s, 3.5) << "stamped on the host's clock";
   }
-  EXPECT_EQ(rig.adapter.counters().frames_to_bus, 3u);
-  EXPECT_EQ(rig.adapter.counters().frames_to_host, 2u);
+  const auto counters = rig.between([](const auto& a) { return a.counters(); });
+  EXPECT_EQ(counters.frames_to_bus, 3u);
+  EXPECT_EQ(counters.frames_to_host, 2u);
   EXPECT_EQ(bus.refused(), 0u) << "every transmit was acknowledged";
-  EXPECT_EQ(rig.adapter.counters().refused, 1u) << "only the driver's opening C of a closed channel";
+  EXPECT_EQ(counters.refused, 1u) << "only the driver's opening C of a closed channel";
 }
 
 TEST(SlcanAdapter, ListenOnlyOpensWithLAndRefusesTransmits) {
@@ -179,7 +191,7 @@ TEST(SlcanAdapter, ListenOnlyOpensWithLAndRefusesTransmits) {
   o.device = rig.pty.slave_path();
   o.listen_only = true;
   SlcanBus bus(o, rig.clock);
-  EXPECT_TRUE(rig.adapter.listen_only());
+  EXPECT_TRUE(rig.between([](const auto& a) { return a.listen_only(); }));
   rig.peer->send(frame(0x321, {9}));
   CanFrame got;
   ASSERT_EQ(bus.receive(got, 2.0), CanStatus::kOk);
