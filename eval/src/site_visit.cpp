@@ -186,8 +186,7 @@ class SiteVisitRun {
                    observed_can_ ? *observed_can_ : recorder ? recorder->tap_can(*computer_node_, clock_) : *computer_node_,
                    recorder ? recorder->tap_gps(gps_line_, clock_) : gps_line_, clock_,
                    control::CameraRig{renderer_.geometry(), o.camera.mount, renderer_.mirror_box()},
-                   control::lock_step(o.autopilot)),
-        hit_(obstacles.size(), false) {
+                   control::lock_step(o.autopilot)) {
     auto& s = result_.summary;
     s.seed = seed;
     s.obstacles = obstacles;
@@ -283,7 +282,9 @@ class SiteVisitRun {
     double in_view_m = std::numeric_limits<double>::infinity();
     const cv::Rect inner(1, 1, frame.left.cols - 2, frame.left.rows - 2);
     for (const auto& b : frame.boxes)
-      if (b.obstacle >= 0 && !obstacles_[std::size_t(b.obstacle)].traversable && b.visible_px >= 100 && b.range_m >= 4.0 && (b.box_px & inner) == b.box_px) in_view_m = std::min(in_view_m, b.range_m);
+      if (b.obstacle >= 0 && !obstacles_[std::size_t(b.obstacle)].traversable && b.visible_px >= 100 && b.range_m >= 4.0 &&
+          (b.box_px & inner) == b.box_px)
+        in_view_m = std::min(in_view_m, b.range_m);
     auto& closest = result_.closest;
     if (!std::isfinite(in_view_m) || (closest.t_s >= 0.0 && in_view_m >= closest_in_view_m_)) return;
     closest_in_view_m_ = in_view_m;
@@ -367,8 +368,7 @@ class SiteVisitRun {
       if (obstacles_[i].traversable) continue;
       const double c = footprint_clearance_m(o_.footprint, x.east_m, x.north_m, x.yaw_rad, obstacles_[i]);
       nearest = std::min(nearest, c);
-      if (c < 0.0 && !hit_[i]) {
-        hit_[i] = true;
+      if (c < 0.0 && s.hit_t_s[i] < 0.0) {  // first overlap of this obstacle
         ++s.collisions;
         s.hit_t_s[i] = t;
       }
@@ -401,7 +401,6 @@ class SiteVisitRun {
   control::Autopilot autopilot_;
   sim::StereoFrame held_frame_;
   SiteVisitResult result_;
-  std::vector<bool> hit_;
   bool was_inside_ = true;
   double next_progress_ = 0.0, perception_ms_ = 0.0, closest_in_view_m_ = std::numeric_limits<double>::infinity();
   double standing_since_ = -1.0;
