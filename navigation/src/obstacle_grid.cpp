@@ -14,7 +14,7 @@ const core::ParamTable<ObstacleGridOptions>& ObstacleGridOptions::params() {
           .add(SLEIPNIR_PARAM(size_m), "m", 5.0, 500.0, "side of the square the grid covers around the vehicle")
           .add(SLEIPNIR_PARAM(decay_time_s), "s", 0.1, 600.0, "certainty falls by 1/e every this many seconds")
           .add(SLEIPNIR_PARAM(hit_increment), "", 0.0, 1.0, "certainty added to a cell holding obstacle cells in a frame")
-          .add(SLEIPNIR_PARAM(miss_decrement), "", 0.0, 1.0, "certainty removed from a cell seen as ground in a frame")
+          .add(SLEIPNIR_PARAM(miss_decrement), "", 0.0, 1.0, "certainty removed from a cell per ground pixel seen through it in a frame")
           .add(SLEIPNIR_PARAM(ground_stride_px), "px", 1, 64, "ground pixels are sampled every this many pixels")
           .add(SLEIPNIR_PARAM(min_pixels_per_hit), "px", 1, 10000,
                "obstacle pixels a cell must receive in one frame to count as hit (isolated mismatches do not)")
@@ -112,20 +112,61 @@ void ObstacleGrid::add_contour_map(const perception::DisparityImage& disparity, 
     Cell& cl = cell(i, j);
     cl.certainty = std::min(1.0f, cl.certainty + float(options_.hit_increment));
   }
-  // Ground seen this frame clears cells that were not hit.
+  // Ground seen this frame clears cells that were not hit: the cells its line of sight crossed below
+  // the obstacle height, where an obstacle would have hidden it (see free_space_cells). Not the
+  // cell the ground point lies in: a cell also holds the ground at the foot of an obstacle standing
+  // in it, and that ground is no evidence against the obstacle (a dark, bland can whose face gives
+  // no disparity at close range would be erased by the ground just before it).
+  const auto to_enu = [&](const Eigen::Vector3d& b) {
+    return Eigen::Vector3d(pose.east_m + cy * b.x() - sy * b.y(), pose.north_m + sy * b.x() + cy * b.y(), b.z());
+  };
+  const Eigen::Vector3d camera =
+      to_enu(Eigen::Vector3d(tables.mount().x_m, tables.mount().y_m, tables.mount().height_m));
+  const double obstacle_height = tables.options().obstacle_height_m;
   const int stride = options_.ground_stride_px;
+  thread_local std::vector<Eigen::Vector2d> crossed;  // reused between calls
   for (int v = 0; v < map.classes.rows; v += stride) {
     const std::uint8_t* c = map.classes.ptr<std::uint8_t>(v);
     const float* d = disparity.disparity.ptr<float>(v);
     for (int u = 0; u < map.classes.cols; u += stride) {
       if (c[u] != std::uint8_t(ContourClass::kGround)) continue;
-      std::int64_t i, j;
-      if (!cell_of(u, v, d[u], i, j)) continue;
-      if (std::binary_search(hits.begin(), hits.end(), key_of(i, j))) continue;
-      if (Cell* cl = find(i, j)) {
-        cl->certainty = std::max(0.0f, cl->certainty - float(options_.miss_decrement));
+      const Eigen::Vector3d g = tables.body_point_m(u, v, d[u]);
+      if (g.head<2>().squaredNorm() > max_r2) continue;
+      free_space_cells(camera, to_enu(g), obstacle_height, options_.cell_m, crossed);
+      for (const auto& p : crossed) {
+        const std::int64_t i = index_of(p.x()), j = index_of(p.y());
+        if (std::binary_search(hits.begin(), hits.end(), key_of(i, j))) continue;
+        if (Cell* cl = find(i, j)) {
+          cl->certainty = std::max(0.0f, cl->certainty - float(options_.miss_decrement));
+        }
       }
     }
+  }
+}
+
+void free_space_cells(const Eigen::Vector3d& camera_m, const Eigen::Vector3d& ground_m, double obstacle_height_m,
+                      double cell_m, std::vector<Eigen::Vector2d>& crossed) {
+  crossed.clear();
+  const double drop = camera_m.z() - ground_m.z();
+  if (!(drop > 0.0) || !(ground_m.z() < obstacle_height_m)) return;
+  // The sight line camera + t (ground - camera) is below the obstacle height for t >= t0.
+  const double t0 = std::clamp((camera_m.z() - obstacle_height_m) / drop, 0.0, 1.0);
+  const Eigen::Vector2d c = camera_m.head<2>(), g = ground_m.head<2>();
+  const Eigen::Vector2d a = c + t0 * (g - c);
+  const auto cell_of = [cell_m](const Eigen::Vector2d& p) {
+    return Eigen::Vector2d(std::floor(p.x() / cell_m), std::floor(p.y() / cell_m));
+  };
+  const Eigen::Vector2d last = cell_of(g);
+  const double length = (g - a).norm();
+  // Samples a quarter cell apart (a cell whose corner the segment clips by less may be skipped),
+  // each cell once, in order, up to the ground point's own cell.
+  const int n = int(std::ceil(length / (0.25 * cell_m)));
+  for (int k = 0; k <= n; ++k) {
+    const Eigen::Vector2d p = n > 0 ? Eigen::Vector2d(a + (g - a) * (double(k) / n)) : a;
+    const Eigen::Vector2d q = cell_of(p);
+    if (q == last) break;
+    if (!crossed.empty() && cell_of(crossed.back()) == q) continue;
+    crossed.push_back((q.array() + 0.5).matrix() * cell_m);
   }
 }
 

@@ -78,7 +78,7 @@ CuttingSurfaceTables::CuttingSurfaceTables(const RectifiedStereo& geometry, cons
     if (greater) return i.lo;
     return std::isinf(i.lo) ? 0.0f : i.hi;
   };
-  ray_xy_.create(h, w, CV_32FC2);
+  ray_.create(h, w, CV_32FC3);
   range_.assign(std::size_t(std::max(0, options.range_band_count - 1)), cv::Mat());
   for (auto& m : range_) m.create(h, w, CV_32F);
   for (int v = 0; v < h; ++v) {
@@ -93,7 +93,7 @@ CuttingSurfaceTables::CuttingSurfaceTables(const RectifiedStereo& geometry, cons
       }
       obstacle_.threshold_px.at<float>(v, u) = t_obstacle;
       overhead_.threshold_px.at<float>(v, u) = threshold(ov, overhead_.above_when_greater);
-      ray_xy_.at<cv::Vec2f>(v, u) = {float(b.x()), float(b.y())};
+      ray_.at<cv::Vec3f>(v, u) = {float(b.x()), float(b.y()), float(b.z())};
       for (std::size_t k = 0; k < range_.size(); ++k) {
         const double range_m = double(k + 1) * options.range_band_m;
         range_[k].at<float>(v, u) = float(fb * horizontal / range_m);
@@ -118,8 +118,14 @@ bool CuttingSurfaceTables::built_for(const RectifiedStereo& g, const CameraMount
 
 Eigen::Vector2d CuttingSurfaceTables::ground_point_m(int u, int v, float disparity_px) const {
   const double z = geometry_.depth_m(disparity_px);
-  const cv::Vec2f r = ray_xy_.at<cv::Vec2f>(v, u);
+  const cv::Vec3f r = ray_.at<cv::Vec3f>(v, u);
   return {mount_.x_m + z * r[0], mount_.y_m + z * r[1]};
+}
+
+Eigen::Vector3d CuttingSurfaceTables::body_point_m(int u, int v, float disparity_px) const {
+  const double z = geometry_.depth_m(disparity_px);
+  const cv::Vec3f r = ray_.at<cv::Vec3f>(v, u);
+  return {mount_.x_m + z * r[0], mount_.y_m + z * r[1], mount_.height_m + z * r[2]};
 }
 
 }  // namespace sleipnir::perception

@@ -1,7 +1,10 @@
 #include "sleipnir/navigation/obstacle_grid.hpp"
 
 #include <cmath>
+#include <limits>
+#include <vector>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "sleipnir/perception/contour_scene.hpp"
@@ -89,6 +92,88 @@ TEST(ObstacleGrid, CameraFramesEnterObstaclesAtTheirGroundPositionAndGroundClear
   perception::classify_contours(empty, tables, map);
   for (int i = 0; i < 4; ++i) g.add_contour_map(empty, map, tables, pose);
   EXPECT_LT(g.occupied_cells({100.0, 50.0}, 20.0).size(), cells.size() / 3) << cells.size();
+}
+
+struct FreeSpaceCase {
+  const char* name;
+  Eigen::Vector3d camera, ground;
+  double obstacle_height_m, cell_m;
+  std::vector<Eigen::Vector2d> crossed;
+};
+
+TEST(ObstacleGrid, FreeSpaceIsWhereTheSightLineRanBelowTheObstacleHeightBeforeTheGroundCell) {
+  const std::vector<FreeSpaceCase> cases = {
+      // Below 0.25 m from 5/6 of the way: 4.33 .. 5 m; the cell holding the ground point is left out.
+      {"ahead", {1.0, 0.0, 1.5}, {5.0, 0.0, 0.0}, 0.25, 0.25, {{4.375, 0.125}, {4.625, 0.125}, {4.875, 0.125}}},
+      {"ground cell is never crossed", {0.0, 0.0, 1.5}, {6.0, 0.0, 0.0}, 0.25, 1.0, {{5.5, 0.5}}},
+      {"starts inside a cell", {0.0, 0.0, 1.5}, {5.9, 0.0, 0.0}, 0.25, 1.0, {{4.5, 0.5}}},
+      {"diagonal", {0.0, 0.0, 1.5}, {6.0, 6.0, 0.0}, 0.25, 1.0, {{5.5, 5.5}}},
+      {"camera below the obstacle height: the whole line", {0.0, 0.0, 0.2}, {2.5, 0.0, 0.0}, 0.25, 1.0,
+       {{0.5, 0.5}, {1.5, 0.5}}},
+      {"a point above the obstacle height shows nothing", {0.0, 0.0, 1.5}, {6.0, 0.0, 0.3}, 0.25, 1.0, {}},
+  };
+  std::vector<Eigen::Vector2d> crossed;
+  for (const auto& c : cases) {
+    free_space_cells(c.camera, c.ground, c.obstacle_height_m, c.cell_m, crossed);
+    ASSERT_EQ(crossed.size(), c.crossed.size()) << c.name;
+    for (std::size_t k = 0; k < crossed.size(); ++k) EXPECT_NEAR((crossed[k] - c.crossed[k]).norm(), 0.0, 1e-9) << c.name;
+  }
+}
+
+// A dark, bland can gives no disparity on its face at close range (only its rim, or nothing), while
+// the ground at its foot, which shares the can's front cells, is seen well. That ground is no
+// evidence that the can has gone; the grid must keep it (the site-visit collisions: the can was
+// erased 4 to 6 m ahead and VFH drove into it).
+TEST(ObstacleGrid, GroundAtTheFootOfABlandObstacleDoesNotEraseIt) {
+  perception::RectifiedStereo rig;
+  rig.width_px = 320;
+  rig.height_px = 240;
+  rig.fx_px = rig.fy_px = 230.0;
+  rig.cx_px = 159.5;
+  rig.cy_px = 119.5;
+  rig.baseline_m = 0.3;
+  const perception::CameraMount mount;
+  const perception::CuttingSurfaceTables tables(rig, mount, {});
+  perception::ContourScene scene;
+  scene.cans.push_back({5.0, 0.0, 0.3, 1.0});  // body frame: its face is 3.7 m from the camera
+  const auto seen = perception::render_scene_disparity(scene, rig, mount);
+  const auto ground = perception::render_scene_disparity(perception::ContourScene{}, rig, mount);
+  // The bland can: its pixels unknown, everything else as seen.
+  auto bland = seen;
+  bland.disparity = seen.disparity.clone();
+  for (int v = 0; v < rig.height_px; ++v)
+    for (int u = 0; u < rig.width_px; ++u) {
+      const float a = seen.disparity.at<float>(v, u), b = ground.disparity.at<float>(v, u);
+      if (!(std::abs(a - b) < 1e-3f)) bland.disparity.at<float>(v, u) = std::numeric_limits<float>::quiet_NaN();
+    }
+  // Vehicle at (100, 50) facing north: the can stands at (100, 55), its face at north 54.7, in the
+  // cells from 54.5 m that also hold 0.2 m of visible ground before it.
+  Pose2D pose;
+  pose.east_m = 100.0;
+  pose.north_m = 50.0;
+  pose.yaw_rad = M_PI / 2;
+  ObstacleGrid g;
+  perception::ContourMap map;
+  perception::classify_contours(seen, tables, map);
+  g.add_contour_map(seen, map, tables, pose);
+  g.add_contour_map(seen, map, tables, pose);
+  // The can's cells, and how near the vehicle's rear axle the nearest of them is (what VFH brakes for).
+  const auto can_cells = [&] { return g.occupied_cells({100.0, 55.0}, 0.45); };
+  const auto nearest_m = [&] {
+    double d = 1e9;
+    for (const auto& c : can_cells()) d = std::min(d, (c - Eigen::Vector2d(100.0, 50.0)).norm());
+    return d;
+  };
+  const auto seen_cells = can_cells();
+  ASSERT_GE(seen_cells.size(), 2u);
+  const double seen_nearest = nearest_m();
+  EXPECT_LT(seen_nearest, 4.7) << "the cells of the face hold ground before it";
+  perception::classify_contours(bland, tables, map);
+  for (int i = 0; i < 4; ++i) g.add_contour_map(bland, map, tables, pose);
+  std::string cells;
+  for (const auto& c : seen_cells) cells += fmt::format(" ({:.3f}, {:.3f}) {:.2f}", c.x(), c.y(), g.certainty(c));
+  EXPECT_GE(can_cells().size(), 2u) << cells;
+  EXPECT_LE(nearest_m(), seen_nearest + 1e-9) << "the can's near face is still where it was:" << cells;
 }
 
 }  // namespace

@@ -34,6 +34,14 @@ struct ObstacleGridOptions {
   static const core::ParamTable<ObstacleGridOptions>& params();
 };
 
+/// The free space one ground observation shows: the centres of the grid cells (side cell_m, the
+/// lattice at multiples of it) that the line of sight from `camera_m` to `ground_m` (x, y in the
+/// grid's frame, z up, m) crosses below `obstacle_height_m`, in order from the camera, without the
+/// cell the ground point lies in. An obstacle of that height in a crossed cell would have hidden the
+/// ground; in the ground point's own cell it need not (the ground at its foot shares the cell).
+void free_space_cells(const Eigen::Vector3d& camera_m, const Eigen::Vector3d& ground_m, double obstacle_height_m,
+                      double cell_m, std::vector<Eigen::Vector2d>& crossed);
+
 /// Ulrich and Borenstein's cell magnitude: m = c^2 (a - b d), with b = 1/m and a - b d_max = 1.
 double cell_magnitude(double certainty, double distance_m, double active_radius_m);
 
@@ -43,7 +51,9 @@ class ObstacleGrid {
 
   /// Lets certainty decay to time t_s (exponential, decay_time_s).
   void decay_to(double t_s);
-  /// Enters one frame (the disparity image and its contour map): obstacle cells raise their grid cells' certainty, ground cells lower theirs.
+  /// Enters one frame (the disparity image and its contour map): obstacle cells raise their grid
+  /// cells' certainty; ground cells lower the certainty of the cells their lines of sight crossed
+  /// below the obstacle height (free_space_cells).
   /// `pose` is the vehicle's pose when the image was taken.
   void add_contour_map(const perception::DisparityImage& disparity, const perception::ContourMap& map,
                        const perception::CuttingSurfaceTables& tables, const Pose2D& pose);

@@ -94,6 +94,9 @@ class CuttingSurfaceTables {
   /// Body-frame ground position (x forward, y left, m) of pixel (u, v) at disparity d: for obstacle
   /// cells only (the obstacle grid), not for classification.
   Eigen::Vector2d ground_point_m(int u, int v, float disparity_px) const;
+  /// Body-frame point (x forward, y left, z up from the ground under the vehicle, m) of pixel (u, v)
+  /// at disparity d: the height as well, for lines of sight (the obstacle grid's free space).
+  Eigen::Vector3d body_point_m(int u, int v, float disparity_px) const;
 
  private:
   RectifiedStereo geometry_;
@@ -101,7 +104,7 @@ class CuttingSurfaceTables {
   CuttingSurfaceOptions options_;
   CuttingSurfaceTable obstacle_, overhead_;
   std::vector<cv::Mat> range_;
-  cv::Mat ray_xy_;  // CV_32FC2 body-frame (x, y) of each pixel's ray per unit depth
+  cv::Mat ray_;  // CV_32FC3 body-frame (x, y, z) of each pixel's ray per unit depth
   std::vector<double> column_azimuth_rad_;
 };
 
