@@ -172,7 +172,7 @@ ActuatorCommand Autopilot::step() {
     const double profile_speed = profile_.speed_at(q.station_m + 1.0);
     status_.decision = avoidance_.step(*status_.pose, view, profile_speed);
     const auto& d = *status_.decision;
-    Guidance g{d.heading_rad, d.speed_mps, d.mode == navigation::SteeringMode::kStop};
+    Guidance g{d.heading_rad, d.speed_mps, d.mode == navigation::SteeringMode::kStop, d.pursuit_distance_m};
     cmd = follower_.update(now, localization_, &g, cap);
   } else {
     cmd = follower_.update(now, localization_, nullptr, cap);

@@ -54,7 +54,7 @@ ActuatorCommand RouteFollower::update(double t_s, const navigation::Localization
     goal += (goal_station - corridor_.length_m()) * Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
   }
   if (guidance) {
-    const double l = lookahead_m(o_.pursuit, v);
+    const double l = guidance->pursuit_distance_m > 0.0 ? guidance->pursuit_distance_m : lookahead_m(o_.pursuit, v);
     goal = Eigen::Vector2d(pose->east_m, pose->north_m) +
            l * Eigen::Vector2d(std::cos(guidance->heading_rad), std::sin(guidance->heading_rad));
   }

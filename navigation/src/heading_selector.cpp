@@ -63,7 +63,7 @@ std::size_t HeadingSelector::nearest_path_index(const Pose2D& pose, double& offs
   return nearest;
 }
 
-double HeadingSelector::path_heading(const Pose2D& pose, double& offset_m) const {
+double HeadingSelector::path_heading(const Pose2D& pose, double& offset_m, double* carrot_distance_m) const {
   const Eigen::Vector2d p(pose.east_m, pose.north_m);
   std::size_t k = nearest_path_index(pose, offset_m);
   double along = 0.0;
@@ -72,6 +72,7 @@ double HeadingSelector::path_heading(const Pose2D& pose, double& offset_m) const
     ++k;
   }
   const double dx = path_[k].east_m - p.x(), dy = path_[k].north_m - p.y();
+  if (carrot_distance_m) *carrot_distance_m = std::hypot(dx, dy);
   return std::hypot(dx, dy) > 1e-6 ? std::atan2(dy, dx) : path_[k].yaw_rad;
 }
 
@@ -193,7 +194,12 @@ SteeringDecision HeadingSelector::step(const Pose2D& pose, const CorridorView& c
   if (mode_ == SteeringMode::kOmplPath) {
     double offset = 0.0;
     d.mode = SteeringMode::kOmplPath;
-    d.heading_rad = path_heading(pose, offset);
+    double carrot = 0.0;
+    d.heading_rad = path_heading(pose, offset, &carrot);
+    // Pure pursuit of the carrot itself (Coulter 1992: curvature 2 sin(alpha) / L with L the distance
+    // to the point aimed at); near the path's end, where the carrot comes closer, no shorter than
+    // the carrot distance along the path.
+    d.pursuit_distance_m = std::max(carrot, options_.path_lookahead_m);
     d.path = path_;
     d.speed_clearance_mps = options_.speed.max_speed_mps * options_.speed.narrow_valley_fraction;
   } else {

@@ -44,6 +44,9 @@ struct Guidance {
   double heading_rad = 0.0;  // ENU yaw to steer along
   double speed_mps = 0.0;    // at most this fast
   bool stop = false;
+  // > 0: heading_rad points at a point this far away (a path's carrot), pursued as it is; 0: a
+  // direction only, pursued at the speed-scheduled lookahead.
+  double pursuit_distance_m = 0.0;
 };
 
 class RouteFollower {

@@ -62,6 +62,9 @@ struct SteeringDecision {
   double speed_turn_mps = 0.0;
   VfhResult vfh;                    // the histogram analysis of this step
   std::vector<PathPose> path;       // the OMPL path being followed (mode kOmplPath)
+  // Mode kOmplPath: heading_rad points at the path's carrot, this far away (m): the distance a pure
+  // pursuit of the heading must use to steer the path's curvature (0 in the other modes).
+  double pursuit_distance_m = 0.0;
 };
 
 class HeadingSelector {
@@ -85,7 +88,7 @@ class HeadingSelector {
   bool path_blocked(const Pose2D& pose) const;
   /// No occupied cell within the planner's clearance of the straight line to the target.
   bool line_of_sight(const Pose2D& pose, const Eigen::Vector2d& target) const;
-  double path_heading(const Pose2D& pose, double& offset_m) const;
+  double path_heading(const Pose2D& pose, double& offset_m, double* carrot_distance_m = nullptr) const;
   std::size_t nearest_path_index(const Pose2D& pose, double& offset_m) const;
 
   HeadingSelectorOptions options_;
