@@ -167,7 +167,8 @@ navigation:
       size_m: 48.0  # m, [5.0, 500.0]: side of the square the grid covers around the vehicle
       decay_time_s: 10.0  # s, [0.1, 600.0]: certainty falls by 1/e every this many seconds
       hit_increment: 0.5  # [0.0, 1.0]: certainty added to a cell holding obstacle cells in a frame
-      miss_decrement: 0.3  # [0.0, 1.0]: certainty removed from a cell per ground pixel seen through it in a frame
+      miss_decrement: 0.3  # [0.0, 1.0]: certainty a frame removes from a cell that its ground pixels' sight lines cross (once, however many cross it)
+      hit_guard_cells: 1  # cells, [0.0, 4.0]: cells this close (Chebyshev distance) to a cell hit in a frame are not cleared by that frame
       ground_stride_px: 4  # px, [1.0, 64.0]: ground pixels are sampled every this many pixels
       min_pixels_per_hit: 4  # px, [1.0, 10000.0]: obstacle pixels a cell must receive in one frame to count as hit (isolated mismatches do not)
       max_range_m: 25.0  # m, [1.0, 200.0]: obstacle cells farther than this are not entered

@@ -14,7 +14,9 @@ const core::ParamTable<ObstacleGridOptions>& ObstacleGridOptions::params() {
           .add(SLEIPNIR_PARAM(size_m), "m", 5.0, 500.0, "side of the square the grid covers around the vehicle")
           .add(SLEIPNIR_PARAM(decay_time_s), "s", 0.1, 600.0, "certainty falls by 1/e every this many seconds")
           .add(SLEIPNIR_PARAM(hit_increment), "", 0.0, 1.0, "certainty added to a cell holding obstacle cells in a frame")
-          .add(SLEIPNIR_PARAM(miss_decrement), "", 0.0, 1.0, "certainty removed from a cell per ground pixel seen through it in a frame")
+          .add(SLEIPNIR_PARAM(miss_decrement), "", 0.0, 1.0, "certainty a frame removes from a cell that its ground pixels' sight lines cross (once, however many cross it)")
+          .add(SLEIPNIR_PARAM(hit_guard_cells), "cells", 0, 4,
+               "cells this close (Chebyshev distance) to a cell hit in a frame are not cleared by that frame")
           .add(SLEIPNIR_PARAM(ground_stride_px), "px", 1, 64, "ground pixels are sampled every this many pixels")
           .add(SLEIPNIR_PARAM(min_pixels_per_hit), "px", 1, 10000,
                "obstacle pixels a cell must receive in one frame to count as hit (isolated mismatches do not)")
@@ -117,6 +119,11 @@ void ObstacleGrid::add_contour_map(const perception::DisparityImage& disparity, 
   // cell the ground point lies in: a cell also holds the ground at the foot of an obstacle standing
   // in it, and that ground is no evidence against the obstacle (a dark, bland can whose face gives
   // no disparity at close range would be erased by the ground just before it).
+  // A frame is one observation: a cell crossed by many sight lines is cleared once (the lines of
+  // one frame are not independent evidence, and at close range dozens graze a can's few cells),
+  // and not at all within hit_guard_cells of a cell hit in this frame (an obstacle's matched edges
+  // fall into neighbouring cells from frame to frame; the lines beside them clip the cells it
+  // stands in).
   const auto to_enu = [&](const Eigen::Vector3d& b) {
     return Eigen::Vector3d(pose.east_m + cy * b.x() - sy * b.y(), pose.north_m + sy * b.x() + cy * b.y(), b.z());
   };
@@ -125,6 +132,8 @@ void ObstacleGrid::add_contour_map(const perception::DisparityImage& disparity, 
   const double obstacle_height = tables.options().obstacle_height_m;
   const int stride = options_.ground_stride_px;
   thread_local std::vector<Eigen::Vector2d> crossed;  // reused between calls
+  thread_local std::vector<std::int64_t> misses;
+  misses.clear();
   for (int v = 0; v < map.classes.rows; v += stride) {
     const std::uint8_t* c = map.classes.ptr<std::uint8_t>(v);
     const float* d = disparity.disparity.ptr<float>(v);
@@ -133,14 +142,23 @@ void ObstacleGrid::add_contour_map(const perception::DisparityImage& disparity, 
       const Eigen::Vector3d g = tables.body_point_m(u, v, d[u]);
       if (g.head<2>().squaredNorm() > max_r2) continue;
       free_space_cells(camera, to_enu(g), obstacle_height, options_.cell_m, crossed);
-      for (const auto& p : crossed) {
-        const std::int64_t i = index_of(p.x()), j = index_of(p.y());
-        if (std::binary_search(hits.begin(), hits.end(), key_of(i, j))) continue;
-        if (Cell* cl = find(i, j)) {
-          cl->certainty = std::max(0.0f, cl->certainty - float(options_.miss_decrement));
-        }
-      }
+      for (const auto& p : crossed) misses.push_back(key_of(index_of(p.x()), index_of(p.y())));
     }
+  }
+  std::sort(misses.begin(), misses.end());
+  misses.erase(std::unique(misses.begin(), misses.end()), misses.end());
+  const int guard = options_.hit_guard_cells;
+  const auto guarded = [&](std::int64_t i, std::int64_t j) {
+    for (std::int64_t di = -guard; di <= guard; ++di)
+      for (std::int64_t dj = -guard; dj <= guard; ++dj)
+        if (std::binary_search(hits.begin(), hits.end(), key_of(i + di, j + dj))) return true;
+    return false;
+  };
+  for (const std::int64_t k : misses) {
+    const std::int64_t i = k >> 32, j = std::int64_t(std::int32_t(k & 0xffffffffLL));
+    Cell* cl = find(i, j);
+    if (!cl || cl->certainty <= 0.0f || guarded(i, j)) continue;
+    cl->certainty = std::max(0.0f, cl->certainty - float(options_.miss_decrement));
   }
 }
 
@@ -157,16 +175,28 @@ void free_space_cells(const Eigen::Vector3d& camera_m, const Eigen::Vector3d& gr
     return Eigen::Vector2d(std::floor(p.x() / cell_m), std::floor(p.y() / cell_m));
   };
   const Eigen::Vector2d last = cell_of(g);
-  const double length = (g - a).norm();
-  // Samples a quarter cell apart (a cell whose corner the segment clips by less may be skipped),
-  // each cell once, in order, up to the ground point's own cell.
-  const int n = int(std::ceil(length / (0.25 * cell_m)));
+  const Eigen::Vector2d along = g - a;
+  const double length2 = along.squaredNorm();
+  // A cell counts as crossed only when the line passes through its core, within a quarter cell of
+  // its centre: a line that clips a cell's edge says nothing about the rest of the cell, where an
+  // obstacle's side may stand (the partial volume at a can's silhouette).
+  const auto through_core = [&](const Eigen::Vector2d& centre) {
+    const double t = length2 > 0.0 ? std::clamp((centre - a).dot(along) / length2, 0.0, 1.0) : 0.0;
+    return (a + t * along - centre).norm() <= 0.25 * cell_m;
+  };
+  // Samples a quarter cell apart (a cell whose corner the segment clips by less may be skipped, and
+  // such a cell is not crossed through its core), each cell once, in order, up to the ground point's
+  // own cell.
+  const int n = int(std::ceil(std::sqrt(length2) / (0.25 * cell_m)));
+  Eigen::Vector2d previous(std::nan(""), std::nan(""));
   for (int k = 0; k <= n; ++k) {
-    const Eigen::Vector2d p = n > 0 ? Eigen::Vector2d(a + (g - a) * (double(k) / n)) : a;
+    const Eigen::Vector2d p = n > 0 ? Eigen::Vector2d(a + along * (double(k) / n)) : a;
     const Eigen::Vector2d q = cell_of(p);
     if (q == last) break;
-    if (!crossed.empty() && cell_of(crossed.back()) == q) continue;
-    crossed.push_back((q.array() + 0.5).matrix() * cell_m);
+    if (q == previous) continue;
+    previous = q;
+    const Eigen::Vector2d centre = (q.array() + 0.5).matrix() * cell_m;
+    if (through_core(centre)) crossed.push_back(centre);
   }
 }
 

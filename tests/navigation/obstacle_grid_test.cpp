@@ -104,12 +104,18 @@ struct FreeSpaceCase {
 TEST(ObstacleGrid, FreeSpaceIsWhereTheSightLineRanBelowTheObstacleHeightBeforeTheGroundCell) {
   const std::vector<FreeSpaceCase> cases = {
       // Below 0.25 m from 5/6 of the way: 4.33 .. 5 m; the cell holding the ground point is left out.
-      {"ahead", {1.0, 0.0, 1.5}, {5.0, 0.0, 0.0}, 0.25, 0.25, {{4.375, 0.125}, {4.625, 0.125}, {4.875, 0.125}}},
-      {"ground cell is never crossed", {0.0, 0.0, 1.5}, {6.0, 0.0, 0.0}, 0.25, 1.0, {{5.5, 0.5}}},
-      {"starts inside a cell", {0.0, 0.0, 1.5}, {5.9, 0.0, 0.0}, 0.25, 1.0, {{4.5, 0.5}}},
+      {"ahead", {1.0, 0.125, 1.5}, {5.0, 0.125, 0.0}, 0.25, 0.25, {{4.375, 0.125}, {4.625, 0.125}, {4.875, 0.125}}},
+      {"ground cell is never crossed", {0.0, 0.5, 1.5}, {6.0, 0.5, 0.0}, 0.25, 1.0, {{5.5, 0.5}}},
+      // Below the obstacle height from x = 4.92 on: the cell [4, 5) is crossed only in its last 0.08 m.
+      {"starts past a cell's core", {0.0, 0.5, 1.5}, {5.9, 0.5, 0.0}, 0.25, 1.0, {}},
+      {"starts inside a cell's core", {0.0, 0.5, 1.5}, {5.3, 0.5, 0.0}, 0.25, 1.0, {{4.5, 0.5}}},
       {"diagonal", {0.0, 0.0, 1.5}, {6.0, 6.0, 0.0}, 0.25, 1.0, {{5.5, 5.5}}},
-      {"camera below the obstacle height: the whole line", {0.0, 0.0, 0.2}, {2.5, 0.0, 0.0}, 0.25, 1.0,
+      {"camera below the obstacle height: the whole line", {0.0, 0.5, 0.2}, {2.5, 0.5, 0.0}, 0.25, 1.0,
        {{0.5, 0.5}, {1.5, 0.5}}},
+      // The core is a quarter cell around the centre: 0.2 m off it passes, 0.3 m off clips the cell.
+      {"through the core", {0.0, 0.7, 1.5}, {6.0, 0.7, 0.0}, 0.25, 1.0, {{5.5, 0.5}}},
+      {"a line along a cell's edge crosses no core", {0.0, 0.0, 1.5}, {6.0, 0.0, 0.0}, 0.25, 1.0, {}},
+      {"clipping a cell is not crossing it", {0.0, 0.8, 1.5}, {6.0, 0.8, 0.0}, 0.25, 1.0, {}},
       {"a point above the obstacle height shows nothing", {0.0, 0.0, 1.5}, {6.0, 0.0, 0.3}, 0.25, 1.0, {}},
   };
   std::vector<Eigen::Vector2d> crossed;
@@ -174,6 +180,78 @@ TEST(ObstacleGrid, GroundAtTheFootOfABlandObstacleDoesNotEraseIt) {
   for (const auto& c : seen_cells) cells += fmt::format(" ({:.3f}, {:.3f}) {:.2f}", c.x(), c.y(), g.certainty(c));
   EXPECT_GE(can_cells().size(), 2u) << cells;
   EXPECT_LE(nearest_m(), seen_nearest + 1e-9) << "the can's near face is still where it was:" << cells;
+}
+
+// The small rig facing north from (100, 50), with a can 8 m ahead or nothing.
+struct NorthRig {
+  perception::RectifiedStereo rig;
+  perception::CameraMount mount;
+  Pose2D pose;
+  NorthRig() {
+    rig.width_px = 160;
+    rig.height_px = 120;
+    rig.fx_px = rig.fy_px = 115.0;
+    rig.cx_px = 79.5;
+    rig.cy_px = 59.5;
+    rig.baseline_m = 0.3;
+    pose.east_m = 100.0;
+    pose.north_m = 50.0;
+    pose.yaw_rad = M_PI / 2;
+  }
+  void enter(ObstacleGrid& g, const perception::ContourScene& scene) const {
+    const perception::CuttingSurfaceTables tables(rig, mount, {});
+    const auto img = perception::render_scene_disparity(scene, rig, mount);
+    perception::ContourMap map;
+    perception::classify_contours(img, tables, map);
+    g.add_contour_map(img, map, tables, pose);
+  }
+};
+
+// Dozens of ground pixels seen through one cell in one frame are one observation, not dozens: the
+// cell loses miss_decrement once (at close range the lines beside a can number 50 to 100 a frame,
+// and each used to take 0.3 off the can's few cells).
+TEST(ObstacleGrid, AFrameClearsACellOnceHoweverManySightLinesCrossIt) {
+  const NorthRig r;
+  ObstacleGridOptions o;
+  o.ground_stride_px = 1;
+  ObstacleGrid g(o);
+  const Eigen::Vector2d cell(100.125, 56.125);  // 6 m ahead, on the ground the camera sees
+  g.mark(cell, 1.0);
+  r.enter(g, perception::ContourScene{});
+  EXPECT_NEAR(g.certainty(cell), 1.0 - o.miss_decrement, 1e-6);
+  r.enter(g, perception::ContourScene{});
+  EXPECT_NEAR(g.certainty(cell), 1.0 - 2 * o.miss_decrement, 1e-6);
+}
+
+// An obstacle's matched edges fall into neighbouring cells from frame to frame, and the lines that
+// pass beside it cross the cells it stands in: a frame that hits a cell clears none of its neighbours.
+TEST(ObstacleGrid, AFrameClearsNoCellBesideOneItHit) {
+  const NorthRig r;
+  perception::ContourScene scene;
+  scene.cans.push_back({8.0, 0.0, 0.3, 1.0});  // body frame: at (100, 58)
+  ObstacleGridOptions o;
+  o.ground_stride_px = 1;
+  ObstacleGrid probe(o);
+  r.enter(probe, scene);
+  r.enter(probe, scene);
+  const auto hit = probe.occupied_cells({100.0, 58.0}, 1.0);
+  ASSERT_FALSE(hit.empty());
+  // The cell east of the easternmost hit cell, on the can's side, where lines pass beside it.
+  Eigen::Vector2d side = hit.front();
+  for (const auto& c : hit) if (c.x() > side.x() || (c.x() == side.x() && c.y() < side.y())) side = c;
+  side.x() += o.cell_m;
+  ASSERT_LT(probe.certainty(side), o.min_certainty);
+  for (const int guard : {0, 1}) {
+    o.hit_guard_cells = guard;
+    ObstacleGrid g(o);
+    g.mark(side, 1.0);
+    r.enter(g, scene);
+    if (guard == 0) {
+      EXPECT_LT(g.certainty(side), 1.0) << "lines beside the can cross the cell next to it";
+    } else {
+      EXPECT_DOUBLE_EQ(g.certainty(side), 1.0) << "the cell beside a hit cell is kept";
+    }
+  }
 }
 
 }  // namespace

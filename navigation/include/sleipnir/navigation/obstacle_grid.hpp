@@ -25,6 +25,7 @@ struct ObstacleGridOptions {
   double decay_time_s = 10.0;
   double hit_increment = 0.5;
   double miss_decrement = 0.3;
+  int hit_guard_cells = 1;
   int min_pixels_per_hit = 4;
   int ground_stride_px = 4;
   double max_range_m = 25.0;
@@ -36,9 +37,11 @@ struct ObstacleGridOptions {
 
 /// The free space one ground observation shows: the centres of the grid cells (side cell_m, the
 /// lattice at multiples of it) that the line of sight from `camera_m` to `ground_m` (x, y in the
-/// grid's frame, z up, m) crosses below `obstacle_height_m`, in order from the camera, without the
-/// cell the ground point lies in. An obstacle of that height in a crossed cell would have hidden the
-/// ground; in the ground point's own cell it need not (the ground at its foot shares the cell).
+/// grid's frame, z up, m) crosses below `obstacle_height_m` through the cell's core (within a quarter
+/// cell of its centre), in order from the camera, without the cell the ground point lies in. An
+/// obstacle of that height filling a crossed cell would have hidden the ground; one in the ground
+/// point's own cell need not (the ground at its foot shares the cell), nor one in a cell whose edge
+/// the line only clips (the obstacle may fill the rest of it).
 void free_space_cells(const Eigen::Vector3d& camera_m, const Eigen::Vector3d& ground_m, double obstacle_height_m,
                       double cell_m, std::vector<Eigen::Vector2d>& crossed);
 
@@ -53,7 +56,7 @@ class ObstacleGrid {
   void decay_to(double t_s);
   /// Enters one frame (the disparity image and its contour map): obstacle cells raise their grid
   /// cells' certainty; ground cells lower the certainty of the cells their lines of sight crossed
-  /// below the obstacle height (free_space_cells).
+  /// below the obstacle height (free_space_cells), once a frame per cell, and not near this frame's hits.
   /// `pose` is the vehicle's pose when the image was taken.
   void add_contour_map(const perception::DisparityImage& disparity, const perception::ContourMap& map,
                        const perception::CuttingSurfaceTables& tables, const Pose2D& pose);
