@@ -1,9 +1,16 @@
 // `sleipnir render`: one stereo frame of a scene from a vehicle pose, for people to look at.
 // Writes the sensor frame, the rectified pair and a false-colour depth picture with each
 // obstacle's image box, and prints one line per visible obstacle (or JSON with --json).
+// `sleipnir render chessboards`: raw mirror-box frames of a chessboard held in poses a person
+// calibrating would use, through the camera's optics (sim.camera.optics, or the flags), for
+// `sleipnir stereo calibrate --mirror-box`.
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+
+#include <fmt/format.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -12,6 +19,7 @@
 #include "sleipnir/eval/sim_config.hpp"
 #include "sleipnir/report/depth_plot.hpp"
 #include "sleipnir/report/track_plot.hpp"
+#include "sleipnir/sim/calibration_board.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
 #include "sleipnir/sim/world_file.hpp"
 
@@ -94,6 +102,66 @@ void run(const RenderArgs& a) {
   }
 }
 
+struct ChessboardArgs {
+  std::string config, out = "chessboards";
+  int count = 15, seed = 1, supersample = 4;
+  double scale = 1.0;
+  perception::ChessboardOptions board{9, 6, 0.08};
+  // Optics flags override the configuration's sim.camera.optics when given.
+  std::vector<std::pair<std::string, double>> optics;
+  bool json = false;
+};
+
+void run_chessboards(const ChessboardArgs& a) {
+  const auto config = eval::sim_config(vehicle::load_config_file(a.config));
+  sim::StereoCameraOptions cam = config.sim.camera;
+  if (cam.layout != "mirror_box") throw core::InputError("sim.camera", "layout", "chessboard frames are for the mirror box");
+  // As the site-visit trial scales the camera (camera_scale): even sizes, the focal length with them.
+  cam.width_px = std::max(32, int(std::lround(cam.width_px * a.scale)) / 2 * 2);
+  cam.height_px = std::max(32, int(std::lround(cam.height_px * a.scale)) / 2 * 2);
+  cam.focal_px *= a.scale;
+  auto& o = cam.optics;
+  for (const auto& [key, value] : a.optics) {
+    double* field = key == "k1" ? &o.k1 : key == "k2" ? &o.k2 : key == "p1" ? &o.p1 : key == "p2" ? &o.p2
+                  : key == "upper_rx_deg" ? &o.upper_rx_deg : key == "upper_ry_deg" ? &o.upper_ry_deg
+                  : key == "upper_rz_deg" ? &o.upper_rz_deg : key == "lower_rx_deg" ? &o.lower_rx_deg
+                  : key == "lower_ry_deg" ? &o.lower_ry_deg : &o.lower_rz_deg;
+    *field = value;
+  }
+  const sim::StereoRenderer check(cam);  // validates the optics (ranges, margin)
+  const auto poses = sim::calibration_board_poses(cam, a.board, a.count, a.seed);
+  const std::filesystem::path out(a.out);
+  std::filesystem::create_directories(out);
+  nlohmann::json j;
+  j["frame_px"] = {cam.width_px, cam.height_px};
+  j["focal_px"] = cam.focal_px;
+  j["baseline_m"] = cam.baseline_m;
+  j["optics"] = {{"k1", o.k1}, {"k2", o.k2}, {"p1", o.p1}, {"p2", o.p2},
+                 {"upper_deg", {o.upper_rx_deg, o.upper_ry_deg, o.upper_rz_deg}},
+                 {"lower_deg", {o.lower_rx_deg, o.lower_ry_deg, o.lower_rz_deg}}};
+  j["board"] = {{"cols", a.board.inner_cols}, {"rows", a.board.inner_rows}, {"square_m", a.board.square_m}};
+  j["frames"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const std::string name = fmt::format("board{:03d}.png", i);
+    report::write_png((out / name).string(), sim::render_board_frame(cam, a.board, poses[i], a.supersample, a.seed + int(i)));
+    const auto& p = poses[i];
+    j["frames"].push_back({{"file", name},
+                           {"R", {p.rotation(0, 0), p.rotation(0, 1), p.rotation(0, 2), p.rotation(1, 0), p.rotation(1, 1),
+                                  p.rotation(1, 2), p.rotation(2, 0), p.rotation(2, 1), p.rotation(2, 2)}},
+                           {"t_m", {p.translation_m[0], p.translation_m[1], p.translation_m[2]}}});
+  }
+  {
+    std::ofstream f(out / "boards.json");
+    f << j.dump(1) << "\n";
+  }
+  if (a.json) {
+    std::cout << nlohmann::json{{"frames", poses.size()}, {"out", out.string()}, {"frame_px", j["frame_px"]}}.dump() << "\n";
+    return;
+  }
+  std::cout << fmt::format("rendered {} chessboard frames ({} x {} px, f {:.1f} px) into {}/board*.png; poses and optics in boards.json\n",
+                           poses.size(), cam.width_px, cam.height_px, cam.focal_px, out.string());
+}
+
 }  // namespace
 
 void register_render(CLI::App& app) {
@@ -111,7 +179,34 @@ void register_render(CLI::App& app) {
   cmd->add_option("--layout", args.layout, "override the camera layout")->check(CLI::IsMember({"mirror_box", "pair"}));
   cmd->add_option("--out", args.out, "output folder")->capture_default_str();
   cmd->add_flag("--json", args.json, "print one JSON object");
-  cmd->callback([] { run(args); });
+  auto* boards = cmd->add_subcommand(
+      "chessboards", "Render raw mirror-box frames of a chessboard in calibration poses, through the camera's optics");
+  static ChessboardArgs cb;
+  boards->add_option("--config", cb.config, "configuration file: sim.camera (default config/sleipnir.yaml)")->check(input_file());
+  boards->add_option("--out", cb.out, "output folder (boardNNN.png, boards.json)")->capture_default_str();
+  boards->add_option("--count", cb.count, "frames")->check(CLI::Range(1, 1000))->capture_default_str();
+  boards->add_option("--seed", cb.seed, "selects the board poses and the noise")->check(CLI::Range(0, 2147483647));
+  boards->add_option("--scale", cb.scale, "camera scale as the trial's camera_scale (0.5: 640 x 512)")
+      ->check(CLI::Range(0.1, 1.0))->capture_default_str();
+  boards->add_option("--supersample", cb.supersample, "rays per pixel along each axis (anti-aliasing)")
+      ->check(CLI::Range(1, 16))->capture_default_str();
+  boards->add_option("--cols", cb.board.inner_cols, "inner corners along a board row")->check(CLI::Range(3, 40))->capture_default_str();
+  boards->add_option("--rows", cb.board.inner_rows, "inner corners along a board column")->check(CLI::Range(3, 40))->capture_default_str();
+  boards->add_option("--square-m", cb.board.square_m, "square size, m")->check(CLI::Range(0.005, 1.0))->capture_default_str();
+  for (const char* key : {"k1", "k2", "p1", "p2", "upper_rx_deg", "upper_ry_deg", "upper_rz_deg", "lower_rx_deg",
+                          "lower_ry_deg", "lower_rz_deg"}) {
+    std::string flag = std::string("--") + key;
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    boards->add_option_function<double>(flag, [k = std::string(key)](double v) { cb.optics.emplace_back(k, v); },
+                                        std::string("sim.camera.optics.") + key + " (see `sleipnir config`)")
+        ->check(finite_number());
+  }
+  boards->add_flag("--json", cb.json, "print one JSON object");
+  boards->callback([] { run_chessboards(cb); });
+  cmd->callback([cmd, boards] {
+    if (cmd->got_subcommand(boards)) return;
+    run(args);
+  });
 }
 
 }  // namespace sleipnir::apps

@@ -404,6 +404,17 @@ sim:
       pitch_rad: 0.15  # rad, [-1.0, 1.0]: optical axis below the horizon (positive looks down)
       yaw_rad: 0.0  # rad, [-3.2, 3.2]: optical axis left of body x
       roll_rad: 0.0  # rad, [-1.0, 1.0]: rotation about the optical axis
+    optics:
+      k1: 0.0  # [-1.0, 1.0]: radial distortion r^2 coefficient of each half-view (OpenCV k1; 0 = none)
+      k2: 0.0  # [-1.0, 1.0]: radial distortion r^4 coefficient (OpenCV k2)
+      p1: 0.0  # [-0.05, 0.05]: tangential distortion (OpenCV p1)
+      p2: 0.0  # [-0.05, 0.05]: tangential distortion (OpenCV p2)
+      upper_rx_deg: 0.0  # deg, [-5.0, 5.0]: upper virtual camera rotated about its x (right) axis by a mirror error (+ looks up)
+      upper_ry_deg: 0.0  # deg, [-5.0, 5.0]: upper virtual camera rotated about its y (down) axis (+ looks right)
+      upper_rz_deg: 0.0  # deg, [-5.0, 5.0]: upper virtual camera rotated about its optical axis
+      lower_rx_deg: 0.0  # deg, [-5.0, 5.0]: lower virtual camera rotated about its x (right) axis (+ looks up)
+      lower_ry_deg: 0.0  # deg, [-5.0, 5.0]: lower virtual camera rotated about its y (down) axis (+ looks right)
+      lower_rz_deg: 0.0  # deg, [-5.0, 5.0]: lower virtual camera rotated about its optical axis
   world:
     sun_azimuth_rad: 2.4  # rad, [-6.283185307179586, 6.283185307179586]: direction towards the sun in plan, CCW from east
     sun_elevation_rad: 0.75  # rad, [0.0, 1.5707963267948966]: sun above the horizon; low sun casts long shadows

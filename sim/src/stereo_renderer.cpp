@@ -69,7 +69,8 @@ const core::ParamTable<StereoCameraOptions>& StereoCameraOptions::params() {
           .add(SLEIPNIR_PARAM(full_well_e), "e-", 0.0, 1e7,
                "electrons at full scale, for photon shot noise (0 = none)")
           .add(SLEIPNIR_PARAM(seed), "", 0, 2147483647, "sensor noise seed")
-          .add(SLEIPNIR_PARAM(threads), "", 1, 256, "render threads");
+          .add(SLEIPNIR_PARAM(threads), "", 1, 256, "render threads")
+          .nest(SLEIPNIR_PARAM(optics));
   return t;
 }
 
@@ -93,6 +94,12 @@ StereoRenderer::StereoRenderer(StereoCameraOptions options) : opt_(std::move(opt
   }
   view_w_ = opt_.width_px;
   view_h_ = mirror_ ? opt_.height_px / 2 : opt_.height_px;
+  MirrorBoxOptics::params().validate(opt_.optics, "camera", "optics");
+  if (!opt_.optics.ideal()) {
+    if (!mirror_) throw core::InputError("camera", "optics", "lens and mirror optics are modelled for the mirror box only");
+    optics_ = true;
+    warp_ = OpticsWarp::build(opt_.optics, opt_.focal_px, view_w_, view_h_);
+  }
 }
 
 perception::RectifiedStereo StereoRenderer::geometry() const {
@@ -213,19 +220,20 @@ StereoFrame StereoRenderer::render(const World& world, const VehiclePose& pose_i
   const VehiclePose& pose = out.pose;
 
   const Eigen::Matrix3d enu_from_body = rotation_zyx(pose.yaw_rad, pose.pitch_rad, pose.roll_rad);
-  const auto& m = opt_.mount;
-  const Eigen::Matrix3d body_from_mount = rotation_zyx(m.yaw_rad, m.pitch_rad, m.roll_rad);
+  const auto& mt = opt_.mount;
+  const Eigen::Matrix3d body_from_mount = rotation_zyx(mt.yaw_rad, mt.pitch_rad, mt.roll_rad);
   Eigen::Matrix3d mount_from_camera;  // camera x right, y down, z forward in a body-aligned mount
   mount_from_camera << 0, 0, 1, -1, 0, 0, 0, -1, 0;
 
   View ref;
   ref.enu_from_camera = enu_from_body * body_from_mount * mount_from_camera;
-  ref.origin = Eigen::Vector3d(pose.east_m, pose.north_m, pose.up_m) + enu_from_body * Eigen::Vector3d(m.x_m, m.y_m, m.height_m);
-  ref.w = view_w_;
-  ref.h = view_h_;
+  ref.origin = Eigen::Vector3d(pose.east_m, pose.north_m, pose.up_m) + enu_from_body * Eigen::Vector3d(mt.x_m, mt.y_m, mt.height_m);
+  const int m = warp_.margin_px;  // 0 without optics
+  ref.w = view_w_ + 2 * m;
+  ref.h = view_h_ + 2 * m;
   ref.f = opt_.focal_px;
-  ref.cx = 0.5 * (view_w_ - 1);
-  ref.cy = 0.5 * (view_h_ - 1);
+  ref.cx = 0.5 * (view_w_ - 1) + m;
+  ref.cy = 0.5 * (view_h_ - 1) + m;
   View other = ref;
   // Pair: the right camera is along +x (right). Mirror box: the lower virtual camera along +y (down).
   other.origin = ref.origin + opt_.baseline_m * ref.enu_from_camera.col(mirror_ ? 1 : 0);
@@ -234,6 +242,16 @@ StereoFrame StereoRenderer::render(const World& world, const VehiclePose& pose_i
   cv::Mat ref_img, other_img, depth, labels;
   render_view(world, ref, ref_img, &depth, &labels, key);
   render_view(world, other, other_img, nullptr, nullptr, key ^ 0xD1B54A32D192ED03ull);
+  cv::Mat raw_upper = ref_img, raw_lower = other_img;
+  if (optics_) {  // the raw halves through the optics; the ideal views cropped from the margin
+    cv::remap(ref_img, raw_upper, warp_.map_x[0], warp_.map_y[0], cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::remap(other_img, raw_lower, warp_.map_x[1], warp_.map_y[1], cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    const cv::Rect inner(m, m, view_w_, view_h_);
+    ref_img = ref_img(inner).clone();
+    other_img = other_img(inner).clone();
+    depth = depth(inner).clone();
+    labels = labels(inner).clone();
+  }
 
   // Disparity from the true depth: d = f * B / Z, NaN for the sky.
   cv::Mat disparity(depth.size(), CV_32FC1);
@@ -247,8 +265,8 @@ StereoFrame StereoRenderer::render(const World& world, const VehiclePose& pose_i
   if (mirror_) {
     out.frame.create(opt_.height_px, opt_.width_px, CV_8UC1);
     cv::Mat top = out.frame.rowRange(0, view_h_), bottom = out.frame.rowRange(view_h_, 2 * view_h_);
-    cv::flip(ref_img, top, 1);
-    cv::flip(other_img, bottom, -1);
+    cv::flip(raw_upper, top, 1);
+    cv::flip(raw_lower, bottom, -1);
     cv::transpose(ref_img, out.left);
     cv::transpose(other_img, out.right);
     cv::transpose(disparity, out.truth.disparity);

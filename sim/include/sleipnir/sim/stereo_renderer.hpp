@@ -20,8 +20,16 @@
 //
 // The mount (perception::CameraMount) places the reference camera (the left one, or the upper
 // virtual camera) in the body frame. Pixel centres are at integer coordinates, the principal
-// point at the image centre; no lens distortion. Noise is counter-based: a frame depends only on
-// the world, the pose, the options (seed included) and the frame index, not on the thread count.
+// point at the image centre. Noise is counter-based: a frame depends only on the world, the pose,
+// the options (seed included) and the frame index, not on the thread count.
+//
+// Optics (mirror box only, `optics`, see mirror_box_optics.hpp): the raw `frame` may carry a lens
+// distortion and a mirror misalignment per virtual camera. Each half of the frame is then the
+// ideal view, rendered with a margin so that no sample falls outside it (no black border), warped
+// by one precomputed cv::remap (bilinear) and mirrored in as before. `left`, `right`, `truth`,
+// `labels` and the boxes stay the IDEAL rectified views: they are the ground truth, what a perfect
+// calibration and rectification of `frame` would give. With all optics zero the frame and the
+// views are byte for byte those of a renderer without optics (no margin, no warp).
 
 #include <cstdint>
 #include <string>
@@ -31,6 +39,7 @@
 
 #include "sleipnir/core/params.hpp"
 #include "sleipnir/perception/stereo_geometry.hpp"
+#include "sleipnir/sim/mirror_box_optics.hpp"
 #include "sleipnir/sim/world.hpp"
 
 namespace sleipnir::sim {
@@ -53,6 +62,7 @@ struct StereoCameraOptions {
   double full_well_e = 9000.0;
   int seed = 1;
   int threads = 1;
+  MirrorBoxOptics optics;  // lens distortion and mirror errors of the raw frame (mirror box only)
 
   static const core::ParamTable<StereoCameraOptions>& params();
 };
@@ -82,6 +92,8 @@ class StereoRenderer {
   explicit StereoRenderer(StereoCameraOptions options);
 
   const StereoCameraOptions& options() const { return opt_; }
+  /// The ideal view's margin the optics need on each side (0 without optics).
+  int optics_margin_px() const { return warp_.margin_px; }
   bool mirror_box() const { return mirror_; }
   /// Geometry of the rectified pair (`left`, `right`, `truth`): transposed views for the mirror box.
   perception::RectifiedStereo geometry() const;
@@ -100,6 +112,8 @@ class StereoRenderer {
   StereoCameraOptions opt_;
   bool mirror_ = true;
   int view_w_ = 0, view_h_ = 0;  // each unmirrored view
+  bool optics_ = false;          // the raw frame is warped (mirror box with non-zero optics)
+  OpticsWarp warp_;
 };
 
 }  // namespace sleipnir::sim
