@@ -158,8 +158,8 @@ void run_chessboards(const ChessboardArgs& a) {
     std::cout << nlohmann::json{{"frames", poses.size()}, {"out", out.string()}, {"frame_px", j["frame_px"]}}.dump() << "\n";
     return;
   }
-  std::cout << fmt::format("rendered {} chessboard frames ({} x {} px, f {:.1f} px) into {}/board*.png; poses and optics in boards.json\n",
-                           poses.size(), cam.width_px, cam.height_px, cam.focal_px, out.string());
+  std::cout << fmt::format("rendered {} chessboard frames ({} x {} px, f {:.1f} px) into {}/board*.png; poses and optics in boards.json (calibrate with --square-m {})\n",
+                           poses.size(), cam.width_px, cam.height_px, cam.focal_px, out.string(), a.board.square_m);
 }
 
 }  // namespace

@@ -1,4 +1,6 @@
-// `sleipnir stereo calibrate`: a two-camera rig from chessboard pairs, written as OpenCV YAML.
+// `sleipnir stereo calibrate`: a two-camera rig from chessboard pairs, written as OpenCV YAML;
+// with --mirror-box, the mirror box's two half-views from raw frames (each split and unmirrored
+// by perception::unmirror_frame), written as a calibrated `rig: mirror_box` file.
 
 #include <filesystem>
 #include <iostream>
@@ -8,22 +10,89 @@
 
 #include "commands.hpp"
 #include "sleipnir/core/error.hpp"
+#include <opencv2/imgcodecs.hpp>
+
 #include "sleipnir/perception/calibration.hpp"
+#include "sleipnir/perception/mirror_box.hpp"
 
 namespace sleipnir::apps {
 
 void register_calibrate(CLI::App& stereo) {
   auto* cmd = stereo.add_subcommand("calibrate", "Calibrate and rectify a two-camera rig from chessboard pairs (leftNN / rightNN images)");
-  static std::string dir, out;
+  static std::string dir, frames_dir, out;
   static perception::ChessboardOptions board;
-  static bool json = false;
-  cmd->add_option("--pairs", dir, "folder of left*.{jpg,png} and matching right* images")->required();
+  static bool json = false, mirror_box = false;
+  auto* pairs_opt = cmd->add_option("--pairs", dir, "folder of left*.{jpg,png} and matching right* images");
+  auto* mirror_opt = cmd->add_flag("--mirror-box", mirror_box, "calibrate the mirror box's half-views from raw frames (--frames)");
+  auto* frames_opt = cmd->add_option("--frames", frames_dir, "with --mirror-box: folder of raw mirror-box frames (*.png, *.jpg)");
+  frames_opt->needs(mirror_opt);
+  mirror_opt->needs(frames_opt);
+  pairs_opt->excludes(mirror_opt);
+
   cmd->add_option("--out", out, "write the rig as OpenCV YAML");
   cmd->add_option("--cols", board.inner_cols, "inner corners along a board row");
   cmd->add_option("--rows", board.inner_rows, "inner corners along a board column");
   cmd->add_option("--square-m", board.square_m, "square size, m");
   cmd->add_flag("--json", json, "print one JSON object");
   cmd->callback([] {
+    if (!mirror_box && dir.empty()) throw CLI::RequiredError("--pairs (or --mirror-box --frames)");
+    if (mirror_box) {
+      if (!std::filesystem::is_directory(frames_dir)) throw core::InputError(frames_dir, "", "not a folder");
+      std::vector<std::filesystem::path> files;
+      for (const auto& e : std::filesystem::directory_iterator(frames_dir)) {
+        const std::string ext = e.path().extension().string();
+        if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") files.push_back(e.path());
+      }
+      std::sort(files.begin(), files.end());
+      if (files.empty()) throw core::InputError(frames_dir, "", "no *.png or *.jpg frames in the folder");
+      std::vector<perception::CalibrationView> views;
+      for (const auto& f : files) {
+        const cv::Mat frame = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
+        if (frame.empty()) throw core::InputError(f.string(), "", "cannot read the image");
+        if (!views.empty() && frame.size() != cv::Size(views[0].left.cols, views[0].left.rows * 2))
+          throw core::InputError(f.string(), "", "frame size differs from " + views[0].left_source + "'s");
+        const perception::MirrorViews v = perception::unmirror_frame(frame, f.string());
+        views.push_back({v.upper, v.lower, f.string() + " (upper view)", f.string() + " (lower view)"});
+      }
+      perception::CalibrationReport rep;
+      perception::MirrorBox box;
+      box.calibration = perception::calibrate_stereo_views(views, board, rep, /*fix_k3=*/true);
+      const auto& rig = *box.calibration;
+      box.frame_width_px = views[0].left.cols;
+      box.frame_height_px = views[0].left.rows * 2;
+      box.fx_px = rig.left.fx_px();
+      box.fy_px = rig.left.fy_px();
+      box.cx_px = rig.left.cx_px();
+      box.cy_px = rig.left.cy_px();
+      box.baseline_m = rig.rectified.baseline_m;
+      if (!rig.vertical() || !(rig.translation_m[1] < 0))
+        throw core::InputError(frames_dir, "", "the calibration puts the lower view beside or above the upper one: not a mirror box's frames");
+      if (!out.empty()) box.save(out);
+      const cv::Vec<double, 5>& d = rig.left.distortion;
+      nlohmann::json j{{"frames", rep.pairs_found},
+                       {"skipped", rep.skipped},
+                       {"upper_rms_px", rep.left_rms_px},
+                       {"lower_rms_px", rep.right_rms_px},
+                       {"stereo_rms_px", rep.stereo_rms_px},
+                       {"upper_fx_px", rig.left.fx_px()},
+                       {"upper_fy_px", rig.left.fy_px()},
+                       {"upper_cx_px", rig.left.cx_px()},
+                       {"upper_cy_px", rig.left.cy_px()},
+                       {"upper_distortion", {d[0], d[1], d[2], d[3], d[4]}},
+                       {"T_m", {rig.translation_m[0], rig.translation_m[1], rig.translation_m[2]}},
+                       {"baseline_m", rig.rectified.baseline_m},
+                       {"rectified_f_px", rig.rectified.fy_px}};
+      if (json) {
+        std::cout << j.dump() << "\n";
+      } else {
+        std::cout << fmt::format("{} of {} frames; RMS reprojection upper {:.3f} px, lower {:.3f} px, stereo {:.3f} px\n",
+                                 rep.pairs_found, views.size(), rep.left_rms_px, rep.right_rms_px, rep.stereo_rms_px);
+        std::cout << fmt::format("upper fx {:.2f} fy {:.2f} cx {:.2f} cy {:.2f} px, k1 {:.4f} k2 {:.4f}; baseline {:.4f} m; rectified f {:.2f} px\n",
+                                 rig.left.fx_px(), rig.left.fy_px(), rig.left.cx_px(), rig.left.cy_px(), d[0], d[1],
+                                 rig.rectified.baseline_m, rig.rectified.fy_px);
+      }
+      return;
+    }
     std::vector<std::pair<std::string, std::string>> pairs;
     if (!std::filesystem::is_directory(dir)) throw core::InputError(dir, "", "not a folder");
     std::vector<std::filesystem::path> lefts;

@@ -1,5 +1,7 @@
 #include "sleipnir/perception/calibration.hpp"
 
+#include <algorithm>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -25,7 +27,8 @@ void StereoRig::rectify() {
   rectified.fy_px = p1.at<double>(1, 1);
   rectified.cx_px = p1.at<double>(0, 2);
   rectified.cy_px = p1.at<double>(1, 2);
-  rectified.baseline_m = -p2.at<double>(0, 3) / p2.at<double>(0, 0);
+  // Horizontal: P2(0, 3) = -B f; vertical (the baseline along y after rectification): P2(1, 3).
+  rectified.baseline_m = vertical() ? -p2.at<double>(1, 3) / p2.at<double>(1, 1) : -p2.at<double>(0, 3) / p2.at<double>(0, 0);
 }
 
 void StereoRig::save(const std::string& path) const {
@@ -59,6 +62,18 @@ StereoRig StereoRig::load(const std::string& path) {
 
 StereoRig calibrate_stereo(const std::vector<std::pair<std::string, std::string>>& pairs, const ChessboardOptions& board,
                            CalibrationReport& report) {
+  std::vector<CalibrationView> views;
+  for (const auto& [lp, rp] : pairs) {
+    CalibrationView v{cv::imread(lp, cv::IMREAD_GRAYSCALE), cv::imread(rp, cv::IMREAD_GRAYSCALE), lp, rp};
+    if (v.left.empty()) throw core::InputError(lp, "", "cannot read the image");
+    if (v.right.empty()) throw core::InputError(rp, "", "cannot read the image");
+    views.push_back(std::move(v));
+  }
+  return calibrate_stereo_views(views, board, report);
+}
+
+StereoRig calibrate_stereo_views(const std::vector<CalibrationView>& views, const ChessboardOptions& board,
+                                 CalibrationReport& report, bool fix_k3) {
   const cv::Size pattern(board.inner_cols, board.inner_rows);
   std::vector<cv::Point3f> object;
   for (int r = 0; r < board.inner_rows; ++r)
@@ -67,34 +82,53 @@ StereoRig calibrate_stereo(const std::vector<std::pair<std::string, std::string>
   std::vector<std::vector<cv::Point2f>> left_pts, right_pts;
   cv::Size size;
   report = CalibrationReport{};
-  for (const auto& [lp, rp] : pairs) {
-    const cv::Mat l = cv::imread(lp, cv::IMREAD_GRAYSCALE), r = cv::imread(rp, cv::IMREAD_GRAYSCALE);
-    if (l.empty()) throw core::InputError(lp, "", "cannot read the image");
-    if (r.empty()) throw core::InputError(rp, "", "cannot read the image");
+  // cornerSubPix's window: up to 11 px each side, but under half a square, so that a small board
+  // (a few pixels a square, as in the trials' 640 x 256 half-views) is not refined onto the
+  // neighbouring corner.
+  const auto refine = [&](const cv::Mat& img, std::vector<cv::Point2f>& corners) {
+    double spacing = 1e9;
+    for (int r = 0; r < board.inner_rows; ++r)
+      for (int c = 0; c + 1 < board.inner_cols; ++c) {
+        const int i = r * board.inner_cols + c;
+        spacing = std::min(spacing, double(cv::norm(corners[i + 1] - corners[i])));
+      }
+    for (int r = 0; r + 1 < board.inner_rows; ++r)
+      for (int c = 0; c < board.inner_cols; ++c) {
+        const int i = r * board.inner_cols + c;
+        spacing = std::min(spacing, double(cv::norm(corners[i + board.inner_cols] - corners[i])));
+      }
+    const int half = std::clamp(int(0.4 * spacing), 2, 11);
+    const cv::TermCriteria crit(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01);
+    cv::cornerSubPix(img, corners, cv::Size(half, half), cv::Size(-1, -1), crit);
+  };
+  for (const auto& view : views) {
+    const cv::Mat& l = view.left;
+    const cv::Mat& r = view.right;
     if (size.area() == 0) size = l.size();
-    if (l.size() != size || r.size() != size) throw core::InputError(rp, "", "image size differs from the first pair's");
+    if (l.size() != size) throw core::InputError(view.left_source, "", "image size differs from the first pair's");
+    if (r.size() != size) throw core::InputError(view.right_source, "", "image size differs from the first pair's");
     std::vector<cv::Point2f> cl, cr;
     const int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
     const bool fl = cv::findChessboardCorners(l, pattern, cl, flags);
     const bool fr = fl && cv::findChessboardCorners(r, pattern, cr, flags);
     if (!fl || !fr) {
-      report.skipped.push_back(fl ? rp : lp);
+      report.skipped.push_back(fl ? view.right_source : view.left_source);
       continue;
     }
-    const cv::TermCriteria crit(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01);
-    cv::cornerSubPix(l, cl, cv::Size(11, 11), cv::Size(-1, -1), crit);
-    cv::cornerSubPix(r, cr, cv::Size(11, 11), cv::Size(-1, -1), crit);
+    refine(l, cl);
+    refine(r, cr);
     objects.push_back(object);
     left_pts.push_back(cl);
     right_pts.push_back(cr);
   }
   report.pairs_found = int(objects.size());
   if (objects.size() < 3)
-    throw core::InputError(pairs.empty() ? "calibration" : pairs.front().first, "",
-                           "the chessboard was found in only " + std::to_string(objects.size()) + " pairs; need 3");
+    throw core::InputError(views.empty() ? "calibration" : views.front().left_source, "",
+                           "the chessboard was found in only " + std::to_string(objects.size()) + " of " +
+                               std::to_string(views.size()) + " pairs; need 3");
   StereoRig rig;
   cv::Mat kl = cv::Mat::eye(3, 3, CV_64F), kr = cv::Mat::eye(3, 3, CV_64F), dl, dr, rvecs, tvecs;
-  const int flags = cv::CALIB_FIX_ASPECT_RATIO;
+  const int flags = cv::CALIB_FIX_ASPECT_RATIO | (fix_k3 ? cv::CALIB_FIX_K3 : 0);
   report.left_rms_px = cv::calibrateCamera(objects, left_pts, size, kl, dl, rvecs, tvecs, flags);
   report.right_rms_px = cv::calibrateCamera(objects, right_pts, size, kr, dr, rvecs, tvecs, flags);
   cv::Mat r, t, e, f;

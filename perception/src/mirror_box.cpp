@@ -1,5 +1,7 @@
 #include "sleipnir/perception/mirror_box.hpp"
 
+#include <utility>
+
 #include <opencv2/core/persistence.hpp>
 
 #include "rig_file.hpp"
@@ -37,6 +39,17 @@ cv::Mat compose_mirror_frame(const cv::Mat& upper, const cv::Mat& lower) {
 
 RectifiedStereo MirrorBox::rectified() const {
   RectifiedStereo g;
+  if (calibration) {  // stereoRectify's upright pair, transposed
+    const RectifiedStereo& u = calibration->rectified;
+    g.width_px = u.height_px;
+    g.height_px = u.width_px;
+    g.fx_px = u.fy_px;
+    g.fy_px = u.fx_px;
+    g.cx_px = u.cy_px;
+    g.cy_px = u.cx_px;
+    g.baseline_m = u.baseline_m;
+    return g;
+  }
   g.width_px = frame_height_px / 2;  // transposed
   g.height_px = frame_width_px;
   g.fx_px = fy_px;
@@ -67,6 +80,34 @@ MirrorBox MirrorBox::load(const std::string& path) {
   num("cx", m.cx_px, -1e5, 1e5);
   num("cy", m.cy_px, -1e5, 1e5);
   num("baseline_m", m.baseline_m, 1e-4, 100);
+  if (!fs["upper_camera_matrix"].empty() || !fs["lower_camera_matrix"].empty() || !fs["R"].empty()) {
+    StereoRig rig;
+    rig.left = PinholeCamera::read(fs, path, "upper_");
+    rig.right = PinholeCamera::read(fs, path, "lower_");
+    for (const auto& [cam, key] : {std::pair{&rig.left, "upper_image_width"}, std::pair{&rig.right, "lower_image_width"}}) {
+      if (cam->width_px != m.frame_width_px || cam->height_px * 2 != m.frame_height_px)
+        throw core::InputError(path, key, "a calibrated half-view must be " + std::to_string(m.frame_width_px) + " x " +
+                                              std::to_string(m.frame_height_px / 2) + " px, not " + std::to_string(cam->width_px) +
+                                              " x " + std::to_string(cam->height_px));
+    }
+    cv::Mat r, t;
+    fs["R"] >> r;
+    fs["T"] >> t;
+    if (r.rows != 3 || r.cols != 3) throw core::InputError(path, "R", "missing or not a 3 x 3 rotation");
+    if (t.total() != 3) throw core::InputError(path, "T", "missing or not a 3-vector");
+    r.convertTo(r, CV_64F);
+    t.convertTo(t, CV_64F);
+    for (int i = 0; i < 3; ++i) {
+      rig.translation_m[i] = t.at<double>(i);
+      for (int j = 0; j < 3; ++j) rig.rotation(i, j) = r.at<double>(i, j);
+    }
+    if (!rig.vertical() || !(rig.translation_m[1] < 0))
+      throw core::InputError(path, "T", "the lower view must sit below the upper one (T about (0, -B, 0)), not (" +
+                                            std::to_string(rig.translation_m[0]) + ", " + std::to_string(rig.translation_m[1]) +
+                                            ", " + std::to_string(rig.translation_m[2]) + ")");
+    rig.rectify();
+    m.calibration = std::move(rig);
+  }
   return m;
 }
 
@@ -74,6 +115,11 @@ void MirrorBox::save(const std::string& path) const {
   cv::FileStorage fs(path, cv::FileStorage::WRITE);
   fs << "rig" << "mirror_box" << "frame_width" << frame_width_px << "frame_height" << frame_height_px << "fx" << fx_px
      << "fy" << fy_px << "cx" << cx_px << "cy" << cy_px << "baseline_m" << baseline_m;
+  if (calibration) {
+    calibration->left.write(fs, "upper_");
+    calibration->right.write(fs, "lower_");
+    fs << "R" << cv::Mat(calibration->rotation) << "T" << cv::Mat(calibration->translation_m);
+  }
 }
 
 }  // namespace sleipnir::perception

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "sleipnir/core/error.hpp"
@@ -24,7 +25,30 @@ const core::ParamTable<RigOptions>& RigOptions::params() {
 
 struct RigInput::Remap {
   explicit Remap(const StereoRig& rig) : rectifier(rig) {}
-  Rectifier rectifier;
+  /// The calibrated mirror box: maps from the raw frame straight to the transposed rectified pair.
+  Remap(const MirrorBox& box) : rectifier(*box.calibration) {
+    const StereoRig& rig = *box.calibration;
+    const int w = box.frame_width_px, h = box.frame_height_px;
+    const cv::Size half(w, h / 2);
+    for (int c = 0; c < 2; ++c) {
+      const bool upper = c == 0;
+      cv::Mat mx, my;  // upright rectified pixel -> unmirrored half-view pixel (undistort + rectify)
+      cv::initUndistortRectifyMap(cv::Mat(upper ? rig.left.camera_matrix : rig.right.camera_matrix),
+                                  cv::Mat(upper ? rig.left.distortion : rig.right.distortion),
+                                  upper ? rig.rect_left : rig.rect_right, upper ? rig.proj_left : rig.proj_right, half,
+                                  CV_32FC1, mx, my);
+      cv::Mat tx, ty;  // transposed: rows are the vertical epipolar lines
+      cv::transpose(mx, tx);
+      cv::transpose(my, ty);
+      // Unmirror: upper (x, y) is frame (W-1-x, y); lower (x, y) is frame (W-1-x, H-1-y).
+      tx = float(w - 1) - tx;
+      if (!upper) ty = float(h - 1) - ty;
+      frame_x[c] = tx;
+      frame_y[c] = ty;
+    }
+  }
+  Rectifier rectifier;  // two cameras
+  cv::Mat frame_x[2], frame_y[2];  // mirror box: [0] reference (upper), [1] other (lower)
 };
 
 RigInput::RigInput() = default;
@@ -43,6 +67,7 @@ RigInput RigInput::load(const RigOptions& o) {
     r.mirror_box_ = true;
     r.geometry_ = box.rectified();
     r.capture_size_ = {box.frame_width_px, box.frame_height_px};
+    if (box.calibration) r.remap_ = std::make_unique<Remap>(box);
   } else if (kind == "two_cameras") {
     const StereoRig rig = StereoRig::load(path);
     r.mirror_box_ = false;
@@ -75,9 +100,14 @@ void RigInput::rectify(const cv::Mat& image, const cv::Mat& second, cv::Mat& ref
   }
   if (mirror_box_) {
     if (!second.empty()) throw core::InputError(source, "", "the mirror box gives one frame, not a pair");
-    auto pair = split_mirror_frame(image, source);
-    reference = std::move(pair.reference);
-    other = std::move(pair.other);
+    if (remap_) {  // calibrated: unmirror, undistort, rectify and transpose in one remap per view
+      cv::remap(image, reference, remap_->frame_x[0], remap_->frame_y[0], cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+      cv::remap(image, other, remap_->frame_x[1], remap_->frame_y[1], cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+    } else {
+      auto pair = split_mirror_frame(image, source);
+      reference = std::move(pair.reference);
+      other = std::move(pair.other);
+    }
   } else {
     if (second.empty()) throw core::InputError(source, "", "a two-camera rig needs a left and a right image");
     remap_->rectifier.apply(image, second, reference, other);

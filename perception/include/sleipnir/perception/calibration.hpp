@@ -1,7 +1,10 @@
 #pragma once
 // Stereo calibration of a two-camera rig from chessboard pairs (OpenCV's calibrateCamera and
-// stereoCalibrate), and rectification so that epipolar lines become image rows.
+// stereoCalibrate), and rectification so that epipolar lines become image rows (or, for a
+// vertical baseline, |T.y| > |T.x| as in the mirror box, image columns: OpenCV's stereoRectify
+// then aligns the baseline with y and P2(1, 3) carries it).
 
+#include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,6 +36,8 @@ struct StereoRig {
   static StereoRig load(const std::string& path);
   /// Computes the rectification (R1, R2, P1, P2 and `rectified`) from the calibration.
   void rectify();
+  /// True when the baseline is vertical (|T.y| > |T.x|): the rectified pair's disparity is along y.
+  bool vertical() const { return std::abs(translation_m[1]) > std::abs(translation_m[0]); }
 };
 
 /// What calibrate_stereo measured.
@@ -43,6 +48,20 @@ struct CalibrationReport {
   double right_rms_px = 0.0;
   double stereo_rms_px = 0.0;  // stereoCalibrate's RMS over both views
 };
+
+/// One capture of the board by both cameras, with the names bad input is reported under.
+struct CalibrationView {
+  cv::Mat left, right;  // CV_8UC1
+  std::string left_source, right_source;
+};
+
+/// Calibrates a rig from images in memory (the mirror box's unmirrored halves: left = upper).
+/// Throws core::InputError naming the first source when fewer than 3 views show the whole board,
+/// or a view whose size differs from the first's. `fix_k3` holds k3 at 0 (CALIB_FIX_K3): for a short
+/// view such as the mirror box's W x H/2 halves, where k2 and k3 are not separable and a free k3
+/// trades against k2 (the fit is as good, the coefficients are not the lens's).
+StereoRig calibrate_stereo_views(const std::vector<CalibrationView>& views, const ChessboardOptions& board,
+                                 CalibrationReport& report, bool fix_k3 = false);
 
 /// Calibrates a rig from (left, right) image paths. Throws core::InputError naming an unreadable
 /// image, or when fewer than 3 pairs show the whole board.

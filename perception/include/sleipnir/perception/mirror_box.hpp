@@ -7,12 +7,21 @@
 // a scene point has y_upper >= y_lower and the vertical disparity d = y_upper - y_lower >= 0.
 // The rectified pair is the transpose of each unmirrored view: reference ("left") = transposed
 // upper, "right" = transposed lower; then d = x_left - x_right along rows and Z = f * B / d.
+//
+// A rig file may carry a calibration of the two unmirrored half-views as OpenCV's stereo
+// calibration gives it (`sleipnir stereo calibrate --mirror-box`): upper_ and lower_ camera
+// blocks (camera_matrix, distortion_coefficients, image size W x H/2), and R, T of the lower view
+// relative to the upper (x_lower = R x_upper + T, T about (0, -B, 0)). The rectified pair is then
+// stereoRectify's (vertical baseline: disparity along the half-view's y), transposed. Without one,
+// the nominal ideal rig above (parallel, undistorted, principal point as given).
 
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "sleipnir/perception/calibration.hpp"
 #include "sleipnir/perception/stereo_geometry.hpp"
 
 namespace sleipnir::perception {
@@ -45,13 +54,17 @@ struct MirrorBox {
   double cx_px = 640.0;
   double cy_px = 256.0;
   double baseline_m = 0.3;  // upper camera above the lower
+  /// The calibrated half-views (left = upper, right = lower, rectified), when the file has one.
+  std::optional<StereoRig> calibration;
 
   /// The geometry of the transposed pair (rows = the vertical epipolar lines).
   RectifiedStereo rectified() const;
   /// A point of the transposed reference frame (x' down, y' right, z forward) in the upper
   /// camera's frame (x right, y down, z forward).
   static Eigen::Vector3d to_camera(const Eigen::Vector3d& transposed) { return {transposed.y(), transposed.x(), transposed.z()}; }
-  /// Reads an OpenCV FileStorage YAML rig (`rig: mirror_box`); throws core::InputError naming the file and key.
+  /// Reads an OpenCV FileStorage YAML rig (`rig: mirror_box`, with or without the calibration
+  /// blocks); throws core::InputError naming the file and key (a calibration's half-view size
+  /// must be frame_width x frame_height / 2, its baseline vertical).
   static MirrorBox load(const std::string& path);
   void save(const std::string& path) const;
 };

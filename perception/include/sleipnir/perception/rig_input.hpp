@@ -2,7 +2,10 @@
 // The vehicle's stereo rig from its calibration file, as the stack needs it: the geometry of the
 // rectified pair, the camera's mounting, and how one capture becomes that pair.
 //   - `rig: mirror_box` (config/rig_mirror_box.yaml): one sensor frame, split into the upper and
-//     lower views, unmirrored and transposed (rows are the vertical epipolar lines);
+//     lower views, unmirrored and transposed (rows are the vertical epipolar lines); with a
+//     calibration in the file (mirror_box.hpp), one cv::remap per view built at load takes the raw
+//     frame straight to the undistorted, stereoRectify-rectified, transposed pair, and geometry()
+//     comes from P1 and P2;
 //   - `rig: two_cameras` (written by `sleipnir stereo calibrate`): a left and a right image,
 //     remapped by the calibration's rectification.
 // `scale` below 1 matches a smaller pair than the sensor gives (the site-visit trials run the
@@ -58,7 +61,7 @@ class RigInput {
   CameraMount mount_;
   cv::Size capture_size_;
   double scale_ = 1.0;
-  std::unique_ptr<Remap> remap_;  // two cameras only
+  std::unique_ptr<Remap> remap_;  // two cameras, or a calibrated mirror box
 };
 
 }  // namespace sleipnir::perception
