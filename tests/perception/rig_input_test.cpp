@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -109,6 +110,71 @@ TEST(RigInput, AFileOfAnotherKindIsRefusedNamingTheFileAndKey) {
   o.file = path + ".missing";
   EXPECT_NE(error_of([&] { RigInput::load(o); }).find("cannot open the rig file"), std::string::npos);
   std::filesystem::remove(path);
+}
+
+
+// A mirror-box rig with a calibration of its half-views: nominal intrinsics, a small distortion,
+// the lower view a baseline below the upper and pitched by 0.2 degree.
+MirrorBox calibrated_box() {
+  MirrorBox box;
+  box.frame_width_px = 640;
+  box.frame_height_px = 512;
+  box.fx_px = box.fy_px = 550.0;
+  box.cx_px = 319.5;
+  box.cy_px = 127.5;
+  StereoRig rig;
+  for (PinholeCamera* c : {&rig.left, &rig.right}) {
+    c->width_px = 640;
+    c->height_px = 256;
+    c->camera_matrix = cv::Matx33d(550, 0, 319.5, 0, 550, 127.5, 0, 0, 1);
+    c->distortion = cv::Vec<double, 5>(-0.1, 0.02, 0, 0, 0);
+  }
+  const double a = 0.2 * 3.14159265358979 / 180.0;
+  rig.rotation = cv::Matx33d(1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a));
+  rig.translation_m = cv::Vec3d(0, -0.3, 0);
+  rig.rectify();
+  box.calibration = rig;
+  return box;
+}
+
+TEST(RigInput, ACalibratedMirrorBoxRoundTripsAndRectifiesByItsCalibration) {
+  const std::string path = (std::filesystem::path(::testing::TempDir()) / "calibrated_box.yaml").string();
+  calibrated_box().save(path);
+  const MirrorBox back = MirrorBox::load(path);
+  ASSERT_TRUE(back.calibration.has_value());
+  EXPECT_NEAR(back.calibration->right.distortion[0], -0.1, 1e-12);
+  EXPECT_NEAR(back.calibration->translation_m[1], -0.3, 1e-12);
+  RigOptions o;
+  o.file = path;
+  const auto rig = RigInput::load(o);
+  EXPECT_EQ(rig.capture_size(), cv::Size(640, 512));
+  EXPECT_EQ(rig.geometry().width_px, 256);
+  EXPECT_EQ(rig.geometry().height_px, 640);
+  EXPECT_NEAR(rig.geometry().baseline_m, 0.3, 1e-9) << "from P2(1, 3): the vertical baseline";
+  // Not the plain split: the remap undistorts and rotates (a flat frame stays flat inside).
+  cv::Mat upper(256, 640, CV_8UC1), lower(256, 640, CV_8UC1);
+  cv::randu(upper, 0, 255);
+  cv::randu(lower, 0, 255);
+  cv::Mat reference, other, upper_t;
+  rig.rectify(compose_mirror_frame(upper, lower), {}, reference, other, "frame");
+  cv::transpose(upper, upper_t);
+  EXPECT_EQ(reference.size(), upper_t.size());
+  EXPECT_GT(cv::norm(reference, upper_t, cv::NORM_L1) / double(reference.total()), 10.0);
+}
+
+TEST(RigInput, ACalibrationOfTheWrongSizeOrBaselineIsRefusedNamingTheKey) {
+  const std::string path = (std::filesystem::path(::testing::TempDir()) / "bad_box.yaml").string();
+  MirrorBox box = calibrated_box();
+  box.calibration->left.height_px = 512;
+  box.save(path);
+  EXPECT_NE(error_of([&] { MirrorBox::load(path); }).find("upper_image_width"), std::string::npos)
+      << error_of([&] { MirrorBox::load(path); });
+  box = calibrated_box();
+  box.calibration->translation_m = cv::Vec3d(-0.3, 0, 0);
+  box.save(path);
+  const std::string e = error_of([&] { MirrorBox::load(path); });
+  EXPECT_NE(e.find("T"), std::string::npos) << e;
+  EXPECT_NE(e.find("below the upper"), std::string::npos) << e;
 }
 
 }  // namespace
