@@ -31,10 +31,18 @@ sim::StereoCameraOptions camera(const std::string& layout, int width, int height
   return o;
 }
 
-void render(benchmark::State& state, const std::string& layout, double undulation_m) {
+void render(benchmark::State& state, const std::string& layout, double undulation_m, bool optics = false) {
   const sim::World world = scene(undulation_m);
   const int w = int(state.range(0)), h = int(state.range(1)), threads = int(state.range(2));
-  const sim::StereoRenderer r(camera(layout, w, h, threads));
+  sim::StereoCameraOptions cam = camera(layout, w, h, threads);
+  if (optics) {  // an 8 mm lens's barrel and a few tenths of a degree of mirror error: the margin and the warp
+    cam.optics.k1 = -0.12;
+    cam.optics.k2 = 0.03;
+    cam.optics.upper_rx_deg = 0.3;
+    cam.optics.lower_ry_deg = 0.2;
+    cam.optics.lower_rz_deg = -0.1;
+  }
+  const sim::StereoRenderer r(cam);
   std::uint64_t frame = 0;
   double pixels = 0.0;
   for (auto _ : state) {
@@ -55,6 +63,7 @@ void render(benchmark::State& state, const std::string& layout, double undulatio
 void BM_MirrorBoxFrame(benchmark::State& state) { render(state, "mirror_box", 0.0); }
 void BM_MirrorBoxFrameRollingHills(benchmark::State& state) { render(state, "mirror_box", 0.3); }
 void BM_PairFrame(benchmark::State& state) { render(state, "pair", 0.0); }
+void BM_MirrorBoxFrameWithOptics(benchmark::State& state) { render(state, "mirror_box", 0.0, true); }
 
 // Peer: OpenCV block matching (one thread) on the rectified pair of the same mirror-box frame.
 void BM_OpenCvStereoBmOnTheFrame(benchmark::State& state) {
@@ -78,6 +87,7 @@ void BM_WorldBuild(benchmark::State& state) {
 
 BENCHMARK(BM_MirrorBoxFrame)->Args({1280, 1024, 1})->Args({640, 512, 1})->Args({320, 256, 1})->Args({1280, 1024, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MirrorBoxFrameWithOptics)->Args({1280, 1024, 1})->Args({640, 512, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MirrorBoxFrameRollingHills)->Args({1280, 1024, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PairFrame)->Args({640, 480, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_OpenCvStereoBmOnTheFrame)->Args({1280, 1024})->Unit(benchmark::kMillisecond)->UseRealTime();
