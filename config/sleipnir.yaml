@@ -339,6 +339,14 @@ sim:
       draw_can_albedo: false  # draw each can's body albedo per trial (cans of other colours)
       can_albedo_min: 0.05  # [0.02, 0.95]: darkest can drawn
       can_albedo_max: 0.6  # [0.02, 0.95]: brightest can drawn
+    raw_frame:
+      enabled: false  # the stack gets the raw mirror-box frame (optics drawn per trial) through a calibrated rig, not the ideal views
+      k1_max: 0.15  # [0.0, 0.5]: largest barrel distortion drawn: k1 in [-k1_max, -k1_max / 3]
+      k2_max: 0.05  # [0.0, 0.2]: k2 drawn in [0, k2_max]
+      tangential_max: 0.001  # [0.0, 0.01]: p1 and p2 drawn in [-tangential_max, tangential_max]
+      tilt_max_deg: 0.3  # deg, [0.0, 2.0]: each virtual camera's rotation about x, y and z drawn in [-tilt_max_deg, tilt_max_deg]
+      boards: 15  # [5.0, 100.0]: chessboard frames rendered to calibrate each trial's rig
+      rig_file: ""  # mirror-box rig for the trial's resolution to use instead of calibrating (empty: calibrate)
   gps_emulator:
     protocol: "navcom"  # navcom|nmea: what the emulated receiver speaks
     rate_hz: 10.0  # Hz, [5.0, 20.0]: epochs per second

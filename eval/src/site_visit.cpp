@@ -50,7 +50,8 @@ const core::ParamTable<SiteVisitOptions>& SiteVisitOptions::params() {
            "trials render sim.camera at this fraction of its resolution and focal length (quick trials)")
       .nest(SLEIPNIR_PARAM(obstacles))
       .nest(SLEIPNIR_PARAM(footprint))
-      .nest(SLEIPNIR_PARAM(course));
+      .nest(SLEIPNIR_PARAM(course))
+      .nest(SLEIPNIR_PARAM(raw_frame));
   return t;
 }
 
@@ -148,6 +149,7 @@ sim::StereoCameraOptions trial_camera(const SiteVisitOptions& o, std::uint32_t s
   cam.width_px = std::max(32, int(std::lround(cam.width_px * o.camera_scale)) / 2 * 2);
   cam.height_px = std::max(32, int(std::lround(cam.height_px * o.camera_scale)) / 2 * 2);
   cam.focal_px *= o.camera_scale;
+  if (o.raw_frame.enabled) cam.optics = draw_trial_optics(o.raw_frame, seed);
   return cam;
 }
 
@@ -172,6 +174,8 @@ class SiteVisitRun {
         observer_(observer),
         scene_(o.world, obstacles),
         renderer_(trial_camera(o, seed)),
+        raw_rig_(o.raw_frame.enabled ? std::optional<perception::RigInput>(trial_rig(o.raw_frame, renderer_.options(), seed))
+                                     : std::nullopt),
         protocol_(drivers::AtvProtocol::load()),
         bus_(clock_),
         computer_node_(bus_.attach("computer")),
@@ -185,7 +189,8 @@ class SiteVisitRun {
         autopilot_(corridor, profile, protocol_,
                    observed_can_ ? *observed_can_ : recorder ? recorder->tap_can(*computer_node_, clock_) : *computer_node_,
                    recorder ? recorder->tap_gps(gps_line_, clock_) : gps_line_, clock_,
-                   control::CameraRig{renderer_.geometry(), o.camera.mount, renderer_.mirror_box()},
+                   control::CameraRig{raw_rig_ ? raw_rig_->geometry() : renderer_.geometry(), o.camera.mount,
+                                      renderer_.mirror_box()},
                    control::lock_step(o.autopilot)) {
     auto& s = result_.summary;
     s.seed = seed;
@@ -266,7 +271,13 @@ class SiteVisitRun {
                               renderer_.mirror_box() ? cv::Mat() : frame.right);
     }
     const auto t0 = std::chrono::steady_clock::now();
-    if (delivered) autopilot_.on_stereo_pair(frame.left, frame.right, t);
+    if (delivered && raw_rig_) {  // the raw frame, rectified as on the vehicle
+      cv::Mat reference, other;
+      raw_rig_->rectify(frame.frame, cv::Mat(), reference, other, "sim camera");
+      autopilot_.on_stereo_pair(reference, other, t);
+    } else if (delivered) {
+      autopilot_.on_stereo_pair(frame.left, frame.right, t);
+    }
     perception_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (observer_ && delivered) {
       observer_->on_camera_frame(t, renderer_.mirror_box() ? frame.frame : frame.left,
@@ -390,6 +401,7 @@ class SiteVisitRun {
   core::SimClock clock_;
   const sim::World scene_;
   const sim::StereoRenderer renderer_;
+  const std::optional<perception::RigInput> raw_rig_;  // sim.site_visit.raw_frame on: the trial's calibrated rig
   const drivers::AtvProtocol protocol_;
   // The vehicle's bus: the computer, then (in the world) the actuator ECU and the e-stop receiver.
   drivers::MemoryCanNetwork bus_;

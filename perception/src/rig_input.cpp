@@ -56,38 +56,50 @@ RigInput::~RigInput() = default;
 RigInput::RigInput(RigInput&&) noexcept = default;
 RigInput& RigInput::operator=(RigInput&&) noexcept = default;
 
+namespace {
+
+// Pixel centres: x_scaled + 0.5 = (x + 0.5) * scale.
+void scale_geometry(RectifiedStereo& g, double scale) {
+  if (scale == 1.0) return;
+  g.width_px = std::max(16, int(std::lround(g.width_px * scale)));
+  g.height_px = std::max(16, int(std::lround(g.height_px * scale)));
+  g.fx_px *= scale;
+  g.fy_px *= scale;
+  g.cx_px = (g.cx_px + 0.5) * scale - 0.5;
+  g.cy_px = (g.cy_px + 0.5) * scale - 0.5;
+}
+
+}  // namespace
+
+RigInput RigInput::from_mirror_box(const MirrorBox& box, const RigOptions& o) {
+  RigOptions::params().validate(o, "perception.rig");
+  RigInput r;
+  r.mount_ = o.mount;
+  r.mirror_box_ = true;
+  r.geometry_ = box.rectified();
+  r.capture_size_ = {box.frame_width_px, box.frame_height_px};
+  if (box.calibration) r.remap_ = std::make_unique<Remap>(box);
+  r.scale_ = o.scale;
+  scale_geometry(r.geometry_, o.scale);
+  return r;
+}
+
 RigInput RigInput::load(const RigOptions& o) {
   RigOptions::params().validate(o, "perception.rig");
   const std::string path = core::resolve_project_file(o.file).string();
   const std::string kind = std::string(detail::open_rig_storage(path)["rig"]);
+  if (kind == "mirror_box") return from_mirror_box(MirrorBox::load(path), o);
+  if (kind != "two_cameras")
+    throw core::InputError(path, "rig", "expected 'rig: mirror_box' or 'rig: two_cameras', not '" + kind + "'");
   RigInput r;
   r.mount_ = o.mount;
-  if (kind == "mirror_box") {
-    const MirrorBox box = MirrorBox::load(path);
-    r.mirror_box_ = true;
-    r.geometry_ = box.rectified();
-    r.capture_size_ = {box.frame_width_px, box.frame_height_px};
-    if (box.calibration) r.remap_ = std::make_unique<Remap>(box);
-  } else if (kind == "two_cameras") {
-    const StereoRig rig = StereoRig::load(path);
-    r.mirror_box_ = false;
-    r.geometry_ = rig.rectified;
-    r.capture_size_ = {rig.left.width_px, rig.left.height_px};
-    r.remap_ = std::make_unique<Remap>(rig);
-  } else {
-    throw core::InputError(path, "rig", "expected 'rig: mirror_box' or 'rig: two_cameras', not '" + kind + "'");
-  }
+  const StereoRig rig = StereoRig::load(path);
+  r.mirror_box_ = false;
+  r.geometry_ = rig.rectified;
+  r.capture_size_ = {rig.left.width_px, rig.left.height_px};
+  r.remap_ = std::make_unique<Remap>(rig);
   r.scale_ = o.scale;
-  if (o.scale != 1.0) {
-    // Pixel centres: x_scaled + 0.5 = (x + 0.5) * scale.
-    auto& g = r.geometry_;
-    g.width_px = std::max(16, int(std::lround(g.width_px * o.scale)));
-    g.height_px = std::max(16, int(std::lround(g.height_px * o.scale)));
-    g.fx_px *= o.scale;
-    g.fy_px *= o.scale;
-    g.cx_px = (g.cx_px + 0.5) * o.scale - 0.5;
-    g.cy_px = (g.cy_px + 0.5) * o.scale - 0.5;
-  }
+  scale_geometry(r.geometry_, o.scale);
   return r;
 }
 

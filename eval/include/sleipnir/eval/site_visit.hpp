@@ -16,6 +16,7 @@
 #include "sleipnir/control/autopilot.hpp"
 #include "sleipnir/control/stack_observer.hpp"
 #include "sleipnir/eval/course.hpp"
+#include "sleipnir/eval/raw_frame.hpp"
 #include "sleipnir/eval/route_trial.hpp"
 #include "sleipnir/navigation/corridor.hpp"
 #include "sleipnir/navigation/speed_profile.hpp"
@@ -72,6 +73,7 @@ struct SiteVisitOptions {
   ObstaclePlacementOptions obstacles;
   FootprintOptions footprint;
   CourseOptions course;  // what the course holds beyond the cans (course.hpp)
+  RawFrameOptions raw_frame;  // the stack gets the raw mirror-box frame through a calibrated rig (raw_frame.hpp); off
   sim::VehicleModelOptions vehicle;
   sim::GpsEmulatorOptions gps;
   sim::ActuatorEcuOptions ecu;

@@ -23,6 +23,8 @@
 
 namespace sleipnir::perception {
 
+struct MirrorBox;
+
 struct RigOptions {
   std::string file = "config/rig_mirror_box.yaml";
   RigMountParams mount;
@@ -35,6 +37,8 @@ class RigInput {
  public:
   /// Reads the rig file (mirror_box or two_cameras); throws core::InputError naming the file.
   static RigInput load(const RigOptions& options);
+  /// The rig of a mirror box in memory (a calibration just made); `options.file` is not read.
+  static RigInput from_mirror_box(const MirrorBox& box, const RigOptions& options);
   ~RigInput();
   RigInput(RigInput&&) noexcept;
   RigInput& operator=(RigInput&&) noexcept;

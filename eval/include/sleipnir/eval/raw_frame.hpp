@@ -1,0 +1,42 @@
+#pragma once
+// The site-visit trial through the raw mirror-box frame (sim.site_visit.raw_frame): instead of
+// the renderer's ideal, already split and rectified views, the stack gets the raw sensor frame
+// with a lens distortion and mirror errors drawn per trial from its seed, and rectifies it with
+// perception::RigInput from a rig calibrated on chessboard frames rendered through the same
+// optics at the trial's resolution (or from a given rig file). Off by default: the trial then
+// hands the stack the ideal views, as before.
+// What it leaves ideal: the scoring's ground truth (closest approach, the report's depth) is the
+// renderer's ideal reference view, not the calibrated rectified view the stack matched.
+
+#include <cstdint>
+#include <string>
+
+#include "sleipnir/core/params.hpp"
+#include "sleipnir/perception/rig_input.hpp"
+#include "sleipnir/sim/stereo_renderer.hpp"
+
+namespace sleipnir::eval {
+
+struct RawFrameOptions {
+  bool enabled = false;
+  double k1_max = 0.15;        // |k1| drawn uniformly in [k1_max / 3, k1_max], barrel (negative)
+  double k2_max = 0.05;        // k2 drawn uniformly in [0, k2_max]
+  double tangential_max = 0.001;  // p1, p2 drawn uniformly in [-max, max]
+  double tilt_max_deg = 0.3;   // each virtual camera's three rotations drawn uniformly in [-max, max]
+  int boards = 15;             // chessboard frames rendered for the trial's calibration
+  std::string rig_file;        // a mirror-box rig for the trial's resolution instead of calibrating ("" = calibrate)
+
+  static const core::ParamTable<RawFrameOptions>& params();
+};
+
+/// The trial's optics, drawn from `seed` (the same seed gives the same optics).
+sim::MirrorBoxOptics draw_trial_optics(const RawFrameOptions& o, std::uint32_t seed);
+
+/// The rig the stack rectifies the trial's raw frames with: `rig_file` loaded, or a calibration
+/// (perception::calibrate_stereo_views, k3 fixed, 9 x 6 board of 8 cm squares) of `boards`
+/// frames rendered with `camera` (the trial's, optics included). Throws core::InputError
+/// ("sim.site_visit.raw_frame: ...") when the boards are not found or the rig does not fit.
+/// The rig's mount is left at its default: the trial gives the stack the camera's mount itself.
+perception::RigInput trial_rig(const RawFrameOptions& o, const sim::StereoCameraOptions& camera, std::uint32_t seed);
+
+}  // namespace sleipnir::eval
