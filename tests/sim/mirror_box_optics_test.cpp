@@ -144,7 +144,10 @@ TEST(MirrorBoxOptics, RawFrameShowsTheIdealViewWhereTheModelSays) {
     }
   }
   ASSERT_GT(n, 20000);
-  // Measured: about 1.6 DN where the model says, 6.4 DN at the same pixel without the optics.
+  std::printf("raw frame vs ideal view: %.2f DN where the model says, %.2f DN at the same pixel (%d samples)\n",
+              sum_model / n, sum_unwarped / n, n);
+  // Measured: 1.24 DN mean where the model says (bilinear resampling of an edge-rich scene),
+  // 10.46 DN at the same pixel without the optics (33 280 samples).
   EXPECT_LT(sum_model / n, 2.5);
   EXPECT_GT(sum_unwarped / n, 2.0 * sum_model / n);
 }
