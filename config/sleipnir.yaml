@@ -340,6 +340,14 @@ sim:
       draw_can_albedo: false  # draw each can's body albedo per trial (cans of other colours)
       can_albedo_min: 0.05  # [0.02, 0.95]: darkest can drawn
       can_albedo_max: 0.6  # [0.02, 0.95]: brightest can drawn
+    raw_frame:
+      enabled: false  # the stack gets the raw mirror-box frame (optics drawn per trial) through a calibrated rig, not the ideal views
+      k1_max: 0.15  # [0.0, 0.5]: largest barrel distortion drawn: k1 in [-k1_max, -k1_max / 3]
+      k2_max: 0.05  # [0.0, 0.2]: k2 drawn in [0, k2_max]
+      tangential_max: 0.001  # [0.0, 0.01]: p1 and p2 drawn in [-tangential_max, tangential_max]
+      tilt_max_deg: 0.3  # deg, [0.0, 2.0]: each virtual camera's rotation about x, y and z drawn in [-tilt_max_deg, tilt_max_deg]
+      boards: 15  # [5.0, 100.0]: chessboard frames rendered to calibrate each trial's rig
+      rig_file: ""  # mirror-box rig for the trial's resolution to use instead of calibrating (empty: calibrate)
   gps_emulator:
     protocol: "navcom"  # navcom|nmea: what the emulated receiver speaks
     rate_hz: 10.0  # Hz, [5.0, 20.0]: epochs per second
@@ -405,6 +413,17 @@ sim:
       pitch_rad: 0.15  # rad, [-1.0, 1.0]: optical axis below the horizon (positive looks down)
       yaw_rad: 0.0  # rad, [-3.2, 3.2]: optical axis left of body x
       roll_rad: 0.0  # rad, [-1.0, 1.0]: rotation about the optical axis
+    optics:
+      k1: 0.0  # [-1.0, 1.0]: radial distortion r^2 coefficient of each half-view (OpenCV k1; 0 = none)
+      k2: 0.0  # [-1.0, 1.0]: radial distortion r^4 coefficient (OpenCV k2)
+      p1: 0.0  # [-0.05, 0.05]: tangential distortion (OpenCV p1)
+      p2: 0.0  # [-0.05, 0.05]: tangential distortion (OpenCV p2)
+      upper_rx_deg: 0.0  # deg, [-5.0, 5.0]: upper virtual camera rotated about its x (right) axis by a mirror error (+ looks up)
+      upper_ry_deg: 0.0  # deg, [-5.0, 5.0]: upper virtual camera rotated about its y (down) axis (+ looks right)
+      upper_rz_deg: 0.0  # deg, [-5.0, 5.0]: upper virtual camera rotated about its optical axis
+      lower_rx_deg: 0.0  # deg, [-5.0, 5.0]: lower virtual camera rotated about its x (right) axis (+ looks up)
+      lower_ry_deg: 0.0  # deg, [-5.0, 5.0]: lower virtual camera rotated about its y (down) axis (+ looks right)
+      lower_rz_deg: 0.0  # deg, [-5.0, 5.0]: lower virtual camera rotated about its optical axis
   world:
     sun_azimuth_rad: 2.4  # rad, [-6.283185307179586, 6.283185307179586]: direction towards the sun in plan, CCW from east
     sun_elevation_rad: 0.75  # rad, [0.0, 1.5707963267948966]: sun above the horizon; low sun casts long shadows
