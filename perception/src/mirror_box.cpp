@@ -6,6 +6,7 @@
 
 #include "rig_file.hpp"
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/core/files.hpp"
 
 namespace sleipnir::perception {
 
@@ -111,8 +112,8 @@ MirrorBox MirrorBox::load(const std::string& path) {
   return m;
 }
 
-void MirrorBox::save(const std::string& path) const {
-  cv::FileStorage fs(path, cv::FileStorage::WRITE);
+std::string MirrorBox::to_yaml() const {
+  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fs << "rig" << "mirror_box" << "frame_width" << frame_width_px << "frame_height" << frame_height_px << "fx" << fx_px
      << "fy" << fy_px << "cx" << cx_px << "cy" << cy_px << "baseline_m" << baseline_m;
   if (calibration) {
@@ -120,6 +121,9 @@ void MirrorBox::save(const std::string& path) const {
     calibration->right.write(fs, "lower_");
     fs << "R" << cv::Mat(calibration->rotation) << "T" << cv::Mat(calibration->translation_m);
   }
+  return fs.releaseAndGetString();
 }
+
+void MirrorBox::save(const std::string& path) const { core::write_text(path, to_yaml()); }
 
 }  // namespace sleipnir::perception

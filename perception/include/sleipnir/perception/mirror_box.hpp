@@ -66,6 +66,9 @@ struct MirrorBox {
   /// blocks); throws core::InputError naming the file and key (a calibration's half-view size
   /// must be frame_width x frame_height / 2, its baseline vertical).
   static MirrorBox load(const std::string& path);
+  /// The rig file's text (doubles to the last bit: load() gives back the very same rig).
+  std::string to_yaml() const;
+  /// Writes to_yaml() to `path`; throws core::IoError naming it when it cannot.
   void save(const std::string& path) const;
 };
 

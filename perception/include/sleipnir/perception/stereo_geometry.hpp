@@ -25,6 +25,8 @@ struct RectifiedStereo {
   double cy_px = 0.0;
   double baseline_m = 0.0;
 
+  bool operator==(const RectifiedStereo&) const = default;
+
   /// Depth along the optical axis for disparity d (px); infinity for d <= 0.
   double depth_m(double disparity_px) const {
     return disparity_px > 0.0 ? fx_px * baseline_m / disparity_px : std::numeric_limits<double>::infinity();
