@@ -3,8 +3,8 @@
 #include <random>
 
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/core/paths.hpp"
 #include "sleipnir/perception/calibration.hpp"
-#include "sleipnir/perception/mirror_box.hpp"
 #include "sleipnir/sim/calibration_board.hpp"
 
 namespace sleipnir::eval {
@@ -39,16 +39,15 @@ sim::MirrorBoxOptics draw_trial_optics(const RawFrameOptions& o, std::uint32_t s
   return m;
 }
 
-perception::RigInput trial_rig(const RawFrameOptions& o, const sim::StereoCameraOptions& camera, std::uint32_t seed) {
-  perception::RigOptions ro;
+perception::MirrorBox trial_mirror_box(const RawFrameOptions& o, const sim::StereoCameraOptions& camera, std::uint32_t seed) {
   if (!o.rig_file.empty()) {
-    ro.file = o.rig_file;
-    auto rig = perception::RigInput::load(ro);
-    if (!rig.mirror_box() || rig.capture_size() != cv::Size(camera.width_px, camera.height_px))
+    const std::string path = core::resolve_project_file(o.rig_file).string();
+    auto box = perception::MirrorBox::load(path);
+    if (box.frame_width_px != camera.width_px || box.frame_height_px != camera.height_px)
       throw core::InputError("sim.site_visit.raw_frame", "rig_file",
                              "'" + o.rig_file + "' is not a mirror-box rig for the trial's " + std::to_string(camera.width_px) +
                                  " x " + std::to_string(camera.height_px) + " frame");
-    return rig;
+    return box;
   }
   const perception::ChessboardOptions board{9, 6, 0.08};
   const auto poses = sim::calibration_board_poses(camera, board, o.boards, int(seed % 1000000));
@@ -67,7 +66,7 @@ perception::RigInput trial_rig(const RawFrameOptions& o, const sim::StereoCamera
   box.cx_px = box.calibration->left.cx_px();
   box.cy_px = box.calibration->left.cy_px();
   box.baseline_m = box.calibration->rectified.baseline_m;
-  return perception::RigInput::from_mirror_box(box, ro);
+  return box;
 }
 
 }  // namespace sleipnir::eval

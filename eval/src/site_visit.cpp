@@ -11,6 +11,7 @@
 #include "sleipnir/core/clock.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/drivers/memory_can_bus.hpp"
+#include "sleipnir/perception/rig_input.hpp"
 #include "sleipnir/record/log.hpp"
 #include "sleipnir/sim/fault_injection.hpp"
 #include "sleipnir/sim/vehicle_world.hpp"
@@ -174,8 +175,8 @@ class SiteVisitRun {
         observer_(observer),
         scene_(o.world, obstacles),
         renderer_(trial_camera(o, seed)),
-        raw_rig_(o.raw_frame.enabled ? std::optional<perception::RigInput>(trial_rig(o.raw_frame, renderer_.options(), seed))
-                                     : std::nullopt),
+        raw_box_(o.raw_frame.enabled ? std::optional(trial_mirror_box(o.raw_frame, renderer_.options(), seed)) : std::nullopt),
+        raw_rig_(raw_box_ ? std::optional(perception::RigInput::from_mirror_box(*raw_box_, {})) : std::nullopt),
         protocol_(drivers::AtvProtocol::load()),
         bus_(clock_),
         computer_node_(bus_.attach("computer")),
@@ -189,9 +190,9 @@ class SiteVisitRun {
         autopilot_(corridor, profile, protocol_,
                    observed_can_ ? *observed_can_ : recorder ? recorder->tap_can(*computer_node_, clock_) : *computer_node_,
                    recorder ? recorder->tap_gps(gps_line_, clock_) : gps_line_, clock_,
-                   control::CameraRig{raw_rig_ ? raw_rig_->geometry() : renderer_.geometry(), o.camera.mount,
-                                      renderer_.mirror_box()},
-                   control::lock_step(o.autopilot)) {
+                   stack_rig(), control::lock_step(o.autopilot)) {
+    // The log keeps the rig the raw frames are rectified through, so its replay rectifies them alike.
+    if (recorder_ && raw_box_) recorder_->rectified_by(stack_rig(), raw_box_->to_yaml());
     auto& s = result_.summary;
     s.seed = seed;
     s.obstacles = obstacles;
@@ -240,6 +241,11 @@ class SiteVisitRun {
   }
 
  private:
+  // The rig as the stack sees it: the calibrated rig's rectified geometry, or the renderer's ideal one.
+  control::CameraRig stack_rig() const {
+    return {raw_rig_ ? raw_rig_->geometry() : renderer_.geometry(), o_.camera.mount, renderer_.mirror_box()};
+  }
+
   static sim::VehicleWorldOptions world_options(const SiteVisitOptions& o, std::uint32_t seed) {
     sim::VehicleWorldOptions w;
     w.antenna_height_m = o.antenna_height_m;
@@ -401,7 +407,9 @@ class SiteVisitRun {
   core::SimClock clock_;
   const sim::World scene_;
   const sim::StereoRenderer renderer_;
-  const std::optional<perception::RigInput> raw_rig_;  // sim.site_visit.raw_frame on: the trial's calibrated rig
+  // sim.site_visit.raw_frame on: the trial's calibrated mirror box and the rig made of it.
+  const std::optional<perception::MirrorBox> raw_box_;
+  const std::optional<perception::RigInput> raw_rig_;
   const drivers::AtvProtocol protocol_;
   // The vehicle's bus: the computer, then (in the world) the actuator ECU and the e-stop receiver.
   drivers::MemoryCanNetwork bus_;

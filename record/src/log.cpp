@@ -12,6 +12,7 @@
 #include <deque>
 #include <limits>
 #include <mutex>
+#include <stdexcept>
 #include <sstream>
 #include <thread>
 #include <tuple>
@@ -42,6 +43,7 @@ constexpr const char* kCheckpointHeader = "t_s,gps_bytes,gps_reads,can_rx,can_tx
 constexpr const char* kIndexHeader = "t_s,bytes";
 constexpr const char* kFramesHeader = "t_s,left,right";
 constexpr const char* kControlHeader = "t_s,steering_angle_rad,throttle,brake,mode";
+constexpr const char* kRigFile = "rig.yaml";
 
 std::string errno_text() { return std::strerror(errno); }
 
@@ -203,6 +205,10 @@ nlohmann::json LogManifest::to_json() const {
     end["t_s"] = *end_t_s;
     end["clean"] = true;
   }
+  nlohmann::json files{{"route", "route.rddf"}, {"gps", "gps.log"}, {"gps_header_bytes", gps_header(gps_baud).size()},
+                       {"gps_index", "gps_index.csv"}, {"can_rx", "can_rx.log"}, {"can_tx", "can_tx.log"},
+                       {"frames", "frames.csv"}, {"control", "control.csv"}, {"checkpoints", "checkpoints.csv"}};
+  if (!rig_file.empty()) files["rig"] = rig_file;
   return {{"format", kFormat},
           {"clock", clock},
           {"seed", seed},
@@ -213,10 +219,7 @@ nlohmann::json LogManifest::to_json() const {
           {"versions", versions},
           {"route", route},
           {"gps_baud", gps_baud},
-          {"files",
-           {{"route", "route.rddf"}, {"gps", "gps.log"}, {"gps_header_bytes", gps_header(gps_baud).size()},
-            {"gps_index", "gps_index.csv"}, {"can_rx", "can_rx.log"}, {"can_tx", "can_tx.log"},
-            {"frames", "frames.csv"}, {"control", "control.csv"}, {"checkpoints", "checkpoints.csv"}}},
+          {"files", files},
           {"end", end}};
 }
 
@@ -256,6 +259,13 @@ LogManifest LogManifest::from_json(const nlohmann::json& j, const std::string& s
   if (format == kFormatV1) return m;  // written at the end of a run: whole, no section, no checkpoints
 
   m.gps_baud = field<int>(j, "gps_baud", source, "");
+  const auto files = field<nlohmann::json>(j, "files", source, "");
+  if (files.contains("rig")) {  // a log of raw frames rectified through a calibrated rig (older logs have none)
+    m.rig_file = field<std::string>(files, "rig", source, "files.");
+    if (m.rig_file.empty() || m.rig_file == ".." || m.rig_file.find('/') != std::string::npos) {
+      throw core::InputError(source, "files.rig", "'" + m.rig_file + "' is not a file name in the log folder");
+    }
+  }
   const auto route = field<nlohmann::json>(j, "route", source, "");
   m.route_source = field<std::string>(route, "source", source, "route.");
   const auto section = field<nlohmann::json>(route, "section", source, "route.");
@@ -470,6 +480,20 @@ LogWriter::~LogWriter() {
   impl_->stop_writer();
 }
 
+void LogWriter::rectified_by(const control::CameraRig& rig, const std::string& rig_yaml) {
+  auto& m = *impl_;
+  {
+    std::lock_guard lock(m.mutex);
+    if (m.frame_count > 0 || !m.control_buf.empty() || std::isfinite(m.last_flush_t_s)) {
+      throw std::logic_error("LogWriter::rectified_by: the run has begun; the rig belongs in the manifest before it");
+    }
+  }
+  core::write_text_atomically(m.dir / kRigFile, rig_yaml);
+  m.manifest.rig = rig;
+  m.manifest.rig_file = kRigFile;
+  core::write_text_atomically(m.dir / "manifest.json", m.manifest.to_json().dump(2) + "\n");
+}
+
 const fs::path& LogWriter::dir() const { return impl_->dir; }
 
 void LogWriter::drain() {
@@ -633,6 +657,9 @@ Log Log::read(const fs::path& dir) {
     throw core::InputError(mpath.string(), std::to_string(e.byte), "not JSON");
   }
   log.manifest = LogManifest::from_json(mj, mpath.string());
+  if (const auto& rig = log.manifest.rig_file; !rig.empty() && !fs::is_regular_file(dir / rig)) {
+    throw core::InputError((dir / rig).string(), "", "missing from the log (manifest.json's files.rig names it)");
+  }
   const bool v1 = mj["format"] == kFormatV1;
 
   const auto index = read_lines(dir / "gps_index.csv", kIndexHeader);

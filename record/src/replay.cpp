@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <span>
 
 #include <opencv2/imgcodecs.hpp>
@@ -11,6 +12,7 @@
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/drivers/memory_can_bus.hpp"
 #include "sleipnir/perception/mirror_box.hpp"
+#include "sleipnir/perception/rig_input.hpp"
 
 namespace sleipnir::record {
 
@@ -25,6 +27,17 @@ ReplayResult replay_log(const Log& log, const navigation::Corridor& corridor, co
   drivers::MemoryStream gps("replay-gps");
   const auto protocol = drivers::AtvProtocol::load();
   control::Autopilot autopilot(corridor, profile, protocol, *computer, gps, clock, log.manifest.rig, control::lock_step(options));
+  // Raw frames the run rectified through a calibrated rig are rectified through the logged rig
+  // file (the same remap); without one, the ideal split.
+  std::optional<perception::RigInput> rig;
+  if (!log.manifest.rig_file.empty()) {
+    perception::RigOptions ro;
+    ro.file = fs::absolute(log.dir / log.manifest.rig_file).string();
+    rig = perception::RigInput::load(ro);
+    if (!(rig->geometry() == log.manifest.rig.geometry)) {
+      throw core::InputError(ro.file, "", "its rectified geometry is not the manifest's rig (manifest.json and the rig file disagree)");
+    }
+  }
 
   ReplayResult result;
   std::size_t rx = 0, reads = 0, frame = 0, byte = 0;
@@ -51,7 +64,12 @@ ReplayResult replay_log(const Log& log, const navigation::Corridor& corridor, co
       const cv::Mat a = cv::imread(left.string(), cv::IMREAD_UNCHANGED);
       if (a.empty()) throw core::InputError(left.string(), "", "cannot read the frame");
       clock.set(f.t_s);
-      if (f.right.empty()) {
+      if (f.right.empty() && rig) {
+        cv::Mat reference, other;
+        rig->rectify(a, cv::Mat(), reference, other, left.string());
+        autopilot.on_stereo_pair(reference, other, f.t_s);
+        if (observer) observer->on_camera_frame(f.t_s, a, cv::Mat(), autopilot);
+      } else if (f.right.empty()) {
         const auto pair = perception::split_mirror_frame(a, left.string());
         autopilot.on_stereo_pair(pair.reference, pair.other, f.t_s);
         if (observer) observer->on_camera_frame(f.t_s, a, cv::Mat(), autopilot);

@@ -100,4 +100,38 @@ TEST(RecordedTrial, TheShippedDefaultTrialReplaysIdentically) {
   fs::remove_all(dir);
 }
 
+// A trial on the raw mirror-box frame (sim.site_visit.raw_frame: lens distortion and mirror tilts
+// drawn from the seed, a rig calibrated on rendered chessboards) logs its rig, and the replay
+// rectifies each raw frame through it: the very same commands. A log whose rig file is gone is
+// refused, naming the file.
+TEST(RecordedTrial, ARawFrameTrialReplaysThroughItsLoggedRig) {
+  const auto dir = temp_dir("raw_frame");
+  std::ofstream(dir / "raw.yaml") << "sim:\n  site_visit:\n    time_limit_s: 8.0\n    raw_frame:\n      enabled: true\n";
+  const auto live = run_command(kBin + " sim --quiet --json --from-station 0 --distance 110 --config " + (dir / "raw.yaml").string() +
+                                " --out " + (dir / "live").string() + " --record " + (dir / "log").string());
+  ASSERT_EQ(live.exit_code, 3) << live.output;  // the time limit ends it
+  EXPECT_GT(first_json_line(live.output)["distance_m"].get<double>(), 5.0) << "it drove";
+
+  const auto manifest = nlohmann::json::parse(std::ifstream(dir / "log" / "manifest.json"));
+  ASSERT_EQ(manifest["files"]["rig"], "rig.yaml") << manifest["files"].dump();
+  ASSERT_TRUE(fs::is_regular_file(dir / "log" / "rig.yaml"));
+  EXPECT_NE(manifest["rig"]["fx_px"].get<double>(), 550.0) << "the calibrated rig's geometry, not the ideal 1100 px x 0.5";
+
+  const auto r = run_command(kBin + " replay --json " + (dir / "log").string() + " --out " + (dir / "rp").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = first_json_line(r.output);
+  EXPECT_TRUE(j["identical"].get<bool>()) << j.dump();
+  EXPECT_EQ(j["command_mismatches"], 0) << j.dump();
+  EXPECT_EQ(j["sent_mismatches"], 0) << j.dump();
+  EXPECT_EQ(j["can_frames_sent"], j["can_frames_sent_in_log"]);
+  EXPECT_GT(j["frames"].get<int>(), 50);
+
+  fs::rename(dir / "log" / "rig.yaml", dir / "rig.yaml");
+  const auto missing = run_command(kBin + " replay --json " + (dir / "log").string() + " --out " + (dir / "rp2").string());
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_NE(missing.output.find((dir / "log" / "rig.yaml").string() + ": missing from the log"), std::string::npos)
+      << missing.output;
+  fs::remove_all(dir);
+}
+
 }  // namespace

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/perception/rig_input.hpp"
 
 #include "sleipnir/eval/site_visit.hpp"
 
@@ -39,7 +40,7 @@ TEST(RawFrame, TheTrialsRigIsCalibratedAtTheTrialsResolution) {
   o.raw_frame.enabled = true;
   const auto cam = trial_camera(o, 5);
   EXPECT_FALSE(cam.optics.ideal());
-  const auto rig = trial_rig(o.raw_frame, cam, 5);
+  const auto rig = perception::RigInput::from_mirror_box(trial_mirror_box(o.raw_frame, cam, 5), {});
   ASSERT_TRUE(rig.mirror_box());
   EXPECT_EQ(rig.capture_size(), cv::Size(cam.width_px, cam.height_px));
   EXPECT_EQ(rig.geometry().width_px, cam.height_px / 2);
@@ -50,7 +51,7 @@ TEST(RawFrame, TheTrialsRigIsCalibratedAtTheTrialsResolution) {
   RawFrameOptions wrong = o.raw_frame;
   wrong.rig_file = "config/rig_mirror_box.yaml";  // 1280 x 1024
   try {
-    trial_rig(wrong, cam, 5);
+    trial_mirror_box(wrong, cam, 5);
     FAIL() << "no error";
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("sim.site_visit.raw_frame"), std::string::npos) << e.what();

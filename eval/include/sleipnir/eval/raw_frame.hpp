@@ -12,7 +12,7 @@
 #include <string>
 
 #include "sleipnir/core/params.hpp"
-#include "sleipnir/perception/rig_input.hpp"
+#include "sleipnir/perception/mirror_box.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
 
 namespace sleipnir::eval {
@@ -32,11 +32,12 @@ struct RawFrameOptions {
 /// The trial's optics, drawn from `seed` (the same seed gives the same optics).
 sim::MirrorBoxOptics draw_trial_optics(const RawFrameOptions& o, std::uint32_t seed);
 
-/// The rig the stack rectifies the trial's raw frames with: `rig_file` loaded, or a calibration
-/// (perception::calibrate_stereo_views, k3 fixed, 9 x 6 board of 8 cm squares) of `boards`
-/// frames rendered with `camera` (the trial's, optics included). Throws core::InputError
+/// The mirror box the stack rectifies the trial's raw frames with: `rig_file` loaded, or a
+/// calibration (perception::calibrate_stereo_views, k3 fixed, 9 x 6 board of 8 cm squares) of
+/// `boards` frames rendered with `camera` (the trial's, optics included); the trial's rig is
+/// perception::RigInput::from_mirror_box of it, with the default perception::RigOptions (the
+/// camera's mount is given to the stack by the trial itself). Throws core::InputError
 /// ("sim.site_visit.raw_frame: ...") when the boards are not found or the rig does not fit.
-/// The rig's mount is left at its default: the trial gives the stack the camera's mount itself.
-perception::RigInput trial_rig(const RawFrameOptions& o, const sim::StereoCameraOptions& camera, std::uint32_t seed);
+perception::MirrorBox trial_mirror_box(const RawFrameOptions& o, const sim::StereoCameraOptions& camera, std::uint32_t seed);
 
 }  // namespace sleipnir::eval

@@ -6,6 +6,9 @@
 //                    versions, the route section, the files below; at a clean end rewritten with
 //                    its `end` (the time and the counts of every stream)
 //   route.rddf       the route file as it was read, byte for byte (a section of it: manifest `route`)
+//   rig.yaml         only when the stack rectified the raw mirror-box frames through a calibrated
+//                    rig (a trial with sim.site_visit.raw_frame): that rig file (manifest
+//                    `files.rig`), so a replay rectifies them by the very same remap
 //   gps.log          GPS bytes as the driver read them (gpsd capture format: "#" header, raw bytes)
 //   gps_index.csv    t_s,bytes per read (how the bytes were split in time)
 //   can_rx.log       frames the stack received (candump -l), receive timestamps
@@ -79,6 +82,9 @@ struct LogManifest {
   std::string config_yaml;              // the configuration file's text in effect ("" = the defaults in code)
   nlohmann::json overrides = nlohmann::json::object();  // command-line overrides of it (e.g. "perception")
   control::CameraRig rig;               // the stereo rig as perception sees it
+  // The rig file in the log folder that the raw frames were rectified through ("" = none: the
+  // ideal split of the mirror box, or pairs logged already rectified). Optional in the JSON.
+  std::string rig_file;
   std::string camera_layout = "mirror_box";  // "mirror_box" or "pair"
   nlohmann::json versions = nlohmann::json::object();
   std::string route_source;             // the route file's path when it was read (for people)
@@ -132,6 +138,11 @@ class LogWriter {
   /// Writes everything out and adds the manifest's end. Throws core::IoError for a write that
   /// failed during the run or now.
   void finish();
+  /// The stack rectifies the raw frames through a calibrated rig to `rig`: writes `rig_yaml` (its
+  /// rig file, perception::MirrorBox::to_yaml) as rig.yaml and rewrites the manifest with `rig`,
+  /// naming the file. Before the run's first frame or cycle (std::logic_error after); a write
+  /// that fails is a core::IoError, as in the constructor.
+  void rectified_by(const control::CameraRig& rig, const std::string& rig_yaml);
   const std::filesystem::path& dir() const;
   /// Waits until every write-out so far is on the disk (a writer thread does them, so that a slow
   /// disk never holds up a control cycle; more than 16 waiting make control_cycle wait too).
@@ -171,8 +182,8 @@ struct Log {
 
   LogCounts counts() const;
 
-  /// Throws core::InputError naming the file and line for anything malformed, or a directory
-  /// that holds no manifest.json (not a log). A log cut at any byte is read, not refused.
+  /// Throws core::InputError naming the file and line for anything malformed, a rig file the
+  /// manifest names that is not there, or a directory that holds no manifest.json (not a log). A log cut at any byte is read, not refused.
   static Log read(const std::filesystem::path& dir);
 };
 
