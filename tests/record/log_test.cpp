@@ -1,6 +1,7 @@
 #include "sleipnir/record/log.hpp"
 #include "sleipnir/record/replay.hpp"
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -35,7 +36,7 @@ std::string site_visit_text() {
 
 // A short site-visit trial with the camera in the loop, logged; `section` drives a part of the course.
 Recorded record_trial(const std::string& name, const SiteVisitOptions& o, std::optional<std::pair<double, double>> section = {},
-                      LogOptions log_options = {}) {
+                      LogOptions log_options = {}, control::StackObserver* observer = nullptr) {
   const std::string text = site_visit_text();
   const auto full = navigation::parse_rddf(text, "site_visit.rddf");
   const navigation::Corridor c(section ? navigation::route_section(navigation::Corridor(full), section->first, section->second) : full);
@@ -56,7 +57,7 @@ Recorded record_trial(const std::string& name, const SiteVisitOptions& o, std::o
   m.overrides["perception"] = control::to_string(o.autopilot.perception);
   LogWriter log(r.dir, m, text, log_options);
   const auto cans = place_cans(c, o.obstacles, 3);
-  r.live = run_site_visit(c, profile, cans, o, 3, {}, &log);
+  r.live = run_site_visit(c, profile, cans, o, 3, {}, &log, observer);
   log.finish();
   return r;
 }
@@ -69,10 +70,23 @@ SiteVisitOptions short_trial() {
   return o;
 }
 
-ReplayResult replay(const Log& log, const control::AutopilotOptions& options) {
+ReplayResult replay(const Log& log, const control::AutopilotOptions& options, control::StackObserver* observer = nullptr) {
   const navigation::Corridor c(log_route(log));
   const navigation::SpeedProfile profile(c, {});
-  return replay_log(log, c, profile, options);
+  return replay_log(log, c, profile, options, observer);
+}
+
+// Each frame's disparity image as the stack matched it.
+struct DisparityTrace final : control::StackObserver {
+  std::vector<cv::Mat> disparities;
+  void on_camera_frame(double, const cv::Mat&, const cv::Mat&, const control::Autopilot& stack) override {
+    disparities.push_back(stack.last_disparity().disparity.clone());
+  }
+};
+
+bool same_bits(const cv::Mat& a, const cv::Mat& b) {  // NaN (unknown) included
+  return a.size() == b.size() && a.type() == b.type() && a.isContinuous() && b.isContinuous() &&
+         std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
 }
 
 TEST(TrialLog, ReplayOfARecordedTrialSendsTheSameFrames) {
@@ -203,6 +217,38 @@ TEST(TrialLog, ARouteSectionIsLoggedExactlyAndReplaysIdentically) {
   }
   const auto r = replay(log, o.autopilot);
   EXPECT_TRUE(r.identical()) << r.sent_mismatches << " frames, " << r.command_mismatches << " commands differ";
+  fs::remove_all(rec.dir);
+}
+
+// A trial on the raw mirror-box frame logs the rig it was rectified through, and the replay
+// rectifies each raw frame through it: the very disparities the live stack matched. The ideal
+// split of the same frames (what a log without its rig gives) is not what the stack saw.
+TEST(TrialLog, ARawFrameTrialReplaysThroughItsLoggedRig) {
+  auto o = short_trial();
+  o.camera_scale = 0.5;  // the trial's chessboards are found at the shipped trial resolution
+  o.time_limit_s = 3.0;
+  o.raw_frame.enabled = true;
+  DisparityTrace live;
+  const auto rec = record_trial("raw", o, {}, {}, &live);
+  auto log = Log::read(rec.dir);
+  ASSERT_EQ(log.manifest.rig_file, "rig.yaml");
+  EXPECT_TRUE(fs::is_regular_file(rec.dir / "rig.yaml"));
+  ASSERT_GT(live.disparities.size(), 5u);
+
+  DisparityTrace through_rig;
+  const auto r = replay(log, o.autopilot, &through_rig);
+  EXPECT_TRUE(r.identical()) << r.sent_mismatches << " frames, " << r.command_mismatches << " commands differ";
+  ASSERT_EQ(through_rig.disparities.size(), live.disparities.size());
+  for (std::size_t i = 0; i < live.disparities.size(); ++i)
+    EXPECT_TRUE(same_bits(through_rig.disparities[i], live.disparities[i])) << "frame " << i;
+
+  log.manifest.rig_file.clear();
+  DisparityTrace split;
+  replay(log, o.autopilot, &split);
+  ASSERT_EQ(split.disparities.size(), live.disparities.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < live.disparities.size(); ++i) differ += !same_bits(split.disparities[i], live.disparities[i]);
+  EXPECT_GT(differ, live.disparities.size() / 2) << "the ideal split matched as the calibrated rig did";
   fs::remove_all(rec.dir);
 }
 
