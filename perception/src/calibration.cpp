@@ -45,17 +45,7 @@ StereoRig StereoRig::load(const std::string& path) {
   rig.left = PinholeCamera::read(fs, path, "left_");
   rig.right = PinholeCamera::read(fs, path, "right_");
   if (rig.left.width_px <= 0 || rig.left.height_px <= 0) throw core::InputError(path, "left_image_width", "missing image size");
-  cv::Mat r, t;
-  fs["R"] >> r;
-  fs["T"] >> t;
-  if (r.rows != 3 || r.cols != 3) throw core::InputError(path, "R", "missing or not a 3 x 3 rotation");
-  if (t.total() != 3) throw core::InputError(path, "T", "missing or not a 3-vector");
-  r.convertTo(r, CV_64F);
-  t.convertTo(t, CV_64F);
-  for (int i = 0; i < 3; ++i) {
-    rig.translation_m[i] = t.at<double>(i);
-    for (int j = 0; j < 3; ++j) rig.rotation(i, j) = r.at<double>(i, j);
-  }
+  detail::read_rig_extrinsics(fs, path, rig.rotation, rig.translation_m);
   rig.rectify();
   return rig;
 }

@@ -91,17 +91,7 @@ MirrorBox MirrorBox::load(const std::string& path) {
                                               std::to_string(m.frame_height_px / 2) + " px, not " + std::to_string(cam->width_px) +
                                               " x " + std::to_string(cam->height_px));
     }
-    cv::Mat r, t;
-    fs["R"] >> r;
-    fs["T"] >> t;
-    if (r.rows != 3 || r.cols != 3) throw core::InputError(path, "R", "missing or not a 3 x 3 rotation");
-    if (t.total() != 3) throw core::InputError(path, "T", "missing or not a 3-vector");
-    r.convertTo(r, CV_64F);
-    t.convertTo(t, CV_64F);
-    for (int i = 0; i < 3; ++i) {
-      rig.translation_m[i] = t.at<double>(i);
-      for (int j = 0; j < 3; ++j) rig.rotation(i, j) = r.at<double>(i, j);
-    }
+    detail::read_rig_extrinsics(fs, path, rig.rotation, rig.translation_m);
     if (!rig.vertical() || !(rig.translation_m[1] < 0))
       throw core::InputError(path, "T", "the lower view must sit below the upper one (T about (0, -B, 0)), not (" +
                                             std::to_string(rig.translation_m[0]) + ", " + std::to_string(rig.translation_m[1]) +
