@@ -54,31 +54,40 @@ TEST(ObstacleGrid, PolarObstaclesUseUlrichMagnitude) {
   EXPECT_TRUE(g.polar_obstacles({0.125, 0.125}, 3.0).empty());
 }
 
-TEST(ObstacleGrid, CameraFramesEnterObstaclesAtTheirGroundPositionAndGroundClearsThem) {
+// The small rig facing north from (100, 50), with a can 8 m ahead or nothing.
+struct NorthRig {
   perception::RectifiedStereo rig;
-  rig.width_px = 160;
-  rig.height_px = 120;
-  rig.fx_px = rig.fy_px = 115.0;
-  rig.cx_px = 79.5;
-  rig.cy_px = 59.5;
-  rig.baseline_m = 0.3;
-  const perception::CameraMount mount;
-  const perception::CuttingSurfaceTables tables(rig, mount, {});
-  perception::ContourScene scene;
-  scene.cans.push_back({8.0, 0.0, 0.3, 1.0});  // body frame
-  auto img = perception::render_scene_disparity(scene, rig, mount);
-  perception::ContourMap map;
-  perception::classify_contours(img, tables, map);
-  // Vehicle at (100, 50) facing north: the can is 8 m north of it.
+  perception::CameraMount mount;
   Pose2D pose;
-  pose.east_m = 100.0;
-  pose.north_m = 50.0;
-  pose.yaw_rad = M_PI / 2;
+  NorthRig() {
+    rig.width_px = 160;
+    rig.height_px = 120;
+    rig.fx_px = rig.fy_px = 115.0;
+    rig.cx_px = 79.5;
+    rig.cy_px = 59.5;
+    rig.baseline_m = 0.3;
+    pose.east_m = 100.0;
+    pose.north_m = 50.0;
+    pose.yaw_rad = M_PI / 2;
+  }
+  void enter(ObstacleGrid& g, const perception::ContourScene& scene) const {
+    const perception::CuttingSurfaceTables tables(rig, mount, {});
+    const auto img = perception::render_scene_disparity(scene, rig, mount);
+    perception::ContourMap map;
+    perception::classify_contours(img, tables, map);
+    g.add_contour_map(img, map, tables, pose);
+  }
+};
+
+TEST(ObstacleGrid, CameraFramesEnterObstaclesAtTheirGroundPositionAndGroundClearsThem) {
+  const NorthRig r;
+  perception::ContourScene scene;
+  scene.cans.push_back({8.0, 0.0, 0.3, 1.0});  // body frame: 8 m north of the vehicle
   ObstacleGridOptions o;
   o.ground_stride_px = 1;
   ObstacleGrid g(o);
-  g.add_contour_map(img, map, tables, pose);
-  g.add_contour_map(img, map, tables, pose);
+  r.enter(g, scene);
+  r.enter(g, scene);
   const auto cells = g.occupied_cells({100.0, 50.0}, 20.0);
   ASSERT_FALSE(cells.empty());
   for (const auto& c : cells) {
@@ -88,9 +97,7 @@ TEST(ObstacleGrid, CameraFramesEnterObstaclesAtTheirGroundPositionAndGroundClear
   }
   // The can is gone: the ground seen where it stood clears the cells that ground pixels fall in (at
   // 8 m a pixel row spans about 0.37 m of ground, so a few 0.25 m cells are never sampled).
-  const auto empty = perception::render_scene_disparity(perception::ContourScene{}, rig, mount);
-  perception::classify_contours(empty, tables, map);
-  for (int i = 0; i < 4; ++i) g.add_contour_map(empty, map, tables, pose);
+  for (int i = 0; i < 4; ++i) r.enter(g, perception::ContourScene{});
   EXPECT_LT(g.occupied_cells({100.0, 50.0}, 20.0).size(), cells.size() / 3) << cells.size();
 }
 
@@ -182,30 +189,6 @@ TEST(ObstacleGrid, GroundAtTheFootOfABlandObstacleDoesNotEraseIt) {
   EXPECT_LE(nearest_m(), seen_nearest + 1e-9) << "the can's near face is still where it was:" << cells;
 }
 
-// The small rig facing north from (100, 50), with a can 8 m ahead or nothing.
-struct NorthRig {
-  perception::RectifiedStereo rig;
-  perception::CameraMount mount;
-  Pose2D pose;
-  NorthRig() {
-    rig.width_px = 160;
-    rig.height_px = 120;
-    rig.fx_px = rig.fy_px = 115.0;
-    rig.cx_px = 79.5;
-    rig.cy_px = 59.5;
-    rig.baseline_m = 0.3;
-    pose.east_m = 100.0;
-    pose.north_m = 50.0;
-    pose.yaw_rad = M_PI / 2;
-  }
-  void enter(ObstacleGrid& g, const perception::ContourScene& scene) const {
-    const perception::CuttingSurfaceTables tables(rig, mount, {});
-    const auto img = perception::render_scene_disparity(scene, rig, mount);
-    perception::ContourMap map;
-    perception::classify_contours(img, tables, map);
-    g.add_contour_map(img, map, tables, pose);
-  }
-};
 
 // Dozens of ground pixels seen through one cell in one frame are one observation, not dozens: the
 // cell loses miss_decrement once (at close range the lines beside a can number 50 to 100 a frame,

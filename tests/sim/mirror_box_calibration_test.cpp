@@ -16,6 +16,7 @@
 
 #include "sleipnir/perception/calibration.hpp"
 #include "sleipnir/perception/mirror_box.hpp"
+#include "mirror_box_optics_fixture.hpp"
 #include "sleipnir/perception/rig_input.hpp"
 #include "sleipnir/perception/stereo_matcher.hpp"
 #include "sleipnir/sim/calibration_board.hpp"
@@ -42,21 +43,6 @@ StereoCameraOptions trial_camera(const MirrorBoxOptics& optics) {
   return o;
 }
 
-// Distortion like an 8 mm lens on the half-view (about 15 px at the corners) and mirror errors.
-MirrorBoxOptics lens_and_mirrors() {
-  MirrorBoxOptics m;
-  m.k1 = -0.12;
-  m.k2 = 0.03;
-  m.p1 = 0.0008;
-  m.p2 = -0.0005;
-  m.upper_rx_deg = 0.3;
-  m.upper_ry_deg = -0.2;
-  m.upper_rz_deg = 0.25;
-  m.lower_rx_deg = -0.4;
-  m.lower_ry_deg = 0.15;
-  m.lower_rz_deg = -0.1;
-  return m;
-}
 
 perception::ChessboardOptions board() { return {9, 6, 0.08}; }
 
@@ -90,7 +76,7 @@ Calibrated calibrate(const StereoCameraOptions& cam, int seed, const std::string
 }
 
 const Calibrated& lens_calibration() {
-  static const Calibrated c = calibrate(trial_camera(lens_and_mirrors()), 3, "lens_and_mirrors");
+  static const Calibrated c = calibrate(trial_camera(testing::lens_and_mirrors()), 3, "lens_and_mirrors");
   return c;
 }
 
@@ -108,7 +94,7 @@ cv::Vec3d rotation_vector_deg(const cv::Matx33d& r) {
 
 TEST(MirrorBoxCalibration, RecoversTheFocalLengthDistortionAndInterViewRotation) {
   const Calibrated& c = lens_calibration();
-  const MirrorBoxOptics truth = lens_and_mirrors();
+  const MirrorBoxOptics truth = testing::lens_and_mirrors();
   std::printf("%d boards; RMS upper %.3f lower %.3f stereo %.3f px\n", c.report.pairs_found, c.report.left_rms_px,
               c.report.right_rms_px, c.report.stereo_rms_px);
   EXPECT_GE(c.report.pairs_found, 13);
@@ -204,7 +190,7 @@ std::pair<double, double> epipolar_error(const perception::RigInput& rig, const 
 }
 
 TEST(MirrorBoxCalibration, RectifiedPairFromTheCalibratedRigHasTheCornersOnOneEpipolarLine) {
-  const StereoCameraOptions cam = trial_camera(lens_and_mirrors());
+  const StereoCameraOptions cam = trial_camera(testing::lens_and_mirrors());
   const perception::RigInput calibrated = load_rig(lens_calibration().file);
   ASSERT_TRUE(calibrated.mirror_box());
   EXPECT_EQ(calibrated.capture_size(), cv::Size(640, 512));

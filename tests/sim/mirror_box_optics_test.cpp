@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sleipnir/perception/mirror_box.hpp"
+#include "mirror_box_optics_fixture.hpp"
 #include "sleipnir/sim/calibration_board.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
 
@@ -33,21 +34,6 @@ StereoCameraOptions trial_camera() {
   return o;
 }
 
-// Distortion like an 8 mm lens on the half-view, and a few tenths of a degree of mirror error.
-MirrorBoxOptics some_optics() {
-  MirrorBoxOptics m;
-  m.k1 = -0.12;
-  m.k2 = 0.03;
-  m.p1 = 0.0008;
-  m.p2 = -0.0005;
-  m.upper_rx_deg = 0.3;
-  m.upper_ry_deg = -0.2;
-  m.upper_rz_deg = 0.25;
-  m.lower_rx_deg = -0.4;
-  m.lower_ry_deg = 0.15;
-  m.lower_rz_deg = -0.1;
-  return m;
-}
 
 VehiclePose north_at_origin() {
   VehiclePose p;
@@ -79,7 +65,7 @@ TEST(MirrorBoxOptics, WarpMapsARawPixelToWhereTheModelProjectsThePoint) {
   // For points spread over the view: the raw pixel from cv::projectPoints (rotation, then the
   // distortion) must sample the ideal view where the pinhole projects the point (undistortPoints
   // built the map: two independent OpenCV paths).
-  const MirrorBoxOptics optics = some_optics();
+  const MirrorBoxOptics optics = testing::lens_and_mirrors();
   const int w = 640, h = 256;
   const double f = 550.0;
   const OpticsWarp warp = OpticsWarp::build(optics, f, w, h);
@@ -112,7 +98,7 @@ TEST(MirrorBoxOptics, RawFrameShowsTheIdealViewWhereTheModelSays) {
   // the renderer without optics gives (up to a rare 1 DN from the moved principal point).
   StereoCameraOptions cam = trial_camera();
   const StereoRenderer plain(cam);
-  cam.optics = some_optics();
+  cam.optics = testing::lens_and_mirrors();
   const StereoRenderer r(cam);
   const World world = course_world();
   const StereoFrame f = r.render(world, north_at_origin());
@@ -154,7 +140,7 @@ TEST(MirrorBoxOptics, RawFrameShowsTheIdealViewWhereTheModelSays) {
 
 TEST(MirrorBoxOptics, ChessboardCornersAppearWhereTheModelProjectsThem) {
   StereoCameraOptions cam = trial_camera();
-  cam.optics = some_optics();
+  cam.optics = testing::lens_and_mirrors();
   perception::ChessboardOptions board;
   board.square_m = 0.08;
   const auto poses = calibration_board_poses(cam, board, 4, 7);
