@@ -122,8 +122,9 @@ StereoRig calibrate_stereo_views(const std::vector<CalibrationView>& views, cons
   report.left_rms_px = cv::calibrateCamera(objects, left_pts, size, kl, dl, rvecs, tvecs, flags);
   report.right_rms_px = cv::calibrateCamera(objects, right_pts, size, kr, dr, rvecs, tvecs, flags);
   cv::Mat r, t, e, f;
+  // Both cameras' intrinsics refined with the pose (the header says why they are not frozen).
   report.stereo_rms_px = cv::stereoCalibrate(objects, left_pts, right_pts, kl, dl, kr, dr, size, r, t, e, f,
-                                             cv::CALIB_FIX_INTRINSIC);
+                                             cv::CALIB_USE_INTRINSIC_GUESS | flags);
   const auto to_camera = [&](const cv::Mat& k, const cv::Mat& d) {
     PinholeCamera c;
     c.width_px = size.width;

@@ -2,6 +2,7 @@
 // rendered through given optics calibrate into a mirror-box rig file that RigInput loads; bad
 // input is refused with the file's name and exit status 2.
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -53,10 +54,12 @@ TEST(MirrorBoxCalibrateCommand, RenderedChessboardsCalibrateIntoARigFile) {
   EXPECT_GE(j["frames"].get<int>(), 10) << out;
   EXPECT_LT(j["stereo_rms_px"].get<double>(), 0.2) << out;
   EXPECT_NEAR(j["upper_fx_px"].get<double>(), 550.0, 5.5) << out;
-  // 11 of 12 boards: T.y within 1 mm of -0.30 m, T.z 6.6 cm off (it trades with the 0.4 degree
-  // pitch and the principal points), so |T| = 0.307 m.
-  EXPECT_NEAR(j["T_m"][1].get<double>(), -0.30, 0.006) << out;
-  EXPECT_NEAR(j["baseline_m"].get<double>(), 0.30, 0.02) << out;
+  // 11 of 12 boards: the views' intrinsics and their pose refined together, so the baseline is the
+  // rendered one (T.z was 6.6 cm off with each view's intrinsics frozen first: it traded with the
+  // 0.4 degree pitch and the principal points; 1.7 mm now).
+  EXPECT_NEAR(j["T_m"][1].get<double>(), -0.30, 0.003) << out;
+  EXPECT_LT(std::abs(j["T_m"][2].get<double>()), 0.005) << out;
+  EXPECT_NEAR(j["baseline_m"].get<double>(), 0.30, 0.003) << out;
   EXPECT_NEAR(j["upper_distortion"][0].get<double>(), -0.1, 0.015) << out;
   const auto box = sleipnir::perception::MirrorBox::load((dir / "rig.yaml").string());
   ASSERT_TRUE(box.calibration.has_value());

@@ -3,6 +3,10 @@
 // stereoCalibrate), and rectification so that epipolar lines become image rows (or, for a
 // vertical baseline, |T.y| > |T.x| as in the mirror box, image columns: OpenCV's stereoRectify
 // then aligns the baseline with y and P2(1, 3) carries it).
+// Each camera is calibrated alone first (calibrateCamera), then stereoCalibrate refines both
+// cameras' intrinsics together with their relative pose (CALIB_USE_INTRINSIC_GUESS): one view's
+// focal length a fraction of a percent off, frozen, puts the other camera centimetres along the
+// optical axis, and stereoRectify then turns both views by degrees to align with that baseline.
 
 #include <cmath>
 #include <string>
