@@ -2,7 +2,7 @@
 # main.cpp. The vehicle's commands link nothing of the simulator: they are one library, and
 # `sleipnir-vehicle` is built from it alone (cmake/CheckLayering.cmake and the Architecture test
 # keep it so). `sleipnir` adds the simulator's commands.
-set(vehicle_commands cmd_route.cpp cmd_gps.cpp cmd_can.cpp cmd_stereo.cpp cmd_stereo_calibrate.cpp cmd_vfh.cpp
+set(vehicle_commands cmd_route.cpp cmd_gps.cpp cmd_can.cpp cmd_stereo.cpp cmd_stereo_calibrate.cpp cmd_stereo_ground.cpp cmd_vfh.cpp
                      cmd_replay.cpp cmd_drive.cpp cmd_config.cpp cmd_log.cpp log_setup.cpp run_program.cpp)
 set(sim_commands cmd_sim.cpp cmd_sim_merge.cpp cmd_sim_table2.cpp cmd_sim_bench.cpp cmd_render.cpp cmd_can_drill.cpp)
 

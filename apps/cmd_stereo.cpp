@@ -258,6 +258,7 @@ void register_stereo(CLI::App& app) {
     if (cmd->get_subcommands().empty()) run_stereo(a);
   });
   register_calibrate(*cmd);
+  register_ground(*cmd);
 }
 
 }  // namespace sleipnir::apps

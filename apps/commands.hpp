@@ -54,6 +54,7 @@ void register_gps(CLI::App& app);
 CLI::App* register_can(CLI::App& app);  // returns `can` for the simulator's `can drill`
 void register_stereo(CLI::App& app);
 void register_calibrate(CLI::App& stereo);  // `sleipnir stereo calibrate`, in cmd_stereo_calibrate.cpp
+void register_ground(CLI::App& stereo);     // `sleipnir stereo ground`, in cmd_stereo_ground.cpp
 void register_vfh(CLI::App& app);
 void register_replay(CLI::App& app);
 void register_log(CLI::App& app);  // `sleipnir log check`
