@@ -5,7 +5,9 @@
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/core/paths.hpp"
 #include "sleipnir/perception/calibration.hpp"
+#include "sleipnir/control/stereo_front_end.hpp"
 #include "sleipnir/sim/calibration_board.hpp"
+#include "sleipnir/sim/world.hpp"
 
 namespace sleipnir::eval {
 
@@ -21,7 +23,10 @@ const core::ParamTable<RawFrameOptions>& RawFrameOptions::params() {
           .add(SLEIPNIR_PARAM(tilt_max_deg), "deg", 0.0, 2.0,
                "each virtual camera's rotation about x, y and z drawn in [-tilt_max_deg, tilt_max_deg]")
           .add(SLEIPNIR_PARAM(boards), "", 5, 100, "chessboard frames rendered to calibrate each trial's rig")
-          .add(SLEIPNIR_PARAM(rig_file), "mirror-box rig for the trial's resolution to use instead of calibrating (empty: calibrate)");
+          .add(SLEIPNIR_PARAM(rig_file), "mirror-box rig for the trial's resolution to use instead of calibrating (empty: calibrate)")
+          .add(SLEIPNIR_PARAM(ground_calibration),
+               "the stack's camera pitch, roll and height from the ground plane seen through the rig on flat ground (else the configured mount)")
+          .nest(SLEIPNIR_PARAM(ground));
   return t;
 }
 
@@ -67,6 +72,22 @@ perception::MirrorBox trial_mirror_box(const RawFrameOptions& o, const sim::Ster
   box.cy_px = box.calibration->left.cy_px();
   box.baseline_m = box.calibration->rectified.baseline_m;
   return box;
+}
+
+perception::GroundPlaneFit trial_mount(const RawFrameOptions& o, const sim::StereoCameraOptions& camera,
+                                       const perception::RigInput& rig, const perception::StereoOptions& stereo,
+                                       const perception::CameraMount& nominal, std::uint32_t seed) {
+  sim::WorldOptions pad;  // the default world's ground, flat and clear
+  pad.terrain.undulation_m = 0.0;
+  const sim::World world(pad, {});
+  const sim::StereoRenderer renderer(camera);
+  const auto frame = renderer.render(world, world.settle(0.0, 0.0, 0.0), 0.0, 0x6A0D0000ull + seed);
+  cv::Mat reference, other;
+  rig.rectify(frame.frame, cv::Mat(), reference, other, "sim.site_visit.raw_frame.ground");
+  perception::StereoOutput out;
+  perception::StereoMatcher::create(perception::StereoMethod::kDense, stereo)->compute(reference, other, rig.geometry(), out);
+  return perception::calibrate_mount_from_ground(control::untranspose(out.disparity), nominal, o.ground,
+                                                 "sim.site_visit.raw_frame.ground");
 }
 
 }  // namespace sleipnir::eval

@@ -127,6 +127,7 @@ nlohmann::json SiteVisitSummary::to_json() const {
     obs.push_back(ob);
   }
   j["obstacles"] = obs;
+  if (!raw_frame.is_null()) j["raw_frame"] = raw_frame;
   if (!course.is_null()) {
     j["course"] = course;
     j["course"]["standing_s"] = standing_s;
@@ -177,6 +178,10 @@ class SiteVisitRun {
         renderer_(trial_camera(o, seed)),
         raw_box_(o.raw_frame.enabled ? std::optional(trial_mirror_box(o.raw_frame, renderer_.options(), seed)) : std::nullopt),
         raw_rig_(raw_box_ ? std::optional(perception::RigInput::from_mirror_box(*raw_box_, {})) : std::nullopt),
+        raw_ground_(raw_rig_ && o.raw_frame.ground_calibration
+                        ? std::optional(trial_mount(o.raw_frame, renderer_.options(), *raw_rig_, o.autopilot.stereo,
+                                                    o.camera.mount, seed))
+                        : std::nullopt),
         protocol_(drivers::AtvProtocol::load()),
         bus_(clock_),
         computer_node_(bus_.attach("computer")),
@@ -197,6 +202,7 @@ class SiteVisitRun {
     s.seed = seed;
     s.obstacles = obstacles;
     s.hit_t_s.assign(obstacles.size(), -1.0);
+    if (raw_box_) s.raw_frame = raw_frame_json();
     s.route.min_boundary_distance_m = std::numeric_limits<double>::infinity();
     s.min_clearance_m = std::numeric_limits<double>::infinity();
     if (!o.course.is_paper()) {  // what the trial's world drew (course.hpp)
@@ -243,7 +249,21 @@ class SiteVisitRun {
  private:
   // The rig as the stack sees it: the calibrated rig's rectified geometry, or the renderer's ideal one.
   control::CameraRig stack_rig() const {
-    return {raw_rig_ ? raw_rig_->geometry() : renderer_.geometry(), o_.camera.mount, renderer_.mirror_box()};
+    return {raw_rig_ ? raw_rig_->geometry() : renderer_.geometry(), raw_ground_ ? raw_ground_->mount : o_.camera.mount,
+            renderer_.mirror_box()};
+  }
+
+  // What the raw-frame trial drew and calibrated: the optics, the rig's fit and the stack's mount.
+  nlohmann::json raw_frame_json() const {
+    const auto& m = renderer_.options().optics;
+    nlohmann::json j{{"optics", {{"k1", m.k1}, {"k2", m.k2}, {"p1", m.p1}, {"p2", m.p2},
+                                 {"upper_deg", {m.upper_rx_deg, m.upper_ry_deg, m.upper_rz_deg}},
+                                 {"lower_deg", {m.lower_rx_deg, m.lower_ry_deg, m.lower_rz_deg}}}}};
+    const auto mount = stack_rig().mount;
+    j["mount"] = {{"pitch_rad", mount.pitch_rad}, {"roll_rad", mount.roll_rad}, {"height_m", mount.height_m},
+                  {"calibrated", raw_ground_.has_value()}};
+    if (raw_ground_) j["ground"] = {{"points", raw_ground_->points}, {"inliers", raw_ground_->inliers}, {"rms_m", raw_ground_->rms_m}};
+    return j;
   }
 
   static sim::VehicleWorldOptions world_options(const SiteVisitOptions& o, std::uint32_t seed) {
@@ -410,6 +430,7 @@ class SiteVisitRun {
   // sim.site_visit.raw_frame on: the trial's calibrated mirror box and the rig made of it.
   const std::optional<perception::MirrorBox> raw_box_;
   const std::optional<perception::RigInput> raw_rig_;
+  const std::optional<perception::GroundPlaneFit> raw_ground_;  // ground_calibration: the stack's mount
   const drivers::AtvProtocol protocol_;
   // The vehicle's bus: the computer, then (in the world) the actuator ECU and the e-stop receiver.
   drivers::MemoryCanNetwork bus_;

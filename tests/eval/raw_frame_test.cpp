@@ -1,11 +1,17 @@
 #include "sleipnir/eval/raw_frame.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
 
+#include "sleipnir/control/stereo_front_end.hpp"
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/perception/cutting_surface.hpp"
 #include "sleipnir/perception/rig_input.hpp"
+#include "sleipnir/sim/world.hpp"
 
 #include "sleipnir/eval/site_visit.hpp"
 
@@ -57,6 +63,67 @@ TEST(RawFrame, TheTrialsRigIsCalibratedAtTheTrialsResolution) {
     EXPECT_NE(std::string(e.what()).find("sim.site_visit.raw_frame"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("rig_file"), std::string::npos) << e.what();
   }
+}
+
+// The median height (m) that `mount` gives the ground 20 to 30 m ahead in a frame of flat ground
+// rendered at (east, 0) and seen through `rig`.
+double far_ground_height_m(const sim::StereoCameraOptions& cam, const perception::RigInput& rig,
+                           const perception::CameraMount& mount, double east_m) {
+  sim::WorldOptions flat;
+  const sim::World world(flat, {});
+  const auto frame = sim::StereoRenderer(cam).render(world, world.settle(east_m, 0.0, 0.0), 1.0, 77);
+  cv::Mat a, b;
+  rig.rectify(frame.frame, cv::Mat(), a, b, "test");
+  perception::StereoOutput out;
+  perception::StereoMatcher::create(perception::StereoMethod::kDense)->compute(a, b, rig.geometry(), out);
+  const auto up = control::untranspose(out.disparity);
+  const perception::CuttingSurfaceTables tables(up.geometry, mount, {});
+  std::vector<double> z;
+  for (int v = 0; v < up.disparity.rows; ++v)
+    for (int u = 0; u < up.disparity.cols; ++u) {
+      const float d = up.disparity.at<float>(v, u);
+      if (!(d > 0.0f)) continue;
+      const auto p = tables.body_point_m(u, v, d);
+      if (p.x() > 20.0 && p.x() < 30.0 && std::abs(p.y()) < 3.0) z.push_back(p.z());
+    }
+  EXPECT_GT(z.size(), 200u);
+  if (z.empty()) return 1e9;
+  std::nth_element(z.begin(), z.begin() + std::ptrdiff_t(z.size() / 2), z.end());
+  return z[z.size() / 2];
+}
+
+// Seed 2's upper view alone calibrates 0.6 % short; with the intrinsics frozen before the stereo
+// fit the views came out 31 mm apart along the optical axis, and stereoRectify turned the
+// reference view 5.5 degrees to align with that baseline (every trial on it stood still).
+TEST(RawFrame, TheStereoFitRefinesBothViewsTogether) {
+  SiteVisitOptions o;
+  o.raw_frame.enabled = true;
+  const auto box = trial_mirror_box(o.raw_frame, trial_camera(o, 2), 2);
+  ASSERT_TRUE(box.calibration);
+  const auto& t = box.calibration->translation_m;
+  EXPECT_LT(std::abs(t[2]), 0.002) << "baseline " << t[0] << " " << t[1] << " " << t[2];
+  EXPECT_NEAR(t[1], -0.3, 0.002);
+  cv::Mat r1;
+  cv::Rodrigues(box.calibration->rect_left, r1);
+  EXPECT_LT(cv::norm(r1), 1.0 * M_PI / 180.0) << "stereoRectify turns the reference view by " << cv::norm(r1) * 180 / M_PI << " deg";
+}
+
+// Seed 4's rectified reference view looks 0.4 degrees higher than the configured mount: the far
+// ground comes out 0.2 m low. The mount from the ground plane (a frame on the calibration pad)
+// puts it back on the ground in another frame, elsewhere.
+TEST(RawFrame, TheStacksMountComesFromTheGroundSeenThroughTheRig) {
+  SiteVisitOptions o;
+  o.raw_frame.enabled = true;
+  const auto cam = trial_camera(o, 4);
+  const auto rig = perception::RigInput::from_mirror_box(trial_mirror_box(o.raw_frame, cam, 4), {});
+  const auto fit = trial_mount(o.raw_frame, cam, rig, o.autopilot.stereo, o.camera.mount, 4);
+  EXPECT_GT(fit.inliers, fit.points * 9 / 10);
+  EXPECT_NEAR(fit.mount.height_m, o.camera.mount.height_m, 0.02);
+  EXPECT_EQ(fit.mount.yaw_rad, o.camera.mount.yaw_rad);
+  const double nominal = far_ground_height_m(cam, rig, o.camera.mount, 12.0);
+  const double fitted = far_ground_height_m(cam, rig, fit.mount, 12.0);
+  EXPECT_GT(std::abs(nominal), 0.1) << "the configured mount already fits: the test shows nothing";
+  EXPECT_LT(std::abs(fitted), 0.05);
 }
 
 }  // namespace
