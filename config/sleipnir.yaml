@@ -341,13 +341,21 @@ sim:
       can_albedo_min: 0.05  # [0.02, 0.95]: darkest can drawn
       can_albedo_max: 0.6  # [0.02, 0.95]: brightest can drawn
     raw_frame:
-      enabled: false  # the stack gets the raw mirror-box frame (optics drawn per trial) through a calibrated rig, not the ideal views
+      enabled: true  # the stack gets the raw mirror-box frame (optics drawn per trial) through a calibrated rig, not the ideal views (mirror-box layout, a stack with a camera)
       k1_max: 0.15  # [0.0, 0.5]: largest barrel distortion drawn: k1 in [-k1_max, -k1_max / 3]
       k2_max: 0.05  # [0.0, 0.2]: k2 drawn in [0, k2_max]
       tangential_max: 0.001  # [0.0, 0.01]: p1 and p2 drawn in [-tangential_max, tangential_max]
       tilt_max_deg: 0.3  # deg, [0.0, 2.0]: each virtual camera's rotation about x, y and z drawn in [-tilt_max_deg, tilt_max_deg]
       boards: 15  # [5.0, 100.0]: chessboard frames rendered to calibrate each trial's rig
       rig_file: ""  # mirror-box rig for the trial's resolution to use instead of calibrating (empty: calibrate)
+      ground_calibration: true  # the stack's camera pitch, roll and height from the ground plane seen through the rig on flat ground (else the configured mount)
+      ground:
+        min_range_m: 3.0  # m, [0.5, 100.0]: ground points nearer than this are left out of the fit
+        max_range_m: 25.0  # m, [1.0, 200.0]: ground points farther than this are left out of the fit
+        inlier_distance_m: 0.05  # m, [0.005, 1.0]: a point this near a candidate plane supports it
+        iterations: 300  # [10.0, 100000.0]: RANSAC trials of three-point planes
+        min_inlier_fraction: 0.6  # [0.05, 1.0]: the plane must hold this share of the candidate points (else the ground is not flat and clear)
+        min_points: 500  # [3.0, 10000000.0]: candidate ground points needed for a fit
   gps_emulator:
     protocol: "navcom"  # navcom|nmea: what the emulated receiver speaks
     rate_hz: 10.0  # Hz, [5.0, 20.0]: epochs per second

@@ -16,7 +16,7 @@ const core::ParamTable<RawFrameOptions>& RawFrameOptions::params() {
   static const auto t =
       core::ParamTable<O>()
           .add(SLEIPNIR_PARAM(enabled),
-               "the stack gets the raw mirror-box frame (optics drawn per trial) through a calibrated rig, not the ideal views")
+               "the stack gets the raw mirror-box frame (optics drawn per trial) through a calibrated rig, not the ideal views (mirror-box layout, a stack with a camera)")
           .add(SLEIPNIR_PARAM(k1_max), "", 0.0, 0.5, "largest barrel distortion drawn: k1 in [-k1_max, -k1_max / 3]")
           .add(SLEIPNIR_PARAM(k2_max), "", 0.0, 0.2, "k2 drawn in [0, k2_max]")
           .add(SLEIPNIR_PARAM(tangential_max), "", 0.0, 0.01, "p1 and p2 drawn in [-tangential_max, tangential_max]")
@@ -64,7 +64,14 @@ perception::MirrorBox trial_mirror_box(const RawFrameOptions& o, const sim::Ster
   }
   perception::CalibrationReport report;
   perception::MirrorBox box;
-  box.calibration = perception::calibrate_stereo_views(views, board, report, true);
+  try {
+    box.calibration = perception::calibrate_stereo_views(views, board, report, true);
+  } catch (const core::InputError& e) {  // too small a frame, mostly: say what to change
+    throw core::InputError("sim.site_visit.raw_frame", "",
+                           std::string(e.what()) + " (the trial's " + std::to_string(camera.width_px) + " x " +
+                               std::to_string(camera.height_px) +
+                               " frame: its boards are found from 640 x 512 up, camera_scale 0.5; or set enabled: false)");
+  }
   box.frame_width_px = camera.width_px;
   box.frame_height_px = camera.height_px;
   box.fx_px = box.fy_px = box.calibration->left.fx_px();

@@ -145,13 +145,17 @@ bool SiteVisitSummary::faults_ok() const {
   return std::all_of(faults.begin(), faults.end(), [](const sim::FaultResponse& f) { return f.ok(); });
 }
 
+bool uses_raw_frame(const SiteVisitOptions& o) {
+  return o.raw_frame.enabled && o.camera.layout == "mirror_box" && o.autopilot.perception != control::Perception::kNone;
+}
+
 sim::StereoCameraOptions trial_camera(const SiteVisitOptions& o, std::uint32_t seed) {
   auto cam = o.camera;
   cam.seed = int(seed);
   cam.width_px = std::max(32, int(std::lround(cam.width_px * o.camera_scale)) / 2 * 2);
   cam.height_px = std::max(32, int(std::lround(cam.height_px * o.camera_scale)) / 2 * 2);
   cam.focal_px *= o.camera_scale;
-  if (o.raw_frame.enabled) cam.optics = draw_trial_optics(o.raw_frame, seed);
+  if (uses_raw_frame(o)) cam.optics = draw_trial_optics(o.raw_frame, seed);
   return cam;
 }
 
@@ -176,7 +180,7 @@ class SiteVisitRun {
         observer_(observer),
         scene_(o.world, obstacles),
         renderer_(trial_camera(o, seed)),
-        raw_box_(o.raw_frame.enabled ? std::optional(trial_mirror_box(o.raw_frame, renderer_.options(), seed)) : std::nullopt),
+        raw_box_(uses_raw_frame(o) ? std::optional(trial_mirror_box(o.raw_frame, renderer_.options(), seed)) : std::nullopt),
         raw_rig_(raw_box_ ? std::optional(perception::RigInput::from_mirror_box(*raw_box_, {})) : std::nullopt),
         raw_ground_(raw_rig_ && o.raw_frame.ground_calibration
                         ? std::optional(trial_mount(o.raw_frame, renderer_.options(), *raw_rig_, o.autopilot.stereo,

@@ -55,7 +55,7 @@ TEST(Cli, SimCampaignWritesTheReport) {
   const auto dir = temp_dir("campaign");
   {
     std::ofstream cfg(dir / "quick.yaml");
-    cfg << "sim:\n  site_visit:\n    camera_scale: 0.25\n    camera_rate_hz: 5.0\n    time_limit_s: 14.0\n";
+    cfg << "sim:\n  site_visit:\n    camera_scale: 0.25\n    raw_frame:\n      enabled: false\n    camera_rate_hz: 5.0\n    time_limit_s: 14.0\n";
   }
   const auto r = run_command(kBin + " sim --quiet --json --trials 2 --seed 11 --jobs 2 --config " +
                              (dir / "quick.yaml").string() + " --out " + (dir / "c").string());
@@ -101,7 +101,7 @@ TEST(Cli, RecordedTrialReplaysToTheSameCommands) {
   const auto dir = temp_dir("replay");
   {
     std::ofstream cfg(dir / "quick.yaml");
-    cfg << "sim:\n  site_visit:\n    camera_scale: 0.25\n    camera_rate_hz: 5.0\n    time_limit_s: 6.0\n";
+    cfg << "sim:\n  site_visit:\n    camera_scale: 0.25\n    raw_frame:\n      enabled: false\n    camera_rate_hz: 5.0\n    time_limit_s: 6.0\n";
   }
   const auto rec = run_command(kBin + " sim --quiet --config " + (dir / "quick.yaml").string() + " --out " +
                                (dir / "live").string() + " --record " + (dir / "log").string());

@@ -125,7 +125,7 @@ TEST(ReplayView, AFoxgloveClientSubscribesToAReplayAndGetsItsTopics) {
   const auto dir = temp_dir("view");
   // Eight seconds of the trial with its camera at a quarter of its size: a log that replays to
   // the very same commands, so that the viewer can be seen to change nothing the stack does.
-  std::ofstream(dir / "quick.yaml") << "sim:\n  site_visit:\n    camera_scale: 0.25\n    camera_rate_hz: 5.0\n    time_limit_s: 8.0\n";
+  std::ofstream(dir / "quick.yaml") << "sim:\n  site_visit:\n    camera_scale: 0.25\n    raw_frame:\n      enabled: false\n    camera_rate_hz: 5.0\n    time_limit_s: 8.0\n";
   const auto sim = run_command(kBin + " sim --cans 0 --quiet --config " + (dir / "quick.yaml").string() + " --out " +
                                (dir / "out").string() + " --record " + (dir / "log").string());
   ASSERT_EQ(sim.exit_code, 3) << sim.output;  // eight seconds: not finished, but logged

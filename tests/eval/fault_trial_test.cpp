@@ -29,6 +29,7 @@ SiteVisitResult trial(const std::string& spec, double time_limit_s, control::Per
   static const navigation::SpeedProfile profile(c, {});
   SiteVisitOptions o;
   o.camera_scale = 0.25;
+  o.raw_frame.enabled = false;  // the ideal views: no chessboard is found at 320 x 256
   o.camera_rate_hz = 5.0;
   o.autopilot.perception = perception;
   o.time_limit_s = time_limit_s;

@@ -18,9 +18,21 @@
 namespace sleipnir::eval {
 namespace {
 
-TEST(RawFrame, OffByDefaultAndTheTrialCameraHasNoOptics) {
-  const SiteVisitOptions o;
-  EXPECT_FALSE(o.raw_frame.enabled);
+TEST(RawFrame, OnByDefaultForTheMirrorBoxWithACamera) {
+  SiteVisitOptions o;
+  EXPECT_TRUE(o.raw_frame.enabled);
+  EXPECT_TRUE(uses_raw_frame(o));
+  EXPECT_FALSE(trial_camera(o, 7).optics.ideal());
+  o.autopilot.perception = control::Perception::kNone;  // no camera: nothing to calibrate
+  EXPECT_FALSE(uses_raw_frame(o));
+  EXPECT_TRUE(trial_camera(o, 7).optics.ideal());
+  o.autopilot.perception = control::Perception::kDense;
+  o.camera.layout = "pair";  // the optics are the mirror box's
+  EXPECT_FALSE(uses_raw_frame(o));
+  EXPECT_TRUE(trial_camera(o, 7).optics.ideal());
+  o.camera.layout = "mirror_box";
+  o.raw_frame.enabled = false;
+  EXPECT_FALSE(uses_raw_frame(o));
   EXPECT_TRUE(trial_camera(o, 7).optics.ideal());
 }
 

@@ -63,6 +63,7 @@ TEST(SiteVisit, FootprintClearance) {
 SiteVisitOptions small_camera() {
   SiteVisitOptions o;
   o.camera_scale = 0.25;  // 320 x 256
+  o.raw_frame.enabled = false;  // the ideal views: no chessboard is found at 320 x 256 (raw_frame_test.cpp, at 640 x 512)
   o.camera_rate_hz = 5.0;
   return o;
 }

@@ -65,6 +65,7 @@ Recorded record_trial(const std::string& name, const SiteVisitOptions& o, std::o
 SiteVisitOptions short_trial() {
   SiteVisitOptions o;
   o.camera_scale = 0.25;
+  o.raw_frame.enabled = false;  // the ideal views: no chessboard is found at 320 x 256 (the raw frame's log test runs at 0.5)
   o.camera_rate_hz = 5.0;
   o.time_limit_s = 8.0;
   return o;

@@ -45,6 +45,7 @@ TEST(StackTopics, ATrialWrittenLiveAndItsLogExportedHoldEveryTopicWithTheRightCo
   const navigation::SpeedProfile profile(corridor, {});
   eval::SiteVisitOptions o;
   o.camera_scale = 0.25;
+  o.raw_frame.enabled = false;  // the ideal views: no chessboard is found at 320 x 256
   o.camera_rate_hz = 5.0;
   o.time_limit_s = 10.0;
   o.faults = sim::FaultSchedule::parse("estop_pause@6,estop_run@7", "test");  // supervisor state changes

@@ -3,8 +3,9 @@
 // the renderer's ideal, already split and rectified views, the stack gets the raw sensor frame
 // with a lens distortion and mirror errors drawn per trial from its seed, and rectifies it with
 // perception::RigInput from a rig calibrated on chessboard frames rendered through the same
-// optics at the trial's resolution (or from a given rig file). Off by default: the trial then
-// hands the stack the ideal views, as before.
+// optics at the trial's resolution (or from a given rig file). On by default, for the mirror box
+// (the optics are modelled for it only) and a trial whose stack uses the camera; off, the trial
+// hands the stack the renderer's ideal views.
 // The rig's mounting on the vehicle is calibrated too (ground_calibration, on): the chessboards
 // give the two views relative to each other, not to the vehicle, and stereoRectify turns the
 // reference view by up to a degree (perception/ground_plane.hpp). As a team would on a parking lot,
@@ -27,7 +28,7 @@
 namespace sleipnir::eval {
 
 struct RawFrameOptions {
-  bool enabled = false;
+  bool enabled = true;
   double k1_max = 0.15;        // |k1| drawn uniformly in [k1_max / 3, k1_max], barrel (negative)
   double k2_max = 0.05;        // k2 drawn uniformly in [0, k2_max]
   double tangential_max = 0.001;  // p1, p2 drawn uniformly in [-max, max]

@@ -73,7 +73,7 @@ struct SiteVisitOptions {
   ObstaclePlacementOptions obstacles;
   FootprintOptions footprint;
   CourseOptions course;  // what the course holds beyond the cans (course.hpp)
-  RawFrameOptions raw_frame;  // the stack gets the raw mirror-box frame through a calibrated rig (raw_frame.hpp); off
+  RawFrameOptions raw_frame;  // the stack gets the raw mirror-box frame through a calibrated rig (raw_frame.hpp); on
   sim::VehicleModelOptions vehicle;
   sim::GpsEmulatorOptions gps;
   sim::ActuatorEcuOptions ecu;
@@ -95,6 +95,10 @@ void apply_course_preset(const std::string& name, SiteVisitOptions& options, con
 /// What the ranges cannot check: each drawn range's min <= max, a gate the vehicle fits through.
 /// Throws core::InputError naming the parameter (sim.site_visit.course.KEY).
 void check_course(const SiteVisitOptions& options);
+
+/// The trial runs the raw mirror-box frame (raw_frame.hpp): raw_frame.enabled, the mirror-box layout
+/// and a stack that uses its camera.
+bool uses_raw_frame(const SiteVisitOptions& options);
 
 /// One trial's scene: the cans (place_cans), then the course's obstacles, and the world with the
 /// trial's sun and ground; the course's draws come from the seed through their own generator.
