@@ -115,6 +115,15 @@ std::vector<cv::Point3f> points_of(const p::SparseStereoResult& r) {
   return pts;
 }
 
+// The reference view's polyline vertices that carry a disparity (measured or filled in), as (x, y, disparity).
+std::vector<cv::Point3f> polyline_vertices_of(const p::SparseStereoResult& r) {
+  std::vector<cv::Point3f> pts;
+  for (const auto& line : r.polylines)
+    for (const auto& v : line.vertices)
+      if (std::isfinite(v.disparity_px)) pts.emplace_back(v.x_px, v.y_px, v.disparity_px);
+  return pts;
+}
+
 void run_stereo(const StereoArgs& a) {
   // --config is read as the program reads a configuration (the root table: an unknown section or
   // a duplicate key is refused); its perception.sparse_stereo goes over the preset below.
@@ -185,6 +194,13 @@ void run_stereo(const StereoArgs& a) {
     j["bad3"] = err.bad3;
     j["median_abs_err_px"] = err.median_abs_err_px;
     j["rms_err_px"] = err.rms_err_px;
+    // The polyline stage (II.C to II.E) on its own: its vertices with a disparity, scored alike.
+    if (sparse) {
+      const auto line_err = p::evaluate_points(polyline_vertices_of(out.sparse), gt, mask);
+      j["polyline_scored"] = line_err.scored;
+      j["polyline_bad1"] = line_err.bad1;
+      j["polyline_median_abs_err_px"] = line_err.median_abs_err_px;
+    }
     // A sparse matcher beside its peers on the very pixels it returned (like with like): both
     // scored over its points where the peer has a disparity too.
     if (sparse) {
