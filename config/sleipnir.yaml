@@ -60,8 +60,8 @@ perception:
       max_offset_share: 0.6  # [0.1, 2.0]: an edge counts in a field only within this share of the spacing from the centre (avoids double lines)
       decimation: 2  # [1.0, 4.0]: fields of diameter D / n on the image reduced n times (the paper decimated its large filters for speed)
     matching:
-      window_cols: 5  # fields, [1.0, 15.0]: window width along the epipolar line (paper: 5)
-      window_rows: 3  # fields, [1.0, 15.0]: window height (paper: 3)
+      window_cols: 5  # fields, [1.0, 15.0]: window length along the epipolar line (the paper's 5 columns lie across its vertical one: sparse_match.hpp)
+      window_rows: 3  # fields, [1.0, 15.0]: window height across the epipolar line (the paper's 3 lie along it)
       contrast_weight: 3.0  # [0.0, 50.0]: W of eq. (1) (paper: 3)
       max_disparity_px: 105.0  # px, [1.0, 1024.0]: largest disparity searched; the window slides over ceil(this / spacing) + 1 positions
     refinement:

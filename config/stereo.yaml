@@ -15,8 +15,8 @@ perception:
       max_offset_share: 0.6     # [0.1, 2]: an edge counts in a field within this share of the spacing (avoids double lines)
       decimation: 1             # [1, 4]: fields of D / n on the image reduced n times (paper preset: 2)
     matching:
-      window_cols: 5            # fields, [1, 15]: window width along the epipolar line (paper: 5)
-      window_rows: 3            # fields, [1, 15]: window height (paper: 3)
+      window_cols: 5            # fields, [1, 15]: window length along the epipolar line (the paper's 5 lie across its vertical one)
+      window_rows: 3            # fields, [1, 15]: window height across the epipolar line (the paper's 3 lie along it)
       contrast_weight: 3.0      # [0, 50]: W of eq. (1) (paper: 3)
       max_disparity_px: 64.0    # px, [1, 1024]: largest disparity (the command's --max-disparity overrides it)
     refinement:

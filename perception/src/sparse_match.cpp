@@ -25,8 +25,9 @@ int type_match_score(FeatureType a, FeatureType b) { return kTypeMatch[int(a)][i
 const core::ParamTable<IsolatedStereoOptions>& IsolatedStereoOptions::params() {
   using O = IsolatedStereoOptions;
   static const auto t = core::ParamTable<O>()
-      .add(SLEIPNIR_PARAM(window_cols), "fields", 1, 15, "window width along the epipolar line (paper: 5)")
-      .add(SLEIPNIR_PARAM(window_rows), "fields", 1, 15, "window height (paper: 3)")
+      .add(SLEIPNIR_PARAM(window_cols), "fields", 1, 15,
+           "window length along the epipolar line (the paper's 5 columns lie across its vertical one: sparse_match.hpp)")
+      .add(SLEIPNIR_PARAM(window_rows), "fields", 1, 15, "window height across the epipolar line (the paper's 3 lie along it)")
       .add(SLEIPNIR_PARAM(contrast_weight), "", 0.0, 50.0, "W of eq. (1) (paper: 3)")
       .add(SLEIPNIR_PARAM(max_disparity_px), "px", 1.0, 1024.0,
            "largest disparity searched; the window slides over ceil(this / spacing) + 1 positions");

@@ -4,6 +4,20 @@
 // against the other image's fields with Table 1 and equation (1); the match is done both ways,
 // uniqueness keeps the stronger of two competing matches, and disparity comes from the two
 // edges' subpixel positions where both fields are L or C, from the window's shift otherwise.
+//
+// Where this departs from the paper:
+// - The window's orientation to the epipolar line. The paper's epipolar lines are vertical (the
+//   mirror box puts its views one above the other) and its window is "a width of five columns and
+//   height three": five fields across the epipolar line, three along it. Here every pair is
+//   matched with its epipolar lines along the rows (the mirror box's views are transposed,
+//   mirror_box.hpp), and window_cols = 5 counts fields along the epipolar line, window_rows = 3
+//   across it: the paper's window turned through 90 degrees against the epipolar line. The
+//   paper's orientation is window_cols = 3, window_rows = 5.
+// - The shift step. The paper slides the window over h = 5 positions for a 105 px range with
+//   21 px fields, one field diameter a step. Here one step is one grid column (spacing_x_px,
+//   smaller than the diameter where fields overlap: 16 px for the paper preset's 21 px fields),
+//   over ceil(max_disparity_px / spacing_x_px) + 1 positions: 8 (0 to 112 px) for the paper
+//   preset's 105 px, a finer search than the paper's.
 
 #include <utility>
 #include <vector>

@@ -41,6 +41,11 @@ struct SparseStereoOptions {
 
   static const core::ParamTable<SparseStereoOptions>& params();
   /// The paper's configuration: D = 21, spacing 16, decimated 2x, no refinement (its Table 2 accuracy).
+  /// It departs from the paper in dropping the rough matches (keep_rough = false: a window match
+  /// without a partner segment, whose disparity is only the window's shift, a multiple of the grid
+  /// step), which the paper keeps ("we still have a rough idea of the disparity from the window
+  /// match"); set keep_rough for the paper's behaviour. The window's orientation and shift step
+  /// differ from the paper's too (sparse_match.hpp), and the polyline steps (polyline.hpp).
   static SparseStereoOptions paper();
   /// Past the paper: small fields on a fine grid, refined matches (the accuracy goals).
   static SparseStereoOptions accurate();
