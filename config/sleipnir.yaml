@@ -80,6 +80,12 @@ perception:
       max_disparity_jump_px: 2.0  # px, [0.0, 100.0]: neighbouring fields whose known disparities differ by more do not join
       min_vertices: 2  # [1.0, 1000.0]: shorter chains are dropped
       simplify_tolerance_m: 0.02  # m, [0.0, 10.0]: drop vertex B when |AB| + |BC| - |AC| is below this
+      merge_matched: true  # II.D: polylines of one view that one polyline of the other matches are combined where they continue each other
+      readjust_tolerance_px: 0.0  # px, [0.0, 20.0]: II.D: a match off a polyline's main partner moves onto it where the partner has an edge this close to where the line's disparity puts it (0: off)
+      reassemble: false  # II.D: split pieces that continue each other, with partners that agree, are rejoined
+      join_gap_fields: 1  # fields, [0.0, 5.0]: merging and reassembly bridge this many missing fields
+      join_unmatched_reach_fields: 0.0  # fields, [0.0, 10.0]: II.D: a polyline with no disparity takes that of a vertex this many grid spacings from its ends (0: off)
+      smooth_radius_vertices: 1  # vertices, [0.0, 20.0]: II.E: the disparity along a polyline is the median over 2 r + 1 vertices (0: off)
   fovea:
     enabled: false  # in the loop: fine fields in the fovea, coarse ones elsewhere, both coarser at speed
     reaction_time_s: 0.3  # s, [0.0, 5.0]: stopping distance: time at speed before braking

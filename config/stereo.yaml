@@ -35,6 +35,12 @@ perception:
       max_disparity_jump_px: 2.0  # px, [0, 100]: neighbouring fields whose disparities differ more do not join
       min_vertices: 2           # [1, 1000]: shorter chains are dropped
       simplify_tolerance_m: 0.02  # m, [0, 10]: drop vertex B when |AB| + |BC| - |AC| is below this
+      merge_matched: true       # II.D: polylines one polyline matches are combined where they continue each other
+      readjust_tolerance_px: 0.0  # px, [0, 20]: II.D: re-match onto the main partner within this (0: off; worse polyline bad>1 on the shared pairs)
+      reassemble: false         # II.D: rejoin split pieces whose partners agree (off: worse polyline bad>1 on the shared pairs)
+      join_gap_fields: 1        # fields, [0, 5]: merging and reassembly bridge this many missing fields
+      join_unmatched_reach_fields: 0.0  # fields, [0, 10]: II.D: a line with no disparity takes its neighbours' this close (0: off; worse on the shared pairs)
+      smooth_radius_vertices: 1 # vertices, [0, 20]: II.E: median of the disparity over 2 r + 1 vertices along a line (0: off)
     build_polylines: true       # grow, match and fill polylines (II.C-II.E)
     keep_rough: false           # keep matches whose disparity is only the window's shift
     coarse_to_fine: false       # the paper's coarse grid as a prefilter for the fine one (slightly lower bad>1 on Middlebury, fewer points on KITTI)

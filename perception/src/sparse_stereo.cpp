@@ -296,9 +296,17 @@ void build_polylines(const SparseStereoOptions& o, const RectifiedStereo& geomet
   }
   res.polylines = grow_polylines(res.left_features, left_d, o.polylines);
   res.right_polylines = grow_polylines(res.right_features, right_d, o.polylines);
-  match_polylines(res.polylines, res.right_polylines, left_partner, grid.size(), o.polylines);
-  for (auto& p : res.polylines) fill_disparities(p);
-  for (auto& p : res.right_polylines) fill_disparities(p);
+  // II.D in the paper's order: one-to-one by merging, readjusting and splitting; the fragments
+  // reassembled; lines with no stereo of their own joined to their neighbours; the rest filled.
+  match_polylines(res.polylines, res.right_polylines, left_partner, grid, o.polylines);
+  reassemble_fragments(res.polylines, res.right_polylines, grid, o.polylines);
+  for (auto* lines : {&res.polylines, &res.right_polylines}) {
+    join_unmatched_polylines(*lines, grid, o.polylines.join_unmatched_reach_fields);
+    for (auto& p : *lines) {
+      fill_disparities(p);
+      smooth_disparities(p, o.polylines.smooth_radius_vertices);  // II.E: depth smooth along the line
+    }
+  }
   if (geometry.fx_px > 0.0 && geometry.baseline_m > 0.0)
     res.polylines_m = polylines_to_metres(res.polylines, geometry, o.polylines.simplify_tolerance_m);
 }
