@@ -60,8 +60,8 @@ perception:
       max_offset_share: 0.6  # [0.1, 2.0]: an edge counts in a field only within this share of the spacing from the centre (avoids double lines)
       decimation: 2  # [1.0, 4.0]: fields of diameter D / n on the image reduced n times (the paper decimated its large filters for speed)
     matching:
-      window_cols: 5  # fields, [1.0, 15.0]: window width along the epipolar line (paper: 5)
-      window_rows: 3  # fields, [1.0, 15.0]: window height (paper: 3)
+      window_cols: 5  # fields, [1.0, 15.0]: window length along the epipolar line (the paper's 5 columns lie across its vertical one: sparse_match.hpp)
+      window_rows: 3  # fields, [1.0, 15.0]: window height across the epipolar line (the paper's 3 lie along it)
       contrast_weight: 3.0  # [0.0, 50.0]: W of eq. (1) (paper: 3)
       max_disparity_px: 105.0  # px, [1.0, 1024.0]: largest disparity searched; the window slides over ceil(this / spacing) + 1 positions
     refinement:
@@ -80,6 +80,12 @@ perception:
       max_disparity_jump_px: 2.0  # px, [0.0, 100.0]: neighbouring fields whose known disparities differ by more do not join
       min_vertices: 2  # [1.0, 1000.0]: shorter chains are dropped
       simplify_tolerance_m: 0.02  # m, [0.0, 10.0]: drop vertex B when |AB| + |BC| - |AC| is below this
+      merge_matched: true  # II.D: polylines of one view that one polyline of the other matches are combined where they continue each other
+      readjust_tolerance_px: 0.0  # px, [0.0, 20.0]: II.D: a match off a polyline's main partner moves onto it where the partner has an edge this close to where the line's disparity puts it (0: off)
+      reassemble: false  # II.D: split pieces that continue each other, with partners that agree, are rejoined
+      join_gap_fields: 1  # fields, [0.0, 5.0]: merging and reassembly bridge this many missing fields
+      join_unmatched_reach_fields: 0.0  # fields, [0.0, 10.0]: II.D: a polyline with no disparity takes that of a vertex this many grid spacings from its ends (0: off)
+      smooth_radius_vertices: 1  # vertices, [0.0, 20.0]: II.E: the disparity along a polyline is the median over 2 r + 1 vertices (0: off)
   fovea:
     enabled: false  # in the loop: fine fields in the fovea, coarse ones elsewhere, both coarser at speed
     reaction_time_s: 0.3  # s, [0.0, 5.0]: stopping distance: time at speed before braking

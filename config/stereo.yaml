@@ -15,8 +15,8 @@ perception:
       max_offset_share: 0.6     # [0.1, 2]: an edge counts in a field within this share of the spacing (avoids double lines)
       decimation: 1             # [1, 4]: fields of D / n on the image reduced n times (paper preset: 2)
     matching:
-      window_cols: 5            # fields, [1, 15]: window width along the epipolar line (paper: 5)
-      window_rows: 3            # fields, [1, 15]: window height (paper: 3)
+      window_cols: 5            # fields, [1, 15]: window length along the epipolar line (the paper's 5 lie across its vertical one)
+      window_rows: 3            # fields, [1, 15]: window height across the epipolar line (the paper's 3 lie along it)
       contrast_weight: 3.0      # [0, 50]: W of eq. (1) (paper: 3)
       max_disparity_px: 64.0    # px, [1, 1024]: largest disparity (the command's --max-disparity overrides it)
     refinement:
@@ -35,6 +35,12 @@ perception:
       max_disparity_jump_px: 2.0  # px, [0, 100]: neighbouring fields whose disparities differ more do not join
       min_vertices: 2           # [1, 1000]: shorter chains are dropped
       simplify_tolerance_m: 0.02  # m, [0, 10]: drop vertex B when |AB| + |BC| - |AC| is below this
+      merge_matched: true       # II.D: polylines one polyline matches are combined where they continue each other
+      readjust_tolerance_px: 0.0  # px, [0, 20]: II.D: re-match onto the main partner within this (0: off; worse polyline bad>1 on the shared pairs)
+      reassemble: false         # II.D: rejoin split pieces whose partners agree (off: worse polyline bad>1 on the shared pairs)
+      join_gap_fields: 1        # fields, [0, 5]: merging and reassembly bridge this many missing fields
+      join_unmatched_reach_fields: 0.0  # fields, [0, 10]: II.D: a line with no disparity takes its neighbours' this close (0: off; worse on the shared pairs)
+      smooth_radius_vertices: 1 # vertices, [0, 20]: II.E: median of the disparity over 2 r + 1 vertices along a line (0: off)
     build_polylines: true       # grow, match and fill polylines (II.C-II.E)
     keep_rough: false           # keep matches whose disparity is only the window's shift
     coarse_to_fine: false       # the paper's coarse grid as a prefilter for the fine one (slightly lower bad>1 on Middlebury, fewer points on KITTI)
