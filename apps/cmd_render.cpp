@@ -158,7 +158,7 @@ void run_chessboards(const ChessboardArgs& a) {
     std::cout << nlohmann::json{{"frames", poses.size()}, {"out", out.string()}, {"frame_px", j["frame_px"]}}.dump() << "\n";
     return;
   }
-  std::cout << fmt::format("rendered {} chessboard frames ({} x {} px, f {:.1f} px) into {}/board*.png; poses and optics in boards.json (calibrate with --square-m {})\n",
+  std::cout << fmt::format("rendered {} chessboard frames ({} x {} px, f {:.1f} px) into {}/board*.png; poses, optics and the board in boards.json (stereo calibrate --mirror-box reads its board from it; {} m squares)\n",
                            poses.size(), cam.width_px, cam.height_px, cam.focal_px, out.string(), a.board.square_m);
 }
 

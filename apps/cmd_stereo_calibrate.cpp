@@ -3,6 +3,7 @@
 // by perception::unmirror_frame), written as a calibrated `rig: mirror_box` file.
 
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include <fmt/format.h>
@@ -30,14 +31,29 @@ void register_calibrate(CLI::App& stereo) {
   pairs_opt->excludes(mirror_opt);
 
   cmd->add_option("--out", out, "write the rig as OpenCV YAML");
-  cmd->add_option("--cols", board.inner_cols, "inner corners along a board row");
-  cmd->add_option("--rows", board.inner_rows, "inner corners along a board column");
-  cmd->add_option("--square-m", board.square_m, "square size, m");
+  auto* cols_opt = cmd->add_option("--cols", board.inner_cols, "inner corners along a board row");
+  auto* rows_opt = cmd->add_option("--rows", board.inner_rows, "inner corners along a board column");
+  auto* square_opt = cmd->add_option(
+      "--square-m", board.square_m,
+      "square size, m (default 0.025; with --mirror-box, a folder's boards.json from `render chessboards` gives the board)");
   cmd->add_flag("--json", json, "print one JSON object");
-  cmd->callback([] {
+  cmd->callback([cols_opt, rows_opt, square_opt] {
     if (!mirror_box && dir.empty()) throw CLI::RequiredError("--pairs (or --mirror-box --frames)");
     if (mirror_box) {
       if (!std::filesystem::is_directory(frames_dir)) throw core::InputError(frames_dir, "", "not a folder");
+      // The board `render chessboards` drew, where the command line does not say.
+      const auto boards_json = std::filesystem::path(frames_dir) / "boards.json";
+      if (std::filesystem::exists(boards_json)) {
+        std::ifstream in(boards_json);
+        const auto j = nlohmann::json::parse(in, nullptr, false);
+        const auto b = j.is_object() ? j.value("board", nlohmann::json()) : nlohmann::json();
+        if (!b.is_object() || !b.value("cols", nlohmann::json()).is_number_integer() ||
+            !b.value("rows", nlohmann::json()).is_number_integer() || !b.value("square_m", nlohmann::json()).is_number())
+          throw core::InputError(boards_json.string(), "board", "expected {cols, rows, square_m}");
+        if (!cols_opt->count()) board.inner_cols = b["cols"].get<int>();
+        if (!rows_opt->count()) board.inner_rows = b["rows"].get<int>();
+        if (!square_opt->count()) board.square_m = b["square_m"].get<double>();
+      }
       std::vector<std::filesystem::path> files;
       for (const auto& e : std::filesystem::directory_iterator(frames_dir)) {
         const std::string ext = e.path().extension().string();

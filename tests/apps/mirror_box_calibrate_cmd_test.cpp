@@ -46,7 +46,9 @@ TEST(MirrorBoxCalibrateCommand, RenderedChessboardsCalibrateIntoARigFile) {
   const cv::Mat frame = cv::imread((dir / "boards" / "board000.png").string(), cv::IMREAD_UNCHANGED);
   EXPECT_EQ(frame.cols, 640);
   EXPECT_EQ(frame.rows, 512);
-  out = run("stereo calibrate --mirror-box --frames " + (dir / "boards").string() + " --square-m 0.08 --out " +
+  // No --square-m: the folder's boards.json gives the 8 cm board (the 0.025 m default would scale
+  // the baseline to 0.094 m).
+  out = run("stereo calibrate --mirror-box --frames " + (dir / "boards").string() + " --out " +
                 (dir / "rig.yaml").string() + " --json",
             &rc);
   ASSERT_EQ(rc, 0) << out;
@@ -96,6 +98,11 @@ TEST(MirrorBoxCalibrateCommand, BadFramesAreRefusedNamingTheFile) {
   out = run("stereo calibrate --mirror-box --frames " + dir.string(), &rc);
   EXPECT_EQ(rc, 2);
   EXPECT_NE(out.find("c0.png (upper view): the chessboard was found in only 0 of 4 pairs; need 3"), std::string::npos) << out;
+  // A boards.json without its board.
+  std::ofstream(dir / "boards.json") << "{\"board\": {\"cols\": 9}}";
+  out = run("stereo calibrate --mirror-box --frames " + dir.string(), &rc);
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(out.find((dir / "boards.json").string() + ":board: expected {cols, rows, square_m}"), std::string::npos) << out;
   // --frames without --mirror-box is a usage error.
   out = run("stereo calibrate --frames " + dir.string(), &rc);
   EXPECT_NE(rc, 0);
