@@ -11,17 +11,15 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "run_command.hpp"
+
 namespace {
 
+// The program with `args`; its exit status in *rc, its stdout and stderr returned.
 std::string run(const std::string& args, int* rc) {
-  const std::string cmd = std::string(SLEIPNIR_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (p && fgets(buf, sizeof buf, p)) out += buf;
-  const int status = p ? pclose(p) : -1;
-  *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
+  const auto r = sleipnir::testing::run_command(std::string(SLEIPNIR_BINARY) + " " + args);
+  *rc = r.exit_code;
+  return r.output;
 }
 
 class StereoGroundCommand : public ::testing::Test {
