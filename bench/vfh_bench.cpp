@@ -16,6 +16,7 @@
 #include "sleipnir/navigation/vfh.hpp"
 #include "sleipnir/perception/contour_map.hpp"
 #include "sleipnir/perception/contour_scene.hpp"
+#include "sleipnir/perception/ground_plane.hpp"
 
 namespace {
 
@@ -97,6 +98,35 @@ void BM_BuildTables(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BuildTables)->Args({640, 480})->Unit(benchmark::kMillisecond);
+
+// Following rolling ground, per frame: the fit of the ground ahead (perception/ground_plane.hpp) on
+// the scene's frame, and the two surfaces cut again along a new plane (set_ground alternates two,
+// so that every iteration recuts). Counters: the fit's candidates and whether it was accepted.
+void BM_FitLocalGround(benchmark::State& state) {
+  const Frame f(int(state.range(0)), int(state.range(1)));
+  perception::LocalGroundFit fit;
+  for (auto _ : state) {
+    fit = perception::fit_local_ground(f.img, f.tables, {});
+    benchmark::DoNotOptimize(fit.ground.slope_x);
+  }
+  state.counters["points"] = fit.points;
+  state.counters["accepted"] = fit.accepted;
+  if (!fit.accepted) state.SkipWithError("the scene's ground was not fitted");
+}
+BENCHMARK(BM_FitLocalGround)->Args({640, 480})->Args({1280, 512})->Unit(benchmark::kMicrosecond);
+
+void BM_CutAlongGround(benchmark::State& state) {
+  Frame f(int(state.range(0)), int(state.range(1)));
+  const perception::LocalGround a{0.05, 0.02, 0.0}, b{-0.05, -0.02, 0.01};
+  std::int64_t cuts = 0;
+  for (auto _ : state) {
+    f.tables.set_ground(cuts % 2 ? a : b);
+    benchmark::DoNotOptimize(f.tables.obstacle_surface().threshold_px.data);
+    ++cuts;
+  }
+  state.counters["px"] = double(f.g.width_px) * f.g.height_px;
+}
+BENCHMARK(BM_CutAlongGround)->Args({640, 480})->Args({1280, 512})->Unit(benchmark::kMicrosecond);
 
 void BM_SelectorObserveAndStep(benchmark::State& state) {
   const Frame f(640, 480);

@@ -69,41 +69,94 @@ CuttingSurfaceTables::CuttingSurfaceTables(const RectifiedStereo& geometry, cons
   const int w = geometry.width_px, h = geometry.height_px;
   const double fb = geometry.fx_px * geometry.baseline_m;
   const Eigen::Matrix3d rot = body_from_camera_rotation(mount);
-  obstacle_.threshold_px.create(h, w, CV_32F);
-  overhead_.threshold_px.create(h, w, CV_32F);
-  obstacle_.above_when_greater = options.obstacle_height_m < mount.height_m;
-  overhead_.above_when_greater = options.overhead_clearance_m < mount.height_m;
-  // The interval's one finite end (see CuttingSurfaceTable); "never above" becomes 0 for d < t.
-  const auto threshold = [](const DisparityInterval& i, bool greater) {
-    if (greater) return i.lo;
-    return std::isinf(i.lo) ? 0.0f : i.hi;
-  };
   ray_.create(h, w, CV_32FC3);
+  far_px_.create(h, w, CV_32F);
   range_.assign(std::size_t(std::max(0, options.range_band_count - 1)), cv::Mat());
   for (auto& m : range_) m.create(h, w, CV_32F);
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const Eigen::Vector3d b = rot * camera_ray(geometry, u, v);
-      const auto ob = above_plane_interval(b.z(), mount.height_m, options.obstacle_height_m, fb);
-      const auto ov = above_plane_interval(b.z(), mount.height_m, options.overhead_clearance_m, fb);
       const double horizontal = std::hypot(b.x(), b.y());  // horizontal distance per unit depth
-      float t_obstacle = threshold(ob, obstacle_.above_when_greater);
-      if (obstacle_.above_when_greater) {
-        t_obstacle = std::max(t_obstacle, float(fb * horizontal / options.obstacle_max_range_m));
-      }
-      obstacle_.threshold_px.at<float>(v, u) = t_obstacle;
-      overhead_.threshold_px.at<float>(v, u) = threshold(ov, overhead_.above_when_greater);
       ray_.at<cv::Vec3f>(v, u) = {float(b.x()), float(b.y()), float(b.z())};
+      far_px_.at<float>(v, u) = float(fb * horizontal / options.obstacle_max_range_m);
       for (std::size_t k = 0; k < range_.size(); ++k) {
         const double range_m = double(k + 1) * options.range_band_m;
         range_[k].at<float>(v, u) = float(fb * horizontal / range_m);
       }
     }
   }
+  cut_surfaces();
   column_azimuth_rad_.resize(std::size_t(w));
   for (int u = 0; u < w; ++u) {
     const Eigen::Vector3d b = rot * camera_ray(geometry, u, geometry.cy_px);
     column_azimuth_rad_[std::size_t(u)] = std::atan2(b.y(), b.x());
+  }
+}
+
+void CuttingSurfaceTables::set_ground(const LocalGround& ground) {
+  if (ground == ground_ || ray_.empty()) return;
+  ground_ = ground;
+  cut_surfaces();
+}
+
+// The obstacle and overhead thresholds, per pixel. Above the plane z = g(x, y) a point
+// camera + depth * ray stands (H - g(X, Y)) + depth * (ray_z - slope_x ray_x - slope_y ray_y): the
+// camera's height above that plane and each ray's climb relative to it, the form of the flat case.
+void CuttingSurfaceTables::cut_surfaces() {
+  const int w = geometry_.width_px, h = geometry_.height_px;
+  const double fb = geometry_.fx_px * geometry_.baseline_m;
+  const double camera_h = mount_.height_m - ground_.at(mount_.x_m, mount_.y_m);
+  const double sx = ground_.slope_x, sy = ground_.slope_y;
+  // Fresh buffers: a copy of these tables (cv::Mat shares its data) keeps the surfaces it was cut with.
+  obstacle_.threshold_px = cv::Mat(h, w, CV_32F);
+  overhead_.threshold_px = cv::Mat(h, w, CV_32F);
+  obstacle_.above_when_greater = options_.obstacle_height_m < camera_h;
+  overhead_.above_when_greater = options_.overhead_clearance_m < camera_h;
+  // The interval's one finite end (see CuttingSurfaceTable); "never above" becomes 0 for d < t.
+  const auto threshold = [](const DisparityInterval& i, bool greater) {
+    if (greater) return i.lo;
+    return std::isinf(i.lo) ? 0.0f : i.hi;
+  };
+  if (!(ground_ == LocalGround{}) && options_.obstacle_height_m < camera_h && options_.overhead_clearance_m > camera_h) {
+    // A fitted ground, every frame on rolling terrain: from the stored rays, branch-free (the
+    // compiler vectorises it). Obstacle surface below the camera: a ray climbing relative to the
+    // plane (up >= 0) is above it all the way, out to the volume's range; overhead surface above
+    // the camera: only a climbing ray reaches it.
+    const float k_ob = float(fb / (camera_h - options_.obstacle_height_m));
+    const float k_ov = float(fb / (options_.overhead_clearance_m - camera_h));
+    const float fsx = float(sx), fsy = float(sy);
+    for (int v = 0; v < h; ++v) {
+      const float* __restrict ray = ray_.ptr<float>(v);  // x, y, z per pixel
+      const float* __restrict far = far_px_.ptr<float>(v);
+      float* __restrict tob = obstacle_.threshold_px.ptr<float>(v);
+      float* __restrict tov = overhead_.threshold_px.ptr<float>(v);
+      for (int u = 0; u < w; ++u) {
+        const float up = ray[3 * u + 2] - fsx * ray[3 * u] - fsy * ray[3 * u + 1];
+        tob[u] = std::max(-up * k_ob, far[u]);
+        tov[u] = std::max(up * k_ov, 0.0f);
+      }
+    }
+    return;
+  }
+  // On the vehicle's own plane (and for surface orientations the fast path does not cover): the
+  // rays again in double precision, the very thresholds of the direct computation.
+  const Eigen::Matrix3d rot = body_from_camera_rotation(mount_);
+  for (int v = 0; v < h; ++v) {
+    float* tob = obstacle_.threshold_px.ptr<float>(v);
+    float* tov = overhead_.threshold_px.ptr<float>(v);
+    for (int u = 0; u < w; ++u) {
+      const Eigen::Vector3d b = rot * camera_ray(geometry_, u, v);
+      const double up = b.z() - sx * b.x() - sy * b.y();
+      const auto ob = above_plane_interval(up, camera_h, options_.obstacle_height_m, fb);
+      const auto ov = above_plane_interval(up, camera_h, options_.overhead_clearance_m, fb);
+      float t_obstacle = threshold(ob, obstacle_.above_when_greater);
+      if (obstacle_.above_when_greater) {
+        const double horizontal = std::hypot(b.x(), b.y());
+        t_obstacle = std::max(t_obstacle, float(fb * horizontal / options_.obstacle_max_range_m));
+      }
+      tob[u] = t_obstacle;
+      tov[u] = threshold(ov, overhead_.above_when_greater);
+    }
   }
 }
 

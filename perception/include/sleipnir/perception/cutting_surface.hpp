@@ -8,6 +8,13 @@
 // Every pixel's viewing ray is a line; along it, a point's height above the ground and its horizontal
 // distance from the camera are linear in depth z = f B / d. So "above the plane at height h" is one
 // disparity interval per pixel, and "nearer than range R" one disparity threshold.
+//
+// On rolling ground the plane under the vehicle is not the ground ahead: 0.3 m hills 40 m long put
+// the foot of the next rise 0.27 m above the vehicle's plane at 10 m, and the obstacle surface
+// takes it for an obstacle. The two surfaces can be cut again along a plane fitted to the ground
+// the frame sees (set_ground, with fit_local_ground of ground_plane.hpp): over a plane, height is
+// still linear in depth along each ray, so each pixel keeps one threshold, recomputed from the
+// stored rays in one pass over the image.
 
 #include <string>
 #include <vector>
@@ -30,6 +37,16 @@ struct CuttingSurfaceOptions {
                                        // than this height at its range is a mismatch (0: keep every pixel)
 
   static const core::ParamTable<CuttingSurfaceOptions>& params();
+};
+
+/// A plane of ground in the body frame (x forward, y left, z up, m, from the ground under the body
+/// origin): z = height_m + slope_x * x + slope_y * y. The default is the vehicle's own plane.
+struct LocalGround {
+  double height_m = 0.0;
+  double slope_x = 0.0;  // dz/dx: positive rises ahead
+  double slope_y = 0.0;  // dz/dy: positive rises to the left
+  double at(double x_m, double y_m) const { return height_m + slope_x * x_m + slope_y * y_m; }
+  bool operator==(const LocalGround&) const = default;
 };
 
 /// Rotation taking camera-frame vectors (x right, y down, z forward) into the body frame
@@ -97,14 +114,33 @@ class CuttingSurfaceTables {
   /// Body-frame point (x forward, y left, z up from the ground under the vehicle, m) of pixel (u, v)
   /// at disparity d: the height as well, for lines of sight (the obstacle grid's free space).
   Eigen::Vector3d body_point_m(int u, int v, float disparity_px) const;
+  /// Body-frame direction of pixel (u, v)'s ray per unit depth (what body_point_m scales).
+  Eigen::Vector3d body_ray(int u, int v) const {
+    const cv::Vec3f r = ray_.at<cv::Vec3f>(v, u);
+    return {r[0], r[1], r[2]};
+  }
+
+  /// Cuts the obstacle and overhead surfaces again at their heights above `ground` instead of the
+  /// vehicle's plane (one pass over the image; nothing when it is the ground already cut along).
+  /// The rays, range bands and azimuths do not depend on the ground and stay.
+  void set_ground(const LocalGround& ground);
+  const LocalGround& ground() const { return ground_; }
+  /// Height of a body-frame point above the ground the surfaces are cut along.
+  double height_above_ground_m(const Eigen::Vector3d& body_point) const {
+    return body_point.z() - ground_.at(body_point.x(), body_point.y());
+  }
 
  private:
+  void cut_surfaces();
+
   RectifiedStereo geometry_;
   CameraMount mount_;
   CuttingSurfaceOptions options_;
+  LocalGround ground_;
   CuttingSurfaceTable obstacle_, overhead_;
   std::vector<cv::Mat> range_;
   cv::Mat ray_;  // CV_32FC3 body-frame (x, y, z) of each pixel's ray per unit depth
+  cv::Mat far_px_;  // CV_32FC1 disparity at obstacle_max_range_m (the obstacle volume's far end)
   std::vector<double> column_azimuth_rad_;
 };
 

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "sleipnir/core/params.hpp"
+#include "sleipnir/perception/cutting_surface.hpp"
 #include "sleipnir/perception/stereo_geometry.hpp"
 
 namespace sleipnir::perception {
@@ -50,5 +51,42 @@ struct GroundPlaneFit {
 /// fewer than min_points candidates or a plane with fewer than min_inlier_fraction of them.
 GroundPlaneFit calibrate_mount_from_ground(const DisparityImage& upright, const CameraMount& nominal,
                                            const GroundPlaneOptions& options, const std::string& source);
+
+// Following the ground while driving. On rolling terrain the ground ahead leaves the plane under
+// the wheels (see cutting_surface.hpp), so each frame's ground is fitted anew and the cutting
+// surfaces are cut along it: the same RANSAC, in the body frame of the configured mount, on a
+// sample of the frame's pixels between min_range_m and max_range_m whose height lies within the
+// cone the gates allow. The fit is gated: a plane that departs from the vehicle's own by more than
+// max_height_change_m under the vehicle or max_slope_change in slope, or that fewer than
+// min_inlier_fraction of the sample support, is not ground the vehicle can drive on, and the
+// frame is classified against the vehicle's plane as before (a rise then stands as an obstacle:
+// the cautious reading). Deterministic (a fixed seed per frame), so that a replay is identical.
+struct GroundFollowOptions {
+  bool enabled = true;
+  double min_range_m = 3.0;
+  double max_range_m = 20.0;
+  int sample_points = 6000;          // pixels sampled on a regular grid (about; before the gates)
+  double inlier_distance_m = 0.08;   // vertical distance to the plane that supports it
+  int iterations = 60;               // RANSAC trials
+  double min_inlier_fraction = 0.5;  // of the candidates
+  int min_points = 300;              // candidates needed at all
+  double max_height_change_m = 0.3;  // at the body origin, from the vehicle's plane
+  double max_slope_change = 0.15;    // along x and along y (0.15: 8.5 degrees)
+
+  static const core::ParamTable<GroundFollowOptions>& params();
+};
+
+struct LocalGroundFit {
+  LocalGround ground;     // the fitted plane, or the vehicle's own (the default) when not accepted
+  bool accepted = false;
+  int points = 0;         // candidates
+  int inliers = 0;
+  double rms_m = 0.0;     // inliers' vertical distance to the plane
+};
+
+/// Fits the ground ahead of one upright disparity image (the tables' geometry) in the body frame of
+/// `tables`' mount. Never throws; a frame whose size does not fit the tables gives no fit.
+LocalGroundFit fit_local_ground(const DisparityImage& upright, const CuttingSurfaceTables& tables,
+                                const GroundFollowOptions& options);
 
 }  // namespace sleipnir::perception
