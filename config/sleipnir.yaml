@@ -122,6 +122,17 @@ perception:
     range_band_m: 2.0  # m, [0.1, 100.0]: width of each band of the quantised range image
     range_band_count: 8  # [1.0, 32.0]: number of range bands (the last is open-ended)
     min_obstacle_extent_m: 0.15  # m, [0.0, 5.0]: a column's run of obstacle pixels spanning less than this height at its range is a mismatch (0: keep all)
+  ground_follow:
+    enabled: true  # fit the ground ahead in every frame and cut the obstacle surfaces along it
+    min_range_m: 3.0  # m, [0.5, 100.0]: ground nearer than this is left out of the fit
+    max_range_m: 20.0  # m, [1.0, 200.0]: ground farther than this is left out of the fit
+    sample_points: 6000  # [100.0, 1000000.0]: pixels sampled per frame on a regular grid
+    inlier_distance_m: 0.08  # m, [0.005, 1.0]: vertical distance to a plane that supports it
+    iterations: 60  # [1.0, 10000.0]: RANSAC trials of three-point planes per frame
+    min_inlier_fraction: 0.5  # [0.05, 1.0]: the plane must hold this share of the candidates (else the frame keeps the vehicle's plane)
+    min_points: 300  # [3.0, 10000000.0]: candidate ground points needed for a fit
+    max_height_change_m: 0.3  # m, [0.0, 5.0]: a fitted plane more than this above or below the vehicle's, under the vehicle, is refused
+    max_slope_change: 0.15  # m/m, [0.0, 1.0]: a fitted plane whose slope along or across the vehicle differs more than this is refused
 
 navigation:
   speed_profile:

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sleipnir/control/frame_health.hpp"
+#include "sleipnir/core/error.hpp"
 #include "sleipnir/core/units.hpp"
 
 namespace sleipnir::control {
@@ -53,6 +54,10 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
   if (options_.perception != Perception::kNone) {
     tables_ = perception::CuttingSurfaceTables(upright(rig_), rig_.mount, options_.contour);
   }
+  if (options_.ground.enabled && !(options_.ground.min_range_m < options_.ground.max_range_m)) {
+    throw core::InputError("perception.ground_follow", "min_range_m",
+                           "must be less than max_range_m (" + std::to_string(options_.ground.max_range_m) + " m)");
+  }
 }
 
 Autopilot::~Autopilot() = default;
@@ -76,6 +81,11 @@ void Autopilot::on_disparity(const perception::DisparityImage& disparity) {
 
 void Autopilot::observe(const perception::DisparityImage& disparity) {
   last_disparity_ = disparity;
+  if (options_.ground.enabled) {  // the surfaces cut along the ground this frame sees (ground_plane.hpp)
+    ground_ = perception::fit_local_ground(last_disparity_, tables_, options_.ground);
+    ++ground_fits_;
+    tables_.set_ground(ground_.ground);
+  }
   if (perception::classify_contours(last_disparity_, tables_, contour_) != perception::ContourStatus::kOk) return;
   const auto pose = localization_.pose(disparity.t_s);
   if (!pose) return;

@@ -128,6 +128,7 @@ nlohmann::json SiteVisitSummary::to_json() const {
   }
   j["obstacles"] = obs;
   if (!raw_frame.is_null()) j["raw_frame"] = raw_frame;
+  if (!ground_follow.is_null()) j["ground_follow"] = ground_follow;
   if (!course.is_null()) {
     j["course"] = course;
     j["course"]["standing_s"] = standing_s;
@@ -244,6 +245,11 @@ class SiteVisitRun {
     s.route.time_s = clock_.now_s();
     s.route.mean_speed_mps = s.route.time_s > 0.0 ? s.route.distance_m / s.route.time_s : 0.0;
     s.perception_ms_mean = s.frames > 0 ? perception_ms_ / s.frames : 0.0;
+    if (autopilot_.options().ground.enabled && autopilot_.options().perception != control::Perception::kNone) {
+      s.ground_follow = {{"frames", ground_.frames}, {"accepted", ground_.accepted},
+                         {"max_abs_height_m", ground_.max_height_m}, {"max_abs_slope_x", ground_.max_slope_x},
+                         {"max_abs_slope_y", ground_.max_slope_y}};
+    }
     s.faults = fault_monitor_.responses();
     s.supervisor_log = autopilot_.supervisor().log();
     if (progress_) progress_(1.0, s.route.time_s);
@@ -309,6 +315,16 @@ class SiteVisitRun {
       autopilot_.on_stereo_pair(frame.left, frame.right, t);
     }
     perception_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (autopilot_.ground_fits() != ground_.frames) {  // the frame was matched and its ground fitted
+      ground_.frames = autopilot_.ground_fits();
+      const auto& g = autopilot_.last_ground();
+      if (g.accepted) {
+        ++ground_.accepted;
+        ground_.max_height_m = std::max(ground_.max_height_m, std::abs(g.ground.height_m));
+        ground_.max_slope_x = std::max(ground_.max_slope_x, std::abs(g.ground.slope_x));
+        ground_.max_slope_y = std::max(ground_.max_slope_y, std::abs(g.ground.slope_y));
+      }
+    }
     if (observer_ && delivered) {
       observer_->on_camera_frame(t, renderer_.mirror_box() ? frame.frame : frame.left,
                                  renderer_.mirror_box() ? cv::Mat() : frame.right, autopilot_);
@@ -447,6 +463,10 @@ class SiteVisitRun {
   sim::StereoFrame held_frame_;
   SiteVisitResult result_;
   bool was_inside_ = true;
+  struct GroundFollowCount {
+    std::uint64_t frames = 0, accepted = 0;
+    double max_height_m = 0.0, max_slope_x = 0.0, max_slope_y = 0.0;
+  } ground_;  // the stack's fits of the ground ahead, for the summary
   double next_progress_ = 0.0, perception_ms_ = 0.0, closest_in_view_m_ = std::numeric_limits<double>::infinity();
   double standing_since_ = -1.0;
   std::uint64_t frame_index_ = 0;

@@ -127,8 +127,14 @@ void ObstacleGrid::add_contour_map(const perception::DisparityImage& disparity, 
   const auto to_enu = [&](const Eigen::Vector3d& b) {
     return Eigen::Vector3d(pose.east_m + cy * b.x() - sy * b.y(), pose.north_m + sy * b.x() + cy * b.y(), b.z());
   };
+  // Heights above the ground the frame's surfaces were cut along (the vehicle's plane, or the
+  // plane fitted ahead on rolling ground): a sight line is below the obstacle height above it.
+  const auto above_ground = [&](Eigen::Vector3d b) {
+    b.z() = tables.height_above_ground_m(b);
+    return b;
+  };
   const Eigen::Vector3d camera =
-      to_enu(Eigen::Vector3d(tables.mount().x_m, tables.mount().y_m, tables.mount().height_m));
+      to_enu(above_ground(Eigen::Vector3d(tables.mount().x_m, tables.mount().y_m, tables.mount().height_m)));
   const double obstacle_height = tables.options().obstacle_height_m;
   const int stride = options_.ground_stride_px;
   thread_local std::vector<Eigen::Vector2d> crossed;  // reused between calls
@@ -139,7 +145,7 @@ void ObstacleGrid::add_contour_map(const perception::DisparityImage& disparity, 
     const float* d = disparity.disparity.ptr<float>(v);
     for (int u = 0; u < map.classes.cols; u += stride) {
       if (c[u] != std::uint8_t(ContourClass::kGround)) continue;
-      const Eigen::Vector3d g = tables.body_point_m(u, v, d[u]);
+      const Eigen::Vector3d g = above_ground(tables.body_point_m(u, v, d[u]));
       if (g.head<2>().squaredNorm() > max_r2) continue;
       free_space_cells(camera, to_enu(g), obstacle_height, options_.cell_m, crossed);
       for (const auto& p : crossed) misses.push_back(key_of(index_of(p.x()), index_of(p.y())));

@@ -21,7 +21,8 @@ const core::ParamTable<VehicleConfig>& VehicleConfig::params() {
         .nest(SLEIPNIR_PARAM(sparse_stereo))
         .nest(SLEIPNIR_PARAM(fovea))
         .nest(SLEIPNIR_PARAM(dense_stereo))
-        .nest(SLEIPNIR_PARAM(contour));
+        .nest(SLEIPNIR_PARAM(contour))
+        .nest(SLEIPNIR_PARAM(ground_follow));
   }();
   static const auto navigation_table = [] {
     using O = V::Navigation;
@@ -63,6 +64,7 @@ control::AutopilotOptions VehicleConfig::autopilot() const {
   a.corridor_view = navigation.corridor_view;
   a.localization = navigation.gps_localization;
   a.contour = perception.contour;
+  a.ground = perception.ground_follow;
   a.stereo.dense = perception.dense_stereo;
   a.stereo.sparse = perception.sparse_stereo;
   a.stereo.fovea = perception.fovea;

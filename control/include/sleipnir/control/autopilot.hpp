@@ -26,6 +26,7 @@
 #include "sleipnir/navigation/heading_selector.hpp"
 #include "sleipnir/perception/contour_map.hpp"
 #include "sleipnir/perception/cutting_surface.hpp"
+#include "sleipnir/perception/ground_plane.hpp"
 
 namespace sleipnir::control {
 
@@ -39,6 +40,7 @@ struct AutopilotOptions {
   navigation::CorridorViewOptions corridor_view;
   navigation::GpsLocalizationOptions localization;
   perception::CuttingSurfaceOptions contour;
+  perception::GroundFollowOptions ground;  // the ground ahead fitted per frame (perception.ground_follow)
   perception::StereoOptions stereo;  // the matcher's: perception.dense_stereo, sparse_stereo, fovea
 
   /// The scalars above (section control.autopilot); the nested modules read their own sections.
@@ -115,6 +117,10 @@ class Autopilot {
   const perception::DisparityImage& last_disparity() const { return last_disparity_; }
   const perception::ContourMap& last_contour() const { return contour_; }
   const perception::CuttingSurfaceTables& contour_tables() const { return tables_; }
+  /// The last frame's fit of the ground ahead (accepted false: classified against the vehicle's plane).
+  const perception::LocalGroundFit& last_ground() const { return ground_; }
+  /// Frames whose ground was fitted so far (perception.ground_follow on).
+  std::uint64_t ground_fits() const { return ground_fits_; }
   const AutopilotOptions& options() const { return options_; }
   /// Stereo pairs matched so far (frozen, black and unmatched frames are not counted).
   std::uint64_t frames_matched() const { return front_end_.frames_matched(); }
@@ -143,6 +149,8 @@ class Autopilot {
   StereoFrontEnd front_end_;
   perception::DisparityImage last_disparity_;
   perception::ContourMap contour_;
+  perception::LocalGroundFit ground_;
+  std::uint64_t ground_fits_ = 0;
   bool have_frame_ = false;
   std::vector<drivers::ReceivedFix> fixes_;
   AutopilotStatus status_;

@@ -141,6 +141,7 @@ struct SiteVisitSummary {
   std::vector<control::SupervisorEvent> supervisor_log;  // every state change of the safety supervisor
   bool stopped_for_good = false;  // the trial ended standing after a fault without end (DISABLE, ...)
   nlohmann::json course;  // a harder course's draws (sun, ground; course.hpp); null on the paper's course
+  nlohmann::json ground_follow;  // perception.ground_follow on: frames fitted, accepted, the largest accepted departures; else null
   nlohmann::json raw_frame;  // raw_frame on: the drawn optics, the rig's calibration and the ground-plane mount; else null
   std::vector<double> hit_t_s;  // per obstacle: when the footprint first overlapped it (-1: never)
   double standing_s = 0.0;       // time the vehicle stood (< 0.05 m/s) after the first second

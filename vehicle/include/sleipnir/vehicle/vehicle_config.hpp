@@ -53,6 +53,7 @@ struct VehicleConfig {
     perception::FoveaOptions fovea;
     perception::DenseStereoOptions dense_stereo;
     perception::CuttingSurfaceOptions contour;
+    perception::GroundFollowOptions ground_follow;
   } perception;
   struct Navigation {
     navigation::SpeedProfileOptions speed_profile;
