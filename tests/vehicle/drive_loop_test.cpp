@@ -303,13 +303,16 @@ TEST(DriveLoop, TakesEachCameraFrameOnceAndSaysOnceWhenTheCameraStops) {
   v.run(3.0, [&](double t) {
     if (std::fmod(t + 1e-9, 0.1) < 0.05) {  // a frame every other cycle (10 Hz)
       control::FrameResult f;
-      f.t_s = t;
+      f.t_s = t - (put % 2 ? 0.04 : 0.02);  // captured 20 or 40 ms before the cycle that takes it
       v.mailbox().put(f);
       ++put;
     }
     if (t >= 2.0) v.mailbox().end("folder:frames: no more frames");
   });
   EXPECT_EQ(v.loop().frames_used(), std::uint64_t(put));
+  // How old each frame was when its cycle used it: the mean and the worst.
+  EXPECT_NEAR(v.loop().summary()["frame_age_ms_mean"].get<double>(), 30.0, 0.5);
+  EXPECT_NEAR(v.loop().summary()["frame_age_ms_max"].get<double>(), 40.0, 1e-6);
   const auto n = std::count(v.messages().begin(), v.messages().end(), "drive: camera stopped: folder:frames: no more frames");
   EXPECT_EQ(n, 1);
   EXPECT_EQ(v.loop().summary()["camera_stopped"], "folder:frames: no more frames");

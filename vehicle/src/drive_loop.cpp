@@ -1,5 +1,6 @@
 #include "sleipnir/vehicle/drive_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -51,6 +52,9 @@ bool DriveLoop::step() {
       autopilot_.on_frame(*frame);
       if (observer_) observer_->on_camera_frame(frame->t_s, frame->left, frame->right, autopilot_);
       ++frames_used_;
+      const double age = t - frame->t_s;  // captured, matched and waiting for this cycle
+      frame_age_sum_s_ += age;
+      frame_age_max_s_ = std::max(frame_age_max_s_, age);
     }
     const auto counts = camera_->counts();
     if (!counts.ended.empty() && camera_ended_.empty()) {
@@ -133,6 +137,8 @@ nlohmann::json DriveLoop::summary() const {
       {"control_cycles_sent", st.control_cycles_sent},
       {"send_failures", st.send_failures},
       {"frames_used", frames_used_},
+      {"frame_age_ms_mean", frames_used_ > 0 ? 1e3 * frame_age_sum_s_ / double(frames_used_) : 0.0},
+      {"frame_age_ms_max", 1e3 * frame_age_max_s_},
       {"frames_dropped", counts.dropped},
       {"camera_errors", counts.errors},
       {"camera_last_error", counts.last_error},

@@ -106,6 +106,7 @@ class DriveLoop {
   double stop_at_s_ = 0.0, stop_requested_s_ = -1.0, standing_since_s_ = -1.0;
   double next_status_s_ = 0.0, last_status_s_ = 0.0, camera_fps_ = 0.0;
   std::uint64_t late_cycles_ = 0, frames_used_ = 0, frames_at_last_status_ = 0;
+  double frame_age_sum_s_ = 0.0, frame_age_max_s_ = 0.0;  // capture to the cycle that used the frame
 };
 
 /// Steps `loop` at `rate_hz` on the steady clock until it ends. A cycle that starts late is
