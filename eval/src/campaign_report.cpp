@@ -158,9 +158,25 @@ nlohmann::json campaign_summary(const MergedCampaign& c, const fs::path& out, co
       const int hits = s.value("collisions", 0), trial_exits = s.value("corridor_exits", 0);
       const auto stop = s.value("stop_reason", std::string("?"));
       if (hits > 0) what.push_back(fmt::format("{} collision(s), closest approach {:.2f} m", hits, mc));
+      // What was hit and when (a harder course's trial file says: obstacles[].hit_t_s).
+      if (s.contains("obstacles") && s["obstacles"].is_array()) {
+        for (const auto& ob : s["obstacles"]) {
+          if (!ob.is_object() || !ob.contains("hit_t_s") || !ob["hit_t_s"].is_number()) continue;
+          what.push_back(fmt::format("hit a {} {:.2f} m across and {:.2f} m tall at {:.1f} s", ob.value("kind", std::string("?")),
+                                     2.0 * ob.value("radius_m", 0.0), ob.value("height_m", 0.0), ob["hit_t_s"].get<double>()));
+        }
+      }
       if (trial_exits > 0) what.push_back(fmt::format("{} corridor exit(s)", trial_exits));
       if (!s.value("faults_ok", true)) what.push_back("a fault not answered as required");
-      if (!s.value("completed", false)) what.push_back("did not finish: " + stop);
+      if (!s.value("completed", false)) {
+        std::string where = "did not finish: " + stop;
+        if (s.contains("distance_m") && s.contains("route_length_m")) {
+          where += fmt::format(" after {:.0f} m of {:.0f} m", s.value("distance_m", 0.0), s.value("route_length_m", 0.0));
+        }
+        const double standing = s.contains("course") && s["course"].is_object() ? s["course"].value("standing_s", 0.0) : 0.0;
+        if (standing > 0.0) where += fmt::format(", standing {:.0f} s", standing);
+        what.push_back(where);
+      }
       why = "failed: " + fmt::format("{}", fmt::join(what, "; "));
     }
     nlohmann::json pictures = nlohmann::json::array();

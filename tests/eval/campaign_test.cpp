@@ -240,8 +240,16 @@ TEST(CampaignMerge, NamesMissingAndDuplicatedSeedsAndSumsTheShards) {
   open_campaign_dir(a, m);
   open_campaign_dir(b, m);
   write_trial_record(a, record_of(m, 10, true, 1.5));
-  write_trial_record(a, record_of(m, 12, false, -0.1));
-  write_trial_record(b, record_of(m, 12, false, -0.1));  // in both
+  // The failed trial as a harder course writes it: what it hit and when, where it stood.
+  auto failed = record_of(m, 12, false, -0.1);
+  failed.summary["completed"] = false;
+  failed.summary["route_length_m"] = 213.9;
+  failed.summary["course"] = {{"standing_s", 121.0}};
+  failed.summary["obstacles"] = nlohmann::json::array(
+      {{{"kind", "trash_can"}, {"radius_m", 0.3}, {"height_m", 1.0}},
+       {{"kind", "post"}, {"radius_m", 0.08}, {"height_m", 1.4}, {"hit_t_s", 24.2}}});
+  write_trial_record(a, failed);
+  write_trial_record(b, failed);  // in both
   write_trial_record(b, record_of(m, 13, true, 0.4));
   auto merged = read_campaign({a, b});
   EXPECT_FALSE(merged.complete());
@@ -270,6 +278,11 @@ TEST(CampaignMerge, NamesMissingAndDuplicatedSeedsAndSumsTheShards) {
   EXPECT_EQ(s["gallery"][0]["seed"], 12);
   EXPECT_EQ(s["gallery"][1]["seed"], 13);
   EXPECT_NE(s["gallery"][0]["command"].get<std::string>().find("--seed 12"), std::string::npos);
+  // Each failure's cause: the obstacle hit, and where and how long the trial stood.
+  const auto why = s["gallery"][0]["why"].get<std::string>();
+  EXPECT_NE(why.find("hit a post 0.16 m across and 1.40 m tall at 24.2 s"), std::string::npos) << why;
+  EXPECT_EQ(why.find("trash_can"), std::string::npos) << why;
+  EXPECT_NE(why.find("did not finish: time limit after 200 m of 214 m, standing 121 s"), std::string::npos) << why;
   EXPECT_EQ(read_file(out / "campaign.yaml"), m.identity.config_text);
   for (const char* f : {"summary.json", "report.html", "closest_approach.png", "lateral_offset.png"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
