@@ -206,6 +206,7 @@ navigation:
       planning_radius_m: 16.0  # m, [2.0, 100.0]: half-side of the planning window around the vehicle
       goal_tolerance_m: 1.5  # m, [0.1, 20.0]: a path ends within this distance of the goal
       clearance_m: 0.9  # m, [0.0, 10.0]: least distance from the path to an occupied cell
+      body_front_m: 1.65  # m, [0.0, 10.0]: the clearance is kept along the body axis from the rear axle to this far ahead (the vehicle's front; 0: the rear axle alone)
       raster_cell_m: 0.25  # m, [0.05, 2.0]: resolution of the validity raster
       max_edge_m: 20.0  # m, [0.5, 200.0]: RRT*'s longest tree edge (long edges find a narrow gap sooner in a 100 ms budget)
       max_iterations: 300  # [10.0, 1000000.0]: planner iterations per call (reproducible; the time budget bounds them on a slow computer)

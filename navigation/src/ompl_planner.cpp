@@ -34,6 +34,8 @@ const core::ParamTable<OmplPlannerOptions>& OmplPlannerOptions::params() {
           .add(SLEIPNIR_PARAM(planning_radius_m), "m", 2.0, 100.0, "half-side of the planning window around the vehicle")
           .add(SLEIPNIR_PARAM(goal_tolerance_m), "m", 0.1, 20.0, "a path ends within this distance of the goal")
           .add(SLEIPNIR_PARAM(clearance_m), "m", 0.0, 10.0, "least distance from the path to an occupied cell")
+          .add(SLEIPNIR_PARAM(body_front_m), "m", 0.0, 10.0,
+               "the clearance is kept along the body axis from the rear axle to this far ahead (the vehicle's front; 0: the rear axle alone)")
           .add(SLEIPNIR_PARAM(raster_cell_m), "m", 0.05, 2.0, "resolution of the validity raster")
           .add(SLEIPNIR_PARAM(max_edge_m), "m", 0.5, 200.0,
                "RRT*'s longest tree edge (long edges find a narrow gap sooner in a 100 ms budget)")
@@ -214,9 +216,22 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
 
   og::SimpleSetup ss(space);
   const auto si = ss.getSpaceInformation();
-  ss.setStateValidityChecker([&](const ob::State* s) {
+  // A pose is valid when the whole body keeps the clearance: points along its axis from the rear
+  // axle to the front, a raster cell apart (with clearance_m above the half-width the discs cover
+  // the footprint's corners). The start pose is where the vehicle already is: its rear axle alone,
+  // as checked above, so that a nose near an obstacle plans away from it instead of standing.
+  const int body_points = o.body_front_m > 0.0 ? int(std::ceil(o.body_front_m / o.raster_cell_m)) : 0;
+  ss.setStateValidityChecker([&, body_points](const ob::State* s) {
     const auto* se = s->as<ob::SE2StateSpace::StateType>();
-    return clear(se->getX(), se->getY());
+    const double x = se->getX(), y = se->getY(), yaw = se->getYaw();
+    if (!clear(x, y)) return false;
+    if (x == start.east_m && y == start.north_m) return true;
+    const double c = std::cos(yaw), sn = std::sin(yaw);
+    for (int k = 1; k <= body_points; ++k) {
+      const double along = o.body_front_m * double(k) / double(body_points);
+      if (!clear(x + along * c, y + along * sn)) return false;
+    }
+    return true;
   });
   si->setStateValidityCheckingResolution(0.5 * o.raster_cell_m / space->getMaximumExtent());
   if (o.state_space != CarCurves::kReedsShepp) {

@@ -48,6 +48,36 @@ TEST(OmplPlanner, PathAroundAWallKeepsClearanceAndTurningRadius) {
   }
 }
 
+// The least distance of the body's axis (rear axle to body_front_m ahead) to the obstacles over a path.
+double closest_body_approach(const LocalPlan& plan, const std::vector<Eigen::Vector2d>& obstacles, double front_m) {
+  double best = INFINITY;
+  for (const auto& p : plan.path)
+    for (double a = 0.0; a <= front_m + 1e-9; a += 0.05)
+      for (const auto& c : obstacles)
+        best = std::min(best, std::hypot(p.east_m + a * std::cos(p.yaw_rad) - c.x(), p.north_m + a * std::sin(p.yaw_rad) - c.y()));
+  return best;
+}
+
+TEST(OmplPlanner, TheNoseKeepsTheClearanceToo) {
+  // A post just past the goal, as a gate's post is past the gap: a path checked at the rear axle
+  // alone arrives heading straight at it, its nose 0.4 m from the post; the whole body must not.
+  OmplPlannerOptions o;
+  o.time_budget_s = 10.0;
+  o.max_iterations = 400;
+  o.goal_tolerance_m = 0.3;
+  const std::vector<Eigen::Vector2d> post{{7.3, 0.2}};
+  const Pose2D start;
+  const Eigen::Vector2d goal(6.0, 0.0);
+  const LocalPlan body = plan_local_path(start, goal, post, {}, o);
+  ASSERT_EQ(body.status, PlanStatus::kSolved) << body.reason;
+  // The raster has 0.25 m cells: one cell diagonal of slack, as above.
+  EXPECT_GT(closest_body_approach(body, post, o.body_front_m), o.clearance_m - 0.36);
+  o.body_front_m = 0.0;
+  const LocalPlan axle = plan_local_path(start, goal, post, {}, o);
+  ASSERT_EQ(axle.status, PlanStatus::kSolved) << axle.reason;
+  EXPECT_LT(closest_body_approach(axle, post, 1.65), o.clearance_m - 0.36);
+}
+
 TEST(OmplPlanner, SameProblemSamePath) {
   // Seeded sampling and an iteration cap: a replay or a rerun of a trial plans the very same path.
   OmplPlannerOptions o;

@@ -30,6 +30,7 @@ struct OmplPlannerOptions {
   double planning_radius_m = 16.0;
   double goal_tolerance_m = 1.5;
   double clearance_m = 0.9;
+  double body_front_m = 1.65;  // the clearance holds along the body axis from the pose (rear axle) to this far ahead
   double raster_cell_m = 0.25;
   double max_edge_m = 20.0;
   double path_step_m = 0.5;
