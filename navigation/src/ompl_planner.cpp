@@ -219,7 +219,8 @@ LocalPlan plan_local_path(const Pose2D& start, const Eigen::Vector2d& goal,
   // A pose is valid when the whole body keeps the clearance: points along its axis from the rear
   // axle to the front, a raster cell apart (with clearance_m above the half-width the discs cover
   // the footprint's corners). The start pose is where the vehicle already is: its rear axle alone,
-  // as checked above, so that a nose near an obstacle plans away from it instead of standing.
+  // as checked above, so that a nose near an obstacle plans away from it instead of standing. A
+  // front point beyond the planning window counts as blocked: nothing is known there.
   const int body_points = o.body_front_m > 0.0 ? int(std::ceil(o.body_front_m / o.raster_cell_m)) : 0;
   ss.setStateValidityChecker([&, body_points](const ob::State* s) {
     const auto* se = s->as<ob::SE2StateSpace::StateType>();

@@ -108,6 +108,7 @@ void mark_wall(ObstacleGrid& grid, double east, double north_from, double north_
 
 struct DriveResult {
   double min_north = 1e9, max_north = -1e9, least_wall = 1e9;
+  double least_nose_wall = 1e9;  // the front of the body, 1.65 m ahead of the pose (the planner's body_front_m)
   bool used_ompl = false, back_to_vfh = false;
   SteeringDecision last;
   Pose2D end;
@@ -129,6 +130,10 @@ DriveResult drive(HeadingSelector& sel, double north_min, double north_max, bool
     r.min_north = std::min(r.min_north, v.pose.north_m);
     r.max_north = std::max(r.max_north, v.pose.north_m);
     r.least_wall = std::min(r.least_wall, wall_distance(v.pose));
+    Pose2D nose = v.pose;
+    nose.east_m += 1.65 * std::cos(v.pose.yaw_rad);
+    nose.north_m += 1.65 * std::sin(v.pose.yaw_rad);
+    r.least_nose_wall = std::min(r.least_nose_wall, wall_distance(nose));
   }
   r.end = v.pose;
   return r;
@@ -142,18 +147,23 @@ double distance_to_wall(const Pose2D& p, double east, double north_from, double 
 
 TEST(HeadingSelector, CorridorBoundariesAreRespected) {
   // A wall from north -2.5 to 0.8: around its left end is shorter but leaves the corridor
-  // (north < 1.8); the way on the right (north -6 to -2.5) is inside.
-  auto world = [](ObstacleGrid& g) { mark_wall(g, 10.0, -2.5, 0.8); };
-  auto wall = [](const Pose2D& p) { return distance_to_wall(p, 10.0, -2.5, 0.8); };
+  // (north < 1.8); the way on the right (north -7 to -2.5) is inside. The planner keeps the whole
+  // body (front 1.65 m ahead of the rear axle) clear, and the way is wide and far enough for a
+  // forward-only car to curve into it from where VFH finds itself blocked: the wall 14 m ahead,
+  // the way 4.5 m wide (at 10 m and 3.5 m it stopped the vehicle rather than swing its front past
+  // the wall's end).
+  auto world = [](ObstacleGrid& g) { mark_wall(g, 14.0, -2.5, 0.8); };
+  auto wall = [](const Pose2D& p) { return distance_to_wall(p, 14.0, -2.5, 0.8); };
   HeadingSelector bounded_sel;
-  const DriveResult in = drive(bounded_sel, -6.0, 1.8, true, world, wall, 250);
+  const DriveResult in = drive(bounded_sel, -7.0, 1.8, true, world, wall, 250);
   EXPECT_GT(in.end.east_m, 16.0) << in.last.reason;
-  EXPECT_GT(in.min_north, -6.0);
+  EXPECT_GT(in.min_north, -7.0);
   EXPECT_LT(in.max_north, 1.8);
   EXPECT_GT(in.least_wall, 0.7);
+  EXPECT_GT(in.least_nose_wall, 0.5);
   // Without the boundaries the vehicle takes the shorter way, outside the corridor.
   HeadingSelector free_sel;
-  const DriveResult out = drive(free_sel, -6.0, 1.8, false, world, wall, 250);
+  const DriveResult out = drive(free_sel, -7.0, 1.8, false, world, wall, 250);
   EXPECT_GT(out.max_north, 1.8);
 }
 
@@ -200,13 +210,15 @@ TEST(HeadingSelector, ControlledStopWhenNoWayInsideTheCorridor) {
 }
 
 TEST(HeadingSelector, OmplFindsTheOffAxisGapThatBlocksVfh) {
-  // A wall across the way at 5 m with its only gap, 4 m wide, far to the left (north 8 to 12).
+  // A wall across the way at 9 m with its only gap, 4 m wide, far to the left (north 8 to 12). (At
+  // 5 m a forward-only car of 4 m turning radius cannot turn its front, 1.65 m ahead of the rear
+  // axle, away from the wall: it would reach 5.2 m.)
   auto world = [](ObstacleGrid& g) {
-    mark_wall(g, 5.0, -20.0, 8.0);
-    mark_wall(g, 5.0, 12.0, 25.0);
+    mark_wall(g, 9.0, -20.0, 8.0);
+    mark_wall(g, 9.0, 12.0, 25.0);
   };
   auto wall = [](const Pose2D& p) {
-    return std::min(distance_to_wall(p, 5.0, -20.0, 8.0), distance_to_wall(p, 5.0, 12.0, 25.0));
+    return std::min(distance_to_wall(p, 9.0, -20.0, 8.0), distance_to_wall(p, 9.0, 12.0, 25.0));
   };
   HeadingSelectorOptions o;
   // The iteration cap alone decides (as in lock-step simulation): the same path on any machine.
@@ -217,6 +229,7 @@ TEST(HeadingSelector, OmplFindsTheOffAxisGapThatBlocksVfh) {
   EXPECT_TRUE(r.used_ompl);
   EXPECT_GT(r.end.east_m, 8.0) << "through the gap: " << r.last.reason;
   EXPECT_GT(r.least_wall, 0.7);
+  EXPECT_GT(r.least_nose_wall, 0.5);
   EXPECT_TRUE(r.back_to_vfh) << "VFH resumes once the way is clear";
 }
 
