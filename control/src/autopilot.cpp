@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "sleipnir/control/frame_health.hpp"
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/core/units.hpp"
@@ -56,7 +58,8 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
   }
   if (options_.ground.enabled && !(options_.ground.min_range_m < options_.ground.max_range_m)) {
     throw core::InputError("perception.ground_follow", "min_range_m",
-                           "must be less than max_range_m (" + std::to_string(options_.ground.max_range_m) + " m)");
+                           fmt::format("{} m must be less than max_range_m ({} m)", options_.ground.min_range_m,
+                                       options_.ground.max_range_m));
   }
 }
 

@@ -200,6 +200,18 @@ TEST(Cli, BadConfigValueIsNamedWithKeyAndRange) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, GroundFollowRangesOutOfOrderAreRefusedByName) {
+  const auto dir = temp_dir("gf");
+  // (the raw frame off: the refusal comes when the stack is built, after the rig's calibration)
+  std::ofstream(dir / "c.yaml") << "perception:\n  ground_follow:\n    min_range_m: 30.0\n"
+                                   "sim:\n  site_visit:\n    raw_frame:\n      enabled: false\n";
+  const auto r = run_command(kBin + " sim --quiet --config " + (dir / "c.yaml").string() + " --out " + (dir / "o").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("perception.ground_follow:min_range_m: 30 m must be less than max_range_m (20 m)"), std::string::npos)
+      << r.output;
+  fs::remove_all(dir);
+}
+
 TEST(Cli, ConfigListsEveryShippedParameter) {
   const auto r = run_command(kBin + " config --json");
   ASSERT_EQ(r.exit_code, 0);
