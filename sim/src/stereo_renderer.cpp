@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
+#include "frame_pool.hpp"
 #include "mip_texture.hpp"
 #include "sleipnir/core/error.hpp"
 
@@ -99,6 +100,12 @@ StereoRenderer::StereoRenderer(StereoCameraOptions options) : opt_(std::move(opt
     if (!mirror_) throw core::InputError("camera", "optics", "lens and mirror optics are modelled for the mirror box only");
     optics_ = true;
     warp_ = OpticsWarp::build(opt_.optics, opt_.focal_px, view_w_, view_h_);
+    // The frame's halves are the raw views mirrored: upper left-right, lower both ways. Remapping
+    // through mirrored maps writes them in place, the same pixels as a remap then a flip.
+    for (int c = 0; c < 2; ++c) {
+      cv::flip(warp_.map_x[c], frame_map_x_[c], c == 0 ? 1 : -1);
+      cv::flip(warp_.map_y[c], frame_map_y_[c], c == 0 ? 1 : -1);
+    }
   }
 }
 
@@ -121,12 +128,28 @@ perception::RectifiedStereo StereoRenderer::geometry() const {
   return g;
 }
 
-void StereoRenderer::render_view(const World& world, const View& view, cv::Mat& image, cv::Mat* depth, cv::Mat* labels,
-                                 std::uint64_t noise_key) const {
-  image.create(view.h, view.w, CV_8UC1);
-  if (depth) depth->create(view.h, view.w, CV_32FC1);
-  if (labels) labels->create(view.h, view.w, CV_32SC1);
+// One obstacle's visible pixels in the ideal reference view, gathered by one thread.
+struct StereoRenderer::BoxStats {
+  int u0 = INT32_MAX, u1 = -1, v0 = INT32_MAX, v1 = -1;
+  std::vector<float> depths;
+};
 
+// Where render_view() puts one view; empty Mats are not written. The view is rendered with the
+// optics margin on every side: `image` is all of it, the others the ideal view inside it.
+struct StereoRenderer::ViewTargets {
+  int margin_px = 0;
+  cv::Mat image;              // h x w as rendered (margin included), for the optics warp
+  cv::Mat mirrored;           // the frame's half: the view flipped by `flip_code` (no margin)
+  int flip_code = 1;          // 1: left-right (upper view), -1: both (lower view)
+  cv::Mat view;               // the ideal view: as rendered (pair) or transposed (mirror box)
+  cv::Mat disparity, labels;  // beside `view` (reference only)
+  bool transpose = false;
+  float fb = 0.0f;            // f * B for the disparity
+  std::vector<BoxStats>* boxes = nullptr;  // threads x obstacles (reference only)
+};
+
+void StereoRenderer::render_view(const World& world, const View& view, ViewTargets& targets,
+                                 std::uint64_t noise_key) const {
   // Cull obstacles per tile: project each one's bounding box; tiles keep the indices they may see.
   const int tiles_x = (view.w + kTile - 1) / kTile, tiles_y = (view.h + kTile - 1) / kTile;
   std::vector<std::vector<int>> tile_lists(std::size_t(tiles_x) * tiles_y);
@@ -174,17 +197,18 @@ void StereoRenderer::render_view(const World& world, const View& view, cv::Mat& 
   const TextureFilter filter = mirror_ ? TextureFilter::kAlongView : TextureFilter::kBalanced;
   const Eigen::Vector3d step = view.enu_from_camera.col(0) / view.f;
   const double pixel_angle = 1.0 / view.f;
-  auto rows = [&](int r0, int r1) {
+  const int m = targets.margin_px;
+  const int n_obstacles = int(obstacles.size());
+  auto rows = [&](int r0, int r1, BoxStats* boxes) {
     std::vector<RaySample> samples(std::size_t(view.w));
+    std::vector<std::uint8_t> dn_row(std::size_t(view.w));
     for (int v = r0; v < r1; ++v) {
       const Eigen::Vector3d row0 = view.enu_from_camera.col(2) + view.enu_from_camera.col(1) * ((v - view.cy) / view.f) -
                                    step * view.cx;
       // Camera z component of each ray 1: t is depth Z.
       world.trace_row(view.origin, row0, step, view.w, pixel_angle, &tile_lists[std::size_t(v / kTile) * tiles_x], kTile,
                       filter, samples.data());
-      std::uint8_t* out = image.ptr<std::uint8_t>(v);
-      float* zrow = depth ? depth->ptr<float>(v) : nullptr;
-      int* lrow = labels ? labels->ptr<int>(v) : nullptr;
+      std::uint8_t* out = dn_row.data();
       for (int u = 0; u < view.w; ++u) {
         const RaySample& s = samples[std::size_t(u)];
         float dn = gain * s.radiance;
@@ -193,21 +217,72 @@ void StereoRenderer::render_view(const World& world, const View& view, cv::Mat& 
           dn += std::sqrt(read2 + shot * std::max(dn, 0.0f)) * gaussian_from_hash(h);
         }
         out[u] = std::uint8_t(std::clamp(dn + 0.5f, 0.0f, 255.0f));
-        if (zrow) zrow[u] = s.t;
-        if (lrow) lrow[u] = s.obstacle;
+      }
+      if (!targets.image.empty()) std::copy(out, out + view.w, targets.image.ptr<std::uint8_t>(v));
+      if (!targets.mirrored.empty()) {  // no margin here
+        std::uint8_t* dst = targets.mirrored.ptr<std::uint8_t>(targets.flip_code == 1 ? v : view.h - 1 - v);
+        std::reverse_copy(out, out + view.w, dst);
+      }
+      if (v < m || v >= view.h - m) continue;
+      // The ideal view: pixel (u, v) of the rendering is (u - m, v - m) of the view, or of its transpose.
+      const int iv = v - m, u_end = view.w - m;
+      if (!targets.view.empty()) {
+        if (targets.transpose) {
+          for (int u = m; u < u_end; ++u) targets.view.at<std::uint8_t>(u - m, iv) = out[u];
+        } else {
+          std::copy(out + m, out + u_end, targets.view.ptr<std::uint8_t>(iv));
+        }
+      }
+      if (!targets.disparity.empty()) {  // d = f * B / Z, NaN for the sky
+        for (int u = m; u < u_end; ++u) {
+          const float z = samples[std::size_t(u)].t;
+          const float d = std::isfinite(z) ? targets.fb / z : perception::DisparityImage::unknown();
+          if (targets.transpose) {
+            targets.disparity.at<float>(u - m, iv) = d;
+          } else {
+            targets.disparity.at<float>(iv, u - m) = d;
+          }
+        }
+      }
+      if (!targets.labels.empty()) {
+        for (int u = m; u < u_end; ++u) {
+          const int label = samples[std::size_t(u)].obstacle;
+          if (targets.transpose) {
+            targets.labels.at<int>(u - m, iv) = label;
+          } else {
+            targets.labels.at<int>(iv, u - m) = label;
+          }
+        }
+      }
+      if (boxes) {
+        for (int u = m; u < u_end; ++u) {
+          const RaySample& s = samples[std::size_t(u)];
+          if (s.obstacle < 0 || s.obstacle >= n_obstacles) continue;
+          const int x = targets.transpose ? iv : u - m, y = targets.transpose ? u - m : iv;
+          BoxStats& b = boxes[s.obstacle];
+          b.u0 = std::min(b.u0, x);
+          b.u1 = std::max(b.u1, x);
+          b.v0 = std::min(b.v0, y);
+          b.v1 = std::max(b.v1, y);
+          b.depths.push_back(s.t);
+        }
       }
     }
   };
 
-  const int threads = std::min(opt_.threads, view.h);
-  if (threads <= 1) {
-    rows(0, view.h);
+  const int threads = std::max(1, std::min(opt_.threads, view.h));
+  if (targets.boxes) {
+    targets.boxes->assign(std::size_t(threads) * std::size_t(n_obstacles), BoxStats{});
+  }
+  auto boxes_of = [&](int k) { return targets.boxes ? targets.boxes->data() + std::size_t(k) * n_obstacles : nullptr; };
+  if (threads == 1) {
+    rows(0, view.h, boxes_of(0));
     return;
   }
   std::vector<std::thread> pool;
   for (int k = 0; k < threads; ++k) {
     const int r0 = view.h * k / threads, r1 = view.h * (k + 1) / threads;
-    pool.emplace_back(rows, r0, r1);
+    pool.emplace_back(rows, r0, r1, boxes_of(k));
   }
   for (auto& th : pool) th.join();
 }
@@ -239,77 +314,66 @@ StereoFrame StereoRenderer::render(const World& world, const VehiclePose& pose_i
   other.origin = ref.origin + opt_.baseline_m * ref.enu_from_camera.col(mirror_ ? 1 : 0);
 
   const std::uint64_t key = detail::mix64(detail::mix64(std::uint64_t(opt_.seed)) ^ (frame_index * 0x9E3779B97F4A7C15ull));
-  cv::Mat ref_img, other_img, depth, labels;
-  render_view(world, ref, ref_img, &depth, &labels, key);
-  render_view(world, other, other_img, nullptr, nullptr, key ^ 0xD1B54A32D192ED03ull);
-  cv::Mat raw_upper = ref_img, raw_lower = other_img;
-  if (optics_) {  // the raw halves through the optics; the ideal views cropped from the margin
-    cv::remap(ref_img, raw_upper, warp_.map_x[0], warp_.map_y[0], cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-    cv::remap(other_img, raw_lower, warp_.map_x[1], warp_.map_y[1], cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-    const cv::Rect inner(m, m, view_w_, view_h_);
-    ref_img = ref_img(inner).clone();
-    other_img = other_img(inner).clone();
-    depth = depth(inner).clone();
-    labels = labels(inner).clone();
+  // Everything is written where it ends up: the ideal views (transposed for the mirror box), the
+  // truth beside the reference, the frame's halves mirrored (or, with optics, warped from the
+  // rendered views with the mirroring folded into the maps).
+  const int rows = mirror_ ? view_w_ : view_h_, cols = mirror_ ? view_h_ : view_w_;
+  out.left = detail::pooled_mat(rows, cols, CV_8UC1);
+  out.right = detail::pooled_mat(rows, cols, CV_8UC1);
+  out.truth.disparity = detail::pooled_mat(rows, cols, CV_32FC1);
+  out.labels = detail::pooled_mat(rows, cols, CV_32SC1);
+  if (mirror_) out.frame = detail::pooled_mat(opt_.height_px, opt_.width_px, CV_8UC1);
+  std::vector<BoxStats> box_stats;
+  ViewTargets ref_out, other_out;
+  ref_out.view = out.left;
+  other_out.view = out.right;
+  ref_out.disparity = out.truth.disparity;
+  ref_out.labels = out.labels;
+  ref_out.transpose = other_out.transpose = mirror_;
+  ref_out.margin_px = other_out.margin_px = m;
+  ref_out.fb = float(opt_.focal_px * opt_.baseline_m);
+  ref_out.boxes = &box_stats;
+  if (mirror_ && optics_) {
+    ref_out.image = detail::pooled_mat(ref.h, ref.w, CV_8UC1);
+    other_out.image = detail::pooled_mat(other.h, other.w, CV_8UC1);
+  } else if (mirror_) {
+    ref_out.mirrored = out.frame.rowRange(0, view_h_);
+    ref_out.flip_code = 1;
+    other_out.mirrored = out.frame.rowRange(view_h_, 2 * view_h_);
+    other_out.flip_code = -1;
   }
-
-  // Disparity from the true depth: d = f * B / Z, NaN for the sky.
-  cv::Mat disparity(depth.size(), CV_32FC1);
-  const float fb = float(opt_.focal_px * opt_.baseline_m);
-  for (int v = 0; v < depth.rows; ++v) {
-    const float* z = depth.ptr<float>(v);
-    float* d = disparity.ptr<float>(v);
-    for (int u = 0; u < depth.cols; ++u) d[u] = std::isfinite(z[u]) ? fb / z[u] : perception::DisparityImage::unknown();
-  }
-
-  if (mirror_) {
-    out.frame.create(opt_.height_px, opt_.width_px, CV_8UC1);
+  render_view(world, ref, ref_out, key);
+  render_view(world, other, other_out, key ^ 0xD1B54A32D192ED03ull);
+  if (mirror_ && optics_) {  // the raw halves through the optics, mirrored by the maps
     cv::Mat top = out.frame.rowRange(0, view_h_), bottom = out.frame.rowRange(view_h_, 2 * view_h_);
-    cv::flip(raw_upper, top, 1);
-    cv::flip(raw_lower, bottom, -1);
-    cv::transpose(ref_img, out.left);
-    cv::transpose(other_img, out.right);
-    cv::transpose(disparity, out.truth.disparity);
-    cv::transpose(labels, out.labels);
-    cv::Mat depth_t;
-    cv::transpose(depth, depth_t);
-    depth = depth_t;
-  } else {
-    out.left = ref_img;
-    out.right = other_img;
-    out.truth.disparity = disparity;
-    out.labels = labels;
+    cv::remap(ref_out.image, top, frame_map_x_[0], frame_map_y_[0], cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::remap(other_out.image, bottom, frame_map_x_[1], frame_map_y_[1], cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   }
   out.truth.geometry = geometry();
   out.truth.t_s = t_s;
 
-  // Each obstacle's box in the reference view, from the labels.
+  // Each obstacle's box in the reference view, from what each thread saw of it.
   const int n = int(world.obstacles().size());
-  std::vector<int> u0(n, INT32_MAX), u1(n, -1), v0(n, INT32_MAX), v1(n, -1);
-  std::vector<std::vector<float>> depths(n);
-  for (int v = 0; v < out.labels.rows; ++v) {
-    const int* l = out.labels.ptr<int>(v);
-    const float* z = depth.ptr<float>(v);
-    for (int u = 0; u < out.labels.cols; ++u) {
-      const int i = l[u];
-      if (i < 0) continue;
-      u0[i] = std::min(u0[i], u);
-      u1[i] = std::max(u1[i], u);
-      v0[i] = std::min(v0[i], v);
-      v1[i] = std::max(v1[i], v);
-      depths[i].push_back(z[u]);
-    }
-  }
+  const int parts = n > 0 ? int(box_stats.size()) / n : 0;
   for (int i = 0; i < n; ++i) {
-    if (depths[i].empty()) continue;
+    BoxStats all;
+    for (int k = 0; k < parts; ++k) {
+      const BoxStats& p = box_stats[std::size_t(k) * n + i];
+      all.u0 = std::min(all.u0, p.u0);
+      all.u1 = std::max(all.u1, p.u1);
+      all.v0 = std::min(all.v0, p.v0);
+      all.v1 = std::max(all.v1, p.v1);
+      all.depths.insert(all.depths.end(), p.depths.begin(), p.depths.end());
+    }
+    if (all.depths.empty()) continue;
     ObstacleImageBox b;
     b.obstacle = i;
-    b.box_px = cv::Rect(u0[i], v0[i], u1[i] - u0[i] + 1, v1[i] - v0[i] + 1);
-    b.visible_px = int(depths[i].size());
+    b.box_px = cv::Rect(all.u0, all.v0, all.u1 - all.u0 + 1, all.v1 - all.v0 + 1);
+    b.visible_px = int(all.depths.size());
     const auto& ob = world.obstacles()[i];
     b.range_m = std::hypot(ob.east_m - ref.origin.x(), ob.north_m - ref.origin.y());
-    auto mid = depths[i].begin() + depths[i].size() / 2;
-    std::nth_element(depths[i].begin(), mid, depths[i].end());
+    auto mid = all.depths.begin() + all.depths.size() / 2;
+    std::nth_element(all.depths.begin(), mid, all.depths.end());
     b.median_depth_m = *mid;
     out.boxes.push_back(b);
   }

@@ -229,6 +229,45 @@ TEST(StereoRenderer, SameSeedSameFrameAtAnyThreadCount) {
   EXPECT_GT(cv::norm(a.frame, other.frame, cv::NORM_L1), 0.0);
 }
 
+// Frames' buffers are recycled (frame_pool.hpp): a frame the caller still holds is never written
+// into, and one it let go gives its memory to the next frame of the same size.
+TEST(StereoRenderer, AHeldFrameIsNeverOverwrittenAndALetGoOneIsReused) {
+  const World world({}, {trash_can(0.5, 7.0)});
+  StereoCameraOptions cam = small_camera("mirror_box");
+  cam.read_noise_dn = 2.0;
+  const StereoRenderer r(cam);
+  StereoFrame held = r.render(world, at(0.0, 0.0, kNorth), 0.0, 1);
+  const cv::Mat frame_copy = held.frame.clone(), left_copy = held.left.clone(), truth_copy = held.truth.disparity.clone();
+  const cv::Mat labels_copy = held.labels.clone();
+  const cv::Mat shared_left = held.left;  // a second reference to the same pixels
+  const std::uint8_t* released_left = nullptr;
+  for (std::uint64_t i = 2; i < 6; ++i) {
+    StereoFrame next = r.render(world, at(0.0, 0.5 * double(i), kNorth), 0.0, i);
+    EXPECT_NE(next.left.data, held.left.data);
+    EXPECT_NE(next.frame.data, held.frame.data);
+    EXPECT_NE(next.labels.data, held.labels.data);
+    EXPECT_NE(next.truth.disparity.data, held.truth.disparity.data);
+    if (released_left) {
+      EXPECT_EQ(next.left.data, released_left) << "frame " << i << ": the let-go frame's buffer was not reused";
+    }
+    released_left = next.left.data;
+  }
+  EXPECT_EQ(cv::norm(held.frame, frame_copy, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(held.left, left_copy, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(shared_left, left_copy, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(held.labels, labels_copy, cv::NORM_INF), 0.0);
+  EXPECT_EQ(std::memcmp(held.truth.disparity.data, truth_copy.data, truth_copy.total() * truth_copy.elemSize()), 0);
+  // A recycled buffer holds the new frame, not leftovers: the same new frame rendered twice, into
+  // two buffers that held different earlier frames, is the same.
+  const StereoFrame a = r.render(world, at(0.0, 9.0, kNorth), 0.0, 9);
+  const StereoFrame b = r.render(world, at(0.0, 9.0, kNorth), 0.0, 9);
+  EXPECT_EQ(cv::norm(a.frame, b.frame, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a.left, b.left, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a.right, b.right, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a.labels, b.labels, cv::NORM_INF), 0.0);
+  EXPECT_EQ(std::memcmp(a.truth.disparity.data, b.truth.disparity.data, b.truth.disparity.total() * sizeof(float)), 0);
+}
+
 TEST(StereoRenderer, SensorNoiseAndExposureAreAsConfigured) {
   WorldOptions w;
   w.terrain.texture_contrast = 0.0;

@@ -106,14 +106,16 @@ class StereoRenderer {
 
  private:
   struct View;
-  void render_view(const World& world, const View& view, cv::Mat& image, cv::Mat* depth, cv::Mat* labels,
-                   std::uint64_t noise_key) const;
+  struct ViewTargets;
+  struct BoxStats;
+  void render_view(const World& world, const View& view, ViewTargets& targets, std::uint64_t noise_key) const;
 
   StereoCameraOptions opt_;
   bool mirror_ = true;
   int view_w_ = 0, view_h_ = 0;  // each unmirrored view
   bool optics_ = false;          // the raw frame is warped (mirror box with non-zero optics)
   OpticsWarp warp_;
+  std::array<cv::Mat, 2> frame_map_x_, frame_map_y_;  // warp_'s maps mirrored as the frame's halves are
 };
 
 }  // namespace sleipnir::sim
