@@ -6,6 +6,10 @@
 #include <numbers>
 #include <thread>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 #include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
@@ -32,6 +36,92 @@ inline float gaussian_from_hash(std::uint64_t h) {
   const std::uint64_t pairs = (h & 0x0000FFFF0000FFFFull) + ((h >> 16) & 0x0000FFFF0000FFFFull);
   const float s = float(std::uint32_t(pairs) + std::uint32_t(pairs >> 32));
   return (s * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
+}
+
+
+// max(x, 0) and min(x, 255) as the SSE/AVX instructions do them (the second operand when the
+// comparison fails, so NaN gives 0): the scalar and the vector exposure agree on every input.
+inline float max0(float x) { return x > 0.0f ? x : 0.0f; }
+inline float min255(float x) { return x < 255.0f ? x : 255.0f; }
+
+// Grey levels of one row: gain times radiance, then (when `noisy`) read and shot noise drawn from
+// the counter key0 + u, rounded and clamped to [0, 255].
+inline std::uint8_t expose(float radiance, std::uint64_t key, float gain, float read2, float shot, bool noisy) {
+  float dn = gain * radiance;
+  if (noisy) dn += std::sqrt(read2 + shot * max0(dn)) * gaussian_from_hash(detail::mix64(key));
+  return std::uint8_t(int(min255(max0(dn + 0.5f))));
+}
+
+void expose_row_scalar(const float* radiance, int count, std::uint64_t key0, float gain, float read2, float shot,
+                       bool noisy, std::uint8_t* out) {
+  for (int u = 0; u < count; ++u) out[u] = expose(radiance[u], key0 + std::uint64_t(u), gain, read2, shot, noisy);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define SLEIPNIR_AVX2 [[gnu::target("avx2"), gnu::always_inline]] inline
+
+// a * b mod 2^64 in each 64-bit lane, from 32-bit products.
+SLEIPNIR_AVX2 __m256i mul64(__m256i a, __m256i b) {
+  const __m256i lo = _mm256_mul_epu32(a, b);
+  const __m256i cross = _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(a, 32), b),
+                                         _mm256_mul_epu32(a, _mm256_srli_epi64(b, 32)));
+  return _mm256_add_epi64(lo, _mm256_slli_epi64(cross, 32));
+}
+
+// detail::mix64 in four lanes.
+SLEIPNIR_AVX2 __m256i mix64x4(__m256i x) {
+  x = _mm256_add_epi64(x, _mm256_set1_epi64x(std::int64_t(0x9E3779B97F4A7C15ull)));
+  x = mul64(_mm256_xor_si256(x, _mm256_srli_epi64(x, 30)), _mm256_set1_epi64x(std::int64_t(0xBF58476D1CE4E5B9ull)));
+  x = mul64(_mm256_xor_si256(x, _mm256_srli_epi64(x, 27)), _mm256_set1_epi64x(std::int64_t(0x94D049BB133111EBull)));
+  return _mm256_xor_si256(x, _mm256_srli_epi64(x, 31));
+}
+
+// The Irwin-Hall sum of gaussian_from_hash() in four lanes, as 32-bit integers in the low half.
+SLEIPNIR_AVX2 __m128i irwin_hall_sum(__m256i h) {
+  const __m256i mask = _mm256_set1_epi64x(0x0000FFFF0000FFFFll);
+  const __m256i pairs = _mm256_add_epi64(_mm256_and_si256(h, mask), _mm256_and_si256(_mm256_srli_epi64(h, 16), mask));
+  const __m256i sums = _mm256_add_epi32(pairs, _mm256_srli_epi64(pairs, 32));  // lane sum in the low 32 bits
+  return _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(sums, _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6)));
+}
+
+// expose() for eight pixels at a time: the same operations in the same order (no FMA), so the same bytes.
+[[gnu::target("avx2")]] void expose_row_avx2(const float* radiance, int count, std::uint64_t key0, float gain,
+                                             float read2, float shot, bool noisy, std::uint8_t* out) {
+  const __m256 g = _mm256_set1_ps(gain), r2 = _mm256_set1_ps(read2), sh = _mm256_set1_ps(shot);
+  const __m256 zero = _mm256_setzero_ps(), half = _mm256_set1_ps(0.5f), top = _mm256_set1_ps(255.0f);
+  const __m256 inv = _mm256_set1_ps(1.0f / 65536.0f), two = _mm256_set1_ps(2.0f), sqrt3 = _mm256_set1_ps(1.7320508f);
+  const __m256i lane = _mm256_setr_epi64x(0, 1, 2, 3), four = _mm256_set1_epi64x(4);
+  int u = 0;
+  for (; u + 8 <= count; u += 8) {
+    __m256 dn = _mm256_mul_ps(g, _mm256_loadu_ps(radiance + u));
+    if (noisy) {
+      const __m256i k0 = _mm256_add_epi64(_mm256_set1_epi64x(std::int64_t(key0 + std::uint64_t(u))), lane);
+      const __m128i s0 = irwin_hall_sum(mix64x4(k0));
+      const __m128i s1 = irwin_hall_sum(mix64x4(_mm256_add_epi64(k0, four)));
+      const __m256 s = _mm256_cvtepi32_ps(_mm256_set_m128i(s1, s0));
+      const __m256 gauss = _mm256_mul_ps(_mm256_sub_ps(_mm256_mul_ps(s, inv), two), sqrt3);
+      const __m256 sigma = _mm256_sqrt_ps(_mm256_add_ps(r2, _mm256_mul_ps(sh, _mm256_max_ps(dn, zero))));
+      dn = _mm256_add_ps(dn, _mm256_mul_ps(sigma, gauss));
+    }
+    const __m256 level = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(dn, half), zero), top);
+    const __m256i i32 = _mm256_cvttps_epi32(level);
+    const __m128i u16 = _mm_packus_epi32(_mm256_castsi256_si128(i32), _mm256_extracti128_si256(i32, 1));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(out + u), _mm_packus_epi16(u16, u16));
+  }
+  expose_row_scalar(radiance + u, count - u, key0 + std::uint64_t(u), gain, read2, shot, noisy, out + u);
+}
+#endif
+
+void expose_row(const float* radiance, int count, std::uint64_t key0, float gain, float read2, float shot, bool noisy,
+                std::uint8_t* out) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) {
+    expose_row_avx2(radiance, count, key0, gain, read2, shot, noisy, out);
+    return;
+  }
+#endif
+  expose_row_scalar(radiance, count, key0, gain, read2, shot, noisy, out);
 }
 
 }  // namespace
@@ -199,74 +289,74 @@ void StereoRenderer::render_view(const World& world, const View& view, ViewTarge
   const double pixel_angle = 1.0 / view.f;
   const int m = targets.margin_px;
   const int n_obstacles = int(obstacles.size());
+  // Rows go out in bands of kBand: the transposed outputs are written a band's block at a time
+  // (cv::transpose), not a column of scattered stores per row.
+  constexpr int kBand = 16;
   auto rows = [&](int r0, int r1, BoxStats* boxes) {
     std::vector<RaySample> samples(std::size_t(view.w));
-    std::vector<std::uint8_t> dn_row(std::size_t(view.w));
-    for (int v = r0; v < r1; ++v) {
-      const Eigen::Vector3d row0 = view.enu_from_camera.col(2) + view.enu_from_camera.col(1) * ((v - view.cy) / view.f) -
-                                   step * view.cx;
-      // Camera z component of each ray 1: t is depth Z.
-      world.trace_row(view.origin, row0, step, view.w, pixel_angle, &tile_lists[std::size_t(v / kTile) * tiles_x], kTile,
-                      filter, samples.data());
-      std::uint8_t* out = dn_row.data();
-      for (int u = 0; u < view.w; ++u) {
-        const RaySample& s = samples[std::size_t(u)];
-        float dn = gain * s.radiance;
-        if (noisy) {
-          const std::uint64_t h = detail::mix64(noise_key + std::uint64_t(v) * std::uint64_t(view.w) + std::uint64_t(u));
-          dn += std::sqrt(read2 + shot * std::max(dn, 0.0f)) * gaussian_from_hash(h);
+    std::vector<float> radiance(std::size_t(view.w));
+    cv::Mat dn_band(kBand, view.w, CV_8UC1), d_band, l_band;
+    if (!targets.disparity.empty()) d_band.create(kBand, view.w, CV_32FC1);
+    if (!targets.labels.empty()) l_band.create(kBand, view.w, CV_32SC1);
+    for (int b0 = r0; b0 < r1; b0 += kBand) {
+      const int b1 = std::min(r1, b0 + kBand);
+      for (int v = b0; v < b1; ++v) {
+        const Eigen::Vector3d row0 = view.enu_from_camera.col(2) +
+                                     view.enu_from_camera.col(1) * ((v - view.cy) / view.f) - step * view.cx;
+        // Camera z component of each ray 1: t is depth Z.
+        world.trace_row(view.origin, row0, step, view.w, pixel_angle, &tile_lists[std::size_t(v / kTile) * tiles_x],
+                        kTile, filter, samples.data());
+        std::uint8_t* out = dn_band.ptr<std::uint8_t>(v - b0);
+        for (int u = 0; u < view.w; ++u) radiance[std::size_t(u)] = samples[std::size_t(u)].radiance;
+        expose_row(radiance.data(), view.w, noise_key + std::uint64_t(v) * std::uint64_t(view.w), gain, read2, shot,
+                   noisy, out);
+        if (!targets.image.empty()) std::copy(out, out + view.w, targets.image.ptr<std::uint8_t>(v));
+        if (!targets.mirrored.empty()) {  // no margin here
+          std::uint8_t* dst = targets.mirrored.ptr<std::uint8_t>(targets.flip_code == 1 ? v : view.h - 1 - v);
+          std::reverse_copy(out, out + view.w, dst);
         }
-        out[u] = std::uint8_t(std::clamp(dn + 0.5f, 0.0f, 255.0f));
+        if (!d_band.empty()) {  // d = f * B / Z, NaN for the sky
+          float* d = d_band.ptr<float>(v - b0);
+          for (int u = 0; u < view.w; ++u) {
+            const float z = samples[std::size_t(u)].t;
+            d[u] = std::isfinite(z) ? targets.fb / z : perception::DisparityImage::unknown();
+          }
+        }
+        if (!l_band.empty()) {
+          int* l = l_band.ptr<int>(v - b0);
+          for (int u = 0; u < view.w; ++u) l[u] = samples[std::size_t(u)].obstacle;
+        }
+        if (boxes && v >= m && v < view.h - m) {  // in the ideal view's pixels
+          for (int u = m; u < view.w - m; ++u) {
+            const RaySample& s = samples[std::size_t(u)];
+            if (s.obstacle < 0 || s.obstacle >= n_obstacles) continue;
+            const int x = targets.transpose ? v - m : u - m, y = targets.transpose ? u - m : v - m;
+            BoxStats& bs = boxes[s.obstacle];
+            bs.u0 = std::min(bs.u0, x);
+            bs.u1 = std::max(bs.u1, x);
+            bs.v0 = std::min(bs.v0, y);
+            bs.v1 = std::max(bs.v1, y);
+            bs.depths.push_back(s.t);
+          }
+        }
       }
-      if (!targets.image.empty()) std::copy(out, out + view.w, targets.image.ptr<std::uint8_t>(v));
-      if (!targets.mirrored.empty()) {  // no margin here
-        std::uint8_t* dst = targets.mirrored.ptr<std::uint8_t>(targets.flip_code == 1 ? v : view.h - 1 - v);
-        std::reverse_copy(out, out + view.w, dst);
-      }
-      if (v < m || v >= view.h - m) continue;
-      // The ideal view: pixel (u, v) of the rendering is (u - m, v - m) of the view, or of its transpose.
-      const int iv = v - m, u_end = view.w - m;
-      if (!targets.view.empty()) {
+      // The band's rows of the ideal view: rendered pixel (u, v) is (u - m, v - m) there, or of its transpose.
+      const int i0 = std::max(b0, m), i1 = std::min(b1, view.h - m);
+      if (i0 >= i1) continue;
+      const cv::Rect inner(m, i0 - b0, view.w - 2 * m, i1 - i0);
+      auto put = [&](const cv::Mat& band, cv::Mat& dst) {
+        if (dst.empty()) return;
         if (targets.transpose) {
-          for (int u = m; u < u_end; ++u) targets.view.at<std::uint8_t>(u - m, iv) = out[u];
+          cv::Mat strip = dst(cv::Rect(i0 - m, 0, i1 - i0, view.w - 2 * m));
+          cv::transpose(band(inner), strip);
         } else {
-          std::copy(out + m, out + u_end, targets.view.ptr<std::uint8_t>(iv));
+          cv::Mat strip = dst.rowRange(i0 - m, i1 - m);
+          band(inner).copyTo(strip);
         }
-      }
-      if (!targets.disparity.empty()) {  // d = f * B / Z, NaN for the sky
-        for (int u = m; u < u_end; ++u) {
-          const float z = samples[std::size_t(u)].t;
-          const float d = std::isfinite(z) ? targets.fb / z : perception::DisparityImage::unknown();
-          if (targets.transpose) {
-            targets.disparity.at<float>(u - m, iv) = d;
-          } else {
-            targets.disparity.at<float>(iv, u - m) = d;
-          }
-        }
-      }
-      if (!targets.labels.empty()) {
-        for (int u = m; u < u_end; ++u) {
-          const int label = samples[std::size_t(u)].obstacle;
-          if (targets.transpose) {
-            targets.labels.at<int>(u - m, iv) = label;
-          } else {
-            targets.labels.at<int>(iv, u - m) = label;
-          }
-        }
-      }
-      if (boxes) {
-        for (int u = m; u < u_end; ++u) {
-          const RaySample& s = samples[std::size_t(u)];
-          if (s.obstacle < 0 || s.obstacle >= n_obstacles) continue;
-          const int x = targets.transpose ? iv : u - m, y = targets.transpose ? u - m : iv;
-          BoxStats& b = boxes[s.obstacle];
-          b.u0 = std::min(b.u0, x);
-          b.u1 = std::max(b.u1, x);
-          b.v0 = std::min(b.v0, y);
-          b.v1 = std::max(b.v1, y);
-          b.depths.push_back(s.t);
-        }
-      }
+      };
+      put(dn_band, targets.view);
+      put(d_band, targets.disparity);
+      put(l_band, targets.labels);
     }
   };
 

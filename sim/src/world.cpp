@@ -7,6 +7,10 @@
 #include <mutex>
 #include <numbers>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 #include "mip_texture.hpp"
 #include "sleipnir/core/error.hpp"
 
@@ -282,15 +286,15 @@ struct World::Impl {
 
   double ground_t(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double a) const {
     const auto& tr = opt.terrain;
-    const double t_vis = opt.visibility_m / d.norm();
     // Height of the ray above the graded plane: a + b t.
     const double b = d.z() - tr.grade_east * d.x() - tr.grade_north * d.y();
     const double amp = tr.undulation_m;
     if (amp <= 0.0) {
       if (b >= 0.0 || a <= 0.0) return kInf;
       const double t = -a / b;
-      return t < t_vis ? t : kInf;
+      return t < opt.visibility_m / d.norm() ? t : kInf;
     }
+    const double t_vis = opt.visibility_m / d.norm();
     // Rolling hills lie within +-amp of the plane: march between those bounds with steps that
     // cannot pass through the surface (the height above it falls at most at `rate` per unit t),
     // then refine the bracketed crossing (Illinois regula falsi).
@@ -596,6 +600,95 @@ struct World::Impl {
     for (int k = 0; k < g.count; ++k) g.texture[k] = 0.55f * band[0][k] + 0.65f * band[1][k] + 0.5f * band[2][k];
   }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+  // trace_row()'s pixels [u, u1) of a tile that tests no obstacle, on graded (not rolling) ground,
+  // four at a time: the sky's samples written, the ground's points appended to `g`. The very
+  // operations of sky(), ground_t() and add_ground_point() in the same order (no FMA: the avx2
+  // target does not enable it), so the same bits. Returns the first pixel not done.
+  [[gnu::target("avx2")]] int flat_run_avx2(const Eigen::Vector3d& o, const Eigen::Vector3d& row0,
+                                            const Eigen::Vector3d& step, double a, int u, int u1,
+                                            double pixel_angle_rad, TextureFilter filter, GroundChunk& g,
+                                            RaySample* out) const {
+    const auto& tr = opt.terrain;
+    const __m256d lane = _mm256_setr_pd(0.0, 1.0, 2.0, 3.0);
+    const __m256d r0x = _mm256_set1_pd(row0.x()), r0y = _mm256_set1_pd(row0.y()), r0z = _mm256_set1_pd(row0.z());
+    const __m256d sx = _mm256_set1_pd(step.x()), sy = _mm256_set1_pd(step.y()), sz = _mm256_set1_pd(step.z());
+    const __m256d ox = _mm256_set1_pd(o.x()), oy = _mm256_set1_pd(o.y());
+    const __m256d ge = _mm256_set1_pd(tr.grade_east), gn = _mm256_set1_pd(tr.grade_north);
+    const __m256d nx = _mm256_set1_pd(plane_normal.x()), ny = _mm256_set1_pd(plane_normal.y()),
+                  nz = _mm256_set1_pd(plane_normal.z());
+    const __m256d neg_a = _mm256_set1_pd(-a), vis = _mm256_set1_pd(opt.visibility_m);
+    const __m256d pa = _mm256_set1_pd(pixel_angle_rad), one = _mm256_set1_pd(1.0), min_cos = _mm256_set1_pd(0.02);
+    const __m256d zero = _mm256_setzero_pd(), sign = _mm256_set1_pd(-0.0);
+    const __m256d sky_rad = _mm256_set1_pd(opt.sky_radiance), k035 = _mm256_set1_pd(0.35);
+    const __m128i exp_mask = _mm_set1_epi32(0xFF), bias = _mm_set1_epi32(127);
+    const __m128i mant_mask = _mm_set1_epi32(0x007FFFFF), one_bits = _mm_set1_epi32(0x3F800000);
+    const __m128 onef = _mm_set1_ps(1.0f), halff = _mm_set1_ps(0.5f);
+    const bool along = filter == TextureFilter::kAlongView;
+    const double sun_cos = std::max(0.0, plane_normal.dot(sun));
+    const bool ground_possible = a > 0.0;
+    auto log2v = [&](__m128 x) {  // MipTexture::fast_log2 in four lanes
+      const __m128i bits = _mm_castps_si128(x);
+      const __m128 e = _mm_cvtepi32_ps(_mm_sub_epi32(_mm_and_si128(_mm_srli_epi32(bits, 23), exp_mask), bias));
+      const __m128 mant = _mm_castsi128_ps(_mm_or_si128(_mm_and_si128(bits, mant_mask), one_bits));
+      return _mm_add_ps(e, _mm_sub_ps(mant, onef));
+    };
+    alignas(32) double t_l[4], px_l[4], py_l[4], sky_l[4];
+    alignas(16) float lf_l[4];
+    for (; u + 4 <= u1; u += 4) {
+      const __m256d uu = _mm256_add_pd(_mm256_set1_pd(double(u)), lane);
+      const __m256d dx = _mm256_add_pd(r0x, _mm256_mul_pd(sx, uu));
+      const __m256d dy = _mm256_add_pd(r0y, _mm256_mul_pd(sy, uu));
+      const __m256d dz = _mm256_add_pd(r0z, _mm256_mul_pd(sz, uu));
+      const __m256d len = _mm256_sqrt_pd(
+          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)));
+      const __m256d b = _mm256_sub_pd(_mm256_sub_pd(dz, _mm256_mul_pd(ge, dx)), _mm256_mul_pd(gn, dy));
+      int ground = 0;
+      __m256d t = zero;
+      if (ground_possible) {
+        t = _mm256_div_pd(neg_a, b);
+        const __m256d hit = _mm256_and_pd(_mm256_cmp_pd(b, zero, _CMP_LT_OQ),
+                                          _mm256_cmp_pd(t, _mm256_div_pd(vis, len), _CMP_LT_OQ));
+        ground = _mm256_movemask_pd(hit);
+      }
+      if (ground != 0xF) {  // sky(): radiance * (1 - 0.35 max(0, d_z / |d|))
+        const __m256d up = _mm256_max_pd(_mm256_div_pd(dz, len), zero);
+        _mm256_store_pd(sky_l, _mm256_mul_pd(sky_rad, _mm256_sub_pd(one, _mm256_mul_pd(k035, up))));
+      }
+      if (ground != 0) {
+        const __m256d inv_len = _mm256_div_pd(one, len);
+        const __m256d footprint_per_t = _mm256_mul_pd(len, pa);
+        const __m256d ndotd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(nx, dx), _mm256_mul_pd(ny, dy)),
+                                            _mm256_mul_pd(nz, dz));
+        const __m256d cos_inc = _mm256_max_pd(_mm256_mul_pd(_mm256_andnot_pd(sign, ndotd), inv_len), min_cos);
+        const __m128 l_across = log2v(_mm256_cvtpd_ps(_mm256_mul_pd(t, footprint_per_t)));
+        const __m128 l_cos = log2v(_mm256_cvtpd_ps(cos_inc));
+        _mm_store_ps(lf_l, along ? _mm_sub_ps(l_across, l_cos) : _mm_sub_ps(l_across, _mm_mul_ps(halff, l_cos)));
+        _mm256_store_pd(t_l, t);
+        _mm256_store_pd(px_l, _mm256_add_pd(ox, _mm256_mul_pd(t, dx)));
+        _mm256_store_pd(py_l, _mm256_add_pd(oy, _mm256_mul_pd(t, dy)));
+      }
+      for (int k = 0; k < 4; ++k) {
+        if (ground >> k & 1) {
+          const int c = g.count++;
+          g.pixel[c] = u + k;
+          g.x_m[c] = px_l[k];
+          g.y_m[c] = py_l[k];
+          g.t[c] = t_l[k];
+          g.log2_footprint_m[c] = lf_l[k];
+          g.sun_cos[c] = sun_cos;
+        } else {
+          RaySample& r = out[u + k];
+          r.radiance = float(sky_l[k]);
+          r.t = std::numeric_limits<float>::infinity();
+          r.obstacle = RaySample::kSky;
+        }
+      }
+    }
+    return u;
+  }
+#endif
+
   RaySample shade_ground(const GroundChunk& g, int k) const {
     const float c = float(opt.terrain.texture_contrast);
     const double albedo = opt.terrain.albedo * double(std::exp(c * g.texture[k] - 0.5f * c * c));
@@ -736,13 +829,22 @@ void World::trace_row(const Eigen::Vector3d& o, const Eigen::Vector3d& row0, con
   const double a = m.above_plane(o);
   GroundChunk g;
   Hit hit;
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  const bool finite = o.allFinite() && row0.allFinite() && step.allFinite() && std::isfinite(a);
+  const bool vector_flat = avx2 && finite && !(m.opt.terrain.undulation_m > 0.0);
+#endif
   for (int c0 = 0; c0 < count; c0 += kChunk) {
     const int c1 = std::min(count, c0 + kChunk);
     g.count = 0;
     for (int u0 = c0; u0 < c1;) {  // runs of pixels in one tile
       const std::vector<int>& cand = tiles[u0 / tile_px];
       const int u1 = std::min(c1, (u0 / tile_px + 1) * tile_px);
-      for (int u = u0; u < u1; ++u) {
+      int u = u0;
+#if defined(__x86_64__) && defined(__GNUC__)
+      if (vector_flat && cand.empty()) u = m.flat_run_avx2(o, row0, step, a, u0, u1, pixel_angle_rad, filter, g, out);
+#endif
+      for (; u < u1; ++u) {
         const Eigen::Vector3d d = row0 + step * double(u);  // as the caller of trace() would step
         int which = -1;
         const double t = m.primary_hit(o, d, a, cand.data(), int(cand.size()), which, hit);
