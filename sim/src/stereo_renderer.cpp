@@ -290,22 +290,28 @@ void StereoRenderer::render_view(const World& world, const View& view, ViewTarge
   const int m = targets.margin_px;
   const int n_obstacles = int(obstacles.size());
   // Rows go out in bands of kBand: the transposed outputs are written a band's block at a time
-  // (cv::transpose), not a column of scattered stores per row.
+  // (cv::transpose), not a column of scattered stores per row. Bands start at multiples of kBand
+  // whatever the thread count, and a band's rows bound each other's ground search (from its
+  // bottom row up, World::trace_row), so the frame is the same for any number of threads.
   constexpr int kBand = 16;
+  const bool bound_rows = world.rows_bound_each_other(view.enu_from_camera.col(1));
   auto rows = [&](int r0, int r1, BoxStats* boxes) {
     std::vector<RaySample> samples(std::size_t(view.w));
     std::vector<float> radiance(std::size_t(view.w));
+    std::vector<double> clear_below(bound_rows ? std::size_t(view.w) : 0), clear_here(clear_below.size());
     cv::Mat dn_band(kBand, view.w, CV_8UC1), d_band, l_band;
     if (!targets.disparity.empty()) d_band.create(kBand, view.w, CV_32FC1);
     if (!targets.labels.empty()) l_band.create(kBand, view.w, CV_32SC1);
     for (int b0 = r0; b0 < r1; b0 += kBand) {
       const int b1 = std::min(r1, b0 + kBand);
-      for (int v = b0; v < b1; ++v) {
+      for (int v = b1 - 1; v >= b0; --v) {  // bottom up: on rolling ground each row starts where the one below met it
         const Eigen::Vector3d row0 = view.enu_from_camera.col(2) +
                                      view.enu_from_camera.col(1) * ((v - view.cy) / view.f) - step * view.cx;
         // Camera z component of each ray 1: t is depth Z.
+        const double* from = bound_rows && v < b1 - 1 ? clear_below.data() : nullptr;
         world.trace_row(view.origin, row0, step, view.w, pixel_angle, &tile_lists[std::size_t(v / kTile) * tiles_x],
-                        kTile, filter, samples.data());
+                        kTile, filter, samples.data(), from, bound_rows ? clear_here.data() : nullptr);
+        if (bound_rows) std::swap(clear_below, clear_here);
         std::uint8_t* out = dn_band.ptr<std::uint8_t>(v - b0);
         for (int u = 0; u < view.w; ++u) radiance[std::size_t(u)] = samples[std::size_t(u)].radiance;
         expose_row(radiance.data(), view.w, noise_key + std::uint64_t(v) * std::uint64_t(view.w), gain, read2, shot,
@@ -370,8 +376,9 @@ void StereoRenderer::render_view(const World& world, const View& view, ViewTarge
     return;
   }
   std::vector<std::thread> pool;
+  const int bands = (view.h + kBand - 1) / kBand;
   for (int k = 0; k < threads; ++k) {
-    const int r0 = view.h * k / threads, r1 = view.h * (k + 1) / threads;
+    const int r0 = bands * k / threads * kBand, r1 = std::min(view.h, bands * (k + 1) / threads * kBand);
     pool.emplace_back(rows, r0, r1, boxes_of(k));
   }
   for (auto& th : pool) th.join();

@@ -92,18 +92,73 @@ bool hit_cylinder(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double cx,
   return false;
 }
 
+// sin and cos for the hills, which a rolling-ground frame evaluates millions of times (the
+// library's sin was two thirds of such a frame). The hills are defined with this sine: a table of
+// kSineSteps samples a period, linearly interpolated (within 3e-7 of sin, 1e-7 m of height for
+// 0.3 m hills). The samples come from a polynomial (the argument reduced by pi/2 in two parts,
+// Cody and Waite, then Taylor terms to r^13 and r^14, truncation below 3e-14) built from + and *
+// alone, so the terrain is the same function on every machine and library.
+constexpr int kSineSteps = 4096;
+
+double polynomial_sin(double x) {
+  constexpr double kTwoOverPi = 0.63661977236758134308;
+  constexpr double kPio2Hi = 1.57079632673412561417;      // pi/2 to 33 bits: k * kPio2Hi is exact
+  constexpr double kPio2Lo = 6.07710050650619224932e-11;  // pi/2 - kPio2Hi
+  const double k = std::nearbyint(x * kTwoOverPi);
+  const double r = (x - k * kPio2Hi) - k * kPio2Lo;
+  const double r2 = r * r;
+  const double s = r + r * r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362880.0 +
+                   r2 * (-1.0 / 39916800.0 + r2 * (1.0 / 6227020800.0))))));
+  const double c = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40320.0 +
+                   r2 * (-1.0 / 3628800.0 + r2 * (1.0 / 479001600.0 + r2 * (-1.0 / 87178291200.0)))))));
+  switch (static_cast<long long>(k) & 3) {
+    case 0: return s;
+    case 1: return c;
+    case 2: return -s;
+    default: return -c;
+  }
+}
+
+const double* sine_table() {
+  static const std::vector<double> table = [] {
+    std::vector<double> t(kSineSteps + 1);
+    for (int j = 0; j <= kSineSteps; ++j) t[std::size_t(j)] = polynomial_sin(2.0 * std::numbers::pi * j / kSineSteps);
+    return t;
+  }();
+  return table.data();
+}
+
+// The table at x table steps (x = angle * kSineSteps / 2 pi), for |x| < 2^62.
+inline double sine_at_step(const double* table, double x) {
+  long long i = static_cast<long long>(x);
+  if (x < double(i)) --i;  // floor
+  const double f = x - double(i);
+  const double* p = table + (i & (kSineSteps - 1));
+  return p[0] + f * (p[1] - p[0]);
+}
+inline double hill_sin(const double* table, double angle) {
+  return sine_at_step(table, angle * (kSineSteps / (2.0 * std::numbers::pi)));
+}
+inline double hill_cos(const double* table, double angle) {  // a quarter period on
+  return sine_at_step(table, angle * (kSineSteps / (2.0 * std::numbers::pi)) + kSineSteps / 4);
+}
+
 // Gentle rolling hills, |u| <= 1, and its gradient.
 struct Undulation {
   double k = 0.0;
+  const double* sine = sine_table();
   double value(double x, double y) const {
-    return 0.6 * std::sin(k * x + 1.3) * std::sin(0.8 * k * y + 0.4) + 0.4 * std::sin(1.7 * k * (0.6 * x + 0.8 * y) + 2.1);
+    return 0.6 * hill_sin(sine, k * x + 1.3) * hill_sin(sine, 0.8 * k * y + 0.4) +
+           0.4 * hill_sin(sine, 1.7 * k * (0.6 * x + 0.8 * y) + 2.1);
   }
-  // An upper bound of |gradient|: each term's amplitude times its wavenumber.
+  // An upper bound of |gradient|: each term's amplitude times its wavenumber (the table's chords
+  // are no steeper than the sine).
   double gradient_bound() const { return 1.44 * k; }
   Eigen::Vector2d gradient(double x, double y) const {
     const double a = k * x + 1.3, b = 0.8 * k * y + 0.4, c = 1.7 * k * (0.6 * x + 0.8 * y) + 2.1;
-    const double gc = 0.4 * std::cos(c) * 1.7 * k;
-    return {0.6 * k * std::cos(a) * std::sin(b) + 0.6 * gc, 0.6 * 0.8 * k * std::sin(a) * std::cos(b) + 0.8 * gc};
+    const double gc = 0.4 * hill_cos(sine, c) * 1.7 * k;
+    return {0.6 * k * hill_cos(sine, a) * hill_sin(sine, b) + 0.6 * gc,
+            0.6 * 0.8 * k * hill_sin(sine, a) * hill_cos(sine, b) + 0.8 * gc};
   }
 };
 
@@ -284,7 +339,20 @@ struct World::Impl {
 
   double ground_t(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const { return ground_t(o, d, above_plane(o)); }
 
-  double ground_t(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double a) const {
+  // The first ground hit of the ray o + t d before visibility, or infinity. `t_from`: the ray is
+  // known to be above the ground for every t < t_from (0: nothing known), so the search starts
+  // there. `clear_to`, when given, receives how far the ray was found clear: its hit, or where
+  // the search ended (infinity when it can never reach the ground).
+  double ground_t(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double a, double t_from = 0.0,
+                  double* clear_to = nullptr) const {
+    double clear = kInf;
+    const double t = ground_search(o, d, a, t_from, clear);
+    if (clear_to) *clear_to = clear;
+    return t;
+  }
+
+  double ground_search(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double a, double t_from,
+                       double& clear) const {
     const auto& tr = opt.terrain;
     // Height of the ray above the graded plane: a + b t.
     const double b = d.z() - tr.grade_east * d.x() - tr.grade_north * d.y();
@@ -292,6 +360,7 @@ struct World::Impl {
     if (amp <= 0.0) {
       if (b >= 0.0 || a <= 0.0) return kInf;
       const double t = -a / b;
+      clear = t;
       return t < opt.visibility_m / d.norm() ? t : kInf;
     }
     const double t_vis = opt.visibility_m / d.norm();
@@ -299,15 +368,19 @@ struct World::Impl {
     // cannot pass through the surface (the height above it falls at most at `rate` per unit t),
     // then refine the bracketed crossing (Illinois regula falsi).
     if (b >= 0.0 && a >= amp) return kInf;
-    const double t_lo = b < 0.0 ? std::max(0.0, (a - amp) / -b) : 0.0;
+    const double t_lo = std::max(b < 0.0 ? std::max(0.0, (a - amp) / -b) : 0.0, t_from);
     const double t_hi = b < 0.0 ? std::min(t_vis, (a + amp) / -b) : t_vis;
+    clear = t_hi;
     if (t_lo >= t_hi) return kInf;
     auto above = [&](double t) { return a + b * t - amp * undulation.value(o.x() + t * d.x(), o.y() + t * d.y()); };
     const double dxy = std::hypot(d.x(), d.y());
     const double rate = std::max(-b, 0.0) + amp * undulation.gradient_bound() * dxy;
     const double min_step = tr.undulation_wavelength_m / 64.0 / std::max(dxy, 1e-9);
     double t0 = t_lo, s0 = above(t0);
-    if (s0 <= 0.0) return t0 > 0.0 ? t0 : kInf;
+    if (s0 <= 0.0) {
+      clear = t0;
+      return t0 > 0.0 ? t0 : kInf;
+    }
     for (int i = 0; i < 1024 && t0 < t_hi; ++i) {
       const double t1 = std::min(t0 + std::max(s0 / rate, min_step), t_hi);
       const double s1 = above(t1);
@@ -317,7 +390,10 @@ struct World::Impl {
         for (int k = 0; k < 30 && hi - lo > 1e-7 * hi; ++k) {
           const double tm = lo + (hi - lo) * slo / (slo - shi);
           const double sm = above(tm);
-          if (std::abs(sm) < 1e-6) return tm;
+          if (std::abs(sm) < 1e-6) {
+            clear = tm;
+            return tm;
+          }
           if (sm > 0.0) {
             lo = tm;
             slo = sm;
@@ -330,12 +406,26 @@ struct World::Impl {
             side = -1;
           }
         }
+        clear = hi;
         return hi;
       }
       t0 = t1;
       s0 = s1;
     }
+    clear = t0;
     return kInf;
+  }
+
+  // Whether a ray's ground search may start where the ray `below` it in the image (camera y + 1
+  // pixel, the same column) met the ground: moving along camera-down `down_world` from a point
+  // under the ground stays under it when the ground's slope along that direction is less than its
+  // descent (with a margin). Then a point on the upper ray at depth t is above the ground whenever
+  // the lower ray's point at depth t is (it lies t / f up along that direction from it).
+  bool rows_bound_each_other(const Eigen::Vector3d& down_world) const {
+    const auto& tr = opt.terrain;
+    if (!(tr.undulation_m > 0.0)) return false;
+    const double slope = std::hypot(tr.grade_east, tr.grade_north) + tr.undulation_m * undulation.gradient_bound();
+    return -down_world.z() > 2.0 * slope * std::hypot(down_world.x(), down_world.y());
   }
 
   // Primary intersection with one obstacle, nearer than t_max; shading inputs in `hit`.
@@ -523,8 +613,8 @@ struct World::Impl {
   // parameter (infinity for the sky); `which` is the obstacle (-1: the ground), `hit` its surface.
   // `a` is above_plane(o). (obstacle_hit() writes `hit` only when it returns true.)
   double primary_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double a, const int* candidates, int count,
-                     int& which, Hit& hit) const {
-    double t_best = ground_t(o, d, a);
+                     int& which, Hit& hit, double t_from = 0.0, double* clear_to = nullptr) const {
+    double t_best = ground_t(o, d, a, t_from, clear_to);
     which = -1;
     for (int k = 0; k < count; ++k) {
       const int i = candidates ? candidates[k] : k;
@@ -822,9 +912,13 @@ RaySample World::trace(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doubl
   return m.shade_ground(g, 0);
 }
 
+bool World::rows_bound_each_other(const Eigen::Vector3d& camera_down) const {
+  return impl_->rows_bound_each_other(camera_down);
+}
+
 void World::trace_row(const Eigen::Vector3d& o, const Eigen::Vector3d& row0, const Eigen::Vector3d& step, int count,
                       double pixel_angle_rad, const std::vector<int>* tiles, int tile_px, TextureFilter filter,
-                      RaySample* out) const {
+                      RaySample* out, const double* clear_from, double* clear_to) const {
   const Impl& m = *impl_;
   const double a = m.above_plane(o);
   GroundChunk g;
@@ -832,7 +926,7 @@ void World::trace_row(const Eigen::Vector3d& o, const Eigen::Vector3d& row0, con
 #if defined(__x86_64__) && defined(__GNUC__)
   static const bool avx2 = __builtin_cpu_supports("avx2");
   const bool finite = o.allFinite() && row0.allFinite() && step.allFinite() && std::isfinite(a);
-  const bool vector_flat = avx2 && finite && !(m.opt.terrain.undulation_m > 0.0);
+  const bool vector_flat = avx2 && finite && !(m.opt.terrain.undulation_m > 0.0) && !clear_to;
 #endif
   for (int c0 = 0; c0 < count; c0 += kChunk) {
     const int c1 = std::min(count, c0 + kChunk);
@@ -847,7 +941,8 @@ void World::trace_row(const Eigen::Vector3d& o, const Eigen::Vector3d& row0, con
       for (; u < u1; ++u) {
         const Eigen::Vector3d d = row0 + step * double(u);  // as the caller of trace() would step
         int which = -1;
-        const double t = m.primary_hit(o, d, a, cand.data(), int(cand.size()), which, hit);
+        const double t = m.primary_hit(o, d, a, cand.data(), int(cand.size()), which, hit,
+                                       clear_from ? clear_from[u] : 0.0, clear_to ? clear_to + u : nullptr);
         if (!(t < kInf)) {
           out[u] = m.sky_sample(d);
         } else if (which >= 0) {

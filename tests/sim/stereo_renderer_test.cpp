@@ -229,6 +229,28 @@ TEST(StereoRenderer, SameSeedSameFrameAtAnyThreadCount) {
   EXPECT_GT(cv::norm(a.frame, other.frame, cv::NORM_L1), 0.0);
 }
 
+// On rolling ground each row's search starts where the row below met the ground, within bands of
+// rows that do not depend on the thread count: the frame is still the same for any.
+TEST(StereoRenderer, RollingGroundSameFrameAtAnyThreadCount) {
+  WorldOptions o;
+  o.terrain.undulation_m = 0.3;
+  o.terrain.undulation_wavelength_m = 20.0;
+  const World world(o, {trash_can(0.5, 7.0), rock(-1.5, 5.0)});
+  StereoCameraOptions cam = small_camera("mirror_box");
+  cam.height_px = 300;  // views of 150 rows: bands of 16 that the threads do not split evenly
+  cam.read_noise_dn = 2.0;
+  const StereoFrame a = StereoRenderer(cam).render(world, at(0.0, 0.0, kNorth), 0.0, 3);
+  for (const int threads : {2, 3, 7}) {
+    SCOPED_TRACE(threads);
+    cam.threads = threads;
+    const StereoFrame b = StereoRenderer(cam).render(world, at(0.0, 0.0, kNorth), 0.0, 3);
+    EXPECT_EQ(cv::norm(a.frame, b.frame, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(a.left, b.left, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(a.labels, b.labels, cv::NORM_INF), 0.0);
+    EXPECT_EQ(std::memcmp(a.truth.disparity.data, b.truth.disparity.data, a.truth.disparity.total() * sizeof(float)), 0);
+  }
+}
+
 // Frames' buffers are recycled (frame_pool.hpp): a frame the caller still holds is never written
 // into, and one it let go gives its memory to the next frame of the same size.
 TEST(StereoRenderer, AHeldFrameIsNeverOverwrittenAndALetGoOneIsReused) {

@@ -5,6 +5,7 @@
 #include <vector>
 #include <numbers>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "sleipnir/sim/stereo_renderer.hpp"
@@ -148,6 +149,53 @@ TEST(World, TraceRowGivesTraceOfEachPixelBitForBit) {
       }
     }
   }
+}
+
+// On rolling ground the renderer starts each row's search for the ground where the row below met
+// it (World::rows_bound_each_other): the rays must meet the same surface points as a search from
+// scratch, over hills steep enough to hide ground behind their crests, with obstacles in view.
+TEST(World, ARowBoundedByTheRowBelowMeetsTheSameGround) {
+  WorldOptions o;
+  o.terrain.undulation_m = 0.4;
+  o.terrain.undulation_wavelength_m = 25.0;
+  o.terrain.grade_north = 0.03;
+  const World world(o, {trash_can(8.0, 0.5), rock(5.0, -1.5), post(14.0, 1.0)});
+  const Eigen::Vector3d origin(0.0, 0.0, world.ground_height_m(0.0, 0.0) + 1.4);
+  // Camera looking east, pitched down 0.1 rad and rolled a little: x right, y down, z forward.
+  const double pitch = 0.1, roll = 0.05;
+  const Eigen::Vector3d forward(std::cos(pitch), 0.0, -std::sin(pitch));
+  const Eigen::Vector3d right0(0.0, -1.0, 0.0), down0 = forward.cross(right0).normalized();
+  const Eigen::Vector3d right = std::cos(roll) * right0 + std::sin(roll) * down0;
+  const Eigen::Vector3d down = forward.cross(right).normalized();
+  ASSERT_TRUE(world.rows_bound_each_other(down));
+  EXPECT_FALSE(world.rows_bound_each_other(right));  // image-down along the ground: no bound
+  EXPECT_FALSE(World({}, {}).rows_bound_each_other(down));  // flat ground needs none
+  const int width = 400, height = 300, tile_px = 16;
+  const double f = 350.0;
+  std::vector<std::vector<int>> tiles((width + tile_px - 1) / tile_px, std::vector<int>{0, 1, 2});
+  const Eigen::Vector3d step = right / f;
+  std::vector<double> below(width), here(width);
+  int compared = 0, moved = 0, relabelled = 0;
+  for (int v = height - 1; v >= 0; --v) {
+    const Eigen::Vector3d row0 = forward + down * ((v - 0.5 * height) / f) - step * (0.5 * (width - 1));
+    std::vector<RaySample> bounded(width), free(width);
+    world.trace_row(origin, row0, step, width, 1.0 / f, tiles.data(), tile_px, TextureFilter::kAlongView,
+                    bounded.data(), v < height - 1 ? below.data() : nullptr, here.data());
+    world.trace_row(origin, row0, step, width, 1.0 / f, tiles.data(), tile_px, TextureFilter::kAlongView, free.data());
+    std::swap(below, here);
+    for (int u = 0; u < width; ++u) {
+      if (bounded[u].obstacle != free[u].obstacle) {
+        ++relabelled;
+        continue;
+      }
+      if (free[u].obstacle != RaySample::kGround) continue;
+      ++compared;
+      if (std::abs(bounded[u].t - free[u].t) > 1e-5f * free[u].t) ++moved;
+    }
+  }
+  EXPECT_GT(compared, width * height / 3);
+  EXPECT_EQ(moved, 0);
+  EXPECT_LE(relabelled, width * height / 10000) << "of " << width * height;
 }
 
 TEST(World, SceneFileBuildsTheWorld) {

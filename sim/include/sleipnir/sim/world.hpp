@@ -147,9 +147,19 @@ class World {
   /// trace() for one image row: the rays origin + t * (row0 + u * step) for u in [0, count), with
   /// pixel u testing the obstacles in tiles[u / tile_px]; out[u] is what trace() gives for that ray,
   /// bit for bit. Faster than a call per pixel: the ground's texture is sampled many pixels at a time.
+  /// On rolling ground a row can start its search for the ground where the row below it (one pixel
+  /// down the image, when rows_bound_each_other() says that is safe) found it: `clear_from[u]`, the
+  /// ray parameter before which ray u is known to be above the ground. `clear_to[u]` receives how
+  /// far ray u was found clear (its ground hit, or where the search ended) for the row above. With
+  /// either given the hits are the same surface points but not the same bits as trace()'s.
   void trace_row(const Eigen::Vector3d& origin, const Eigen::Vector3d& row0, const Eigen::Vector3d& step, int count,
                  double pixel_angle_rad, const std::vector<int>* tiles, int tile_px, TextureFilter filter,
-                 RaySample* out) const;
+                 RaySample* out, const double* clear_from = nullptr, double* clear_to = nullptr) const;
+
+  /// Whether, for a camera whose image-down axis is `camera_down` (world frame), a ray is above
+  /// the ground wherever the ray one pixel below it is at the same depth: the ground's steepest
+  /// slope along that axis is well under its descent. False on flat ground (nothing to gain).
+  bool rows_bound_each_other(const Eigen::Vector3d& camera_down) const;
 
   /// Ray parameter of the first obstacle hit (obstacle index in `hit`), or infinity.
   double intersect_obstacles(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, int* hit = nullptr) const;
