@@ -47,9 +47,22 @@ SLEIPNIR_AVX2 __m128i low32_of_int64(__m256d x) {
   return _mm_xor_si128(_mm256_cvttpd_epi32(r), _mm_set1_epi32(INT32_MIN));
 }
 
-// MipTexture::bilinear() in eight lanes, each at its own level.
-SLEIPNIR_AVX2 __m256 bilinear8(const float* texels, const int* level_offset, __m256i size0, __m256i level,
-                               __m256i u_fixed, __m256i v_fixed) {
+// Eight lanes of the texel pairs (t[i], t[i + 1]) at the eight float indices `index`: two 64-bit
+// gathers of four, then the first and second of each pair into their own registers.
+SLEIPNIR_AVX2 void gather_pairs(const float* texels, __m256i index, __m256& first, __m256& second) {
+  const auto* base = reinterpret_cast<const long long*>(texels);
+  const __m256 lo = _mm256_castsi256_ps(_mm256_i32gather_epi64(base, _mm256_castsi256_si128(index), 4));
+  const __m256 hi = _mm256_castsi256_ps(_mm256_i32gather_epi64(base, _mm256_extracti128_si256(index, 1), 4));
+  // lo = a0 b0 a1 b1 | a2 b2 a3 b3, hi = a4 b4 a5 b5 | a6 b6 a7 b7
+  const __m256 a = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0));  // a0 a1 a4 a5 | a2 a3 a6 a7
+  const __m256 b = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
+  first = _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(a), _MM_SHUFFLE(3, 1, 2, 0)));
+  second = _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(b), _MM_SHUFFLE(3, 1, 2, 0)));
+}
+
+// MipTexture::bilinear() in eight lanes, each at its own level, whose texels start at `base`.
+SLEIPNIR_AVX2 __m256 bilinear8(const float* texels, __m256i base, __m256i size0, __m256i level, __m256i u_fixed,
+                               __m256i v_fixed) {
   const __m256i low16 = _mm256_set1_epi32(0xFFFF), one = _mm256_set1_epi32(1);
   const __m256 fraction = _mm256_set1_ps(1.0f / 65536.0f);
   const __m256i u = _mm256_srav_epi32(u_fixed, level), v = _mm256_srav_epi32(v_fixed, level);
@@ -59,15 +72,11 @@ SLEIPNIR_AVX2 __m256 bilinear8(const float* texels, const int* level_offset, __m
   const __m256i mask = _mm256_sub_epi32(size, one);
   const __m256i u0 = _mm256_and_si256(_mm256_srai_epi32(u, 16), mask);
   const __m256i v0 = _mm256_and_si256(_mm256_srai_epi32(v, 16), mask);
-  const __m256i u1 = _mm256_and_si256(_mm256_add_epi32(u0, one), mask);
-  const __m256i v1 = _mm256_and_si256(_mm256_add_epi32(v0, one), mask);
-  const __m256i base = _mm256_i32gather_epi32(level_offset, level, 4);
-  const __m256i r0 = _mm256_add_epi32(base, _mm256_mullo_epi32(v0, size));
-  const __m256i r1 = _mm256_add_epi32(base, _mm256_mullo_epi32(v1, size));
-  const __m256 a0 = _mm256_i32gather_ps(texels, _mm256_add_epi32(r0, u0), 4);
-  const __m256 a1 = _mm256_i32gather_ps(texels, _mm256_add_epi32(r0, u1), 4);
-  const __m256 b0 = _mm256_i32gather_ps(texels, _mm256_add_epi32(r1, u0), 4);
-  const __m256 b1 = _mm256_i32gather_ps(texels, _mm256_add_epi32(r1, u1), 4);
+  const __m256i stride = _mm256_add_epi32(size, one);
+  const __m256i i0 = _mm256_add_epi32(_mm256_add_epi32(base, _mm256_mullo_epi32(v0, stride)), u0);
+  __m256 a0, a1, b0, b1;
+  gather_pairs(texels, i0, a0, a1);
+  gather_pairs(texels, _mm256_add_epi32(i0, stride), b0, b1);
   const __m256 t0 = _mm256_add_ps(a0, _mm256_mul_ps(wu, _mm256_sub_ps(a1, a0)));
   const __m256 t1 = _mm256_add_ps(b0, _mm256_mul_ps(wu, _mm256_sub_ps(b1, b0)));
   return _mm256_add_ps(t0, _mm256_mul_ps(wv, _mm256_sub_ps(t1, t0)));
@@ -122,9 +131,17 @@ MipTexture::MipTexture(int size, double texel_m, int finest_cell, int coarsest_c
   }
   log2_texel_m_ = fast_log2(float(texel_m));
   while ((1 << log2_size0_) < size) ++log2_size0_;
+  // Each level s x s is stored (s + 1) x (s + 1): its first column repeated after the last and its
+  // first row after the bottom one, so a bilinear footprint's right and lower texels are always the
+  // next ones in memory (the tile wraps). Two texels side by side are one 64-bit load.
   for (const auto& level : levels) {
     level_offset_.push_back(int(texels_.size()));
-    texels_.insert(texels_.end(), level.begin(), level.end());
+    const int s = int(std::sqrt(double(level.size())) + 0.5);
+    for (int y = 0; y <= s; ++y) {
+      const float* row = level.data() + std::size_t(y % s) * s;
+      texels_.insert(texels_.end(), row, row + s);
+      texels_.push_back(row[0]);
+    }
   }
 }
 
@@ -193,8 +210,12 @@ void MipTexture::sample_many(const double* x_m, const double* y_m, const Frame& 
     const __m256i level0 =
         _mm256_and_si256(_mm256_cvttps_epi32(lod), _mm256_castps_si256(_mm256_andnot_ps(finest, live)));
     const __m256 frac = _mm256_sub_ps(lod, _mm256_cvtepi32_ps(level0));
-    const __m256 a = bilinear8(texels, offsets, size0, level0, u, v);
-    const __m256 b = bilinear8(texels, offsets, size0, _mm256_add_epi32(level0, one), u, v);
+    // Where each lane's two levels start: the next level follows this one's (s + 1)^2 texels.
+    const __m256i base0 = _mm256_i32gather_epi32(offsets, level0, 4);
+    const __m256i stride0 = _mm256_add_epi32(_mm256_srlv_epi32(size0, level0), one);
+    const __m256i base1 = _mm256_add_epi32(base0, _mm256_mullo_epi32(stride0, stride0));
+    const __m256 a = bilinear8(texels, base0, size0, level0, u, v);
+    const __m256 b = bilinear8(texels, base1, size0, _mm256_add_epi32(level0, one), u, v);
     const __m256 mixed = _mm256_add_ps(a, _mm256_mul_ps(frac, _mm256_sub_ps(b, a)));
     const __m256 value = _mm256_blendv_ps(mixed, a, finest);
     _mm256_storeu_ps(out + i, _mm256_and_ps(value, live));

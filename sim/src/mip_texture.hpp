@@ -64,12 +64,13 @@ class MipTexture {
     const float wu = float(u & 0xFFFF) * kFraction, wv = float(v & 0xFFFF) * kFraction;
     // Wrap with a mask: the tile is periodic (two's complement keeps negatives right).
     const int u0 = int((u >> 16) & mask), v0 = int((v >> 16) & mask);
-    const int u1 = int((u0 + 1) & mask), v1 = int((v0 + 1) & mask);
+    // Levels are stored with the first column and row repeated (see the constructor): the
+    // wrapped right and lower neighbours are simply the next texels.
     const float* p = texels_.data() + level_offset_[level];
-    const float* r0 = p + v0 * size;
-    const float* r1 = p + v1 * size;
-    const float t0 = r0[u0] + wu * (r0[u1] - r0[u0]);
-    const float t1 = r1[u0] + wu * (r1[u1] - r1[u0]);
+    const float* r0 = p + v0 * (size + 1);
+    const float* r1 = r0 + (size + 1);
+    const float t0 = r0[u0] + wu * (r0[u0 + 1] - r0[u0]);
+    const float t1 = r1[u0] + wu * (r1[u0 + 1] - r1[u0]);
     return t0 + wv * (t1 - t0);
   }
 
@@ -83,7 +84,7 @@ class MipTexture {
   double fixed_per_m_ = 65536.0;  // 16.16 texel coordinates per metre: 65536 / texel (a power-of-two scaling)
   float log2_texel_m_ = 0.0f;
   float top_lod_ = 0.0f;
-  std::vector<float> texels_;           // every level, finest first
+  std::vector<float> texels_;           // every level, finest first, each (s + 1) x (s + 1)
   std::vector<int> level_offset_;       // where each level starts in texels_
 };
 
