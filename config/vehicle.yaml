@@ -26,7 +26,7 @@ camera:
 perception:
   rig:
     file: "config/rig_mirror_box.yaml"
-    scale: 0.5              # match at 640 x 512, as the site-visit trials do (about 107 ms a frame, BENCHMARKS.md)
+    scale: 1.0              # match the full 1280 x 1024 sensor (frames 50 ms old on average on the bench, BENCHMARKS.md)
     mount:                  # the upper virtual camera on the ATV (rear-axle origin, body x forward)
       x_m: 1.0
       y_m: 0.0
@@ -34,6 +34,8 @@ perception:
       pitch_rad: 0.15
       yaw_rad: 0.0
       roll_rad: 0.0
+  dense_stereo:
+    num_disparities: 128    # at the full sensor's focal length, 128 px reach in to 2.6 m as the trials' 64 do at half
 
 control:
   autopilot:
