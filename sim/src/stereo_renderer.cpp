@@ -38,7 +38,6 @@ inline float gaussian_from_hash(std::uint64_t h) {
   return (s * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
 }
 
-
 // max(x, 0) and min(x, 255) as the SSE/AVX instructions do them (the second operand when the
 // comparison fails, so NaN gives 0): the scalar and the vector exposure agree on every input.
 inline float max0(float x) { return x > 0.0f ? x : 0.0f; }

@@ -247,7 +247,8 @@ TEST(StereoRenderer, RollingGroundSameFrameAtAnyThreadCount) {
     EXPECT_EQ(cv::norm(a.frame, b.frame, cv::NORM_INF), 0.0);
     EXPECT_EQ(cv::norm(a.left, b.left, cv::NORM_INF), 0.0);
     EXPECT_EQ(cv::norm(a.labels, b.labels, cv::NORM_INF), 0.0);
-    EXPECT_EQ(std::memcmp(a.truth.disparity.data, b.truth.disparity.data, a.truth.disparity.total() * sizeof(float)), 0);
+    const std::size_t bytes = a.truth.disparity.total() * sizeof(float);
+    EXPECT_EQ(std::memcmp(a.truth.disparity.data, b.truth.disparity.data, bytes), 0);
   }
 }
 
@@ -259,8 +260,8 @@ TEST(StereoRenderer, AHeldFrameIsNeverOverwrittenAndALetGoOneIsReused) {
   cam.read_noise_dn = 2.0;
   const StereoRenderer r(cam);
   StereoFrame held = r.render(world, at(0.0, 0.0, kNorth), 0.0, 1);
-  const cv::Mat frame_copy = held.frame.clone(), left_copy = held.left.clone(), truth_copy = held.truth.disparity.clone();
-  const cv::Mat labels_copy = held.labels.clone();
+  const cv::Mat frame_copy = held.frame.clone(), left_copy = held.left.clone();
+  const cv::Mat truth_copy = held.truth.disparity.clone(), labels_copy = held.labels.clone();
   const cv::Mat shared_left = held.left;  // a second reference to the same pixels
   const std::uint8_t* released_left = nullptr;
   for (std::uint64_t i = 2; i < 6; ++i) {
