@@ -56,11 +56,7 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
   if (options_.perception != Perception::kNone) {
     tables_ = perception::CuttingSurfaceTables(upright(rig_), rig_.mount, options_.contour);
   }
-  if (options_.ground.enabled && !(options_.ground.min_range_m < options_.ground.max_range_m)) {
-    throw core::InputError("perception.ground_follow", "min_range_m",
-                           fmt::format("{} m must be less than max_range_m ({} m)", options_.ground.min_range_m,
-                                       options_.ground.max_range_m));
-  }
+  options_.ground.validate("perception.ground_follow");
 }
 
 Autopilot::~Autopilot() = default;

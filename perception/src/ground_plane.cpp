@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <Eigen/Cholesky>
+#include <fmt/format.h>
 #include <Eigen/SVD>
 
 #include "sleipnir/core/error.hpp"
@@ -156,6 +157,14 @@ const core::ParamTable<GroundFollowOptions>& GroundFollowOptions::params() {
           .add(SLEIPNIR_PARAM(max_slope_change), "m/m", 0.0, 1.0,
                "a fitted plane whose slope along or across the vehicle differs more than this is refused");
   return t;
+}
+
+void GroundFollowOptions::validate(const std::string& source) const {
+  params().validate(*this, source);
+  if (enabled && !(min_range_m < max_range_m)) {
+    throw core::InputError(source, "min_range_m",
+                           fmt::format("{} m must be less than max_range_m ({} m)", min_range_m, max_range_m));
+  }
 }
 
 namespace {

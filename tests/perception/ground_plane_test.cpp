@@ -157,6 +157,25 @@ int obstacle_cells(const DisparityImage& img, const CuttingSurfaceTables& tables
   return map.obstacle_cells;
 }
 
+TEST(GroundFollow, OptionsOutOfRangeOrOutOfOrderAreRefusedByName) {
+  GroundFollowOptions o;
+  EXPECT_NO_THROW(o.validate("perception.ground_follow"));
+  o.min_range_m = 25.0;  // beyond max_range_m (20)
+  try {
+    o.validate("perception.ground_follow");
+    FAIL() << "ranges out of order accepted";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("perception.ground_follow:min_range_m: 25 m must be less than max_range_m (20 m)"),
+              std::string::npos)
+        << e.what();
+  }
+  o.enabled = false;  // off: the ranges are not used
+  EXPECT_NO_THROW(o.validate("perception.ground_follow"));
+  o = GroundFollowOptions{};
+  o.sample_points = 10;  // under the table's 100
+  EXPECT_THROW(o.validate("perception.ground_follow"), core::InputError);
+}
+
 TEST(GroundFollow, RecoversTheGroundAhead) {
   const CameraMount mount;  // 1.5 m, 0.15 rad
   const LocalGround truth{0.06, 0.05, -0.03};

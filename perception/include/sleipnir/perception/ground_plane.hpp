@@ -74,6 +74,9 @@ struct GroundFollowOptions {
   double max_slope_change = 0.15;    // along x and along y (0.15: 8.5 degrees)
 
   static const core::ParamTable<GroundFollowOptions>& params();
+  /// Each value in its range and, when enabled, the ranges in order; core::InputError naming
+  /// `source` and the key otherwise.
+  void validate(const std::string& source) const;
 };
 
 struct LocalGroundFit {
