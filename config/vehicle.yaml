@@ -34,8 +34,9 @@ perception:
       pitch_rad: 0.15
       yaw_rad: 0.0
       roll_rad: 0.0
-  dense_stereo:
-    num_disparities: 128    # at the full sensor's focal length, 128 px reach in to 2.6 m as the trials' 64 do at half
+  dense_stereo:               # the trials' matching at half scale, doubled for the full sensor:
+    num_disparities: 128    # reach in to 2.6 m, as 64 do at half scale
+    window_px: 17           # the same angle of view as 9 at half scale (with 9 the dark cans' bodies were bland and unseen)
 
 control:
   autopilot:

@@ -10,7 +10,7 @@
 # It prints drive's summary; the figures to read are frames_used, frames_dropped,
 # frame_age_ms_mean / _max and the supervisor_log (no "degraded" for the camera).
 #
-# The perception is config/vehicle.yaml's (its rig scale and dense disparities); the rig file and
+# The perception is config/vehicle.yaml's (its rig scale, dense disparities and window); the rig file and
 # the mount are the ones calibrated here, as on a vehicle.
 #
 #   scripts/full-sensor-bench.sh OUT [SECONDS]   (default 20 s of driving; needs build/bin/sleipnir)
@@ -22,7 +22,9 @@ bin=build/bin/sleipnir
 [ -x "$bin" ] || { echo "full-sensor-bench: $bin not built (scripts/build.sh)" >&2; exit 2; }
 scale=$(awk '$1 == "scale:" { print $2; exit }' config/vehicle.yaml)
 disparities=$(awk '$1 == "num_disparities:" { print $2; exit }' config/vehicle.yaml)
-[ -n "$scale" ] && [ -n "$disparities" ] || { echo "full-sensor-bench: no rig scale or num_disparities in config/vehicle.yaml" >&2; exit 2; }
+window=$(awk '$1 == "window_px:" { print $2; exit }' config/vehicle.yaml)
+[ -n "$scale" ] && [ -n "$disparities" ] && [ -n "$window" ] ||
+  { echo "full-sensor-bench: no rig scale, num_disparities or window_px in config/vehicle.yaml" >&2; exit 2; }
 rm -rf "$out"
 mkdir -p "$out/frames"
 
@@ -80,6 +82,7 @@ perception:
     mount: {x_m: 1.0, y_m: 0.0, height_m: $height, pitch_rad: $pitch, yaw_rad: 0.0, roll_rad: $roll}
   dense_stereo:
     num_disparities: $disparities
+    window_px: $window
 control:
   autopilot:
     perception: "dense"
