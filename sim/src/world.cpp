@@ -27,6 +27,31 @@ constexpr double kCanLidHeight_m = 0.08;
 constexpr double kCanLidAlbedo = 0.38;
 constexpr double kCanRibPitch_m = 0.16;  // horizontal ribs moulded into the body
 
+// Grass and bushes (grass(), bush()) are stands of blades: upright cylinders in the stand's own
+// frame (x along its yaw, z up from its base) sheared by the lean (grass leans along its length,
+// a bush's stems stand straight), one in most cells of a square lattice turned kLatticeTurn from
+// that frame (so that no lane between lattice rows lines up with the stand's sides, along which a
+// course's route runs). Each blade lies inside its cell, so the first blade hit in a walk through
+// the cells along a ray is the nearest; a cell holds one only where its blade stands wholly inside
+// the stand's footprint (grass: the rectangle; a bush: the disc).
+constexpr double kBladeCell_m = 0.05;
+constexpr double kBladeRadius_m = 0.006;
+constexpr double kBladeJitter_m = 0.5 * kBladeCell_m - kBladeRadius_m - 1e-4;  // of a blade's centre from its cell's
+constexpr double kLatticeTurn = 0.41;     // rad
+constexpr double kGrassLean = 0.25;       // horizontal run along the length side per metre up (14 degrees)
+constexpr double kGrassShortest = 0.55;   // the shortest blade, as a fraction of the patch's height
+constexpr double kGrassPresent = 0.85;    // fraction of cells with a blade
+constexpr double kBushShortest = 0.7;     // a stem's height over the dome's there, at least
+static_assert(kBladeJitter_m + kBladeRadius_m < 0.5 * kBladeCell_m, "a blade must lie inside its cell");
+
+// splitmix64's finaliser: the blades' positions, heights and shades from their cell.
+inline std::uint64_t mix64(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+inline double unit_bits(std::uint64_t h, int shift) { return double((h >> shift) & 0xFFFF) / 65536.0; }
+
 struct Hit {
   double t = kInf;
   Eigen::Vector3d normal{0, 0, 1};
@@ -220,6 +245,8 @@ std::string to_string(ObstacleKind kind) {
     case ObstacleKind::kRock: return "rock";
     case ObstacleKind::kBox: return "box";
     case ObstacleKind::kPost: return "post";
+    case ObstacleKind::kGrass: return "grass";
+    case ObstacleKind::kBush: return "bush";
   }
   return "unknown";
 }
@@ -271,6 +298,33 @@ Obstacle post(double east_m, double north_m, double radius_m, double height_m) {
   return o;
 }
 
+Obstacle grass(double east_m, double north_m, double length_m, double width_m, double height_m, double yaw_rad) {
+  Obstacle o;
+  o.kind = ObstacleKind::kGrass;
+  o.east_m = east_m;
+  o.north_m = north_m;
+  o.length_m = length_m;
+  o.width_m = width_m;
+  // The blades lean along the length: their tips reach lean * height past the rectangle's end.
+  o.radius_m = 0.5 * std::hypot(length_m + 2.0 * kGrassLean * height_m, width_m);
+  o.height_m = height_m;
+  o.yaw_rad = yaw_rad;
+  o.albedo = 0.32;
+  o.traversable = true;
+  return o;
+}
+
+Obstacle bush(double east_m, double north_m, double radius_m, double height_m) {
+  Obstacle o;
+  o.kind = ObstacleKind::kBush;
+  o.east_m = east_m;
+  o.north_m = north_m;
+  o.radius_m = radius_m;
+  o.height_m = height_m;
+  o.albedo = 0.2;
+  return o;
+}
+
 const core::ParamTable<TerrainOptions>& TerrainOptions::params() {
   using O = TerrainOptions;
   static const auto t =
@@ -308,6 +362,7 @@ struct World::Impl {
   std::vector<Obstacle> obstacles;
   std::vector<double> base_z;
   std::vector<double> cos_yaw, sin_yaw;
+  std::vector<std::uint64_t> stand_key;  // per obstacle: the seed of a stand's (grass, bush) blades
   Eigen::Vector3d sun{0, 0, 1};
   Eigen::Vector3d plane_normal{0, 0, 1};
   std::vector<std::vector<int>> shadow_casters;  // per obstacle: the obstacles whose shadow may fall on it
@@ -510,6 +565,11 @@ struct World::Impl {
         hit.albedo = ob.albedo;
         break;
       }
+      case ObstacleKind::kGrass:
+      case ObstacleKind::kBush: {
+        if (!stand_hit(i, o, d, t_max, t, n, hit)) return false;
+        break;
+      }
       case ObstacleKind::kRock: {
         // Ellipsoid (r, r, h) centred at the base: the part above ground is the rock.
         const double r = ob.radius_m, h = ob.height_m;
@@ -532,6 +592,121 @@ struct World::Impl {
     hit.t = t;
     hit.normal = n;
     return true;
+  }
+
+  // A stand's (grass, bush) lean, and the box that holds it in its sheared frame: x in [-ex, ex],
+  // y in [-ey, ey], z in [-kSunk_m, height].
+  double stand_lean(int i) const { return obstacles[std::size_t(i)].kind == ObstacleKind::kGrass ? kGrassLean : 0.0; }
+  Eigen::Vector2d stand_extent(int i) const {
+    const Obstacle& ob = obstacles[std::size_t(i)];
+    return ob.kind == ObstacleKind::kGrass ? Eigen::Vector2d(0.5 * ob.length_m, 0.5 * ob.width_m)
+                                           : Eigen::Vector2d(ob.radius_m, ob.radius_m);
+  }
+
+  // The blade in lattice cell (iu, iv) of stand i: false when the cell has none. (x, y) is its
+  // axis in the sheared frame (where it meets the base height), (u, v) in the lattice's; `h`
+  // receives the cell's hash (its shade).
+  struct CellBlade {
+    double u, v, x, y, tall;
+  };
+  bool blade_in_cell(int i, int iu, int iv, CellBlade& b, std::uint64_t& h) const {
+    const Obstacle& ob = obstacles[std::size_t(i)];
+    h = mix64(stand_key[std::size_t(i)] ^ (std::uint64_t(std::uint32_t(iu)) << 32 | std::uint32_t(iv)));
+    const bool grass = ob.kind == ObstacleKind::kGrass;
+    if (grass && !(unit_bits(h, 0) < kGrassPresent)) return false;
+    b.u = (iu + 0.5) * kBladeCell_m + kBladeJitter_m * (2.0 * unit_bits(h, 16) - 1.0);
+    b.v = (iv + 0.5) * kBladeCell_m + kBladeJitter_m * (2.0 * unit_bits(h, 32) - 1.0);
+    const double ct = std::cos(kLatticeTurn), st = std::sin(kLatticeTurn);
+    b.x = ct * b.u - st * b.v;
+    b.y = st * b.u + ct * b.v;
+    if (grass) {
+      if (std::abs(b.x) > 0.5 * ob.length_m - kBladeRadius_m || std::abs(b.y) > 0.5 * ob.width_m - kBladeRadius_m) return false;
+      const double shortest = kGrassShortest * ob.height_m;
+      b.tall = shortest + (ob.height_m - shortest) * unit_bits(h, 48);
+    } else {  // a dome of stems
+      const double rho = std::hypot(b.x, b.y) / (ob.radius_m - kBladeRadius_m);
+      if (rho > 1.0) return false;
+      b.tall = ob.height_m * std::sqrt(1.0 - rho * rho) * (kBushShortest + (1.0 - kBushShortest) * unit_bits(h, 48));
+      if (b.tall < 0.02) return false;
+    }
+    return true;
+  }
+
+  // The first blade of stand i (grass, bush) that the ray meets before t_max: its t, the surface
+  // normal and the shading inputs. The ray is clipped to the stand's box in its sheared frame, then
+  // walks through the lattice cells it crosses there (Amanatides and Woo).
+  bool stand_hit(int i, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, double& t_hit,
+                 Eigen::Vector3d& n_out, Hit& hit) const {
+    const Obstacle& ob = obstacles[std::size_t(i)];
+    const double c = cos_yaw[std::size_t(i)], s = sin_yaw[std::size_t(i)], lean = stand_lean(i);
+    const double px = o.x() - ob.east_m, py = o.y() - ob.north_m, pz = o.z() - base_z[std::size_t(i)];
+    // The ray in the sheared frame.
+    const double ox = c * px + s * py - lean * pz, oy = -s * px + c * py;
+    const double dx = c * d.x() + s * d.y() - lean * d.z(), dy = -s * d.x() + c * d.y();
+    const Eigen::Vector2d ext = stand_extent(i);
+    const double lo[3] = {ox, oy, pz}, ld[3] = {dx, dy, d.z()};
+    const double bmin[3] = {-ext.x(), -ext.y(), -kSunk_m}, bmax[3] = {ext.x(), ext.y(), ob.height_m};
+    double t0 = 0.0, t1 = t_max;
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(ld[k]) < 1e-15) {
+        if (lo[k] < bmin[k] || lo[k] > bmax[k]) return false;
+        continue;
+      }
+      double ta = (bmin[k] - lo[k]) / ld[k], tb = (bmax[k] - lo[k]) / ld[k];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+      if (t0 >= t1) return false;
+    }
+    // The ray in the lattice's frame.
+    const double ct = std::cos(kLatticeTurn), st = std::sin(kLatticeTurn);
+    const Eigen::Vector3d lo_l(ct * ox + st * oy, -st * ox + ct * oy, pz);
+    const Eigen::Vector3d ld_l(ct * dx + st * dy, -st * dx + ct * dy, d.z());
+    int iu = int(std::floor((lo_l.x() + t0 * ld_l.x()) / kBladeCell_m));
+    int iv = int(std::floor((lo_l.y() + t0 * ld_l.y()) / kBladeCell_m));
+    const int su = ld_l.x() > 0.0 ? 1 : -1, sv = ld_l.y() > 0.0 ? 1 : -1;
+    const bool moves_u = std::abs(ld_l.x()) > 1e-15, moves_v = std::abs(ld_l.y()) > 1e-15;
+    double next_u = moves_u ? ((iu + (su > 0)) * kBladeCell_m - lo_l.x()) / ld_l.x() : kInf;
+    double next_v = moves_v ? ((iv + (sv > 0)) * kBladeCell_m - lo_l.y()) / ld_l.y() : kInf;
+    const double step_u = moves_u ? kBladeCell_m / std::abs(ld_l.x()) : kInf;
+    const double step_v = moves_v ? kBladeCell_m / std::abs(ld_l.y()) : kInf;
+    // A blade whose axis the ray's plan view passes farther than its radius from is missed, side
+    // and top (hit_cylinder()'s discriminant, negative): most are, so they are told at once.
+    const double a = ld_l.x() * ld_l.x() + ld_l.y() * ld_l.y(), reach2 = kBladeRadius_m * kBladeRadius_m * a;
+    const bool plan_test = a > 1e-18;
+    for (double t_cell = t0; t_cell < t1;) {
+      CellBlade b;
+      std::uint64_t h;
+      double tb;
+      Eigen::Vector3d nb;
+      const bool near = [&] {
+        if (!blade_in_cell(i, iu, iv, b, h)) return false;
+        const double cross = (lo_l.x() - b.u) * ld_l.y() - (lo_l.y() - b.v) * ld_l.x();
+        return !plan_test || cross * cross <= reach2;
+      }();
+      if (near && hit_cylinder(lo_l, ld_l, b.u, b.v, kBladeRadius_m, -kSunk_m, b.tall, t1, tb, nb)) {
+        // Normals go back through the lattice's turn, the shear's transpose, then the stand's yaw.
+        const double nx = ct * nb.x() - st * nb.y(), ny = st * nb.x() + ct * nb.y(), nz = nb.z() - lean * nx;
+        n_out = Eigen::Vector3d(c * nx - s * ny, s * nx + c * ny, nz).normalized();
+        t_hit = tb;
+        const double z = pz + tb * d.z();
+        const double up = std::clamp(z / b.tall, 0.0, 1.0);
+        hit.albedo = ob.albedo * (0.75 + 0.5 * unit_bits(mix64(h), 0)) * (0.35 + 0.65 * up);  // darker at the roots
+        hit.u_m = 0.37 * iu + 0.61 * iv + 17.0 * i;
+        hit.v_m = z;
+        return true;
+      }
+      if (next_u < next_v) {
+        t_cell = next_u;
+        next_u += step_u;
+        iu += su;
+      } else {
+        t_cell = next_v;
+        next_v += step_v;
+        iv += sv;
+      }
+    }
+    return false;
   }
 
   double obstacles_t(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, int* which) const {
@@ -799,10 +974,13 @@ World::World(WorldOptions options, std::vector<Obstacle> obstacles) : impl_(std:
     const Obstacle& o = obstacles[i];
     const bool finite = std::isfinite(o.east_m) && std::isfinite(o.north_m) && std::isfinite(o.yaw_rad);
     if (!finite || !(o.radius_m > 0.0) || !(o.height_m > 0.0) || !(o.albedo >= 0.0 && o.albedo <= 1.0) ||
-        (o.kind == ObstacleKind::kBox && !(o.length_m > 0.0 && o.width_m > 0.0))) {
+        ((o.kind == ObstacleKind::kBox || o.kind == ObstacleKind::kGrass) && !(o.length_m > 0.0 && o.width_m > 0.0)) ||
+        ((o.kind == ObstacleKind::kGrass || o.kind == ObstacleKind::kBush) && o.height_m > 5.0)) {
       throw core::InputError("world", "obstacle " + std::to_string(i),
                              to_string(o.kind) + " needs finite position, radius_m > 0, height_m > 0, albedo in [0, 1]" +
-                                 (o.kind == ObstacleKind::kBox ? ", length_m > 0 and width_m > 0" : ""));
+                                 (o.kind == ObstacleKind::kBox || o.kind == ObstacleKind::kGrass ? ", length_m > 0 and width_m > 0"
+                                                                                                  : "") +
+                                 (o.kind == ObstacleKind::kGrass || o.kind == ObstacleKind::kBush ? ", height_m <= 5" : ""));
     }
   }
   Impl& m = *impl_;
@@ -817,19 +995,23 @@ World::World(WorldOptions options, std::vector<Obstacle> obstacles) : impl_(std:
     m.base_z.push_back(m.height(o.east_m, o.north_m));
     m.cos_yaw.push_back(std::cos(o.yaw_rad));
     m.sin_yaw.push_back(std::sin(o.yaw_rad));
+    m.stand_key.push_back(mix64(0x9E3779B97F4A7C15ull * std::uint64_t(m.stand_key.size() + 1)));
   }
   const auto seed = std::uint64_t(options.terrain.texture_seed);
   // Three bands: grit (4 mm - 25 cm), dirt patches (4 cm - 10 m), large patches (1 m - 64 m).
   m.tex = ground_textures(seed);
   m.build_shadow_maps();
   // Which obstacles may shade which: a caster's shadow region overlaps the receiver's footprint.
-  // A can shades itself (the lid overhangs the body); the other solids are convex.
+  // A can shades itself (the lid overhangs the body), and so do grass and bushes (blade on blade);
+  // the other solids are convex.
   m.shadow_casters.resize(m.obstacles.size());
   for (int r = 0; r < int(m.obstacles.size()); ++r) {
     const Obstacle& rec = m.obstacles[r];
     for (int c = 0; c < int(m.obstacles.size()); ++c) {
       if (c == r) {
-        if (rec.kind == ObstacleKind::kTrashCan) m.shadow_casters[r].push_back(c);
+        if (rec.kind == ObstacleKind::kTrashCan || rec.kind == ObstacleKind::kGrass || rec.kind == ObstacleKind::kBush) {
+          m.shadow_casters[r].push_back(c);
+        }
         continue;
       }
       const ShadowMap& sm = m.shadows[c];
@@ -886,6 +1068,35 @@ double World::clearance_m(double east_m, double north_m, int* nearest) const {
   }
   if (nearest) *nearest = best_i;
   return best;
+}
+
+std::vector<Blade> World::blades(int obstacle) const {
+  const Impl& m = *impl_;
+  std::vector<Blade> out;
+  const Obstacle& ob = m.obstacles.at(std::size_t(obstacle));
+  if (ob.kind != ObstacleKind::kGrass && ob.kind != ObstacleKind::kBush) return out;
+  const double c = m.cos_yaw[std::size_t(obstacle)], s = m.sin_yaw[std::size_t(obstacle)];
+  const double base = m.base_z[std::size_t(obstacle)], lean = m.stand_lean(obstacle);
+  // The lattice cells over the stand's box: its corners in the lattice's frame.
+  const Eigen::Vector2d ext = m.stand_extent(obstacle);
+  const double reach = ext.norm() / kBladeCell_m + 1.0;
+  for (int iu = -int(reach); iu <= int(reach); ++iu) {
+    for (int iv = -int(reach); iv <= int(reach); ++iv) {
+      Impl::CellBlade b;
+      std::uint64_t h;
+      if (!m.blade_in_cell(obstacle, iu, iv, b, h)) continue;
+      Blade g;
+      g.east_m = ob.east_m + c * b.x - s * b.y;
+      g.north_m = ob.north_m + s * b.x + c * b.y;
+      g.radius_m = kBladeRadius_m;
+      g.bottom_m = base - kSunk_m;
+      g.top_m = base + b.tall;
+      g.lean_east = lean * c;
+      g.lean_north = lean * s;
+      out.push_back(g);
+    }
+  }
+  return out;
 }
 
 double World::intersect_obstacles(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, int* hit) const {

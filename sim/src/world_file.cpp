@@ -21,14 +21,14 @@ struct ObstacleEntry {
     using O = ObstacleEntry;
     static const auto t =
         core::ParamTable<O>()
-            .add(SLEIPNIR_PARAM(kind), "what the obstacle is", {"trash_can", "rock", "box", "post"})
+            .add(SLEIPNIR_PARAM(kind), "what the obstacle is", {"trash_can", "rock", "box", "post", "grass", "bush"})
             .add(SLEIPNIR_PARAM(east_m), "m", -1e6, 1e6, "footprint centre, ENU east")
             .add(SLEIPNIR_PARAM(north_m), "m", -1e6, 1e6, "footprint centre, ENU north")
-            .add(SLEIPNIR_PARAM(radius_m), "m", 0.0, 20.0, "footprint radius (rock, post; 0 = default)")
-            .add(SLEIPNIR_PARAM(height_m), "m", 0.0, 20.0, "height (rock, box, post; 0 = default)")
-            .add(SLEIPNIR_PARAM(length_m), "m", 0.0, 40.0, "box length (0 = default)")
-            .add(SLEIPNIR_PARAM(width_m), "m", 0.0, 40.0, "box width (0 = default)")
-            .add(SLEIPNIR_PARAM(yaw_rad), "rad", -7.0, 7.0, "box orientation, CCW from east")
+            .add(SLEIPNIR_PARAM(radius_m), "m", 0.0, 20.0, "footprint radius (rock, post, bush; 0 = default)")
+            .add(SLEIPNIR_PARAM(height_m), "m", 0.0, 20.0, "height (rock, box, post, grass, bush; 0 = default)")
+            .add(SLEIPNIR_PARAM(length_m), "m", 0.0, 40.0, "box or grass patch length (0 = default)")
+            .add(SLEIPNIR_PARAM(width_m), "m", 0.0, 40.0, "box or grass patch width (0 = default)")
+            .add(SLEIPNIR_PARAM(yaw_rad), "rad", -7.0, 7.0, "box or grass patch orientation (its length side), CCW from east")
             .add(SLEIPNIR_PARAM(albedo), "", 0.0, 1.0, "diffuse reflectance (0 = default)");
     return t;
   }
@@ -42,6 +42,10 @@ struct ObstacleEntry {
       o = rock(east_m, north_m, pick(radius_m, 0.4), pick(height_m, 0.35));
     } else if (kind == "box") {
       o = box(east_m, north_m, pick(length_m, 0.8), pick(width_m, 0.6), pick(height_m, 0.6), yaw_rad);
+    } else if (kind == "bush") {
+      o = bush(east_m, north_m, pick(radius_m, 0.5), pick(height_m, 0.8));
+    } else if (kind == "grass") {
+      o = grass(east_m, north_m, pick(length_m, 3.0), pick(width_m, 2.0), pick(height_m, 0.5), yaw_rad);
     } else {
       o = post(east_m, north_m, pick(radius_m, 0.05), pick(height_m, 1.5));
     }

@@ -2,8 +2,10 @@
 
 #include <cmath>
 #include <cstring>
-#include <vector>
+#include <limits>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -207,16 +209,131 @@ obstacles:
   - {kind: rock, east_m: 8.0, north_m: -2.0, radius_m: 0.5}
   - {kind: box, east_m: 15.0, north_m: 3.0, length_m: 1.2, width_m: 0.5}
   - {kind: post, east_m: 20.0, north_m: -1.0, height_m: 2.0}
+  - {kind: grass, east_m: 30.0, north_m: 0.0, width_m: 3.0, yaw_rad: 1.5}
+  - {kind: bush, east_m: 35.0, north_m: 2.0, height_m: 1.1}
 )",
                               "scene.yaml");
   EXPECT_DOUBLE_EQ(w.options().sun_elevation_rad, 0.4);
   EXPECT_DOUBLE_EQ(w.options().terrain.grade_east, 0.02);
-  ASSERT_EQ(w.obstacles().size(), 4u);
+  ASSERT_EQ(w.obstacles().size(), 6u);
   EXPECT_EQ(w.obstacles()[0].kind, ObstacleKind::kTrashCan);
   EXPECT_DOUBLE_EQ(w.obstacles()[1].radius_m, 0.5);
   EXPECT_DOUBLE_EQ(w.obstacles()[1].height_m, 0.35);  // the rock's default
   EXPECT_NEAR(w.obstacles()[2].radius_m, 0.5 * std::hypot(1.2, 0.5), 1e-12);
   EXPECT_DOUBLE_EQ(w.obstacles()[3].height_m, 2.0);
+  const Obstacle& g = w.obstacles()[4];
+  EXPECT_EQ(g.kind, ObstacleKind::kGrass);
+  EXPECT_TRUE(g.traversable);
+  EXPECT_DOUBLE_EQ(g.length_m, 3.0);  // the default
+  EXPECT_DOUBLE_EQ(g.width_m, 3.0);
+  EXPECT_DOUBLE_EQ(g.height_m, 0.5);
+  EXPECT_EQ(w.obstacles()[5].kind, ObstacleKind::kBush);
+  EXPECT_FALSE(w.obstacles()[5].traversable);
+  EXPECT_DOUBLE_EQ(w.obstacles()[5].radius_m, 0.5);  // the default
+  EXPECT_DOUBLE_EQ(w.obstacles()[5].height_m, 1.1);
+}
+
+// The first blade along a ray by brute force: every blade of the patch, each a sheared cylinder
+// (side and top cap), none skipped.
+double first_blade_t(const std::vector<Blade>& blades, double base_m, const Eigen::Vector3d& o,
+                     const Eigen::Vector3d& d) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& b : blades) {
+    // The offset from the axis at height z is linear in t: p + t q.
+    const Eigen::Vector2d lean(b.lean_east, b.lean_north);
+    const Eigen::Vector2d p = Eigen::Vector2d(o.x() - b.east_m, o.y() - b.north_m) - lean * (o.z() - base_m);
+    const Eigen::Vector2d q = Eigen::Vector2d(d.x(), d.y()) - lean * d.z();
+    const double a = q.squaredNorm(), bb = p.dot(q), c = p.squaredNorm() - b.radius_m * b.radius_m;
+    const double disc = bb * bb - a * c;
+    if (a > 0.0 && disc >= 0.0) {
+      const double t = (-bb - std::sqrt(disc)) / a;
+      const double z = o.z() + t * d.z();
+      if (t > 0.0 && z >= b.bottom_m && z <= b.top_m) best = std::min(best, t);
+    }
+    if (d.z() < 0.0 && o.z() > b.top_m) {  // onto the top
+      const double t = (b.top_m - o.z()) / d.z();
+      const Eigen::Vector2d at = p + t * q;
+      if (at.norm() <= b.radius_m) best = std::min(best, t);
+    }
+  }
+  return best;
+}
+
+TEST(World, TheFirstBladeAlongARayIsTheNearestOfThemAll) {
+  // A grass patch turned off the axes and a bush, on graded ground: the walk through a stand's
+  // lattice must meet the very blade a search of all its blades finds, from any side and height.
+  WorldOptions wo;
+  wo.terrain.grade_east = 0.05;
+  const World w(wo, {grass(10.0, 2.0, 3.0, 2.0, 0.5, 0.4), bush(20.0, -3.0, 0.6, 1.0)});
+  EXPECT_TRUE(w.obstacles()[0].traversable);  // grass is driven through, a bush steered around
+  EXPECT_FALSE(w.obstacles()[1].traversable);
+  for (int stand = 0; stand < 2; ++stand) {
+    const auto blades = w.blades(stand);
+    ASSERT_FALSE(blades.empty());
+    const Obstacle& ob = w.obstacles()[std::size_t(stand)];
+    const double cells = stand == 0 ? 3.0 * 2.0 / 0.0025 : std::numbers::pi * 0.6 * 0.6 / 0.0025;
+    EXPECT_GT(double(blades.size()), (stand == 0 ? 0.75 : 0.85) * cells) << to_string(ob.kind);  // 85 % / every cell, less the edges
+    EXPECT_LT(double(blades.size()), (stand == 0 ? 0.9 : 1.0) * cells) << to_string(ob.kind);
+    const double base = w.base_height_m(stand);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    int hits = 0, misses = 0;
+    for (int k = 0; k < 3000; ++k) {
+      // From a ring around the stand, 0.2 to 3 m up, towards a point in or near it.
+      const double az = std::numbers::pi * unit(rng);
+      const Eigen::Vector3d o(ob.east_m + 6.0 * std::cos(az), ob.north_m + 6.0 * std::sin(az), base + 1.6 + 1.4 * unit(rng));
+      const Eigen::Vector3d aim(ob.east_m + 1.1 * ob.radius_m * unit(rng), ob.north_m + 1.1 * ob.radius_m * unit(rng),
+                                base + ob.height_m * (0.6 + 0.6 * unit(rng)));
+      const Eigen::Vector3d d = (aim - o) * (1.0 + 0.5 * unit(rng));
+      int which = -5;
+      const double t = w.intersect_obstacles(o, d, &which);
+      const double expect = first_blade_t(blades, base, o, d);
+      const double other = first_blade_t(w.blades(1 - stand), w.base_height_m(1 - stand), o, d);
+      if (other < expect) continue;  // the other stand stands in front
+      if (std::isinf(expect)) {
+        EXPECT_TRUE(std::isinf(t)) << to_string(ob.kind) << " ray " << k << " hit " << which << " at " << t << " where no blade is";
+        ++misses;
+      } else {
+        ASSERT_EQ(which, stand) << "ray " << k;
+        EXPECT_NEAR(t, expect, 1e-9 * expect) << to_string(ob.kind) << " ray " << k;
+        ++hits;
+      }
+    }
+    // Both kinds were tried: rays that find a gap and rays that meet a blade.
+    EXPECT_GT(hits, 3000 / 4) << to_string(ob.kind);
+    EXPECT_GT(misses, 3000 / 50) << to_string(ob.kind);
+  }
+}
+
+TEST(World, TallGrassHidesTheGroundBehindItAndShadesTheGroundUnderIt) {
+  // Looked at level from the side, 2 m of grass leaves little ground showing, along its sides or
+  // across them; from above most of the ground between the blades shows. The sun straight up
+  // lights the ground under the blades as much as shows from above.
+  WorldOptions wo;
+  wo.sun_elevation_rad = std::numbers::pi / 2;
+  const World w(wo, {grass(0.0, 0.0, 2.0, 2.0, 0.5, 0.0)});
+  int through_x = 0, through_y = 0, through_top = 0, n = 0;
+  double lit = 0.0;
+  for (int k = 0; k < 400; ++k) {
+    const double y = -0.9 + 1.8 * (k + 0.5) / 400.0;
+    through_x += std::isinf(w.intersect_obstacles({-5.0, y, 0.2}, {1.0, 0.0, 0.0})) ? 1 : 0;
+    through_y += std::isinf(w.intersect_obstacles({y, -5.0, 0.2}, {0.0, 1.0, 0.0})) ? 1 : 0;
+    for (int j = 0; j < 10; ++j) {
+      const double x = -0.9 + 1.8 * (j + 0.5) / 10.0;
+      const double t = w.intersect_obstacles({x, y, 3.0}, {0.0, 0.0, -1.0});
+      through_top += t > 3.0 ? 1 : 0;  // reaches the ground (the blades' roots are sunk below it)
+      lit += w.ground_sunlight(x, y);
+      ++n;
+    }
+  }
+  EXPECT_LT(through_x, 400 / 50) << "of 400 level rays along the patch's length";
+  EXPECT_LT(through_y, 400 / 50) << "of 400 level rays across it";
+  EXPECT_GT(through_top, n / 2) << "of " << n << " rays straight down";
+  EXPECT_LT(through_top, n * 9 / 10);
+  // The ground inside a blade's root counts lit (its shadow ray starts inside the blade); no ray
+  // from above sees it: about 4 % of the ground.
+  EXPECT_NEAR(lit / n, double(through_top) / n + 0.04, 0.03);
+  EXPECT_DOUBLE_EQ(w.ground_sunlight(3.0, 0.0), 1.0);  // outside the patch, full sun
 }
 
 TEST(World, SceneFileErrorsNameTheFileLineAndKey) {
@@ -229,7 +346,7 @@ TEST(World, SceneFileErrorsNameTheFileLineAndKey) {
     return std::string();
   };
   EXPECT_EQ(error_of("obstacles:\n  - {kind: tree, east_m: 1}\n"),
-            "scene.yaml:2: 'obstacles[0].kind' = 'tree' is not one of: trash_can, rock, box, post");
+            "scene.yaml:2: 'obstacles[0].kind' = 'tree' is not one of: trash_can, rock, box, post, grass, bush");
   EXPECT_NE(error_of("obstacles:\n  - {kind: rock}\n  - {kind: rock, radius_m: -1}\n").find("scene.yaml:3:"),
             std::string::npos);
   EXPECT_NE(error_of("world:\n  sun_elevation_rad: 3\n").find("'world.sun_elevation_rad' = 3.0 rad is out of range"),

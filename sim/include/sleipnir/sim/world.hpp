@@ -4,10 +4,10 @@
 // Frames and units: ENU metres (x east, y north, z up; origin where the scenario puts it), yaw
 // counter-clockwise from east. The terrain is a height field z(x, y): a plane with an optional
 // constant grade plus optional gentle undulation, textured at several scales (millimetre grit to
-// metre-sized patches) so that a stereo matcher has detail from 2 m to 40 m. Obstacles are
-// solids on the ground (trash cans, rocks, boxes, posts), each with the ENU position of its
-// footprint centre, a footprint radius and a height, so a trial can check collisions and
-// clearance without knowing the shapes. The sun is a directional light: Lambertian shading, a
+// metre-sized patches) so that a stereo matcher has detail from 2 m to 40 m. Obstacles stand
+// on the ground (trash cans, rocks, boxes, posts, bushes, and patches of tall grass the vehicle
+// drives through), each with the ENU position of its footprint centre, a footprint radius and a height,
+// so a trial can check collisions and clearance without knowing the shapes. The sun is a directional light: Lambertian shading, a
 // sky-light ambient term, and cast shadows of obstacles onto the ground and onto each other.
 //
 // Everything that depends only on the scene (textures, ground shadow maps) is computed once when
@@ -24,9 +24,9 @@
 
 namespace sleipnir::sim {
 
-enum class ObstacleKind { kTrashCan, kRock, kBox, kPost };
+enum class ObstacleKind { kTrashCan, kRock, kBox, kPost, kGrass, kBush };
 
-/// The word a scene file uses for `kind` ("trash_can", "rock", "box", "post").
+/// The word a scene file uses for `kind` ("trash_can", "rock", "box", "post", "grass", "bush").
 std::string to_string(ObstacleKind kind);
 
 /// One obstacle standing on the ground.
@@ -36,12 +36,12 @@ struct Obstacle {
   double north_m = 0.0;
   double radius_m = 0.3;  // footprint (plan-view) radius that bounds the solid: collisions, clearance
   double height_m = 1.0;  // top above the ground at the footprint centre
-  double yaw_rad = 0.0;   // boxes: direction of the length side, CCW from east
-  double length_m = 0.0;  // boxes: side lengths (radius_m is their half diagonal)
+  double yaw_rad = 0.0;   // boxes and grass: direction of the length side, CCW from east
+  double length_m = 0.0;  // boxes and grass: side lengths (radius_m is their half diagonal)
   double width_m = 0.0;
   double albedo = 0.12;   // diffuse reflectance of the body (the can's lid is lighter)
-  // The vehicle drives over it (a flat rock under its ground clearance): it is seen and shades as
-  // any solid, but trials count no collision or clearance with it.
+  // The vehicle drives over or through it (a flat rock under its ground clearance, tall grass): it
+  // is seen and shades as any obstacle, but trials count no collision or clearance with it.
   bool traversable = false;
 };
 
@@ -54,6 +54,25 @@ Obstacle box(double east_m, double north_m, double length_m = 0.8, double width_
              double yaw_rad = 0.0);
 /// A thin post (a fence post or a pole).
 Obstacle post(double east_m, double north_m, double radius_m = 0.05, double height_m = 1.5);
+/// A patch of tall grass on a `length_m` x `width_m` rectangle (length along `yaw_rad`): blades
+/// 1.2 cm across, one in 85 % of the cells of a 5 cm jittered lattice, 55 to 100 % of `height_m`
+/// tall, leaning 14 degrees along the length side, darker towards their roots. Traversable: the
+/// vehicle drives through it. The blades are solid to the cameras and to the sun (the patch shades
+/// the ground and itself). `height_m` at most 5 m.
+Obstacle grass(double east_m, double north_m, double length_m = 3.0, double width_m = 2.0, double height_m = 0.5,
+               double yaw_rad = 0.0);
+/// A bush: upright stems as grass's blades, one in every cell, on a disc `radius_m` across in plan,
+/// as tall as a dome `height_m` high (70 to 100 % of it). Not traversable: to be steered around.
+Obstacle bush(double east_m, double north_m, double radius_m = 0.5, double height_m = 0.8);
+
+/// One blade of grass or stem of a bush: a cylinder whose axis runs through the root (east, north,
+/// at the stand's base height) and climbs along (lean_east, lean_north) per metre up.
+struct Blade {
+  double east_m = 0.0, north_m = 0.0;  // where the axis is at the patch's base height
+  double radius_m = 0.0;
+  double bottom_m = 0.0, top_m = 0.0;  // heights (ENU up) of its ends
+  double lean_east = 0.0, lean_north = 0.0;
+};
 
 /// The ground: z(x, y) = z0 + grade_east * x + grade_north * y + undulation(x, y).
 struct TerrainOptions {
@@ -160,6 +179,10 @@ class World {
   /// the ground wherever the ray one pixel below it is at the same depth: the ground's steepest
   /// slope along that axis is well under its descent. False on flat ground (nothing to gain).
   bool rows_bound_each_other(const Eigen::Vector3d& camera_down) const;
+
+  /// The blades of obstacle `obstacle` when it is grass or a bush (none for any other kind): what
+  /// trace() meets, for tests and pictures.
+  std::vector<Blade> blades(int obstacle) const;
 
   /// Ray parameter of the first obstacle hit (obstacle index in `hit`), or infinity.
   double intersect_obstacles(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, int* hit = nullptr) const;
