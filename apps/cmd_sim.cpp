@@ -325,9 +325,10 @@ void register_sim(CLI::App& app) {
                   "(the truth); replaces sim.gps_emulator's noise, multipath and lost epochs")
       ->check(CLI::IsMember(sim::gps_receiver_presets()));
   sim->add_option("--course", args.course,
-                  "course: paper (the paper's two cans on flat ground, the configuration's default) or hard (rocks, "
+                  "course: paper (the paper's two cans on flat ground, the configuration's default), hard (rocks, "
                   "posts, a gate, flat rocks to drive over, shadows across the route, rolling terrain, the sun, ground "
-                  "and cans' albedo drawn per trial); replaces sim.site_visit.course (eval/course.hpp)")
+                  "and cans' albedo drawn per trial) or vegetation (the paper's course with two bands of tall grass "
+                  "across the route to drive through and two bushes to steer around); replaces sim.site_visit.course (eval/course.hpp)")
       ->check(CLI::IsMember(eval::course_presets()));
   sim->add_option("--jobs", args.jobs, "trials run in parallel (default: one per core)")->check(CLI::Range(1, 256));
   sim->add_option("--record", args.record, "log the trial to this directory for `sleipnir replay` (one trial)");

@@ -346,7 +346,13 @@ sim:
       flat_rocks: 0  # [0.0, 40.0]: flat rocks the vehicle drives over (traversable: no collision is counted), anywhere in the corridor
       flat_rock_height_m: 0.08  # m, [0.01, 0.2]: the flat rocks' height above the ground
       shade_poles: 0  # [0.0, 20.0]: tall poles outside the corridor on the sun's side, as tall as their shadows need to cross the route
-      spacing_m: 12.0  # m, [0.0, 1000.0]: along-route distance between any two of the cans, rocks, posts and the gate
+      grass_bands: 0  # [0.0, 10.0]: bands of tall grass across the whole corridor, on straight stretches: the vehicle must drive through
+      grass_depth_min_m: 2.0  # m, [0.5, 20.0]: a grass band's least extent along the route
+      grass_depth_max_m: 4.0  # m, [0.5, 20.0]: a grass band's greatest extent along the route
+      grass_height_min_m: 0.3  # m, [0.05, 1.5]: the lowest grass drawn
+      grass_height_max_m: 0.6  # m, [0.05, 1.5]: the tallest grass drawn
+      bushes: 0  # [0.0, 20.0]: bushes to steer around (0.3 to 0.6 m radius, 0.6 to 1.2 m tall), passable as the cans
+      spacing_m: 12.0  # m, [0.0, 1000.0]: along-route distance between any two of the cans, rocks, posts, bushes, the gate and the grass bands
       draw_sun: false  # draw the sun per trial: azimuth anywhere, elevation in [min, max]
       sun_elevation_min_rad: 0.15  # rad, [0.05, 1.5707963267948966]: lowest sun drawn
       sun_elevation_max_rad: 1.2  # rad, [0.05, 1.5707963267948966]: highest sun drawn

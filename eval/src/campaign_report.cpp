@@ -175,6 +175,11 @@ nlohmann::json campaign_summary(const MergedCampaign& c, const fs::path& out, co
         }
         const double standing = s.contains("course") && s["course"].is_object() ? s["course"].value("standing_s", 0.0) : 0.0;
         if (standing > 0.0) where += fmt::format(", standing {:.0f} s", standing);
+        if (s.contains("course") && s["course"].is_object() && s["course"].contains("stood_before")) {
+          const auto& sb = s["course"]["stood_before"];
+          where += fmt::format(", stood {:.1f} m before {} {:.2f} m tall", sb.value("distance_m", 0.0), sb.value("kind", std::string("?")),
+                               sb.value("height_m", 0.0));
+        }
         what.push_back(where);
       }
       why = "failed: " + fmt::format("{}", fmt::join(what, "; "));

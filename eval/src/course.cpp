@@ -26,6 +26,7 @@ constexpr double kFencePastEdge_m = 1.0;  // the fence runs this far past the co
 constexpr double kFlatRockRadiusMin_m = 0.3, kFlatRockRadiusMax_m = 0.6;
 constexpr double kShadePoleRadius_m = 0.12, kShadePoleOutside_m = 1.5;
 constexpr double kShadePoleHeightMin_m = 3.0, kShadePoleHeightMax_m = 12.0;
+constexpr double kBushRadiusMin_m = 0.3, kBushRadiusMax_m = 0.6, kBushHeightMin_m = 0.6, kBushHeightMax_m = 1.2;
 constexpr double kGateSideMargin_m = 0.2;  // the gate leaves at least this beside the vehicle on each side
 
 std::string key(const char* name) { return std::string(kSection) + "." + name; }
@@ -77,8 +78,8 @@ double uniform(std::mt19937& rng, double a, double b) {
 }  // namespace
 
 bool CourseOptions::is_paper() const {
-  return rocks == 0 && posts == 0 && !gate && flat_rocks == 0 && shade_poles == 0 && !draw_sun && !draw_ground &&
-         !draw_can_albedo;
+  return rocks == 0 && posts == 0 && !gate && flat_rocks == 0 && shade_poles == 0 && grass_bands == 0 && bushes == 0 && !draw_sun &&
+         !draw_ground && !draw_can_albedo;
 }
 
 const core::ParamTable<CourseOptions>& CourseOptions::params() {
@@ -96,8 +97,16 @@ const core::ParamTable<CourseOptions>& CourseOptions::params() {
           .add(SLEIPNIR_PARAM(flat_rock_height_m), "m", 0.01, 0.2, "the flat rocks' height above the ground")
           .add(SLEIPNIR_PARAM(shade_poles), "", 0, 20,
                "tall poles outside the corridor on the sun's side, as tall as their shadows need to cross the route")
+          .add(SLEIPNIR_PARAM(grass_bands), "", 0, 10,
+               "bands of tall grass across the whole corridor, on straight stretches: the vehicle must drive through")
+          .add(SLEIPNIR_PARAM(grass_depth_min_m), "m", 0.5, 20.0, "a grass band's least extent along the route")
+          .add(SLEIPNIR_PARAM(grass_depth_max_m), "m", 0.5, 20.0, "a grass band's greatest extent along the route")
+          .add(SLEIPNIR_PARAM(grass_height_min_m), "m", 0.05, 1.5, "the lowest grass drawn")
+          .add(SLEIPNIR_PARAM(grass_height_max_m), "m", 0.05, 1.5, "the tallest grass drawn")
+          .add(SLEIPNIR_PARAM(bushes), "", 0, 20,
+               "bushes to steer around (0.3 to 0.6 m radius, 0.6 to 1.2 m tall), passable as the cans")
           .add(SLEIPNIR_PARAM(spacing_m), "m", 0.0, 1000.0,
-               "along-route distance between any two of the cans, rocks, posts and the gate")
+               "along-route distance between any two of the cans, rocks, posts, bushes, the gate and the grass bands")
           .add(SLEIPNIR_PARAM(draw_sun), "draw the sun per trial: azimuth anywhere, elevation in [min, max]")
           .add(SLEIPNIR_PARAM(sun_elevation_min_rad), "rad", 0.05, std::numbers::pi / 2, "lowest sun drawn")
           .add(SLEIPNIR_PARAM(sun_elevation_max_rad), "rad", 0.05, std::numbers::pi / 2, "highest sun drawn")
@@ -113,7 +122,7 @@ const core::ParamTable<CourseOptions>& CourseOptions::params() {
 }
 
 const std::vector<std::string>& course_presets() {
-  static const std::vector<std::string> words{"paper", "hard"};
+  static const std::vector<std::string> words{"paper", "hard", "vegetation"};
   return words;
 }
 
@@ -132,8 +141,15 @@ void apply_course_preset(const std::string& name, SiteVisitOptions& o, const std
     c.draw_can_albedo = true;
     o.course = c;
     o.world.terrain.undulation_m = 0.3;  // rolling terrain: about 4 degrees at most over 40 m
+  } else if (name == "vegetation") {
+    // The paper's course with tall grass across it to drive through and bushes to steer around:
+    // apart from the hard course, where a stand before the grass would hide every later finding.
+    CourseOptions c;
+    c.grass_bands = 2;
+    c.bushes = 2;
+    o.course = c;
   } else {
-    throw core::InputError(source, "", "'" + name + "' is not a course: paper or hard");
+    throw core::InputError(source, "", "'" + name + "' is not a course: paper, hard or vegetation");
   }
 }
 
@@ -149,6 +165,8 @@ void check_course(const SiteVisitOptions& o) {
   ordered(c.ground_albedo_min, c.ground_albedo_max, "ground_albedo_min", "ground_albedo_max");
   ordered(c.ground_contrast_min, c.ground_contrast_max, "ground_contrast_min", "ground_contrast_max");
   ordered(c.can_albedo_min, c.can_albedo_max, "can_albedo_min", "can_albedo_max");
+  ordered(c.grass_depth_min_m, c.grass_depth_max_m, "grass_depth_min_m", "grass_depth_max_m");
+  ordered(c.grass_height_min_m, c.grass_height_max_m, "grass_height_min_m", "grass_height_max_m");
   const double need = 2.0 * (o.footprint.half_width_m + kGateSideMargin_m);
   if (c.gate && c.gate_gap_m < need) {
     throw core::InputError(key("gate_gap_m"), "",
@@ -308,6 +326,23 @@ SiteVisitScene site_visit_scene(const navigation::Corridor& corridor, const Site
       scene.obstacles.push_back(pole);
       break;
     }
+  }
+  // Grass and bushes last, so that a seed's other obstacles stand where they stood before either was asked for.
+  for (int i = 0; i < c.grass_bands; ++i) {
+    const double s = station("a grass band on a straight stretch", true);
+    const double half = corridor.half_width_m(corridor.segment_at_station(s));
+    const double depth = uniform(rng, c.grass_depth_min_m, c.grass_depth_max_m);
+    const double height = uniform(rng, c.grass_height_min_m, c.grass_height_max_m);
+    const Eigen::Vector2d p = corridor.point_at_station(s);
+    scene.obstacles.push_back(sim::grass(p.x(), p.y(), 2.0 * (half + kFencePastEdge_m), depth, height,
+                                         corridor.heading_at_station_rad(s) + 0.5 * std::numbers::pi));
+  }
+  for (int i = 0; i < c.bushes; ++i) {
+    const double s = station("a bush");
+    const double r = uniform(rng, kBushRadiusMin_m, kBushRadiusMax_m);
+    const double h = uniform(rng, kBushHeightMin_m, kBushHeightMax_m);
+    const Eigen::Vector2d p = lateral(corridor, s, inside_offset(s, r, "bush"));
+    scene.obstacles.push_back(sim::bush(p.x(), p.y(), r, h));
   }
   return scene;
 }

@@ -120,6 +120,11 @@ nlohmann::json SiteVisitSummary::to_json() const {
     if (!course.is_null()) {  // a harder course's (the paper's summary keeps its keys)
       ob["height_m"] = o.height_m;
       ob["albedo"] = o.albedo;
+      if (o.kind == sim::ObstacleKind::kGrass) {  // a band: its rectangle
+        ob["length_m"] = o.length_m;
+        ob["width_m"] = o.width_m;
+        ob["yaw_rad"] = o.yaw_rad;
+      }
     }
     if (o.traversable) ob["traversable"] = true;
     const std::size_t i = obs.size();
@@ -250,6 +255,7 @@ class SiteVisitRun {
                          {"max_abs_height_m", ground_.max_height_m}, {"max_abs_slope_x", ground_.max_slope_x},
                          {"max_abs_slope_y", ground_.max_slope_y}};
     }
+    if (!s.route.completed && !s.course.is_null()) note_what_it_stood_before(vehicle_.state());
     s.faults = fault_monitor_.responses();
     s.supervisor_log = autopilot_.supervisor().log();
     if (progress_) progress_(1.0, s.route.time_s);
@@ -414,6 +420,42 @@ class SiteVisitRun {
       return true;
     }
     return false;
+  }
+
+  // A harder course's trial that ended standing short of the finish: the nearest obstacle ahead of
+  // the footprint (within 15 m and 4 m either side), so that a failure's cause can be read from the
+  // trial file ("stood 5.8 m before grass 0.52 m tall").
+  void note_what_it_stood_before(const sim::VehicleState& x) {
+    if (!(x.speed_mps < 0.05)) return;
+    const double c = std::cos(x.yaw_rad), s = std::sin(x.yaw_rad);
+    const Eigen::Vector2d nose = Eigen::Vector2d(x.east_m, x.north_m) + o_.footprint.front_m * Eigen::Vector2d(c, s);
+    int best = -1;
+    double best_d = 15.0;
+    for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+      const auto& ob = obstacles_[i];
+      double d;
+      Eigen::Vector2d to;
+      if (ob.kind == sim::ObstacleKind::kGrass) {  // from the nose to the nearest point of the band's rectangle
+        const Eigen::Vector2d along(std::cos(ob.yaw_rad), std::sin(ob.yaw_rad)), across(-along.y(), along.x());
+        const Eigen::Vector2d r = nose - Eigen::Vector2d(ob.east_m, ob.north_m);
+        const double a = std::clamp(r.dot(along), -0.5 * ob.length_m, 0.5 * ob.length_m);
+        const double b = std::clamp(r.dot(across), -0.5 * ob.width_m, 0.5 * ob.width_m);
+        to = Eigen::Vector2d(ob.east_m, ob.north_m) + a * along + b * across - nose;
+        d = to.norm();
+      } else {
+        to = Eigen::Vector2d(ob.east_m, ob.north_m) - nose;
+        d = footprint_clearance_m(o_.footprint, x.east_m, x.north_m, x.yaw_rad, ob);
+      }
+      const double ahead = to.x() * c + to.y() * s, beside = -to.x() * s + to.y() * c;
+      if (ahead >= -0.1 && std::abs(beside) <= 4.0 && d < best_d) {
+        best_d = d;
+        best = int(i);
+      }
+    }
+    if (best < 0) return;
+    const auto& ob = obstacles_[std::size_t(best)];
+    result_.summary.course["stood_before"] = {{"obstacle", best}, {"kind", to_string(ob.kind)}, {"distance_m", std::max(best_d, 0.0)},
+                                              {"height_m", ob.height_m}};
   }
 
   // The footprint's clearance to the nearest obstacle; each obstacle first overlapped is a collision.

@@ -40,6 +40,12 @@ report::TrackPlotOptions trial_plot_options(const SiteVisitSummary& s, const std
   report::TrackPlotOptions plot;
   plot.title = title;
   for (const auto& o : s.obstacles) {
+    if (o.kind == sim::ObstacleKind::kGrass) {  // its rectangle (length along yaw)
+      const Eigen::Vector2d along(std::cos(o.yaw_rad), std::sin(o.yaw_rad)), across(-along.y(), along.x());
+      const Eigen::Vector2d c(o.east_m, o.north_m), a = 0.5 * o.length_m * along, b = 0.5 * o.width_m * across;
+      plot.obstacles.push_back({c, o.radius_m, fmt::format("grass {:.1f} m", o.height_m), {c - a - b, c + a - b, c + a + b, c - a + b}});
+      continue;
+    }
     plot.obstacles.push_back({{o.east_m, o.north_m}, o.radius_m, o.traversable ? "flat rock" : to_string(o.kind)});
   }
   return plot;

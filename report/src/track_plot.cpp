@@ -161,6 +161,16 @@ void draw_track(cv::Mat& img, const Frame& f, const std::vector<TrackPoint>& tra
 void draw_obstacles(cv::Mat& img, const Frame& f, const std::vector<PlotCircle>& obstacles) {
   for (const auto& ob : obstacles) {
     const cv::Point c = f.px(ob.centre_enu_m.x(), ob.centre_enu_m.y());
+    if (!ob.outline_enu_m.empty()) {
+      std::vector<cv::Point> poly;
+      for (const auto& p : ob.outline_enu_m) poly.push_back(f.px(p.x(), p.y()));
+      cv::Mat tinted = img.clone();
+      cv::fillPoly(tinted, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(60, 170, 60), cv::LINE_AA);
+      cv::addWeighted(tinted, 0.35, img, 0.65, 0.0, img);
+      cv::polylines(img, poly, true, cv::Scalar(30, 120, 30), 2, cv::LINE_AA);
+      if (!ob.label.empty()) text(img, ob.label, poly.front() + cv::Point(6, -8), 0.45, cv::Scalar(30, 120, 30));
+      continue;
+    }
     const int r = std::max(2, int(ob.radius_m * f.scale));
     cv::circle(img, c, r, cv::Scalar(40, 40, 40), -1, cv::LINE_AA);
     cv::circle(img, c, std::max(9, r + 6), cv::Scalar(200, 0, 200), 2, cv::LINE_AA);

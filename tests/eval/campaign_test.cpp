@@ -244,7 +244,8 @@ TEST(CampaignMerge, NamesMissingAndDuplicatedSeedsAndSumsTheShards) {
   auto failed = record_of(m, 12, false, -0.1);
   failed.summary["completed"] = false;
   failed.summary["route_length_m"] = 213.9;
-  failed.summary["course"] = {{"standing_s", 121.0}};
+  failed.summary["course"] = {{"standing_s", 121.0},
+                              {"stood_before", {{"obstacle", 2}, {"kind", "grass"}, {"distance_m", 5.81}, {"height_m", 0.52}}}};
   failed.summary["obstacles"] = nlohmann::json::array(
       {{{"kind", "trash_can"}, {"radius_m", 0.3}, {"height_m", 1.0}},
        {{"kind", "post"}, {"radius_m", 0.08}, {"height_m", 1.4}, {"hit_t_s", 24.2}}});
@@ -282,7 +283,9 @@ TEST(CampaignMerge, NamesMissingAndDuplicatedSeedsAndSumsTheShards) {
   const auto why = s["gallery"][0]["why"].get<std::string>();
   EXPECT_NE(why.find("hit a post 0.16 m across and 1.40 m tall at 24.2 s"), std::string::npos) << why;
   EXPECT_EQ(why.find("trash_can"), std::string::npos) << why;
-  EXPECT_NE(why.find("did not finish: time limit after 200 m of 214 m, standing 121 s"), std::string::npos) << why;
+  EXPECT_NE(why.find("did not finish: time limit after 200 m of 214 m, standing 121 s, stood 5.8 m before grass 0.52 m tall"),
+            std::string::npos)
+      << why;
   EXPECT_EQ(read_file(out / "campaign.yaml"), m.identity.config_text);
   for (const char* f : {"summary.json", "report.html", "closest_approach.png", "lateral_offset.png"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;

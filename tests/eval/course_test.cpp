@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <map>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -123,6 +124,7 @@ TEST(Course, HarderCoursePlacementsAreInsideSpacedAndPassable) {
     }
     EXPECT_EQ(flat, o.course.flat_rocks) << seed;
     EXPECT_EQ(poles, o.course.shade_poles) << seed;
+
     // cans + rocks + posts + the gate, each at its own station, spacing_m apart.
     ASSERT_EQ(int(stations.size()), o.obstacles.cans + o.course.rocks + o.course.posts + 1) << seed;
     std::sort(stations.begin(), stations.end());
@@ -156,6 +158,61 @@ TEST(Course, HarderCoursePlacementsAreInsideSpacedAndPassable) {
       }
     }
     EXPECT_EQ(gates, 1) << seed;
+  }
+}
+
+// The vegetation course: bands of grass across the whole corridor on straight stretches, bushes
+// inside it passable as the cans are, everything spaced along the route.
+TEST(Course, VegetationCoursePlacementsSpanTheCorridorOrLeaveAWay) {
+  const auto c = site_visit_course();
+  SiteVisitOptions o;
+  apply_course_preset("vegetation", o, "test");
+  EXPECT_FALSE(o.course.is_paper());
+  EXPECT_EQ(o.world.terrain.undulation_m, SiteVisitOptions{}.world.terrain.undulation_m);  // the paper's ground
+  for (std::uint32_t seed = 1; seed <= 30; ++seed) {
+    const auto scene = site_visit_scene(c, o, seed);
+    int grass = 0, bushes = 0;
+    std::vector<double> stations;
+    for (const auto& ob : scene.obstacles) {
+      const auto q = c.query({ob.east_m, ob.north_m});
+      stations.push_back(q.station_m);
+      if (ob.kind == sim::ObstacleKind::kGrass) {
+        // Across the whole corridor on a straight stretch: its length runs across the route and
+        // reaches past both edges; the vehicle drives through it.
+        ++grass;
+        EXPECT_TRUE(ob.traversable);
+        EXPECT_NEAR(q.lateral_offset_m, 0.0, 1e-6) << what(seed, ob);
+        const double half = c.half_width_m(q.segment);
+        EXPECT_GE(ob.length_m, 2.0 * half + 1.0) << what(seed, ob);
+        EXPECT_NEAR(std::cos(ob.yaw_rad - c.heading_at_station_rad(q.station_m)), 0.0, 1e-9) << what(seed, ob);
+        EXPECT_GE(ob.width_m, o.course.grass_depth_min_m);
+        EXPECT_LE(ob.width_m, o.course.grass_depth_max_m);
+        EXPECT_GE(ob.height_m, o.course.grass_height_min_m);
+        EXPECT_LE(ob.height_m, o.course.grass_height_max_m);
+        for (const double side : {-1.0, 1.0}) {  // the band's corners either side are still on this segment
+          const auto e = c.query(c.point_at_station(q.station_m + side * 0.5 * ob.width_m));
+          EXPECT_EQ(e.segment, q.segment) << what(seed, ob);
+        }
+        continue;
+      }
+      if (ob.kind == sim::ObstacleKind::kBush) {
+        ++bushes;
+        EXPECT_FALSE(ob.traversable);
+        EXPECT_GE(ob.radius_m, 0.3);
+        EXPECT_LE(ob.radius_m, 0.6);
+        EXPECT_GE(ob.height_m, 0.6);
+        EXPECT_LE(ob.height_m, 1.2);
+        EXPECT_GE(q.boundary_distance_m - ob.radius_m, o.obstacles.edge_margin_m - 1e-6) << what(seed, ob);
+        const double half = c.half_width_m(q.segment);
+        const double widest = std::max(half - (q.lateral_offset_m + ob.radius_m), (q.lateral_offset_m - ob.radius_m) + half);
+        EXPECT_GE(widest, o.obstacles.min_gap_m - 1e-6) << what(seed, ob);
+      }
+    }
+    EXPECT_EQ(grass, o.course.grass_bands) << seed;
+    EXPECT_EQ(bushes, o.course.bushes) << seed;
+    ASSERT_EQ(int(stations.size()), o.obstacles.cans + o.course.grass_bands + o.course.bushes) << seed;
+    std::sort(stations.begin(), stations.end());
+    for (std::size_t k = 1; k < stations.size(); ++k) EXPECT_GE(stations[k] - stations[k - 1], o.course.spacing_m - 0.5) << seed;
   }
 }
 
@@ -209,6 +266,53 @@ TEST(Course, ATraversableRockIsNoCollision) {
   EXPECT_FALSE(into.summary.to_json()["obstacles"][0].contains("traversable"));
 }
 
+// Tall grass across the whole corridor is driven through: no collision, no clearance.
+TEST(Course, ABandOfTallGrassIsDrivenThroughWithoutACollision) {
+  const navigation::Corridor c(navigation::route_section(site_visit_course(), 0.0, 25.0));
+  const navigation::SpeedProfile profile(c, {});
+  SiteVisitOptions o;
+  o.camera_scale = 0.25;
+  o.course.grass_bands = 1;  // a harder course's summary (the band is given below)
+  o.autopilot.perception = control::Perception::kNone;  // it drives the centreline through the grass
+  const Eigen::Vector2d p = c.point_at_station(12.0);
+  const double half = c.half_width_m(c.segment_at_station(12.0));
+  const auto band = sim::grass(p.x(), p.y(), 2.0 * half + 2.0, 3.0, 0.5, c.heading_at_station_rad(12.0) + std::numbers::pi / 2);
+  const auto r = run_site_visit(c, profile, {band}, o, 3);
+  EXPECT_TRUE(r.summary.route.completed) << r.summary.route.stop_reason;
+  EXPECT_EQ(r.summary.collisions, 0);
+  EXPECT_TRUE(r.summary.succeeded());
+  const auto j = r.summary.to_json();
+  EXPECT_EQ(j["obstacles"][0]["kind"], "grass");
+  EXPECT_EQ(j["obstacles"][0]["traversable"], true);
+  EXPECT_DOUBLE_EQ(j["obstacles"][0]["width_m"].get<double>(), 3.0);
+  EXPECT_FALSE(j["course"].contains("stood_before"));  // it finished
+}
+
+// A wall across the whole corridor stops the vehicle for good; the trial file says before what.
+TEST(Course, ATrialThatEndsStandingNamesWhatItStoodBefore) {
+  const navigation::Corridor c(navigation::route_section(site_visit_course(), 0.0, 30.0));
+  const navigation::SpeedProfile profile(c, {});
+  SiteVisitOptions o;
+  o.camera_scale = 0.25;
+  o.course.grass_bands = 1;
+  o.raw_frame.enabled = false;  // the ideal views: no chessboard is found at 320 x 256
+  o.time_limit_s = 25.0;
+  const Eigen::Vector2d p = c.point_at_station(18.0);
+  const double half = c.half_width_m(c.segment_at_station(18.0));
+  const auto wall = sim::box(p.x(), p.y(), 2.0 * half + 4.0, 0.4, 1.2, c.heading_at_station_rad(18.0) + std::numbers::pi / 2);
+  const auto r = run_site_visit(c, profile, {wall}, o, 3);
+  EXPECT_FALSE(r.summary.route.completed);
+  EXPECT_EQ(r.summary.collisions, 0);
+  const auto j = r.summary.to_json();
+  ASSERT_TRUE(j["course"].contains("stood_before")) << j["course"].dump();
+  const auto& sb = j["course"]["stood_before"];
+  EXPECT_EQ(sb["kind"], "box");
+  EXPECT_EQ(sb["obstacle"], 0);
+  EXPECT_GT(sb["distance_m"].get<double>(), 0.3);
+  EXPECT_LT(sb["distance_m"].get<double>(), 12.0);
+  EXPECT_DOUBLE_EQ(sb["height_m"].get<double>(), 1.2);
+}
+
 TEST(Course, OptionsTheRangesCannotCheckAreRefusedByName) {
   struct Case {
     const char* says;
@@ -219,6 +323,10 @@ TEST(Course, OptionsTheRangesCannotCheckAreRefusedByName) {
       {"sim.site_visit.course.can_albedo_min", [](SiteVisitOptions& o) { o.course.can_albedo_min = 0.7; }},
       {"sim.site_visit.course.gate_gap_m", [](SiteVisitOptions& o) { o.course.gate_gap_m = 1.5; }},
       {"sim.site_visit.course.rocks", [](SiteVisitOptions& o) { o.course.rocks = 21; }},
+      {"sim.site_visit.course.grass_height_min_m", [](SiteVisitOptions& o) { o.course.grass_height_min_m = 0.9; }},
+      {"sim.site_visit.course.grass_depth_min_m", [](SiteVisitOptions& o) { o.course.grass_depth_min_m = 5.0; }},
+      {"sim.site_visit.course.grass_bands", [](SiteVisitOptions& o) { o.course.grass_bands = 11; }},
+      {"sim.site_visit.course.bushes", [](SiteVisitOptions& o) { o.course.bushes = 21; }},
       {"sim.site_visit.course", [](SiteVisitOptions& o) { o.course.rocks = 20; }},  // no room on 214 m
   };
   const auto c = site_visit_course();

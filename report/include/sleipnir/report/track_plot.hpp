@@ -28,6 +28,9 @@ struct PlotCircle {
   Eigen::Vector2d centre_enu_m;
   double radius_m;
   std::string label;
+  // An area rather than a solid (a band of grass): drawn as this outline, tinted, the track
+  // still visible through it; the circle is then not drawn.
+  std::vector<Eigen::Vector2d> outline_enu_m{};
 };
 
 struct TrackPlotOptions {
