@@ -1,10 +1,7 @@
 #include "mip_texture.hpp"
 
+#include "cpu_features.hpp"
 #include "sleipnir/core/check.hpp"
-
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
 
 namespace sleipnir::sim::detail {
 
@@ -34,8 +31,7 @@ void add_value_noise(std::vector<float>& out, int size, int cell, float amplitud
   }
 }
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#define SLEIPNIR_AVX2 [[gnu::target("avx2"), gnu::always_inline]] inline
+#if SLEIPNIR_SIM_X86
 
 // The low 32 bits of std::int64_t(x) for |x| < 2^62: the truncation reduced modulo 2^32 (every step
 // exact), shifted into int32 range for the conversion and back.
@@ -147,9 +143,8 @@ MipTexture::MipTexture(int size, double texel_m, int finest_cell, int coarsest_c
 
 void MipTexture::sample_many(const double* x_m, const double* y_m, const Frame& f, const float* log2_footprint_m,
                              int count, float* out) const {
-#if defined(__x86_64__) && defined(__GNUC__)
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) {
+#if SLEIPNIR_SIM_X86
+  if (detail::has_avx2()) {
     sample_many_avx2(x_m, y_m, f, log2_footprint_m, count, out);
     return;
   }
@@ -159,7 +154,7 @@ void MipTexture::sample_many(const double* x_m, const double* y_m, const Frame& 
   }
 }
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if SLEIPNIR_SIM_X86
 // sample() for eight points in the lanes of AVX2 registers, with the same operations in the same
 // order (no FMA: the avx2 target does not enable it), so the results are identical. Only the low
 // 16 + log2(size) bits of the 16.16 coordinates are ever used (fraction and wrapped texel index at

@@ -8,6 +8,8 @@
 #include <cstring>
 #include <vector>
 
+#include "cpu_features.hpp"
+
 namespace sleipnir::sim::detail {
 
 class MipTexture {
@@ -74,7 +76,7 @@ class MipTexture {
     return t0 + wv * (t1 - t0);
   }
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if SLEIPNIR_SIM_X86
   [[gnu::target("avx2")]] void sample_many_avx2(const double* x_m, const double* y_m, const Frame& f,
                                                 const float* log2_footprint_m, int count, float* out) const;
 #endif

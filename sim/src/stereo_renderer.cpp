@@ -6,13 +6,11 @@
 #include <numbers>
 #include <thread>
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
 
 #include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
+#include "cpu_features.hpp"
 #include "frame_pool.hpp"
 #include "mip_texture.hpp"
 #include "sleipnir/core/error.hpp"
@@ -56,8 +54,7 @@ void expose_row_scalar(const float* radiance, int count, std::uint64_t key0, flo
   for (int u = 0; u < count; ++u) out[u] = expose(radiance[u], key0 + std::uint64_t(u), gain, read2, shot, noisy);
 }
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#define SLEIPNIR_AVX2 [[gnu::target("avx2"), gnu::always_inline]] inline
+#if SLEIPNIR_SIM_X86
 
 // a * b mod 2^64 in each 64-bit lane, from 32-bit products.
 SLEIPNIR_AVX2 __m256i mul64(__m256i a, __m256i b) {
@@ -113,9 +110,8 @@ SLEIPNIR_AVX2 __m128i irwin_hall_sum(__m256i h) {
 
 void expose_row(const float* radiance, int count, std::uint64_t key0, float gain, float read2, float shot, bool noisy,
                 std::uint8_t* out) {
-#if defined(__x86_64__) && defined(__GNUC__)
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) {
+#if SLEIPNIR_SIM_X86
+  if (detail::has_avx2()) {
     expose_row_avx2(radiance, count, key0, gain, read2, shot, noisy, out);
     return;
   }

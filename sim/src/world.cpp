@@ -7,10 +7,8 @@
 #include <mutex>
 #include <numbers>
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
 
+#include "cpu_features.hpp"
 #include "mip_texture.hpp"
 #include "sleipnir/core/error.hpp"
 
@@ -44,12 +42,8 @@ constexpr double kGrassPresent = 0.85;    // fraction of cells with a blade
 constexpr double kBushShortest = 0.7;     // a stem's height over the dome's there, at least
 static_assert(kBladeJitter_m + kBladeRadius_m < 0.5 * kBladeCell_m, "a blade must lie inside its cell");
 
-// splitmix64's finaliser: the blades' positions, heights and shades from their cell.
-inline std::uint64_t mix64(std::uint64_t z) {
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
+// 16 bits of a hash (detail::mix64) from bit `shift` on, as a fraction in [0, 1): the blades' positions,
+// heights and shades from their cell.
 inline double unit_bits(std::uint64_t h, int shift) { return double((h >> shift) & 0xFFFF) / 65536.0; }
 
 struct Hit {
@@ -611,7 +605,7 @@ struct World::Impl {
   };
   bool blade_in_cell(int i, int iu, int iv, CellBlade& b, std::uint64_t& h) const {
     const Obstacle& ob = obstacles[std::size_t(i)];
-    h = mix64(stand_key[std::size_t(i)] ^ (std::uint64_t(std::uint32_t(iu)) << 32 | std::uint32_t(iv)));
+    h = detail::mix64(stand_key[std::size_t(i)] ^ (std::uint64_t(std::uint32_t(iu)) << 32 | std::uint32_t(iv)));
     const bool grass = ob.kind == ObstacleKind::kGrass;
     if (grass && !(unit_bits(h, 0) < kGrassPresent)) return false;
     b.u = (iu + 0.5) * kBladeCell_m + kBladeJitter_m * (2.0 * unit_bits(h, 16) - 1.0);
@@ -691,7 +685,7 @@ struct World::Impl {
         t_hit = tb;
         const double z = pz + tb * d.z();
         const double up = std::clamp(z / b.tall, 0.0, 1.0);
-        hit.albedo = ob.albedo * (0.75 + 0.5 * unit_bits(mix64(h), 0)) * (0.35 + 0.65 * up);  // darker at the roots
+        hit.albedo = ob.albedo * (0.75 + 0.5 * unit_bits(detail::mix64(h), 0)) * (0.35 + 0.65 * up);  // darker at the roots
         hit.u_m = 0.37 * iu + 0.61 * iv + 17.0 * i;
         hit.v_m = z;
         return true;
@@ -865,7 +859,7 @@ struct World::Impl {
     for (int k = 0; k < g.count; ++k) g.texture[k] = 0.55f * band[0][k] + 0.65f * band[1][k] + 0.5f * band[2][k];
   }
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if SLEIPNIR_SIM_X86
   // trace_row()'s pixels [u, u1) of a tile that tests no obstacle, on graded (not rolling) ground,
   // four at a time: the sky's samples written, the ground's points appended to `g`. The very
   // operations of sky(), ground_t() and add_ground_point() in the same order (no FMA: the avx2
@@ -995,7 +989,7 @@ World::World(WorldOptions options, std::vector<Obstacle> obstacles) : impl_(std:
     m.base_z.push_back(m.height(o.east_m, o.north_m));
     m.cos_yaw.push_back(std::cos(o.yaw_rad));
     m.sin_yaw.push_back(std::sin(o.yaw_rad));
-    m.stand_key.push_back(mix64(0x9E3779B97F4A7C15ull * std::uint64_t(m.stand_key.size() + 1)));
+    m.stand_key.push_back(detail::mix64(0x9E3779B97F4A7C15ull * std::uint64_t(m.stand_key.size() + 1)));
   }
   const auto seed = std::uint64_t(options.terrain.texture_seed);
   // Three bands: grit (4 mm - 25 cm), dirt patches (4 cm - 10 m), large patches (1 m - 64 m).
@@ -1134,8 +1128,8 @@ void World::trace_row(const Eigen::Vector3d& o, const Eigen::Vector3d& row0, con
   const double a = m.above_plane(o);
   GroundChunk g;
   Hit hit;
-#if defined(__x86_64__) && defined(__GNUC__)
-  static const bool avx2 = __builtin_cpu_supports("avx2");
+#if SLEIPNIR_SIM_X86
+  const bool avx2 = detail::has_avx2();
   const bool finite = o.allFinite() && row0.allFinite() && step.allFinite() && std::isfinite(a);
   const bool vector_flat = avx2 && finite && !(m.opt.terrain.undulation_m > 0.0) && !clear_to;
 #endif
@@ -1146,7 +1140,7 @@ void World::trace_row(const Eigen::Vector3d& o, const Eigen::Vector3d& row0, con
       const std::vector<int>& cand = tiles[u0 / tile_px];
       const int u1 = std::min(c1, (u0 / tile_px + 1) * tile_px);
       int u = u0;
-#if defined(__x86_64__) && defined(__GNUC__)
+#if SLEIPNIR_SIM_X86
       if (vector_flat && cand.empty()) u = m.flat_run_avx2(o, row0, step, a, u0, u1, pixel_angle_rad, filter, g, out);
 #endif
       for (; u < u1; ++u) {
