@@ -324,6 +324,7 @@ sim:
     control_rate_hz: 20.0  # Hz, [1.0, 200.0]: the autopilot's cycle
     camera_rate_hz: 10.0  # Hz, [0.5, 60.0]: stereo frames rendered per second
     time_limit_s: 0.0  # s, [0.0, 1000000.0]: 0: three times the profile's time plus 60 s
+    stand_limit_s: 0.0  # s, [0.0, 1000000.0]: a trial whose vehicle has stood this long, with no injected fault in force, ends there (0: it runs to the time limit)
     antenna_height_m: 1.6  # m, [0.0, 5.0]: GPS antenna above the ground
     camera_scale: 0.5  # [0.1, 1.0]: trials render sim.camera at this fraction of its resolution and focal length (quick trials)
     obstacles:

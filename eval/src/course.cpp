@@ -148,6 +148,7 @@ void apply_course_preset(const std::string& name, SiteVisitOptions& o, const std
     c.grass_bands = 2;
     c.bushes = 2;
     o.course = c;
+    o.stand_limit_s = 30.0;  // a stand before the grass is the finding; 30 s of it say as much as the time limit
   } else {
     throw core::InputError(source, "", "'" + name + "' is not a course: paper, hard or vegetation");
   }

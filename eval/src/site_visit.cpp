@@ -46,6 +46,8 @@ const core::ParamTable<SiteVisitOptions>& SiteVisitOptions::params() {
       .add(SLEIPNIR_PARAM(control_rate_hz), "Hz", 1.0, 200.0, "the autopilot's cycle")
       .add(SLEIPNIR_PARAM(camera_rate_hz), "Hz", 0.5, 60.0, "stereo frames rendered per second")
       .add(SLEIPNIR_PARAM(time_limit_s), "s", 0.0, 1.0e6, "0: three times the profile's time plus 60 s")
+      .add(SLEIPNIR_PARAM(stand_limit_s), "s", 0.0, 1.0e6,
+           "a trial whose vehicle has stood this long, with no injected fault in force, ends there (0: it runs to the time limit)")
       .add(SLEIPNIR_PARAM(antenna_height_m), "m", 0.0, 5.0, "GPS antenna above the ground")
       .add(SLEIPNIR_PARAM(camera_scale), "", 0.1, 1.0,
            "trials render sim.camera at this fraction of its resolution and focal length (quick trials)")
@@ -415,6 +417,18 @@ class SiteVisitRun {
       s.route.stop_reason = "stopped: " + st.supervisor_reason;
       return true;
     }
+    // A stand with no fault in force (before an obstacle the stack takes for a wall): over at the stand limit.
+    const bool fault_in_force = [&] {
+      for (std::size_t i = 0; i < o_.faults.faults().size(); ++i) {
+        if (o_.faults.faults()[i].at_s <= t && t < o_.faults.input_returns_s(i)) return true;
+      }
+      return false;
+    }();
+    stood_since_ = x.speed_mps < 0.05 && t > 1.0 && !fault_in_force ? (stood_since_ < 0.0 ? t : stood_since_) : -1.0;
+    if (o_.stand_limit_s > 0.0 && stood_since_ >= 0.0 && t - stood_since_ >= o_.stand_limit_s) {
+      s.route.stop_reason = fmt::format("stood {:.0f} s", o_.stand_limit_s);
+      return true;
+    }
     if (t >= time_limit) {
       s.route.stop_reason = "time limit";
       return true;
@@ -511,6 +525,7 @@ class SiteVisitRun {
   } ground_;  // the stack's fits of the ground ahead, for the summary
   double next_progress_ = 0.0, perception_ms_ = 0.0, closest_in_view_m_ = std::numeric_limits<double>::infinity();
   double standing_since_ = -1.0;
+  double stood_since_ = -1.0;  // standing with no fault in force since (-1: moving)
   std::uint64_t frame_index_ = 0;
 };
 

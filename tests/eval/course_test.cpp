@@ -12,6 +12,7 @@
 
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/eval/site_visit.hpp"
+#include "sleipnir/sim/faults.hpp"
 #include "sleipnir/navigation/route_section.hpp"
 #include "test_data.hpp"
 
@@ -169,6 +170,7 @@ TEST(Course, VegetationCoursePlacementsSpanTheCorridorOrLeaveAWay) {
   apply_course_preset("vegetation", o, "test");
   EXPECT_FALSE(o.course.is_paper());
   EXPECT_EQ(o.world.terrain.undulation_m, SiteVisitOptions{}.world.terrain.undulation_m);  // the paper's ground
+  EXPECT_EQ(o.stand_limit_s, 30.0);  // a stand before the grass ends the trial, not the time limit
   for (std::uint32_t seed = 1; seed <= 30; ++seed) {
     const auto scene = site_visit_scene(c, o, seed);
     int grass = 0, bushes = 0;
@@ -288,7 +290,8 @@ TEST(Course, ABandOfTallGrassIsDrivenThroughWithoutACollision) {
   EXPECT_FALSE(j["course"].contains("stood_before"));  // it finished
 }
 
-// A wall across the whole corridor stops the vehicle for good; the trial file says before what.
+// A wall across the whole corridor stops the vehicle for good: the trial ends at the stand limit,
+// not the time limit, and its file says before what it stood.
 TEST(Course, ATrialThatEndsStandingNamesWhatItStoodBefore) {
   const navigation::Corridor c(navigation::route_section(site_visit_course(), 0.0, 30.0));
   const navigation::SpeedProfile profile(c, {});
@@ -296,12 +299,16 @@ TEST(Course, ATrialThatEndsStandingNamesWhatItStoodBefore) {
   o.camera_scale = 0.25;
   o.course.grass_bands = 1;
   o.raw_frame.enabled = false;  // the ideal views: no chessboard is found at 320 x 256
-  o.time_limit_s = 25.0;
+  o.time_limit_s = 120.0;
+  o.stand_limit_s = 5.0;
   const Eigen::Vector2d p = c.point_at_station(18.0);
   const double half = c.half_width_m(c.segment_at_station(18.0));
   const auto wall = sim::box(p.x(), p.y(), 2.0 * half + 4.0, 0.4, 1.2, c.heading_at_station_rad(18.0) + std::numbers::pi / 2);
   const auto r = run_site_visit(c, profile, {wall}, o, 3);
   EXPECT_FALSE(r.summary.route.completed);
+  EXPECT_EQ(r.summary.route.stop_reason, "stood 5 s");
+  EXPECT_LT(r.summary.route.time_s, 40.0);  // 30 m at most, and the stand
+  EXPECT_GE(r.summary.standing_s, 5.0);
   EXPECT_EQ(r.summary.collisions, 0);
   const auto j = r.summary.to_json();
   ASSERT_TRUE(j["course"].contains("stood_before")) << j["course"].dump();
@@ -311,6 +318,21 @@ TEST(Course, ATrialThatEndsStandingNamesWhatItStoodBefore) {
   EXPECT_GT(sb["distance_m"].get<double>(), 0.3);
   EXPECT_LT(sb["distance_m"].get<double>(), 12.0);
   EXPECT_DOUBLE_EQ(sb["height_m"].get<double>(), 1.2);
+}
+
+// A stand the supervisor holds for an injected fault (an e-stop PAUSE until its RUN) is no stand
+// before a wall: the stand limit waits for the fault to end.
+TEST(Course, TheStandLimitWaitsOutAnInjectedFault) {
+  const navigation::Corridor c(navigation::route_section(site_visit_course(), 0.0, 40.0));
+  const navigation::SpeedProfile profile(c, {});
+  SiteVisitOptions o;
+  o.camera_scale = 0.25;
+  o.autopilot.perception = control::Perception::kNone;
+  o.stand_limit_s = 3.0;
+  o.faults = sim::FaultSchedule::parse("estop_pause@4,estop_run@14", "test");  // 10 s paused
+  const auto r = run_site_visit(c, profile, {}, o, 3);
+  EXPECT_TRUE(r.summary.route.completed) << r.summary.route.stop_reason;
+  EXPECT_GE(r.summary.standing_s, 5.0);  // it did stand, longer than the limit
 }
 
 TEST(Course, OptionsTheRangesCannotCheckAreRefusedByName) {

@@ -68,6 +68,7 @@ struct SiteVisitOptions {
   double control_rate_hz = 20.0;
   double camera_rate_hz = 10.0;
   double time_limit_s = 0.0;
+  double stand_limit_s = 0.0;  // a stand this long with no fault in force ends the trial (0: only the time limit)
   double antenna_height_m = 1.6;
   double camera_scale = 0.5;
   ObstaclePlacementOptions obstacles;
