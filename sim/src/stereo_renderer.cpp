@@ -6,7 +6,6 @@
 #include <numbers>
 #include <thread>
 
-
 #include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 

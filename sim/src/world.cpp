@@ -7,7 +7,6 @@
 #include <mutex>
 #include <numbers>
 
-
 #include "cpu_features.hpp"
 #include "mip_texture.hpp"
 #include "sleipnir/core/error.hpp"
