@@ -2,9 +2,66 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 namespace sleipnir::navigation {
+
+namespace {
+
+// The part of a sight line below the obstacle height, from a to a + along (x, y in the grid's frame).
+struct SightSegment {
+  Eigen::Vector2d a, along;
+  double length2, cell_m;
+
+  // A cell counts as crossed only when the line passes through its core, within a quarter cell of
+  // its centre: a line that clips a cell's edge says nothing about the rest of the cell, where an
+  // obstacle's side may stand (the partial volume at a can's silhouette).
+  bool through_core(std::int64_t i, std::int64_t j) const {
+    const Eigen::Vector2d centre((double(i) + 0.5) * cell_m, (double(j) + 0.5) * cell_m);
+    const double t = length2 > 0.0 ? std::clamp((centre - a).dot(along) / length2, 0.0, 1.0) : 0.0;
+    return (a + t * along - centre).norm() <= 0.25 * cell_m;
+  }
+};
+
+// Calls visit(i, j, segment) for every cell (i, j) of side cell_m that the sight line from camera_m
+// to ground_m passes through below obstacle_height_m, in order from the camera, up to but without
+// the cell the ground point lies in (Amanatides and Woo's walk: each cell once, one step a cell).
+template <class Visit>
+void walk_sight_line_below(const Eigen::Vector3d& camera_m, const Eigen::Vector3d& ground_m, double obstacle_height_m,
+                           double cell_m, Visit&& visit) {
+  const double drop = camera_m.z() - ground_m.z();
+  if (!(drop > 0.0) || !(ground_m.z() < obstacle_height_m)) return;
+  // The sight line camera + t (ground - camera) is below the obstacle height for t >= t0.
+  const double t0 = std::clamp((camera_m.z() - obstacle_height_m) / drop, 0.0, 1.0);
+  const Eigen::Vector2d c = camera_m.head<2>(), g = ground_m.head<2>();
+  const Eigen::Vector2d a = c + t0 * (g - c);
+  const SightSegment segment{a, g - a, (g - a).squaredNorm(), cell_m};
+  const double ax = a.x() / cell_m, ay = a.y() / cell_m;
+  const double dx = segment.along.x() / cell_m, dy = segment.along.y() / cell_m;
+  std::int64_t i = std::int64_t(std::floor(ax)), j = std::int64_t(std::floor(ay));
+  const std::int64_t last_i = std::int64_t(std::floor(g.x() / cell_m)), last_j = std::int64_t(std::floor(g.y() / cell_m));
+  constexpr double kNever = std::numeric_limits<double>::infinity();
+  const std::int64_t step_i = dx > 0.0 ? 1 : -1, step_j = dy > 0.0 ? 1 : -1;
+  // The line parameter (0 at a, 1 at the ground point) at the next cell boundary in x and in y.
+  double next_x = dx > 0.0 ? (double(i) + 1.0 - ax) / dx : dx < 0.0 ? (ax - double(i)) / -dx : kNever;
+  double next_y = dy > 0.0 ? (double(j) + 1.0 - ay) / dy : dy < 0.0 ? (ay - double(j)) / -dy : kNever;
+  const double per_x = dx != 0.0 ? 1.0 / std::abs(dx) : kNever, per_y = dy != 0.0 ? 1.0 / std::abs(dy) : kNever;
+  while (i != last_i || j != last_j) {
+    visit(i, j, segment);
+    if (next_x < next_y) {
+      if (next_x > 1.0) break;  // rounding left the ground point's cell unreached: the line has ended
+      i += step_i;
+      next_x += per_x;
+    } else {
+      if (next_y > 1.0) break;
+      j += step_j;
+      next_y += per_y;
+    }
+  }
+}
+
+}  // namespace
 
 const core::ParamTable<ObstacleGridOptions>& ObstacleGridOptions::params() {
   using O = ObstacleGridOptions;
@@ -137,22 +194,6 @@ void ObstacleGrid::add_contour_map(const perception::DisparityImage& disparity, 
       to_enu(above_ground(Eigen::Vector3d(tables.mount().x_m, tables.mount().y_m, tables.mount().height_m)));
   const double obstacle_height = tables.options().obstacle_height_m;
   const int stride = options_.ground_stride_px;
-  thread_local std::vector<Eigen::Vector2d> crossed;  // reused between calls
-  thread_local std::vector<std::int64_t> misses;
-  misses.clear();
-  for (int v = 0; v < map.classes.rows; v += stride) {
-    const std::uint8_t* c = map.classes.ptr<std::uint8_t>(v);
-    const float* d = disparity.disparity.ptr<float>(v);
-    for (int u = 0; u < map.classes.cols; u += stride) {
-      if (c[u] != std::uint8_t(ContourClass::kGround)) continue;
-      const Eigen::Vector3d g = above_ground(tables.body_point_m(u, v, d[u]));
-      if (g.head<2>().squaredNorm() > max_r2) continue;
-      free_space_cells(camera, to_enu(g), obstacle_height, options_.cell_m, crossed);
-      for (const auto& p : crossed) misses.push_back(key_of(index_of(p.x()), index_of(p.y())));
-    }
-  }
-  std::sort(misses.begin(), misses.end());
-  misses.erase(std::unique(misses.begin(), misses.end()), misses.end());
   const int guard = options_.hit_guard_cells;
   const auto guarded = [&](std::int64_t i, std::int64_t j) {
     for (std::int64_t di = -guard; di <= guard; ++di)
@@ -160,50 +201,38 @@ void ObstacleGrid::add_contour_map(const perception::DisparityImage& disparity, 
         if (std::binary_search(hits.begin(), hits.end(), key_of(i + di, j + dj))) return true;
     return false;
   };
-  for (const std::int64_t k : misses) {
-    const std::int64_t i = k >> 32, j = std::int64_t(std::int32_t(k & 0xffffffffLL));
-    Cell* cl = find(i, j);
-    if (!cl || cl->certainty <= 0.0f || guarded(i, j)) continue;
-    cl->certainty = std::max(0.0f, cl->certainty - float(options_.miss_decrement));
+  // Most cells a sight line crosses hold nothing; only an occupied one not yet cleared this frame
+  // costs the core test and the guard search.
+  if (++frames_ == 0) ++frames_;  // 0 is a fresh cell's
+  const std::uint32_t frame = frames_;
+  for (int v = 0; v < map.classes.rows; v += stride) {
+    const std::uint8_t* c = map.classes.ptr<std::uint8_t>(v);
+    const float* d = disparity.disparity.ptr<float>(v);
+    for (int u = 0; u < map.classes.cols; u += stride) {
+      if (c[u] != std::uint8_t(ContourClass::kGround)) continue;
+      const Eigen::Vector3d g = above_ground(tables.body_point_m(u, v, d[u]));
+      if (g.head<2>().squaredNorm() > max_r2) continue;
+      const Eigen::Vector3d ground = to_enu(g);
+      walk_sight_line_below(camera, ground, obstacle_height, options_.cell_m,
+                                    [&](std::int64_t i, std::int64_t j, const SightSegment& s) {
+                                      Cell* cl = find(i, j);
+                                      if (!cl || cl->certainty <= 0.0f || cl->cleared_in_frame == frame) return;
+                                      if (!s.through_core(i, j) || guarded(i, j)) return;
+                                      cl->cleared_in_frame = frame;
+                                      cl->certainty = std::max(0.0f, cl->certainty - float(options_.miss_decrement));
+                                    });
+    }
   }
 }
 
 void free_space_cells(const Eigen::Vector3d& camera_m, const Eigen::Vector3d& ground_m, double obstacle_height_m,
                       double cell_m, std::vector<Eigen::Vector2d>& crossed) {
   crossed.clear();
-  const double drop = camera_m.z() - ground_m.z();
-  if (!(drop > 0.0) || !(ground_m.z() < obstacle_height_m)) return;
-  // The sight line camera + t (ground - camera) is below the obstacle height for t >= t0.
-  const double t0 = std::clamp((camera_m.z() - obstacle_height_m) / drop, 0.0, 1.0);
-  const Eigen::Vector2d c = camera_m.head<2>(), g = ground_m.head<2>();
-  const Eigen::Vector2d a = c + t0 * (g - c);
-  const auto cell_of = [cell_m](const Eigen::Vector2d& p) {
-    return Eigen::Vector2d(std::floor(p.x() / cell_m), std::floor(p.y() / cell_m));
-  };
-  const Eigen::Vector2d last = cell_of(g);
-  const Eigen::Vector2d along = g - a;
-  const double length2 = along.squaredNorm();
-  // A cell counts as crossed only when the line passes through its core, within a quarter cell of
-  // its centre: a line that clips a cell's edge says nothing about the rest of the cell, where an
-  // obstacle's side may stand (the partial volume at a can's silhouette).
-  const auto through_core = [&](const Eigen::Vector2d& centre) {
-    const double t = length2 > 0.0 ? std::clamp((centre - a).dot(along) / length2, 0.0, 1.0) : 0.0;
-    return (a + t * along - centre).norm() <= 0.25 * cell_m;
-  };
-  // Samples a quarter cell apart (a cell whose corner the segment clips by less may be skipped, and
-  // such a cell is not crossed through its core), each cell once, in order, up to the ground point's
-  // own cell.
-  const int n = int(std::ceil(std::sqrt(length2) / (0.25 * cell_m)));
-  Eigen::Vector2d previous(std::nan(""), std::nan(""));
-  for (int k = 0; k <= n; ++k) {
-    const Eigen::Vector2d p = n > 0 ? Eigen::Vector2d(a + along * (double(k) / n)) : a;
-    const Eigen::Vector2d q = cell_of(p);
-    if (q == last) break;
-    if (q == previous) continue;
-    previous = q;
-    const Eigen::Vector2d centre = (q.array() + 0.5).matrix() * cell_m;
-    if (through_core(centre)) crossed.push_back(centre);
-  }
+  walk_sight_line_below(camera_m, ground_m, obstacle_height_m, cell_m,
+                                [&](std::int64_t i, std::int64_t j, const SightSegment& s) {
+                                  if (s.through_core(i, j))
+                                    crossed.emplace_back((double(i) + 0.5) * cell_m, (double(j) + 0.5) * cell_m);
+                                });
 }
 
 void ObstacleGrid::mark(const Eigen::Vector2d& p, double certainty) {

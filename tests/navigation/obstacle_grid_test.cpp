@@ -1,7 +1,11 @@
 #include "sleipnir/navigation/obstacle_grid.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <algorithm>
 #include <limits>
+#include <random>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -131,6 +135,47 @@ TEST(ObstacleGrid, FreeSpaceIsWhereTheSightLineRanBelowTheObstacleHeightBeforeTh
     ASSERT_EQ(crossed.size(), c.crossed.size()) << c.name;
     for (std::size_t k = 0; k < crossed.size(); ++k) EXPECT_NEAR((crossed[k] - c.crossed[k]).norm(), 0.0, 1e-9) << c.name;
   }
+}
+
+// The walk along the sight line against a search of every cell near it: the cells whose core (a
+// quarter cell around the centre) the part of the line below the obstacle height passes, without
+// the ground point's cell, in order from the camera. Random lines at every angle, from cells of
+// every sign, with cell sides that do not divide the coordinates.
+TEST(ObstacleGrid, FreeSpaceCellsAreEveryCellWhoseCoreTheLineCrosses) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> xy(-30.0, 30.0), height(0.3, 2.5), ground_z(-0.2, 0.2);
+  std::vector<Eigen::Vector2d> crossed;
+  int lines = 0, cells = 0;
+  for (int n = 0; n < 3000; ++n) {
+    const double cell_m = n % 3 == 0 ? 0.25 : n % 3 == 1 ? 0.3 : 0.17;
+    const Eigen::Vector3d camera(xy(rng), xy(rng), height(rng));
+    const Eigen::Vector3d ground(camera.x() + 0.8 * xy(rng), camera.y() + 0.8 * xy(rng), ground_z(rng));
+    const double h = 0.25;
+    free_space_cells(camera, ground, h, cell_m, crossed);
+    // Brute force: the segment below h, then every cell in its bounding box.
+    const double t0 = std::clamp((camera.z() - h) / (camera.z() - ground.z()), 0.0, 1.0);
+    const Eigen::Vector2d a = camera.head<2>() + t0 * (ground.head<2>() - camera.head<2>()), g = ground.head<2>();
+    const Eigen::Vector2d along = g - a;
+    const auto index = [&](double c) { return std::int64_t(std::floor(c / cell_m)); };
+    std::vector<std::pair<double, Eigen::Vector2d>> expected;
+    for (std::int64_t i = index(std::min(a.x(), g.x())) - 1; i <= index(std::max(a.x(), g.x())) + 1; ++i)
+      for (std::int64_t j = index(std::min(a.y(), g.y())) - 1; j <= index(std::max(a.y(), g.y())) + 1; ++j) {
+        if (i == index(g.x()) && j == index(g.y())) continue;
+        const Eigen::Vector2d centre((double(i) + 0.5) * cell_m, (double(j) + 0.5) * cell_m);
+        const double t = std::clamp((centre - a).dot(along) / along.squaredNorm(), 0.0, 1.0);
+        const double miss = (a + t * along - centre).norm();
+        if (std::abs(miss - 0.25 * cell_m) < 1e-9) continue;  // on the core's rim: either answer is right
+        if (miss < 0.25 * cell_m) expected.push_back({t, centre});
+      }
+    std::sort(expected.begin(), expected.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
+    ASSERT_EQ(crossed.size(), expected.size()) << "line " << n << " cell " << cell_m;
+    for (std::size_t k = 0; k < crossed.size(); ++k)
+      ASSERT_NEAR((crossed[k] - expected[k].second).norm(), 0.0, 1e-9) << "line " << n << " cell " << k;
+    ++lines;
+    cells += int(crossed.size());
+  }
+  EXPECT_EQ(lines, 3000);
+  EXPECT_GT(cells, 3000 * 5) << "the lines cross cells: the comparison is not empty";
 }
 
 // A dark, bland can gives no disparity on its face at close range (only its rim, or nothing), while

@@ -78,6 +78,7 @@ class ObstacleGrid {
   struct Cell {
     std::int64_t key = -1;
     float certainty = 0.0f;
+    std::uint32_t cleared_in_frame = 0;  // the frame (frames_ at the time) that last cleared it
   };
   std::int64_t key_of(std::int64_t i, std::int64_t j) const;
   Cell& cell(std::int64_t i, std::int64_t j);
@@ -90,6 +91,7 @@ class ObstacleGrid {
   std::vector<Cell> cells_;
   double t_s_ = 0.0;
   bool started_ = false;
+  std::uint32_t frames_ = 0;  // frames entered, so that a frame clears a cell once
 };
 
 }  // namespace sleipnir::navigation
