@@ -23,6 +23,7 @@
 #include "sleipnir/sim/gps_emulator.hpp"
 #include "sleipnir/eval/site_visit.hpp"
 #include "sleipnir/sim/stereo_renderer.hpp"
+#include "sleipnir/vehicle/vehicle_config.hpp"
 
 namespace {
 
@@ -43,10 +44,18 @@ struct Stack {
   std::unique_ptr<control::Autopilot> autopilot;
   sim::StereoFrame frame, next;  // two poses half a metre apart: consecutive frames differ
 
+  // perception: "dense" or "sparse" with the trials' options, or "vehicle": config/vehicle.yaml's
+  // autopilot, what `sleipnir drive` runs on the full sensor (dense, 128 disparities, 17 px window).
   explicit Stack(double camera_scale, const std::string& perception = "dense")
       : corridor(navigation::load_rddf(core::resolve_project_file("routes/site_visit.rddf").string())),
         profile(corridor, {}) {
-    options.autopilot.perception = control::parse_perception(perception, "bench");
+    if (perception == "vehicle") {
+      options.autopilot =
+          vehicle::vehicle_config(vehicle::load_config_file(core::resolve_project_file("config/vehicle.yaml").string()))
+              .autopilot();
+    } else {
+      options.autopilot.perception = control::parse_perception(perception, "bench");
+    }
     auto cam = options.camera;
     cam.width_px = int(cam.width_px * camera_scale) / 2 * 2;
     cam.height_px = int(cam.height_px * camera_scale) / 2 * 2;
@@ -76,8 +85,9 @@ struct Stack {
 
 void frame_to_command(benchmark::State& state) {
   cv::setNumThreads(1);
-  Stack st(double(state.range(0)) / 100.0, state.range(1) == 0 ? "dense" : "sparse");
-  state.SetLabel(state.range(1) == 0 ? "dense" : "sparse");
+  const char* perception = state.range(1) == 0 ? "dense" : state.range(1) == 1 ? "sparse" : "vehicle";
+  Stack st(double(state.range(0)) / 100.0, perception);
+  state.SetLabel(perception);
   if (!st.autopilot->status().heading_known) state.SkipWithError("the stack has no heading after the warm-up");
   const std::uint64_t before = st.autopilot->frames_matched();
   std::int64_t k = 0;
@@ -93,9 +103,12 @@ void frame_to_command(benchmark::State& state) {
   if (matched < double(k)) state.SkipWithError("a frame was not matched (frozen or black): the time is not a frame's");
 }
 
+// The second argument as FrameToCanCommand's: 0 the trials' dense options, 2 the vehicle's.
+const char* dense_options(std::int64_t arg) { return arg == 2 ? "vehicle" : "dense"; }
+
 void matcher_only(benchmark::State& state) {
   cv::setNumThreads(1);
-  Stack st(double(state.range(0)) / 100.0);
+  Stack st(double(state.range(0)) / 100.0, dense_options(state.range(1)));
   const auto m = perception::StereoMatcher::create(perception::StereoMethod::kDense, st.options.autopilot.stereo);
   perception::StereoOutput d;
   for (auto _ : state) {
@@ -116,7 +129,7 @@ void control_cycle_only(benchmark::State& state) {
 
 void opencv_stereo_bm(benchmark::State& state) {
   cv::setNumThreads(1);
-  Stack st(double(state.range(0)) / 100.0);
+  Stack st(double(state.range(0)) / 100.0, dense_options(state.range(1)));
   // StereoBM with stereo/REFERENCE.md's settings (block 15) over the dense matcher's range.
   perception::StereoOptions o;
   o.opencv.num_disparities = st.options.autopilot.stereo.dense.num_disparities;
@@ -132,9 +145,13 @@ void opencv_stereo_bm(benchmark::State& state) {
 }  // namespace
 
 // Argument: camera scale in percent (100: the paper's 1280 x 1024 frame; 50: the trials' default).
-// Second argument of FrameToCanCommand: 0 dense stereo, 1 the paper's sparse (non-pixel) stereo.
+// Second argument of FrameToCanCommand: 0 dense stereo, 1 the paper's sparse (non-pixel) stereo,
+// both as the trials run them; 2 config/vehicle.yaml's stack (dense with the full sensor's options).
 BENCHMARK(frame_to_command)->Name("FrameToCanCommand")->Args({100, 0})->Args({50, 0})->Args({100, 1})->Args({50, 1})
+    ->Args({100, 2})
     ->Unit(benchmark::kMillisecond);
-BENCHMARK(matcher_only)->Name("DenseStereoAlone")->Arg(100)->Arg(50)->Unit(benchmark::kMillisecond);
+BENCHMARK(matcher_only)->Name("DenseStereoAlone")->Args({100, 0})->Args({50, 0})->Args({100, 2})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(control_cycle_only)->Name("ControlCycleAlone")->Arg(100)->Unit(benchmark::kMillisecond);
-BENCHMARK(opencv_stereo_bm)->Name("OpenCvStereoBmPeer")->Arg(100)->Arg(50)->Unit(benchmark::kMillisecond);
+BENCHMARK(opencv_stereo_bm)->Name("OpenCvStereoBmPeer")->Args({100, 0})->Args({50, 0})->Args({100, 2})
+    ->Unit(benchmark::kMillisecond);
