@@ -418,13 +418,7 @@ class SiteVisitRun {
       return true;
     }
     // A stand with no fault in force (before an obstacle the stack takes for a wall): over at the stand limit.
-    const bool fault_in_force = [&] {
-      for (std::size_t i = 0; i < o_.faults.faults().size(); ++i) {
-        if (o_.faults.faults()[i].at_s <= t && t < o_.faults.input_returns_s(i)) return true;
-      }
-      return false;
-    }();
-    stood_since_ = x.speed_mps < 0.05 && t > 1.0 && !fault_in_force ? (stood_since_ < 0.0 ? t : stood_since_) : -1.0;
+    stood_since_ = x.speed_mps < 0.05 && t > 1.0 && !o_.faults.fault_in_force(t) ? (stood_since_ < 0.0 ? t : stood_since_) : -1.0;
     if (o_.stand_limit_s > 0.0 && stood_since_ >= 0.0 && t - stood_since_ >= o_.stand_limit_s) {
       s.route.stop_reason = fmt::format("stood {:.0f} s", o_.stand_limit_s);
       return true;

@@ -286,6 +286,13 @@ double FaultSchedule::input_returns_s(std::size_t i) const {
   }
 }
 
+bool FaultSchedule::fault_in_force(double t_s) const {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    if (faults_[i].at_s <= t_s && t_s < input_returns_s(i)) return true;
+  }
+  return false;
+}
+
 bool FaultSchedule::permanent_fault_by(double t_s) const {
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     if (faults_[i].at_s <= t_s && faults_[i].type != FaultType::kEstopRun && !std::isfinite(input_returns_s(i))) return true;

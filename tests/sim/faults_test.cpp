@@ -157,6 +157,24 @@ TEST(FaultSchedule, EstopStateOverTime) {
   EXPECT_FALSE(s.permanent_fault_by(29.0));
   EXPECT_TRUE(s.permanent_fault_by(30.0));
   EXPECT_TRUE(FaultSchedule::parse("estop_pause@3").permanent_fault_by(3.0));  // PAUSE without RUN
+  // In force: from a PAUSE to its RUN, and from the DISABLE on; not between, not at a RUN.
+  EXPECT_FALSE(s.fault_in_force(9.9));
+  EXPECT_TRUE(s.fault_in_force(10.0));
+  EXPECT_TRUE(s.fault_in_force(14.9));
+  EXPECT_FALSE(s.fault_in_force(15.0));
+  EXPECT_FALSE(s.fault_in_force(25.0));
+  EXPECT_TRUE(s.fault_in_force(30.0));
+  EXPECT_TRUE(s.fault_in_force(1.0e6));
+}
+
+TEST(FaultSchedule, AFaultIsInForceFromItsStartToItsEnd) {
+  const auto s = FaultSchedule::parse("camera_frozen@5+4,gps_dropout@7+4");
+  EXPECT_FALSE(s.fault_in_force(4.9));
+  EXPECT_TRUE(s.fault_in_force(5.0));
+  EXPECT_TRUE(s.fault_in_force(10.9));  // the dropout still, after the frozen camera came back at 9
+  EXPECT_FALSE(s.fault_in_force(11.0));
+  EXPECT_FALSE(FaultSchedule{}.fault_in_force(0.0));
+  EXPECT_TRUE(FaultSchedule::parse("can_loss@2").fault_in_force(100.0));  // no duration: to the end
 }
 
 TEST(FaultSchedule, WhatEachInputSuffersAndWhen) {

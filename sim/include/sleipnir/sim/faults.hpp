@@ -105,6 +105,9 @@ class FaultSchedule {
   bool permanent_fault_by(double t_s) const;
   /// The time the input of faults()[i] returns (its end; a PAUSE: the next RUN); +inf when never.
   double input_returns_s(std::size_t i) const;
+  /// Whether some input is impaired at t_s: a fault began at or before it and its input has not
+  /// returned (input_returns_s). A RUN is no fault.
+  bool fault_in_force(double t_s) const;
 
  private:
   std::vector<Fault> faults_;
