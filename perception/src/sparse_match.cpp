@@ -85,20 +85,31 @@ void search_one_way(const FeatureMap& from, const FeatureMap& to, int dir, const
     }
   }
   const float w = float(options.contrast_weight / 255.0);
-  const auto score_at = [&](int r, int c, int k) {
-    float score = 0.0f;
+  // Table 1's score of each field of the other view's rows against each feature type, so that the
+  // window's terms for consecutive shifts are consecutive floats.
+  std::vector<float> type_score(std::size_t(7) * tb.size());
+  for (int t = 0; t < 7; ++t)
+    for (std::size_t i = 0; i < tb.size(); ++i) type_score[std::size_t(t) * tb.size() + i] = float(kTypeMatch[t][tb[i]]);
+  // Every shift's window score at once: per shift the terms in window_score's order (rows, then
+  // columns), so each equals the one-shift sum bit for bit, and the loop over shifts vectorises.
+  std::vector<float> scores(std::size_t(h) + 1);
+  const auto score_shifts = [&]<int kDir>(int r, int c, int k_lo, int k_hi) {
+    float* const out_k = scores.data();
+    std::fill(out_k + k_lo, out_k + k_hi + 1, 0.0f);
     for (int dr = -hr; dr <= hr; ++dr) {
       const int rr = r + dr;
       if (rr < 0 || rr >= g.rows) continue;
-      const std::size_t ra = std::size_t((rr - r_lo) * g.cols), rb = std::size_t((rr - r_lo) * stride + pad + dir * k);
+      const std::size_t ra = std::size_t((rr - r_lo) * g.cols), rb = std::size_t((rr - r_lo) * stride + pad);
       for (int dc = -hc; dc <= hc; ++dc) {
         const int cc = c + dc;
         if (cc < 0 || cc >= g.cols) continue;
-        const std::size_t ia = ra + std::size_t(cc), ib = std::size_t(std::ptrdiff_t(rb) + cc);
-        score += float(kTypeMatch[ta[ia]][tb[ib]]) - w * std::fabs(sa[ia] - sb[ib]);
+        const std::size_t ia = ra + std::size_t(cc), ib = rb + std::size_t(cc);  // shift 0
+        const float s_a = sa[ia];
+        const float* const m = type_score.data() + std::size_t(ta[ia]) * tb.size() + ib;
+        const float* const s_b = sb.data() + ib;
+        for (int k = k_lo; k <= k_hi; ++k) out_k[k] += m[kDir * k] - w * std::fabs(s_a - s_b[kDir * k]);
       }
     }
-    return score;
   };
   for (int r = row_begin; r < row_end; ++r) {
     for (int c = 0; c < g.cols; ++c) {
@@ -113,11 +124,17 @@ void search_one_way(const FeatureMap& from, const FeatureMap& to, int dir, const
         k_lo = std::max(0, int(std::floor(lo / g.spacing_x_px)));
         k_hi = std::min(h, int(std::ceil(hi / g.spacing_x_px)));
       }
+      // No negative disparities, none beyond the image: the target column c + dir k stays inside.
+      k_hi = std::min(k_hi, dir < 0 ? c : g.cols - 1 - c);
+      if (k_lo > k_hi) continue;
+      if (dir < 0) {
+        score_shifts.template operator()<-1>(r, c, k_lo, k_hi);
+      } else {
+        score_shifts.template operator()<1>(r, c, k_lo, k_hi);
+      }
       double best = -1e30;
       for (int k = k_lo; k <= k_hi; ++k) {
-        const int ct = c + dir * k;
-        if (ct < 0 || ct >= g.cols) break;  // no negative disparities, none beyond the image
-        const double s = score_at(r, c, k);
+        const double s = scores[std::size_t(k)];
         if (s > best) {
           best = s;
           m.shift = k;

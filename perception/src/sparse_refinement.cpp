@@ -51,6 +51,67 @@ float window_correlation(const cv::Mat& a, int ax, int ay, const cv::Mat& b, int
 
 namespace {
 
+// The windows of b at b_row + kStep k (each 2 hw + 1 wide) against a's row pa, one row of the window:
+// per window the sums of b, b^2 and a b in the order window_correlation adds them.
+template <int kStep>
+void row_sums(const float* pa, const float* b_row, int count, int hw, float* rb, float* rbb, float* rab) {
+  for (int k = 0; k < count; ++k) rb[k] = rbb[k] = rab[k] = 0.0f;
+  for (int i = 0; i <= 2 * hw; ++i) {
+    const float av = pa[i];
+    const float* pb = b_row + i;
+    for (int k = 0; k < count; ++k) {
+      const float v = pb[kStep * k];
+      rb[k] += v;
+      rbb[k] += v * v;
+      rab[k] += av * v;
+    }
+  }
+}
+
+}  // namespace
+
+void window_correlations(const cv::Mat& a, int ax, const cv::Mat& b, int bx_first, int step, int count, int y, int hw,
+                         int hh, float* out) {
+  count = std::clamp(count, 0, kMaxWindowsAlongRow);
+  const int n = (2 * hw + 1) * (2 * hh + 1);
+  double sa = 0, saa = 0;
+  std::array<double, kMaxWindowsAlongRow> sb, sbb, sab;  // only the first count are used
+  std::array<float, kMaxWindowsAlongRow> rb, rbb, rab;
+  std::fill_n(sb.begin(), count, 0.0);
+  std::fill_n(sbb.begin(), count, 0.0);
+  std::fill_n(sab.begin(), count, 0.0);
+  for (int j = -hh; j <= hh; ++j) {
+    const float* pa = a.ptr<float>(y + j) + ax - hw;
+    float ra = 0, raa = 0;
+    for (int i = 0; i <= 2 * hw; ++i) {
+      ra += pa[i];
+      raa += pa[i] * pa[i];
+    }
+    sa += ra;
+    saa += raa;
+    const float* b_row = b.ptr<float>(y + j) + bx_first - hw;
+    if (step > 0) {
+      row_sums<1>(pa, b_row, count, hw, rb.data(), rbb.data(), rab.data());
+    } else {
+      row_sums<-1>(pa, b_row, count, hw, rb.data(), rbb.data(), rab.data());
+    }
+    for (int k = 0; k < count; ++k) {
+      sb[std::size_t(k)] += rb[std::size_t(k)];
+      sbb[std::size_t(k)] += rbb[std::size_t(k)];
+      sab[std::size_t(k)] += rab[std::size_t(k)];
+    }
+  }
+  const double va = saa - sa * sa / n;
+  for (int k = 0; k < count; ++k) {
+    const double vb = sbb[std::size_t(k)] - sb[std::size_t(k)] * sb[std::size_t(k)] / n;
+    out[k] = va <= 1e-6 * n || vb <= 1e-6 * n
+                 ? 0.0f
+                 : float((sab[std::size_t(k)] - sa * sb[std::size_t(k)] / n) / std::sqrt(va * vb));
+  }
+}
+
+namespace {
+
 // A window with (almost) no texture says nothing about disparity.
 bool window_is_flat(const cv::Mat& img, int x, int y, int hw, int hh) {
   float lo = 1e9f, hi = -1e9f;
@@ -124,16 +185,15 @@ WindowPeak search_window(const cv::Mat& left, const cv::Mat& right, int x, int y
   const int dmax_image = wx - hw;  // the right window must stay inside the image
   const int lo = std::max(0, int(std::floor(initial_px)) - radius_px);
   const int hi = std::min({int(std::ceil(initial_px)) + radius_px, int(max_disparity_px), dmax_image});
-  constexpr int kMax = 2 * 64 + 3;
-  if (hi - lo < 2 || hi - lo + 1 > kMax) return out;
+  if (hi - lo < 2 || hi - lo + 1 > kMaxWindowsAlongRow) return out;
   if (window_is_flat(left, wx, y, hw, hh)) {
     out.status = RefineStatus::kFlat;
     return out;
   }
-  std::array<float, kMax> c{};
+  std::array<float, kMaxWindowsAlongRow> c;
+  window_correlations(left, wx, right, wx - lo, -1, hi - lo + 1, y, hw, hh, c.data());
   int best = lo;
   for (int d = lo; d <= hi; ++d) {
-    c[std::size_t(d - lo)] = window_correlation(left, wx, y, right, wx - d, y, hw, hh);
     if (c[std::size_t(d - lo)] > c[std::size_t(best - lo)]) best = d;
   }
   out.correlation = c[std::size_t(best - lo)];
@@ -147,11 +207,14 @@ WindowPeak search_window(const cv::Mat& left, const cv::Mat& right, int x, int y
   }
   // Check back: from the right view's window, the best left window must be the one we started from.
   const int xr = wx - best;
+  const int back_first = std::max(0, best - radius_px);
+  const int back_last = std::min(best + radius_px, left.cols - 1 - hw - xr);  // the left window inside the image
+  std::array<float, kMaxWindowsAlongRow> cb;
+  window_correlations(right, xr, left, xr + back_first, +1, back_last - back_first + 1, y, hw, hh, cb.data());
   int back = best;
   float back_c = -2.0f;
-  for (int d = std::max(0, best - radius_px); d <= best + radius_px; ++d) {
-    if (xr + d + hw >= left.cols) break;
-    const float v = window_correlation(right, xr, y, left, xr + d, y, hw, hh);
+  for (int d = back_first; d <= back_last; ++d) {
+    const float v = cb[std::size_t(d - back_first)];
     if (v > back_c) {
       back_c = v;
       back = d;

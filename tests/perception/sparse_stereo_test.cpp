@@ -1,12 +1,15 @@
 #include "sleipnir/perception/sparse_stereo.hpp"
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <random>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "sleipnir/core/error.hpp"
+#include "sleipnir/perception/sparse_refinement.hpp"
 #include "sleipnir/perception/stereo_metrics.hpp"
 #include "test_data.hpp"
 
@@ -67,6 +70,42 @@ TEST(SparseStereo, SubpixelDisparityOnShiftedPairs) {
   const double rms = std::sqrt(sq / n);
   EXPECT_LT(rms, 0.1);
   RecordProperty("rms_px", std::to_string(rms));
+}
+
+// The refinement's batched correlations are window_correlation's values bit for bit, both ways
+// along the row, for every window size the options allow and windows on the image's edges.
+TEST(SparseStereo, BatchedWindowCorrelationsAreTheSingleOnesExactly) {
+  cv::Mat a8 = stripes(160, 40, 0.0, 3), b8 = stripes(160, 40, 2.3, 3);
+  cv::Mat a, b;
+  a8.convertTo(a, CV_32F);
+  b8.convertTo(b, CV_32F);
+  a.at<float>(20, 80) = 255.0f;  // and a window that is not stripes
+  std::mt19937 rng(11);
+  int compared = 0, nonzero = 0;
+  for (int n = 0; n < 400; ++n) {
+    const int hw = 1 + int(rng() % 15), hh = int(rng() % 16);
+    if (2 * hh + 1 > a.rows || 2 * hw + 1 > 60) continue;
+    const int y = hh + int(rng() % unsigned(a.rows - 2 * hh));
+    const int ax = hw + int(rng() % unsigned(a.cols - 2 * hw));
+    const int step = n % 2 == 0 ? 1 : -1;
+    // Windows of b from bx_first, all inside the image.
+    const int room = step > 0 ? a.cols - 1 - hw - (hw + 0) : a.cols - 1 - hw - hw;
+    const int count = 1 + int(rng() % unsigned(std::min(room, kMaxWindowsAlongRow)));
+    const int bx_first = step > 0 ? hw + int(rng() % unsigned(a.cols - 2 * hw - count + 1))
+                                  : hw + count - 1 + int(rng() % unsigned(a.cols - 2 * hw - count + 1));
+    std::vector<float> batch(std::size_t(count) + 1, -7.0f);
+    window_correlations(a, ax, b, bx_first, step, count, y, hw, hh, batch.data());
+    for (int k = 0; k < count; ++k) {
+      const float single = window_correlation(a, ax, y, b, bx_first + step * k, y, hw, hh);
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(batch[std::size_t(k)]), std::bit_cast<std::uint32_t>(single))
+          << "hw " << hw << " hh " << hh << " window " << k << ": " << batch[std::size_t(k)] << " vs " << single;
+      ++compared;
+      nonzero += single != 0.0f;
+    }
+    EXPECT_EQ(batch[std::size_t(count)], -7.0f) << "wrote past count";
+  }
+  EXPECT_GT(compared, 5000);
+  EXPECT_GT(nonzero, compared / 2);
 }
 
 TEST(SparseStereo, PaperConfigurationFindsTheShiftOnAStripedPair) {

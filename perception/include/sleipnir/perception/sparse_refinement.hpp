@@ -44,6 +44,16 @@ struct RefinedDisparity {
 /// (ax, ay) and `b` at (bx, by) (CV_32FC1, windows inside the images). 0 for a flat window.
 float window_correlation(const cv::Mat& a, int ax, int ay, const cv::Mat& b, int bx, int by, int hw, int hh);
 
+/// The most windows window_correlations() compares at once.
+inline constexpr int kMaxWindowsAlongRow = 2 * 64 + 3;
+
+/// window_correlation() of the window of `a` at (ax, y) with each of `count` windows of `b` on the
+/// same row y, centred at bx_first + step k (step +1 or -1, k < count <= kMaxWindowsAlongRow), into
+/// out[k]: the same values bit for bit (the same sums in the same order), the windows of b summed
+/// side by side so that the loop over them vectorises.
+void window_correlations(const cv::Mat& a, int ax, const cv::Mat& b, int bx_first, int step, int count, int y, int hw,
+                         int hh, float* out);
+
 /// Refines the disparity of the reference-view point (x_px, y_px) of `left` against `right`
 /// about `initial_px`. `edge_x_px` is the subpixel edge position when the point is an L or C
 /// edge (NaN otherwise) and `bank` the fields used to re-measure it (may be null).
