@@ -616,9 +616,11 @@ DenseStereoStats DenseStereoMatcher::compute(const cv::Mat& left_in, const cv::M
   }
   stats.unsearched = s.width * (s.height - (y_end - y_begin));
   // Bands of rows for the threads: one on one thread (each band sums its first window from
-  // scratch), else four per thread so that they balance. The output does not depend on the split.
+  // scratch), else two per thread: some balance when a thread is held up, few first windows (KITTI's
+  // 366 rows at four bands a thread ran 1.60x faster on 2 threads than on 1, at two 1.85x). The output
+  // does not depend on the split.
   const int rows = y_end - y_begin, threads = std::max(1, cv::getNumThreads());
-  const int bands = threads == 1 ? 1 : std::clamp(rows / 16, 1, 4 * threads);
+  const int bands = threads == 1 ? 1 : std::clamp(rows / 16, 1, 2 * threads);
   std::vector<DenseStereoStats> band_stats(static_cast<std::size_t>(bands));
   cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& range) {
     for (int i = range.start; i < range.end; ++i) {
