@@ -214,13 +214,13 @@ void ObstacleGrid::add_contour_map(const perception::DisparityImage& disparity, 
       if (g.head<2>().squaredNorm() > max_r2) continue;
       const Eigen::Vector3d ground = to_enu(g);
       walk_sight_line_below(camera, ground, obstacle_height, options_.cell_m,
-                                    [&](std::int64_t i, std::int64_t j, const SightSegment& s) {
-                                      Cell* cl = find(i, j);
-                                      if (!cl || cl->certainty <= 0.0f || cl->cleared_in_frame == frame) return;
-                                      if (!s.through_core(i, j) || guarded(i, j)) return;
-                                      cl->cleared_in_frame = frame;
-                                      cl->certainty = std::max(0.0f, cl->certainty - float(options_.miss_decrement));
-                                    });
+                            [&](std::int64_t i, std::int64_t j, const SightSegment& s) {
+                              Cell* cl = find(i, j);
+                              if (!cl || cl->certainty <= 0.0f || cl->cleared_in_frame == frame) return;
+                              if (!s.through_core(i, j) || guarded(i, j)) return;
+                              cl->cleared_in_frame = frame;
+                              cl->certainty = std::max(0.0f, cl->certainty - float(options_.miss_decrement));
+                            });
     }
   }
 }
@@ -229,10 +229,10 @@ void free_space_cells(const Eigen::Vector3d& camera_m, const Eigen::Vector3d& gr
                       double cell_m, std::vector<Eigen::Vector2d>& crossed) {
   crossed.clear();
   walk_sight_line_below(camera_m, ground_m, obstacle_height_m, cell_m,
-                                [&](std::int64_t i, std::int64_t j, const SightSegment& s) {
-                                  if (s.through_core(i, j))
-                                    crossed.emplace_back((double(i) + 0.5) * cell_m, (double(j) + 0.5) * cell_m);
-                                });
+                        [&](std::int64_t i, std::int64_t j, const SightSegment& s) {
+                          if (s.through_core(i, j))
+                            crossed.emplace_back((double(i) + 0.5) * cell_m, (double(j) + 0.5) * cell_m);
+                        });
 }
 
 void ObstacleGrid::mark(const Eigen::Vector2d& p, double certainty) {

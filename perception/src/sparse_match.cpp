@@ -90,8 +90,8 @@ void search_one_way(const FeatureMap& from, const FeatureMap& to, int dir, const
   std::vector<float> type_score(std::size_t(7) * tb.size());
   for (int t = 0; t < 7; ++t)
     for (std::size_t i = 0; i < tb.size(); ++i) type_score[std::size_t(t) * tb.size() + i] = float(kTypeMatch[t][tb[i]]);
-  // Every shift's window score at once: per shift the terms in window_score's order (rows, then
-  // columns), so each equals the one-shift sum bit for bit, and the loop over shifts vectorises.
+  // Every shift's window score at once: per shift the terms in the order a one-shift sum adds them
+  // (rows, then columns), so each is the same float bit for bit, and the loop over shifts vectorises.
   std::vector<float> scores(std::size_t(h) + 1);
   const auto score_shifts = [&]<int kDir>(int r, int c, int k_lo, int k_hi) {
     float* const out_k = scores.data();
