@@ -48,6 +48,10 @@ FoveaRanges fovea_ranges(double speed_mps, const FoveaOptions& o) {
 }
 
 cv::Rect fovea_rect(const RectifiedStereo& g, const CameraMount& mount, double speed_mps, const FoveaOptions& o) {
+  return fovea_view(g, mount, speed_mps, o).rect_px;
+}
+
+FoveaView fovea_view(const RectifiedStereo& g, const CameraMount& mount, double speed_mps, const FoveaOptions& o) {
   const FoveaRanges range = fovea_ranges(speed_mps, o);
   // The camera's axes in the body frame (x forward, y left, z up): the optical axis yawed left and
   // pitched down; x right and y down of the image (roll left out).
@@ -55,7 +59,7 @@ cv::Rect fovea_rect(const RectifiedStereo& g, const CameraMount& mount, double s
   const double cy = std::cos(mount.yaw_rad), sy = std::sin(mount.yaw_rad);
   const Eigen::Vector3d forward(cp * cy, cp * sy, -sp), right(sy, -cy, 0.0);
   const Eigen::Vector3d down = forward.cross(right);
-  double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+  double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9, z0 = 1e9, z1 = 0.0;
   for (double d : {range.near_m, range.far_m}) {
     for (double lateral : {-o.half_width_m, o.half_width_m}) {
       for (double z : {0.0, o.height_m}) {
@@ -63,6 +67,8 @@ cv::Rect fovea_rect(const RectifiedStereo& g, const CameraMount& mount, double s
         const Eigen::Vector3d p(d * cy - lateral * sy, d * sy + lateral * cy, z - mount.height_m);
         const double zc = p.dot(forward);
         if (zc < 0.1) continue;
+        z0 = std::min(z0, zc);
+        z1 = std::max(z1, zc);
         const double u = g.cx_px + g.fx_px * p.dot(right) / zc, v = g.cy_px + g.fy_px * p.dot(down) / zc;
         u0 = std::min(u0, u);
         u1 = std::max(u1, u);
@@ -74,7 +80,13 @@ cv::Rect fovea_rect(const RectifiedStereo& g, const CameraMount& mount, double s
   if (u0 > u1) return {};
   const cv::Rect box(cv::Point(int(std::floor(std::max(-1.0, u0))), int(std::floor(std::max(-1.0, v0)))),
                      cv::Point(int(std::ceil(std::min(1e6, u1))) + 1, int(std::ceil(std::min(1e6, v1))) + 1));
-  return box & cv::Rect(0, 0, g.width_px, g.height_px);
+  FoveaView view;
+  view.rect_px = box & cv::Rect(0, 0, g.width_px, g.height_px);
+  if (!view.rect_px.empty()) {
+    view.min_depth_m = z0;
+    view.max_depth_m = z1;
+  }
+  return view;
 }
 
 namespace {

@@ -20,30 +20,48 @@ std::string size_of(const cv::Mat& m) {
          (m.channels() == 1 ? "" : "s") + ")";
 }
 
-// Marti's dense area correlation.
+// Marti's dense area correlation; with detail enabled, coarse everywhere and at the full
+// resolution in the caller's fovea.
 class DenseMatcher final : public StereoMatcher {
  public:
-  explicit DenseMatcher(const DenseStereoOptions& o) : matcher_(o) {}
+  DenseMatcher(const DenseStereoOptions& o, const DenseDetailOptions& detail) : matcher_(o) {
+    if (detail.enabled) {
+      detail_ = std::make_unique<DenseDetailStereo>(o, detail);
+      fovea_ = detail.fovea();
+    }
+  }
   void compute(const cv::Mat& left, const cv::Mat& right, const RectifiedStereo& geometry, StereoOutput& out,
-               const StereoContext&) override {
+               const StereoContext& context) override {
     check_stereo_pair(left, right, max_disparity_px(), kSource);
-    out.matched = matcher_.compute(left, right, geometry, out.disparity).valid;
     out.sparse = {};
+    if (!detail_) {
+      out.matched = matcher_.compute(left, right, geometry, out.disparity).valid;
+      return;
+    }
+    detail_->compute(left, right, geometry, context.fovea_px, context.fovea_min_depth_m, context.fovea_max_depth_m,
+                     out.disparity);
+    out.matched = cv::countNonZero(out.disparity.disparity == out.disparity.disparity);  // NaN != NaN
   }
   StereoMethod method() const override { return StereoMethod::kDense; }
   int max_disparity_px() const override {
     return matcher_.options().min_disparity_px + matcher_.options().num_disparities - 1;
   }
+  RectifiedStereo output_geometry(const RectifiedStereo& input) const override {
+    return detail_ ? detail_->output_geometry(input) : input;
+  }
+  const FoveaOptions* fovea_options() const override { return detail_ ? &fovea_ : nullptr; }
 
  private:
   DenseStereoMatcher matcher_;
+  std::unique_ptr<DenseDetailStereo> detail_;
+  FoveaOptions fovea_;
 };
 
 // Folsom's sparse non-pixel stereo, rasterised for the range-image consumers; with a fovea from
 // the caller (and fovea.enabled) its detail follows the speed.
 class SparseMatcher final : public StereoMatcher {
  public:
-  SparseMatcher(const SparseStereoOptions& sparse, const FoveaOptions& fovea) : uniform_(sparse) {
+  SparseMatcher(const SparseStereoOptions& sparse, const FoveaOptions& fovea) : uniform_(sparse), fovea_(fovea) {
     if (fovea.enabled) variable_ = std::make_unique<VariableDetailStereo>(sparse, fovea);
   }
   void compute(const cv::Mat& left, const cv::Mat& right, const RectifiedStereo& geometry, StereoOutput& out,
@@ -60,9 +78,11 @@ class SparseMatcher final : public StereoMatcher {
   }
   StereoMethod method() const override { return StereoMethod::kSparse; }
   int max_disparity_px() const override { return int(std::ceil(uniform_.options().matching.max_disparity_px)); }
+  const FoveaOptions* fovea_options() const override { return variable_ ? &fovea_ : nullptr; }
 
  private:
   SparseStereo uniform_;
+  FoveaOptions fovea_;
   std::unique_ptr<VariableDetailStereo> variable_;
 };
 
@@ -150,7 +170,7 @@ StereoMethod parse_stereo_method(const std::string& word, const std::string& sou
 
 std::unique_ptr<StereoMatcher> StereoMatcher::create(StereoMethod method, const StereoOptions& o) {
   switch (method) {
-    case StereoMethod::kDense: return std::make_unique<DenseMatcher>(o.dense);
+    case StereoMethod::kDense: return std::make_unique<DenseMatcher>(o.dense, o.dense_detail);
     case StereoMethod::kSparse: return std::make_unique<SparseMatcher>(o.sparse, o.fovea);
     case StereoMethod::kBm:
     case StereoMethod::kSgbm: return std::make_unique<OpenCvMatcher>(method, o.opencv);
@@ -161,6 +181,20 @@ std::unique_ptr<StereoMatcher> StereoMatcher::create(StereoMethod method, const 
 std::unique_ptr<StereoMatcher> StereoMatcher::create(const std::string& method, const StereoOptions& o,
                                                      const std::string& source) {
   return create(parse_stereo_method(method, source), o);
+}
+
+StereoContext stereo_context(const StereoMatcher& matcher, const RectifiedStereo& geometry, bool is_transposed,
+                             const CameraMount& mount, double speed_mps) {
+  StereoContext c;
+  c.speed_mps = speed_mps;
+  const FoveaOptions* options = matcher.fovea_options();
+  if (!options) return c;
+  const FoveaView v = fovea_view(is_transposed ? transposed(geometry) : geometry, mount, speed_mps, *options);
+  const cv::Rect& r = v.rect_px;
+  c.fovea_px = is_transposed ? cv::Rect(r.y, r.x, r.height, r.width) : r;
+  c.fovea_min_depth_m = v.min_depth_m;
+  c.fovea_max_depth_m = v.max_depth_m;
+  return c;
 }
 
 void check_stereo_pair(const cv::Mat& left, const cv::Mat& right, int max_disparity_px, const std::string& src) {

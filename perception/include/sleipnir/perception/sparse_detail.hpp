@@ -58,6 +58,14 @@ FoveaRanges fovea_ranges(double speed_mps, const FoveaOptions& options);
 /// Empty when the band lies outside the view.
 cv::Rect fovea_rect(const RectifiedStereo& geometry, const CameraMount& mount, double speed_mps,
                     const FoveaOptions& options);
+/// fovea_rect's box with the nearest and farthest depth (along the optical axis, m) of the band's
+/// corners, which bound the depth of every point of the band (the dense matcher's fine search).
+struct FoveaView {
+  cv::Rect rect_px;
+  double min_depth_m = 0.0, max_depth_m = 0.0;
+};
+FoveaView fovea_view(const RectifiedStereo& geometry, const CameraMount& mount, double speed_mps,
+                     const FoveaOptions& options);
 
 /// Sparse stereo with detail that varies across the image and with the vehicle's speed.
 class VariableDetailStereo {

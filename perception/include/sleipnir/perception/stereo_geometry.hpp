@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -39,6 +40,14 @@ struct RectifiedStereo {
     return {(u_px - cx_px) * z / fx_px, (v_px - cy_px) * z / fy_px, z};
   }
 };
+
+/// The geometry of the transposed pair (the mirror box's pair turned upright, or back).
+inline RectifiedStereo transposed(RectifiedStereo g) {
+  std::swap(g.width_px, g.height_px);
+  std::swap(g.fx_px, g.fy_px);
+  std::swap(g.cx_px, g.cy_px);
+  return g;
+}
 
 /// Where the reference camera sits on the vehicle, in the body frame (x forward, y left, z up,
 /// origin on the ground below the rear axle centre).

@@ -19,6 +19,7 @@
 #include <opencv2/core.hpp>
 
 #include "sleipnir/core/params.hpp"
+#include "sleipnir/perception/dense_detail.hpp"
 #include "sleipnir/perception/dense_stereo.hpp"
 #include "sleipnir/perception/opencv_stereo.hpp"
 #include "sleipnir/perception/sparse_detail.hpp"
@@ -37,16 +38,18 @@ StereoMethod parse_stereo_method(const std::string& word, const std::string& sou
 /// The options of every matcher; a matcher reads its own.
 struct StereoOptions {
   DenseStereoOptions dense;
+  DenseDetailOptions dense_detail;  // the dense matcher's speed-adaptive detail (coarse everywhere, fine in the fovea)
   SparseStereoOptions sparse;
   FoveaOptions fovea;          // the sparse matcher's speed-adaptive detail (used when enabled and given a pose)
   OpenCvStereoOptions opencv;  // bm, sgbm
 };
 
 /// What the caller knows of the moment: the vehicle's speed and where a collision is possible
-/// (the sparse matcher's fovea, in the pair's pixels; empty: match the whole image alike).
+/// (the fovea, in the pair's pixels, and the depths it spans; empty: match the whole image alike).
 struct StereoContext {
   double speed_mps = 0.0;
   cv::Rect fovea_px;
+  double fovea_min_depth_m = 0.0, fovea_max_depth_m = 0.0;  // the dense detail's fine search
 };
 
 /// One pair's result.
@@ -66,6 +69,12 @@ class StereoMatcher {
                        const StereoContext& context = {}) = 0;
 
   virtual StereoMethod method() const = 0;
+  /// The geometry of the disparity image compute() gives for a pair of `input` geometry: the same,
+  /// except for dense stereo with detail (dense_detail.hpp), whose output is at its coarse resolution.
+  virtual RectifiedStereo output_geometry(const RectifiedStereo& input) const { return input; }
+  /// Whether compute() uses a fovea from the context (the sparse matcher's or the dense detail's),
+  /// and its options.
+  virtual const FoveaOptions* fovea_options() const { return nullptr; }
   /// The largest disparity searched, px (the image must be wider).
   virtual int max_disparity_px() const = 0;
 
@@ -75,6 +84,12 @@ class StereoMatcher {
   static std::unique_ptr<StereoMatcher> create(const std::string& method, const StereoOptions& options = {},
                                                const std::string& source = "stereo method");
 };
+
+/// The context of a pair of `geometry` (the pair as it arrives; `transposed` for the mirror box,
+/// whose fovea is found in the upright view) from a camera at `mount`, the vehicle at `speed_mps`:
+/// the fovea and its depths when `matcher` takes one (fovea_options()), else the speed alone.
+StereoContext stereo_context(const StereoMatcher& matcher, const RectifiedStereo& geometry, bool transposed,
+                             const CameraMount& mount, double speed_mps);
 
 /// The checks every matcher makes: both images non-empty, of one size and type, 8-bit with 1 or 3
 /// channels, wider than `max_disparity_px`. Throws core::InputError naming `source` and the culprit.
