@@ -115,6 +115,17 @@ perception:
     left_strip: true  # search the image's left strip over the disparities that fit there (else it stays unknown, as in StereoBM)
     lr_max_diff_px: 1  # px, [-1.0, 16.0]: left-right check tolerance; -1 disables it
     subpixel: true  # parabola fit through the correlation peak and its neighbours
+  dense_detail:
+    enabled: false  # dense stereo at 1 / coarse_factor of the resolution everywhere, at the full one in the fovea
+    coarse_factor: 2  # [2.0, 4.0]: the coarse pass bins the pair by this (the output's resolution)
+    reaction_time_s: 0.3  # s, [0.0, 5.0]: stopping distance: time at speed before braking
+    decel_mps2: 1.5  # m/s^2, [0.1, 10.0]: stopping distance: braking deceleration
+    min_range_m: 8.0  # m, [0.5, 100.0]: the fovea's nearest ground range (or the stopping distance, if farther)
+    depth_m: 27.0  # m, [1.0, 200.0]: the fovea reaches at least this far beyond its near edge
+    look_ahead_s: 3.0  # s, [0.0, 20.0]: ... and at least this much travel at speed beyond it
+    half_width_m: 3.0  # m, [0.5, 50.0]: the fovea's half width across the path
+    height_m: 1.5  # m, [0.0, 10.0]: the fovea covers obstacles up to this height
+    margin_px: 2.0  # px, [0.0, 64.0]: the fine search reaches this far past the fovea's disparities (full-resolution pixels)
   contour:
     obstacle_height_m: 0.25  # m, [0.02, 3.0]: cutting surface above the ground: points higher than this are obstacles
     overhead_clearance_m: 2.0  # m, [0.1, 20.0]: cutting surface too high to hit: points above it are passed underneath

@@ -25,18 +25,6 @@ AutopilotOptions lock_step(AutopilotOptions options) {
   return options;
 }
 
-namespace {
-perception::RectifiedStereo upright(const CameraRig& rig) {
-  perception::RectifiedStereo g = rig.geometry;
-  if (rig.transposed) {
-    std::swap(g.width_px, g.height_px);
-    std::swap(g.fx_px, g.fy_px);
-    std::swap(g.cx_px, g.cy_px);
-  }
-  return g;
-}
-}  // namespace
-
 Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::SpeedProfile& profile,
                      const drivers::AtvProtocol& protocol, drivers::CanBus& can, drivers::ByteStream& gps,
                      const core::Clock& clock, const CameraRig& rig, AutopilotOptions options)
@@ -54,7 +42,9 @@ Autopilot::Autopilot(const navigation::Corridor& corridor, const navigation::Spe
       supervisor_(options_.supervisor, options_.perception != Perception::kNone),
       front_end_(rig, options_.perception, options_.stereo, options_.supervisor.black_mean_max) {
   if (options_.perception != Perception::kNone) {
-    tables_ = perception::CuttingSurfaceTables(upright(rig_), rig_.mount, options_.contour);
+    // The tables of the disparity images the front end gives (upright; coarser than the pair with
+    // the dense detail).
+    tables_ = perception::CuttingSurfaceTables(front_end_.output_geometry(), rig_.mount, options_.contour);
   }
   options_.ground.validate("perception.ground_follow");
 }

@@ -37,17 +37,14 @@ perception::DisparityImage untranspose(const perception::DisparityImage& t) {
   perception::DisparityImage up;
   cv::transpose(t.disparity, up.disparity);
   if (!t.confidence.empty()) cv::transpose(t.confidence, up.confidence);
-  up.geometry = t.geometry;
-  std::swap(up.geometry.width_px, up.geometry.height_px);
-  std::swap(up.geometry.fx_px, up.geometry.fy_px);
-  std::swap(up.geometry.cx_px, up.geometry.cy_px);
+  up.geometry = perception::transposed(t.geometry);
   up.t_s = t.t_s;
   return up;
 }
 
 StereoFrontEnd::StereoFrontEnd(const CameraRig& rig, Perception perception, const perception::StereoOptions& stereo,
                                double black_mean_max)
-    : rig_(rig), black_mean_max_(black_mean_max), fovea_(stereo.fovea) {
+    : rig_(rig), black_mean_max_(black_mean_max) {
   if (const auto method = stereo_method(perception)) matcher_ = perception::StereoMatcher::create(*method, stereo);
 }
 
@@ -69,9 +66,8 @@ FrameResult StereoFrontEnd::process(const cv::Mat& left, const cv::Mat& right, d
   if (r.health != FrameHealth::kGood) return r;
 
   if (!matcher_) return r;
-  perception::StereoContext context;
-  context.speed_mps = speed_mps;
-  context.fovea_px = fovea(speed_mps);
+  const perception::StereoContext context =
+      perception::stereo_context(*matcher_, rig_.geometry, rig_.transposed, rig_.mount, speed_mps);
   perception::StereoOutput out;  // its own images: the result outlives this call, on another thread
   matcher_->compute(left, right, rig_.geometry, out, context);
   ++matched_;
@@ -81,15 +77,13 @@ FrameResult StereoFrontEnd::process(const cv::Mat& left, const cv::Mat& right, d
 }
 
 cv::Rect StereoFrontEnd::fovea(double speed_mps) const {
-  if (!matcher_ || matcher_->method() != perception::StereoMethod::kSparse || !fovea_.enabled) return {};
-  perception::RectifiedStereo upright = rig_.geometry;
-  if (rig_.transposed) {
-    std::swap(upright.width_px, upright.height_px);
-    std::swap(upright.fx_px, upright.fy_px);
-    std::swap(upright.cx_px, upright.cy_px);
-  }
-  const cv::Rect f = perception::fovea_rect(upright, rig_.mount, speed_mps, fovea_);
-  return rig_.transposed ? cv::Rect(f.y, f.x, f.height, f.width) : f;
+  if (!matcher_) return {};
+  return perception::stereo_context(*matcher_, rig_.geometry, rig_.transposed, rig_.mount, speed_mps).fovea_px;
+}
+
+perception::RectifiedStereo StereoFrontEnd::output_geometry() const {
+  const perception::RectifiedStereo out = matcher_ ? matcher_->output_geometry(rig_.geometry) : rig_.geometry;
+  return rig_.transposed ? perception::transposed(out) : out;
 }
 
 }  // namespace sleipnir::control

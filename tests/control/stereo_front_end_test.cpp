@@ -120,5 +120,35 @@ TEST(StereoFrontEnd, TheSparseFoveaMovesOutWithSpeed) {
   EXPECT_EQ(fm.frames_matched(), 1u);
 }
 
+// Dense stereo with detail (perception.dense_detail): a fovea from the rig's mount, and the upright
+// disparity images at the coarse resolution, the geometry output_geometry() gives (the autopilot's
+// contour tables are built for it).
+TEST(StereoFrontEnd, TheDenseDetailGivesAFoveaAndHalfScaleOutput) {
+  perception::StereoOptions o;
+  o.dense.num_disparities = 32;
+  o.dense_detail.enabled = true;
+  o.dense_detail.min_range_m = 4.0;
+  CameraRig transposed = rig(240, 320, true);  // a 320 x 240 upright camera, its pair stored transposed
+  transposed.mount.height_m = 1.5;
+  transposed.mount.pitch_rad = 0.2;
+  StereoFrontEnd fe(transposed, Perception::kDense, o, 10.0);
+  EXPECT_FALSE(fe.fovea(0.0).empty());
+  const perception::RectifiedStereo out_geometry = fe.output_geometry();
+  EXPECT_EQ(out_geometry.width_px, 160);  // upright, half scale
+  EXPECT_EQ(out_geometry.height_px, 120);
+  EXPECT_DOUBLE_EQ(out_geometry.fx_px, 100.0);
+  cv::Mat l, r;
+  shifted_pair(240, 320, 8, l, r, 7);
+  const auto out = fe.process(l, r, 0.0, 3.0);
+  ASSERT_TRUE(out.disparity);
+  EXPECT_EQ(out.disparity->geometry, out_geometry);
+  EXPECT_EQ(out.disparity->disparity.size(), cv::Size(160, 120));
+  EXPECT_NEAR(median_disparity(*out.disparity), 4.0, 0.25);  // 8 px at the full resolution
+  // Without the detail: the pair's own resolution.
+  o.dense_detail.enabled = false;
+  EXPECT_EQ(StereoFrontEnd(transposed, Perception::kDense, o, 10.0).output_geometry(),
+            perception::transposed(transposed.geometry));
+}
+
 }  // namespace
 }  // namespace sleipnir::control

@@ -21,6 +21,7 @@ const core::ParamTable<VehicleConfig>& VehicleConfig::params() {
         .nest(SLEIPNIR_PARAM(sparse_stereo))
         .nest(SLEIPNIR_PARAM(fovea))
         .nest(SLEIPNIR_PARAM(dense_stereo))
+        .nest(SLEIPNIR_PARAM(dense_detail))
         .nest(SLEIPNIR_PARAM(contour))
         .nest(SLEIPNIR_PARAM(ground_follow));
   }();
@@ -66,6 +67,7 @@ control::AutopilotOptions VehicleConfig::autopilot() const {
   a.contour = perception.contour;
   a.ground = perception.ground_follow;
   a.stereo.dense = perception.dense_stereo;
+  a.stereo.dense_detail = perception.dense_detail;
   a.stereo.sparse = perception.sparse_stereo;
   a.stereo.fovea = perception.fovea;
   return a;

@@ -64,15 +64,18 @@ class StereoFrontEnd {
   FrameResult process(const cv::Mat& left, const cv::Mat& right, double t_s, double speed_mps = 0.0);
 
   /// The fovea at this speed in the pair's pixels (transposed for the mirror box); empty when the
-  /// matcher has none.
+  /// matcher has none (the sparse matcher's perception.fovea, the dense matcher's
+  /// perception.dense_detail, when enabled).
   cv::Rect fovea(double speed_mps) const;
+  /// The geometry of the upright disparity images process() gives (the dense detail's is coarser
+  /// than the pair's).
+  perception::RectifiedStereo output_geometry() const;
   /// Frames matched so far.
   std::uint64_t frames_matched() const { return matched_; }
 
  private:
   CameraRig rig_;
   double black_mean_max_;
-  perception::FoveaOptions fovea_;
   cv::Mat last_left_;  // the previous frame, to tell a frozen camera
   std::unique_ptr<perception::StereoMatcher> matcher_;
   std::uint64_t matched_ = 0;

@@ -6,7 +6,7 @@
 // (eval/sim_config.hpp) includes this one and adds the `sim` section.
 //
 //   gps.decoder, gps.serial, can, camera,
-//   perception.{rig, sparse_stereo, fovea, dense_stereo, contour},
+//   perception.{rig, sparse_stereo, fovea, dense_stereo, dense_detail, contour},
 //   navigation.{speed_profile, gps_localization, vfh, vfh_image, corridor_view},
 //   control.{route_follower, autopilot, supervisor}, drive, telemetry.{mcap, view}, record, limits
 
@@ -27,6 +27,7 @@
 #include "sleipnir/navigation/image_histogram.hpp"
 #include "sleipnir/navigation/speed_profile.hpp"
 #include "sleipnir/perception/cutting_surface.hpp"
+#include "sleipnir/perception/dense_detail.hpp"
 #include "sleipnir/perception/dense_stereo.hpp"
 #include "sleipnir/perception/rig_input.hpp"
 #include "sleipnir/perception/sparse_detail.hpp"
@@ -52,6 +53,7 @@ struct VehicleConfig {
     perception::SparseStereoOptions sparse_stereo;
     perception::FoveaOptions fovea;
     perception::DenseStereoOptions dense_stereo;
+    perception::DenseDetailOptions dense_detail;
     perception::CuttingSurfaceOptions contour;
     perception::GroundFollowOptions ground_follow;
   } perception;
