@@ -321,8 +321,18 @@ Table2Result run_table2(const std::vector<Table2Image>& images, const Table2Setu
     // The peers search the dense matcher's range (rounded up to 16s), widened alike.
     so.opencv.num_disparities = std::max(so.dense.min_disparity_px + so.dense.num_disparities, reach + 1);
     perception::StereoOutput matched;
-    perception::StereoMatcher::create(method, so)->compute(f.left, f.right, g, matched);
+    const auto matcher = perception::StereoMatcher::create(method, so);
+    // The vehicle standing at the origin: the fovea of a matcher that takes one (the dense detail's).
+    matcher->compute(f.left, f.right, g, matched, perception::stereo_context(*matcher, g, renderer.mirror_box(), cam.mount, 0.0));
     const perception::DisparityImage& disparity = matched.disparity;
+    // A coarser output (the dense detail's): each can's box is the whole output pixels inside it,
+    // and the picture shows the disparity at the frame's resolution.
+    const int binning = g.width_px / std::max(1, disparity.geometry.width_px);
+    const auto box_in_output = [binning](const cv::Rect& b) {
+      if (binning <= 1) return b;
+      const int x0 = (b.x + binning - 1) / binning, y0 = (b.y + binning - 1) / binning;
+      return cv::Rect(cv::Point(x0, y0), cv::Point(std::max(x0, b.br().x / binning), std::max(y0, b.br().y / binning)));
+    };
 
     Table2Frame frame;
     frame.image = im.image;
@@ -336,7 +346,7 @@ Table2Result run_table2(const std::vector<Table2Image>& images, const Table2Setu
       if (const auto* b = box_of(f, k)) {
         m.box_px = b->box_px;
         m.visible_px = b->visible_px;
-        m.found = median_range_in_box(disparity.disparity, b->box_px, g);
+        m.found = median_range_in_box(disparity.disparity, box_in_output(b->box_px), disparity.geometry);
         m.truth = median_range_in_box(f.truth.disparity, b->box_px, g);
       }
       result.cans.push_back(m);
@@ -345,6 +355,12 @@ Table2Result run_table2(const std::vector<Table2Image>& images, const Table2Setu
     if (std::find(keep_images.begin(), keep_images.end(), im.image) != keep_images.end()) {
       frame.left = f.left;
       frame.disparity = disparity;
+      if (binning > 1) {  // nearest neighbour, in the frame's pixels
+        cv::resize(disparity.disparity, frame.disparity.disparity, cv::Size(), binning, binning, cv::INTER_NEAREST);
+        frame.disparity.disparity *= double(binning);
+        frame.disparity.confidence.release();
+        frame.disparity.geometry = g;
+      }
       frame.truth = f.truth;
       result.frames.push_back(std::move(frame));
     }

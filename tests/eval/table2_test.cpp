@@ -171,6 +171,29 @@ TEST(Table2, FarRowOnTheFullSensorWithin10Percent) {
   EXPECT_NE(r.markdown().find("| 23 | 1 | 29.3 | *** |"), std::string::npos);
 }
 
+// The vehicle's perception on the full sensor (config/vehicle.yaml: dense with 128 disparities and a
+// 17 px window, half scale but for the fovea, perception.dense_detail): the goal on the rows with the
+// nearest cans the fovea does not cover (3.4 m beside 7.5 m; 6.1 m, whose top stands in the fovea,
+// beside 19.2 m), the fovea's own (12.8 m, 27.1 m) and its far edge (29.3 m, 30.5 m). The output is
+// at half scale: the picture keeps the frame's size.
+TEST(Table2, TheVehiclesPerceptionMeetsTheGoalOnTheFullSensor) {
+  Table2Setup setup;
+  const auto vehicle = core::ConfigFile::load((testing::project_root() / "config/vehicle.yaml").string());
+  setup.stereo.dense = vehicle.section<perception::DenseStereoOptions>("perception.dense_stereo");
+  setup.stereo.dense_detail = vehicle.section<perception::DenseDetailOptions>("perception.dense_detail");
+  ASSERT_TRUE(setup.stereo.dense_detail.enabled);
+  const auto r = run_table2(table2_select({6, 8, 9, 24}), setup, {24});
+  ASSERT_EQ(r.cans.size(), 8u);
+  EXPECT_EQ(r.width_px, 1280);
+  for (const auto& c : r.cans) {
+    SCOPED_TRACE("image " + std::to_string(c.image) + " can " + std::to_string(c.can));
+    ASSERT_EQ(c.found.status, BoxRangeStatus::kRange);
+    EXPECT_LE(std::abs(*c.error_pct()), c.true_m <= 20.0 ? 5.0 : 10.0) << c.found.range_m;
+  }
+  ASSERT_EQ(r.frames.size(), 1u);
+  EXPECT_EQ(r.frames[0].disparity.disparity.size(), r.frames[0].left.size());
+}
+
 // The other matchers on the same reduced table: the sparse method with the accurate preset
 // (config/stereo.yaml) and OpenCV's StereoBM, the peer.
 TEST(Table2, ReducedTableWithSparseAccurateAndStereoBm) {
