@@ -45,14 +45,17 @@ struct Stack {
   sim::StereoFrame frame, next;  // two poses half a metre apart: consecutive frames differ
 
   // perception: "dense" or "sparse" with the trials' options, or "vehicle": config/vehicle.yaml's
-  // autopilot, what `sleipnir drive` runs on the full sensor (dense, 128 disparities, 17 px window).
+  // autopilot, what `sleipnir drive` runs on the full sensor (dense, 128 disparities, 17 px window,
+  // half scale but for the fovea: perception.dense_detail), or "vehicle-full": that without the
+  // detail (the full sensor's resolution everywhere).
   explicit Stack(double camera_scale, const std::string& perception = "dense")
       : corridor(navigation::load_rddf(core::resolve_project_file("routes/site_visit.rddf").string())),
         profile(corridor, {}) {
-    if (perception == "vehicle") {
+    if (perception == "vehicle" || perception == "vehicle-full") {
       options.autopilot =
           vehicle::vehicle_config(vehicle::load_config_file(core::resolve_project_file("config/vehicle.yaml").string()))
               .autopilot();
+      if (perception == "vehicle-full") options.autopilot.stereo.dense_detail.enabled = false;
     } else {
       options.autopilot.perception = control::parse_perception(perception, "bench");
     }
@@ -83,9 +86,13 @@ struct Stack {
   }
 };
 
+// The second argument: 0 the trials' dense options, 2 the vehicle's, 3 the vehicle's without the
+// dense detail (1, FrameToCanCommand's sparse, is handled there).
+const char* dense_options(std::int64_t arg) { return arg == 2 ? "vehicle" : arg == 3 ? "vehicle-full" : "dense"; }
+
 void frame_to_command(benchmark::State& state) {
   cv::setNumThreads(1);
-  const char* perception = state.range(1) == 0 ? "dense" : state.range(1) == 1 ? "sparse" : "vehicle";
+  const char* perception = state.range(1) == 1 ? "sparse" : dense_options(state.range(1));
   Stack st(double(state.range(0)) / 100.0, perception);
   state.SetLabel(perception);
   if (!st.autopilot->status().heading_known) state.SkipWithError("the stack has no heading after the warm-up");
@@ -103,16 +110,16 @@ void frame_to_command(benchmark::State& state) {
   if (matched < double(k)) state.SkipWithError("a frame was not matched (frozen or black): the time is not a frame's");
 }
 
-// The second argument as FrameToCanCommand's: 0 the trials' dense options, 2 the vehicle's.
-const char* dense_options(std::int64_t arg) { return arg == 2 ? "vehicle" : "dense"; }
-
 void matcher_only(benchmark::State& state) {
   cv::setNumThreads(1);
   Stack st(double(state.range(0)) / 100.0, dense_options(state.range(1)));
   const auto m = perception::StereoMatcher::create(perception::StereoMethod::kDense, st.options.autopilot.stereo);
+  // The fovea of the vehicle standing (the front end's at the bench's wheel speed, 0).
+  const auto context = perception::stereo_context(*m, st.renderer->geometry(), st.renderer->mirror_box(),
+                                                  st.options.camera.mount, 0.0);
   perception::StereoOutput d;
   for (auto _ : state) {
-    m->compute(st.frame.left, st.frame.right, st.renderer->geometry(), d);
+    m->compute(st.frame.left, st.frame.right, st.renderer->geometry(), d, context);
     benchmark::DoNotOptimize(d.disparity.disparity.data);
   }
   state.counters["matched_px"] = d.matched;
@@ -146,11 +153,12 @@ void opencv_stereo_bm(benchmark::State& state) {
 
 // Argument: camera scale in percent (100: the paper's 1280 x 1024 frame; 50: the trials' default).
 // Second argument of FrameToCanCommand: 0 dense stereo, 1 the paper's sparse (non-pixel) stereo,
-// both as the trials run them; 2 config/vehicle.yaml's stack (dense with the full sensor's options).
+// both as the trials run them; 2 config/vehicle.yaml's stack (dense with the full sensor's options,
+// at half scale but for the fovea); 3 that stack matching the whole frame at the full sensor.
 BENCHMARK(frame_to_command)->Name("FrameToCanCommand")->Args({100, 0})->Args({50, 0})->Args({100, 1})->Args({50, 1})
-    ->Args({100, 2})
+    ->Args({100, 2})->Args({100, 3})
     ->Unit(benchmark::kMillisecond);
-BENCHMARK(matcher_only)->Name("DenseStereoAlone")->Args({100, 0})->Args({50, 0})->Args({100, 2})
+BENCHMARK(matcher_only)->Name("DenseStereoAlone")->Args({100, 0})->Args({50, 0})->Args({100, 2})->Args({100, 3})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(control_cycle_only)->Name("ControlCycleAlone")->Arg(100)->Unit(benchmark::kMillisecond);
 BENCHMARK(opencv_stereo_bm)->Name("OpenCvStereoBmPeer")->Args({100, 0})->Args({50, 0})->Args({100, 2})

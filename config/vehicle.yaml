@@ -37,6 +37,11 @@ perception:
   dense_stereo:               # the trials' matching at half scale, doubled for the full sensor:
     num_disparities: 128    # reach in to 2.6 m, as 64 do at half scale
     window_px: 17           # the same angle of view as 9 at half scale (with 9 the dark cans' bodies were bland and unseen)
+  dense_detail:             # the whole frame matched at half scale (64 disparities, 9 px: the trials' matching), and
+    enabled: true           # at the full sensor only in the fovea (12 to 35 m ahead, +-3 m, up to 1.5 m), where half
+                            # scale's ranges are too coarse; the contour map and the grid then work at half scale
+    min_range_m: 12.0
+    depth_m: 23.0
 
 control:
   autopilot:

@@ -10,8 +10,8 @@
 # It prints drive's summary; the figures to read are frames_used, frames_dropped,
 # frame_age_ms_mean / _max and the supervisor_log (no "degraded" for the camera).
 #
-# The perception is config/vehicle.yaml's (its rig scale, dense disparities and window); the rig file and
-# the mount are the ones calibrated here, as on a vehicle.
+# The perception is config/vehicle.yaml's (its rig scale, dense disparities and window, its dense_detail
+# section); the rig file and the mount are the ones calibrated here, as on a vehicle.
 #
 #   scripts/full-sensor-bench.sh OUT [SECONDS]   (default 20 s of driving; needs build/bin/sleipnir)
 set -euo pipefail
@@ -25,6 +25,8 @@ disparities=$(awk '$1 == "num_disparities:" { print $2; exit }' config/vehicle.y
 window=$(awk '$1 == "window_px:" { print $2; exit }' config/vehicle.yaml)
 [ -n "$scale" ] && [ -n "$disparities" ] && [ -n "$window" ] ||
   { echo "full-sensor-bench: no rig scale, num_disparities or window_px in config/vehicle.yaml" >&2; exit 2; }
+# The dense detail's section as the vehicle ships it (half scale but for the fovea), if it has one.
+detail=$(awk '/^  dense_detail:/ { on = 1; print; next } on && /^  [^ ]/ { on = 0 } on && /^   / { print }' config/vehicle.yaml)
 rm -rf "$out"
 mkdir -p "$out/frames"
 
@@ -83,6 +85,7 @@ perception:
   dense_stereo:
     num_disparities: $disparities
     window_px: $window
+$detail
 control:
   autopilot:
     perception: "dense"
