@@ -323,7 +323,8 @@ Table2Result run_table2(const std::vector<Table2Image>& images, const Table2Setu
     perception::StereoOutput matched;
     const auto matcher = perception::StereoMatcher::create(method, so);
     // The vehicle standing at the origin: the fovea of a matcher that takes one (the dense detail's).
-    matcher->compute(f.left, f.right, g, matched, perception::stereo_context(*matcher, g, renderer.mirror_box(), cam.mount, 0.0));
+    matcher->compute(f.left, f.right, g, matched,
+                     perception::stereo_context(*matcher, g, renderer.mirror_box(), cam.mount, 0.0));
     const perception::DisparityImage& disparity = matched.disparity;
     // A coarser output (the dense detail's): each can's box is the whole output pixels inside it,
     // and the picture shows the disparity at the frame's resolution.

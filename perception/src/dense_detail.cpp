@@ -16,7 +16,8 @@ const core::ParamTable<DenseDetailOptions>& DenseDetailOptions::params() {
       core::ParamTable<O>()
           .add(SLEIPNIR_PARAM(enabled),
                "dense stereo at 1 / coarse_factor of the resolution everywhere, at the full one in the fovea")
-          .add(SLEIPNIR_PARAM(coarse_factor), "", 2, 4, "the coarse pass bins the pair by this (the output's resolution)")
+          .add(SLEIPNIR_PARAM(coarse_factor), "", 2, 4,
+               "the coarse pass bins the pair by this (the output's resolution)")
           .add(SLEIPNIR_PARAM(reaction_time_s), "s", 0.0, 5.0, "stopping distance: time at speed before braking")
           .add(SLEIPNIR_PARAM(decel_mps2), "m/s^2", 0.1, 10.0, "stopping distance: braking deceleration")
           .add(SLEIPNIR_PARAM(min_range_m), "m", 0.5, 100.0,
