@@ -51,7 +51,7 @@ struct BandScratch {
   Floats l_in, l_out;            // the image rows entering and leaving the window
   Floats r_in_rev, r_out_rev;    // the same rows of the right view, reversed
   Floats col_l, col_ll, col_r, col_rr;  // column sums of grey and grey^2
-  Floats sum_l, inv_spread_l, sd_l;     // per left pixel: window sum, 1 / sqrt(n var), std dev
+  Floats sum_l, inv_spread_l, nvar_l;   // per left pixel: window sum, 1 / sqrt(n var), n var
   Floats a_rev, b_rev;           // per right pixel (reversed): 1 / sqrt(n var), mean / sqrt(n var)
   Floats zeros;
   struct Peak {
@@ -81,7 +81,7 @@ struct Search {
   int x_last = 0;     // rightmost column whose window fits in the image
   int rev_size = 0;   // length of the reversed right-view arrays
   int lr_tolerance = 1;  // left-right check tolerance in disparities, -1 off
-  float texture_min_grey = 0.0f;  // bland windows: no competing peak is looked for
+  float bland_nvar = 0.0f;        // n var below n texture_min_grey^2: bland, no competing peak looked for
   CorrelationCost cost = CorrelationCost::kZncc;
 };
 
@@ -200,7 +200,7 @@ void resize_scratch(BandScratch& b, const Search& s) {
   b.curves.assign(std::size_t(s.width + 1) * BandScratch::curve_stride(s.nd_padded) + 16, kNegInf);
   b.right_best_score.resize(std::size_t(s.rev_size));
   // Padded by a vector: row_moments' last group of pixels may run past the image's right edge.
-  for (auto* v : {&b.l_in, &b.l_out, &b.col_l, &b.col_ll, &b.col_r, &b.col_rr, &b.sum_l, &b.inv_spread_l, &b.sd_l})
+  for (auto* v : {&b.l_in, &b.l_out, &b.col_l, &b.col_ll, &b.col_r, &b.col_rr, &b.sum_l, &b.inv_spread_l, &b.nvar_l})
     v->assign(std::size_t(s.width + 2 * kVec), 0.0f);
   for (auto* v : {&b.r_in_rev, &b.r_out_rev, &b.a_rev, &b.b_rev}) v->assign(std::size_t(s.rev_size), 0.0f);
   b.zeros.assign(std::size_t(s.nd_padded), 0.0f);
@@ -248,11 +248,8 @@ SLEIPNIR_SIMD_CLONES void row_moments(BandScratch& b, const Search& s) {
     FV var_l, inv_l, var_r, inv_r;
     window_spread(sl, sll, n, min_var, var_l, inv_l);
     window_spread(sr, srr, n, min_var, var_r, inv_r);
-    FV sd;
-    const FV vn = var_l * inv_n;
-    for (int l = 0; l < kVec; ++l) sd[l] = std::sqrt(vn[l]);
     store(b.sum_l.data() + x, sl);
-    store(b.sd_l.data() + x, sd);
+    store(b.nvar_l.data() + x, var_l);
     store(b.inv_spread_l.data() + x, inv_l);
     store(b.a_rev.data() + x, inv_r);
     store(b.b_rev.data() + x, sr * inv_n * inv_r);
@@ -385,8 +382,8 @@ SLEIPNIR_SIMD_CLONES void scan_row(BandScratch& b, const Search& s) {
     for (int k = 0; k < np; k += kVec) store(box + k, load(box + k) + load(col + k));
   }
   BandScratch::Peak* const peaks = b.peaks.data();
-  const float* const sd_l = b.sd_l.data();
-  const float texture = s.texture_min_grey;
+  const float* const nvar_l = b.nvar_l.data();
+  const float bland_nvar = s.bland_nvar;
   const auto pixel = [&]<bool kMasked>(int x) __attribute__((always_inline)) {
     const int k_max = std::min(nd - 1, x - r - dmin);  // the right window must lie inside the image
     const std::size_t j = std::size_t(w - 1 - x + dmin);
@@ -398,7 +395,7 @@ SLEIPNIR_SIMD_CLONES void scan_row(BandScratch& b, const Search& s) {
     // window, which is rejected; its scores still count for the right view).
     BandScratch::Peak& peak = peaks[x];
     peak.k = -1;
-    if (k_max < 0 || (sd_l[x] < texture && x >= x_first)) return;
+    if (k_max < 0 || (nvar_l[x] < bland_nvar && x >= x_first)) return;
     const float q1 = lane_max(lanes.score);
     if (!(q1 > kNegInf)) return;
     peak.k = lane_min(lanes.score == q1 ? lanes.k : splat(std::int32_t{1 << 30}));
@@ -413,10 +410,10 @@ SLEIPNIR_SIMD_CLONES void scan_row(BandScratch& b, const Search& s) {
 template <CorrelationCost kCost, bool kAdvance>
 void scan_row(BandScratch& b, const Search& s) {
   switch (s.nd_padded) {
-    case kVec: scan_row<kCost, kAdvance, kVec>(b, s); break;
-    case 2 * kVec: scan_row<kCost, kAdvance, 2 * kVec>(b, s); break;
-    case 3 * kVec: scan_row<kCost, kAdvance, 3 * kVec>(b, s); break;
-    case 4 * kVec: scan_row<kCost, kAdvance, 4 * kVec>(b, s); break;
+    case kLanes: scan_row<kCost, kAdvance, kLanes>(b, s); break;
+    case 2 * kLanes: scan_row<kCost, kAdvance, 2 * kLanes>(b, s); break;
+    case 3 * kLanes: scan_row<kCost, kAdvance, 3 * kLanes>(b, s); break;
+    case 4 * kLanes: scan_row<kCost, kAdvance, 4 * kLanes>(b, s); break;
     default: scan_row<kCost, kAdvance, 0>(b, s); break;
   }
 }
@@ -433,13 +430,15 @@ void scan_row(BandScratch& b, const Search& s, bool advance) {
 // Stage 5: one row's decisions, cheapest first: unsearched, bland, left-right (the right pixel's
 // best match over all left pixels is no better than the best along this match's diagonal x + i,
 // k + i, |i| <= tolerance), confidence (the competing peak), subpixel disparity.
+template <int kFixedNp>
 SLEIPNIR_SIMD_CLONES void decide_row(BandScratch& b, const Search& s, const DenseStereoOptions& o, int y,
                                      DisparityImage& out, DenseStereoStats& stats) {
   float* const disp = out.disparity.ptr<float>(y);
   float* const conf = out.confidence.ptr<float>(y);
-  const int r = s.radius, w = s.width, dmin = s.dmin, nd = s.nd, np = s.nd_padded, lr = s.lr_tolerance;
+  const int r = s.radius, w = s.width, dmin = s.dmin, nd = s.nd, lr = s.lr_tolerance;
+  const int np = kFixedNp > 0 ? kFixedNp : s.nd_padded;
   const bool zncc = s.cost == CorrelationCost::kZncc, subpixel = o.subpixel, left_strip = o.left_strip;
-  const float texture = s.texture_min_grey, min_conf = float(o.min_confidence), inv_n = 1.0f / float(s.n);
+  const float bland_nvar = s.bland_nvar, min_conf = float(o.min_confidence), inv_n = 1.0f / float(s.n);
   const float* const right_best = b.right_best_score.data() + (w - 1 + dmin);  // [k - x]: right pixel x - dmin - k
   int unsearched = r + (w - 1 - s.x_last), bland = 0, low_confidence = 0, left_right = 0, valid = 0;
   // Scores to costs: ZNCC 1 - rho, SAD the mean absolute difference (correlation_confidence's
@@ -450,7 +449,7 @@ SLEIPNIR_SIMD_CLONES void decide_row(BandScratch& b, const Search& s, const Dens
     const int k = p.k;
     // The left strip, where the whole range does not fit: searched over the disparities that do
     // (options.left_strip), unless the best lies on the truncated end (the match may lie beyond).
-    const bool is_bland = b.sd_l[std::size_t(x)] < texture;
+    const bool is_bland = b.nvar_l[std::size_t(x)] < bland_nvar;
     if (x < s.x_first ? (k < 0 || !left_strip || x - r - dmin < 2 || k >= x - r - dmin) : (k < 0 && !is_bland)) {
       ++unsearched;
       continue;
@@ -494,6 +493,17 @@ SLEIPNIR_SIMD_CLONES void decide_row(BandScratch& b, const Search& s, const Dens
   stats.low_confidence += low_confidence;
   stats.left_right += left_right;
   stats.valid += valid;
+}
+
+void decide_row(BandScratch& b, const Search& s, const DenseStereoOptions& o, int y, DisparityImage& out,
+                DenseStereoStats& stats) {
+  switch (s.nd_padded) {
+    case kLanes: decide_row<kLanes>(b, s, o, y, out, stats); break;
+    case 2 * kLanes: decide_row<2 * kLanes>(b, s, o, y, out, stats); break;
+    case 3 * kLanes: decide_row<3 * kLanes>(b, s, o, y, out, stats); break;
+    case 4 * kLanes: decide_row<4 * kLanes>(b, s, o, y, out, stats); break;
+    default: decide_row<0>(b, s, o, y, out, stats); break;
+  }
 }
 
 // Rows [y0, y1) of the output, all inside [radius, height - radius).
@@ -599,7 +609,7 @@ DenseStereoStats DenseStereoMatcher::compute(const cv::Mat& left_in, const cv::M
   s.x_last = s.width - s.radius - 1;
   s.rev_size = s.width + s.dmin + s.nd_padded + kLanes;
   s.lr_tolerance = options_.lr_max_diff_px;
-  s.texture_min_grey = float(options_.texture_min_grey);
+  s.bland_nvar = float(double(s.n) * options_.texture_min_grey * options_.texture_min_grey);
   s.cost = options_.cost;
 
   out.geometry = geometry;
