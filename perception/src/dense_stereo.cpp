@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 #include <new>
+#include <type_traits>
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -105,8 +106,6 @@ struct Search {
 constexpr int kVec = SLEIPNIR_DENSE_VEC;
 using FV = float __attribute__((vector_size(4 * kVec)));
 using IV = std::int32_t __attribute__((vector_size(4 * kVec)));
-using FH = float __attribute__((vector_size(2 * kVec)));   // half a vector
-using DH = double __attribute__((vector_size(4 * kVec)));  // half a vector, in double
 static_assert(kLanes % kVec == 0);
 
 SLEIPNIR_KERNEL FV load(const float* p) {
@@ -152,19 +151,32 @@ SLEIPNIR_KERNEL std::int32_t lane_min(IV v) {
 }
 
 // n * variance of windows from their sums and sums of squares, in double (the squares of the sums
-// exceed float's exact integers), and 1 / sqrt of it in float (0 for a flat window).
-SLEIPNIR_KERNEL DH half_variance(FH sum, FH sum_sq, DH inv_n) {
-  const DH s = __builtin_convertvector(sum, DH);
-  const DH v = __builtin_convertvector(sum_sq, DH) - s * s * inv_n;
-  return v > 0.0 ? v : DH{};
+// exceed float's exact integers), and 1 / sqrt of it in float (0 for a flat window). For 8 lanes
+// in two halves of 4 doubles, split and joined in registers: GCC lowers a vector of 8 doubles, or
+// halves joined through memory, by storing and reloading (a failed store-to-load forwarding per
+// vector, which cost a quarter of the window moments' time).
+SLEIPNIR_KERNEL FV window_variance(FV sum, FV sum_sq, double inv_n) {
+#if SLEIPNIR_DENSE_VEC == 8
+  using F4 = float __attribute__((vector_size(16)));
+  using D4 = double __attribute__((vector_size(32)));
+  const auto half = [inv_n](F4 s4, F4 q4) __attribute__((always_inline)) {
+    const D4 s = __builtin_convertvector(s4, D4);
+    const D4 v = __builtin_convertvector(q4, D4) - s * s * inv_n;
+    return __builtin_convertvector(v > 0.0 ? v : D4{}, F4);
+  };
+  const F4 lo = half(__builtin_shufflevector(sum, sum, 0, 1, 2, 3),  //
+                     __builtin_shufflevector(sum_sq, sum_sq, 0, 1, 2, 3));
+  const F4 hi = half(__builtin_shufflevector(sum, sum, 4, 5, 6, 7),  //
+                     __builtin_shufflevector(sum_sq, sum_sq, 4, 5, 6, 7));
+  return __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7);
+#else
+  FV var;
+  for (int l = 0; l < kVec; ++l) var[l] = float(std::max(0.0, double(sum_sq[l]) - double(sum[l]) * sum[l] * inv_n));
+  return var;
+#endif
 }
 SLEIPNIR_KERNEL void window_spread(FV sum, FV sum_sq, double n, double min_var, FV& variance, FV& inv_spread) {
-  const DH inv_n = DH{} + 1.0 / n;
-  FH sum_half[2], sq_half[2], var_half[2];
-  __builtin_memcpy(sum_half, &sum, sizeof sum);
-  __builtin_memcpy(sq_half, &sum_sq, sizeof sum_sq);
-  for (int h = 0; h < 2; ++h) var_half[h] = __builtin_convertvector(half_variance(sum_half[h], sq_half[h], inv_n), FH);
-  __builtin_memcpy(&variance, var_half, sizeof variance);
+  variance = window_variance(sum, sum_sq, 1.0 / n);
   FV root;
   for (int l = 0; l < kVec; ++l) root[l] = std::sqrt(variance[l]);  // vsqrtps (-fno-math-errno)
   inv_spread = variance > float(min_var) ? 1.0f / root : FV{};
@@ -294,11 +306,25 @@ SLEIPNIR_KERNEL void update_column(float* col, const ColumnStep& step, int np) {
   for (int k = 0; k < np; k += kVec) store(col + k, moved_column<kCost, kLeaving>(load(col + k), li, lo, step, k));
 }
 
+// A pixel's window sums over its disparities, moved along the row: in memory for long curves, in
+// registers for a curve of a fixed length (the loops over it unrolled).
+struct BoxInMemory {
+  float* p;
+  SLEIPNIR_KERNEL FV get(int k) const { return load(p + k); }
+  SLEIPNIR_KERNEL void set(int k, FV v) { store(p + k, v); }
+};
+template <int kNp>
+struct BoxInRegisters {
+  FV v[kNp / kVec] = {};
+  SLEIPNIR_KERNEL FV get(int k) const { return v[k / kVec]; }
+  SLEIPNIR_KERNEL void set(int k, FV x) { v[k / kVec] = x; }
+};
+
 // Stage 4b: the pixel's window sums along the row (+ the entering column, moved down a row when
 // kAdvance, - the leaving one), its score curve (-inf beyond k_max when kMasked), the best score
 // per lane, and the best score seen by each right pixel so far.
-template <CorrelationCost kCost, bool kAdvance, bool kMasked>
-SLEIPNIR_KERNEL LaneBest score_curve(float* box, float* col_in, const ColumnStep& step, const float* col_out, const float* a,
+template <CorrelationCost kCost, bool kAdvance, bool kMasked, class Box>
+SLEIPNIR_KERNEL LaneBest score_curve(Box& box, float* col_in, const ColumnStep& step, const float* col_out, const float* a,
                             const float* bb, float sum_l, float inv_spread_l, int k_max, float* curve, float* rb_score,
                             int np) {
   LaneBest best;
@@ -312,8 +338,8 @@ SLEIPNIR_KERNEL LaneBest score_curve(float* box, float* col_in, const ColumnStep
       c = moved_column<kCost, true>(c, li, lo, step, k);
       store(col_in + k, c);
     }
-    const FV s = load(box + k) + c - load(col_out + k);
-    store(box + k, s);
+    const FV s = box.get(k) + c - load(col_out + k);
+    box.set(k, s);
     FV q;
     if constexpr (kCost == CorrelationCost::kZncc) {
       q = (s * load(a + k) - sl * load(bb + k)) * al;  // rho, comparable between pixels
@@ -373,13 +399,14 @@ SLEIPNIR_SIMD_CLONES void scan_row(BandScratch& b, const Search& s) {
     const std::size_t j = std::size_t(w - 1 - c + dmin);
     return ColumnStep{b.l_in[std::size_t(c)], b.l_out[std::size_t(c)], b.r_in_rev.data() + j, b.r_out_rev.data() + j};
   };
-  float* const box = b.box.data();
   std::fill(b.box.begin(), b.box.end(), 0.0f);
+  std::conditional_t<(kFixedNp > 0), BoxInRegisters<std::max(kFixedNp, kVec)>, BoxInMemory> box{};
+  if constexpr (kFixedNp == 0) box.p = b.box.data();
   std::fill(b.right_best_score.begin(), b.right_best_score.end(), kNegInf);
   for (int c = 0; c < 2 * r; ++c) {
     if constexpr (kAdvance) update_column<kCost, true>(col_at(c), step_at(c), np);
     const float* col = col_at(c);
-    for (int k = 0; k < np; k += kVec) store(box + k, load(box + k) + load(col + k));
+    for (int k = 0; k < np; k += kVec) box.set(k, box.get(k) + load(col + k));
   }
   BandScratch::Peak* const peaks = b.peaks.data();
   const float* const nvar_l = b.nvar_l.data();
