@@ -457,38 +457,29 @@ void scan_row(BandScratch& b, const Search& s, bool advance) {
 // Stage 5: one row's decisions, cheapest first: unsearched, bland, left-right (the right pixel's
 // best match over all left pixels is no better than the best along this match's diagonal x + i,
 // k + i, |i| <= tolerance), confidence (the competing peak), subpixel disparity.
-template <int kFixedNp>
+template <CorrelationCost kCost, int kFixedNp>
 SLEIPNIR_SIMD_CLONES void decide_row(BandScratch& b, const Search& s, const DenseStereoOptions& o, int y,
                                      DisparityImage& out, DenseStereoStats& stats) {
+  constexpr bool kZncc = kCost == CorrelationCost::kZncc;
   float* const disp = out.disparity.ptr<float>(y);
   float* const conf = out.confidence.ptr<float>(y);
-  const int r = s.radius, w = s.width, dmin = s.dmin, nd = s.nd, lr = s.lr_tolerance;
+  const int r = s.radius, w = s.width, dmin = s.dmin, nd = s.nd, lr = s.lr_tolerance, x_first = s.x_first;
   const int np = kFixedNp > 0 ? kFixedNp : s.nd_padded;
-  const bool zncc = s.cost == CorrelationCost::kZncc, subpixel = o.subpixel, left_strip = o.left_strip;
+  const bool subpixel = o.subpixel, left_strip = o.left_strip;
   const float bland_nvar = s.bland_nvar, min_conf = float(o.min_confidence), inv_n = 1.0f / float(s.n);
   const float* const right_best = b.right_best_score.data() + (w - 1 + dmin);  // [k - x]: right pixel x - dmin - k
+  const BandScratch::Peak* const peaks = b.peaks.data();
+  const float* const nvar_l = b.nvar_l.data();
   int unsearched = r + (w - 1 - s.x_last), bland = 0, low_confidence = 0, left_right = 0, valid = 0;
   // Scores to costs: ZNCC 1 - rho, SAD the mean absolute difference (correlation_confidence's
   // costs; the parabola is the same in either).
-  const auto cost = [zncc, inv_n](float q) __attribute__((always_inline)) { return zncc ? 1.0f - q : -q * inv_n; };
-  for (int x = r; x <= s.x_last; ++x) {
-    const BandScratch::Peak& p = b.peaks[std::size_t(x)];
-    const int k = p.k;
-    // The left strip, where the whole range does not fit: searched over the disparities that do
-    // (options.left_strip), unless the best lies on the truncated end (the match may lie beyond).
-    const bool is_bland = b.nvar_l[std::size_t(x)] < bland_nvar;
-    if (x < s.x_first ? (k < 0 || !left_strip || x - r - dmin < 2 || k >= x - r - dmin) : (k < 0 && !is_bland)) {
-      ++unsearched;
-      continue;
-    }
-    if (is_bland) {  // (scan_row looked for no best disparity past the strip)
-      ++bland;
-      continue;
-    }
+  const auto cost = [inv_n](float q) __attribute__((always_inline)) { return kZncc ? 1.0f - q : -q * inv_n; };
+  // A pixel with a best disparity k and a textured window: left-right, confidence, subpixel.
+  const auto decide = [&](int x, int k, float best) __attribute__((always_inline)) {
     const float* const curve = b.curve_of(x, np);
     if (lr >= 0) {
       // Neighbours outside the scanned pixels are -inf curves, and k +- 1 reach a sentinel at most.
-      float diagonal = p.best;
+      float diagonal = best;
       if (lr == 1) {
         diagonal = std::max({diagonal, b.curve_of(x - 1, np)[k - 1], b.curve_of(x + 1, np)[k + 1]});
       } else {
@@ -497,23 +488,52 @@ SLEIPNIR_SIMD_CLONES void decide_row(BandScratch& b, const Search& s, const Dens
       }
       if (!(diagonal >= right_best[k - x])) {
         ++left_right;
-        continue;
+        return;
       }
     }
     const float q2 = competing_peak(curve, k, np);
-    const float c1 = cost(p.best), c2 = cost(q2 > kNegInf ? q2 : curve_min(curve, np));
+    const float c1 = cost(best), c2 = cost(q2 > kNegInf ? q2 : curve_min(curve, np));
     // correlation_confidence(c1, c2), both finite here
-    const float c = std::min(1.0f, zncc ? std::max(0.0f, c2 - c1) * 0.5f : (c2 > 0.0f ? std::max(0.0f, c2 - c1) / c2 : 0.0f));
+    float c;
+    if constexpr (kZncc) {
+      c = std::min(1.0f, std::max(0.0f, c2 - c1) * 0.5f);
+    } else {
+      c = std::min(1.0f, c2 > 0.0f ? std::max(0.0f, c2 - c1) / c2 : 0.0f);
+    }
     conf[x] = c;
     if (c < min_conf) {
       ++low_confidence;
-      continue;
+      return;
     }
     float sub = 0.0f;
     const float below = curve[k - 1], above = curve[k + 1];  // -inf at the ends (sentinels, masked lanes)
     if (subpixel && k + 1 < nd && below > kNegInf && above > kNegInf) sub = parabola_offset(cost(below), c1, cost(above));
     disp[x] = float(dmin + k) + sub;
     ++valid;
+  };
+  // The left strip, where the whole range does not fit: searched over the disparities that do
+  // (options.left_strip), unless the best lies on the truncated end (the match may lie beyond).
+  const int x_main = std::min(std::max(r, x_first), s.x_last + 1);
+  for (int x = r; x < x_main; ++x) {
+    const int k = peaks[x].k;
+    if (k < 0 || !left_strip || x - r - dmin < 2 || k >= x - r - dmin) {
+      ++unsearched;
+    } else if (nvar_l[x] < bland_nvar) {
+      ++bland;
+    } else {
+      decide(x, k, peaks[x].best);
+    }
+  }
+  // Past the strip scan_row looked for no best disparity in a bland window.
+  for (int x = x_main; x <= s.x_last; ++x) {
+    const int k = peaks[x].k;
+    if (k >= 0) {
+      decide(x, k, peaks[x].best);
+    } else if (nvar_l[x] < bland_nvar) {
+      ++bland;
+    } else {
+      ++unsearched;
+    }
   }
   stats.unsearched += unsearched;
   stats.bland += bland;
@@ -522,14 +542,15 @@ SLEIPNIR_SIMD_CLONES void decide_row(BandScratch& b, const Search& s, const Dens
   stats.valid += valid;
 }
 
+template <CorrelationCost kCost>
 void decide_row(BandScratch& b, const Search& s, const DenseStereoOptions& o, int y, DisparityImage& out,
                 DenseStereoStats& stats) {
   switch (s.nd_padded) {
-    case kLanes: decide_row<kLanes>(b, s, o, y, out, stats); break;
-    case 2 * kLanes: decide_row<2 * kLanes>(b, s, o, y, out, stats); break;
-    case 3 * kLanes: decide_row<3 * kLanes>(b, s, o, y, out, stats); break;
-    case 4 * kLanes: decide_row<4 * kLanes>(b, s, o, y, out, stats); break;
-    default: decide_row<0>(b, s, o, y, out, stats); break;
+    case kLanes: decide_row<kCost, kLanes>(b, s, o, y, out, stats); break;
+    case 2 * kLanes: decide_row<kCost, 2 * kLanes>(b, s, o, y, out, stats); break;
+    case 3 * kLanes: decide_row<kCost, 3 * kLanes>(b, s, o, y, out, stats); break;
+    case 4 * kLanes: decide_row<kCost, 4 * kLanes>(b, s, o, y, out, stats); break;
+    default: decide_row<kCost, 0>(b, s, o, y, out, stats); break;
   }
 }
 
@@ -561,7 +582,7 @@ void match_band(const cv::Mat& left, const cv::Mat& right, const Search& s, cons
     }
     row_moments(b, s);
     scan_row<kCost>(b, s, advance);
-    decide_row(b, s, o, y, out, stats);
+    decide_row<kCost>(b, s, o, y, out, stats);
   }
 }
 
