@@ -120,7 +120,16 @@ SLEIPNIR_KERNEL IV load(const std::int32_t* p) {
 }
 SLEIPNIR_KERNEL void store(float* p, FV v) { __builtin_memcpy(p, &v, sizeof v); }
 SLEIPNIR_KERNEL FV splat(float v) { return FV{} + v; }
-SLEIPNIR_KERNEL IV splat(std::int32_t v) { return IV{} + v; }
+// An int in every lane. (IV{} + v compiles to a chain of lane inserts, not a broadcast.)
+SLEIPNIR_KERNEL IV splat(std::int32_t v) {
+  IV one{};
+  one[0] = v;
+#if SLEIPNIR_DENSE_VEC == 8
+  return __builtin_shufflevector(one, one, 0, 0, 0, 0, 0, 0, 0, 0);
+#else
+  return IV{} + v;
+#endif
+}
 SLEIPNIR_KERNEL FV absv(FV v) { return (FV)((IV)v & 0x7fffffff); }  // clears the sign bit
 SLEIPNIR_KERNEL FV maxv(FV a, FV b) { return a > b ? a : b; }
 SLEIPNIR_KERNEL FV minv(FV a, FV b) { return a < b ? a : b; }
