@@ -122,9 +122,9 @@ SLEIPNIR_KERNEL void store(float* p, FV v) { __builtin_memcpy(p, &v, sizeof v); 
 SLEIPNIR_KERNEL FV splat(float v) { return FV{} + v; }
 // An int in every lane. (IV{} + v compiles to a chain of lane inserts, not a broadcast.)
 SLEIPNIR_KERNEL IV splat(std::int32_t v) {
+#if SLEIPNIR_DENSE_VEC == 8
   IV one{};
   one[0] = v;
-#if SLEIPNIR_DENSE_VEC == 8
   return __builtin_shufflevector(one, one, 0, 0, 0, 0, 0, 0, 0, 0);
 #else
   return IV{} + v;
