@@ -76,6 +76,7 @@ perception:
       side_windows: true  # also match windows either side of the edge; at a depth step keep the nearer side
       side_windows_reject: false  # drop a match whose side windows disagree
       side_shift_px: 2  # px, [0.0, 10.0]: at a depth step the point moves this far onto the nearer side
+      uniqueness_margin: 0.0  # [0.0, 1.0]: drop a match when another correlation peak over the whole range comes this close (0: off)
     polylines:
       max_disparity_jump_px: 2.0  # px, [0.0, 100.0]: neighbouring fields whose known disparities differ by more do not join
       min_vertices: 2  # [1.0, 1000.0]: shorter chains are dropped

@@ -31,6 +31,7 @@ perception:
       side_windows: true        # also match windows either side of the edge (depth steps)
       side_windows_reject: true # drop a match whose side windows disagree
       side_shift_px: 2          # px, [0, 10]: where only one side matches, the point moves this far onto it
+      uniqueness_margin: 0.05   # [0, 1]: drop a match when another correlation peak over the whole range comes this close (0: off)
     polylines:
       max_disparity_jump_px: 2.0  # px, [0, 100]: neighbouring fields whose disparities differ more do not join
       min_vertices: 2           # [1, 1000]: shorter chains are dropped

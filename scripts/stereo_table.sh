@@ -7,7 +7,7 @@ set -euo pipefail
 bin=${1:-build/bin/sleipnir}
 data=${2:-../shared/data/stereo}
 # pair, ground-truth scale, disparities (stereo/REFERENCE.md's ranges)
-pairs=("tsukuba 16 16" "venus 8 32" "teddy 4 64" "kitti2015_000000 256 128")
+pairs=("tsukuba 16 16" "venus 8 32" "teddy 4 64" "kitti2015_000000 256 128" "aloe 1 256")
 echo "| pair | method | points | ms | scored | bad>1 | bad>2 | SGBM on its pixels: scored, its bad>1, SGBM bad>1 | BM on its pixels: its bad>1, BM bad>1 |"
 echo "|---|---|---|---|---|---|---|---|---|"
 for entry in "${pairs[@]}"; do
@@ -15,11 +15,13 @@ for entry in "${pairs[@]}"; do
   dir=$data/$name
   mask=()
   [[ -f $dir/nonocc.png ]] && mask=(--mask "$dir/nonocc.png")
+  ext=png
+  [[ -f $dir/left.jpg ]] && ext=jpg  # Aloe is the JPEG pair OpenCV's samples ship
   for run in "dense" "sparse accurate" "sparse paper" "bm" "sgbm"; do
     read -r method preset <<<"$run"
     extra=()
     [[ -n ${preset:-} ]] && extra=(--preset "$preset")
-    "$bin" stereo --left "$dir/left.png" --right "$dir/right.png" --gt "$dir/disp_gt.png" --gt-scale "$scale" \
+    "$bin" stereo --left "$dir/left.$ext" --right "$dir/right.$ext" --gt "$dir/disp_gt.png" --gt-scale "$scale" \
       "${mask[@]}" --max-disparity "$nd" --method "$method" "${extra[@]}" --threads 1 --repeat 3 --json |
       /usr/bin/python3 -c '
 import json, sys

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 
 namespace sleipnir::perception {
 
@@ -20,7 +21,9 @@ const core::ParamTable<RefinementOptions>& RefinementOptions::params() {
       .add(SLEIPNIR_PARAM(subpixel), "subpixel step: parabola through the correlation peak, or gradient (Gauss-Newton on the windows)", {"parabola", "gradient"})
       .add(SLEIPNIR_PARAM(side_windows), "also match windows either side of the edge; at a depth step keep the nearer side")
       .add(SLEIPNIR_PARAM(side_windows_reject), "drop a match whose side windows disagree")
-      .add(SLEIPNIR_PARAM(side_shift_px), "px", 0, 10, "at a depth step the point moves this far onto the nearer side");
+      .add(SLEIPNIR_PARAM(side_shift_px), "px", 0, 10, "at a depth step the point moves this far onto the nearer side")
+      .add(SLEIPNIR_PARAM(uniqueness_margin), "", 0.0, 1.0,
+           "drop a match when another correlation peak over the whole range comes this close (0: off)");
   return t;
 }
 
@@ -110,6 +113,131 @@ void window_correlations(const cv::Mat& a, int ax, const cv::Mat& b, int bx_firs
   }
 }
 
+// The curve's loops run over the windows of b side by side; they vectorise, and a clone for
+// x86-64-v3 (AVX2, FMA) is picked at load time where the processor has it (as in dense_stereo.cpp,
+// and not under ThreadSanitizer, whose runtime is not up when the clone's resolver runs).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
+#define SLEIPNIR_CURVE_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define SLEIPNIR_CURVE_CLONES
+#endif
+
+SLEIPNIR_CURVE_CLONES
+void correlation_curve(const cv::Mat& a, int ax, const cv::Mat& b, int y, int hw, int hh, int d_first, int d_last,
+                       int step, float* out) {
+  const int w = 2 * hw + 1, n = w * (2 * hh + 1);
+  // a's window, zero mean: then sum (a - ma) (b - mb) = sum (a - ma) (b - ma), and b needs no mean per shift.
+  std::array<float, 31 * 31> az;
+  double sa = 0, saa = 0;
+  for (int j = -hh; j <= hh; ++j) {
+    const float* pa = a.ptr<float>(y + j) + ax - hw;
+    for (int i = 0; i < w; ++i) {
+      az[std::size_t((j + hh) * w + i)] = pa[i];
+      sa += pa[i];
+      saa += double(pa[i]) * pa[i];
+    }
+  }
+  const double va = saa - sa * sa / n;
+  if (va <= 1e-6 * n) {
+    std::fill(out, out + (d_last - d_first + 1), 0.0f);
+    return;
+  }
+  const float ma = float(sa / n);
+  double residual = 0.0;  // sum (a - ma) as rounded: not quite 0, and (mb - ma) times it is not negligible
+  for (int k = 0; k < n; ++k) {
+    az[std::size_t(k)] -= ma;
+    residual += az[std::size_t(k)];
+  }
+  // The windows of b side by side, their centres bx from left to right.
+  const int bx_lo = step < 0 ? ax - d_last : ax + d_first;
+  const int bx_hi = step < 0 ? ax - d_first : ax + d_last;
+  constexpr int kChunk = 128;
+  std::array<float, kChunk> sab, r;
+  std::array<float, kChunk + 32> bc;  // a row of b less a's mean
+  std::array<double, kChunk + 32> col, col2;  // column sums of b and b^2, then their running totals
+  for (int bx0 = bx_lo; bx0 <= bx_hi; bx0 += kChunk) {
+    const int count = std::min(kChunk, bx_hi - bx0 + 1);
+    const int cols = count + w - 1;
+    // The first row of the window sets the sums, the others add to them (no memset per curve).
+    for (int j = -hh; j <= hh; ++j) {
+      const float* pb = b.ptr<float>(y + j) + bx0 - hw;
+      const bool first = j == -hh;
+      for (int c = 0; c < cols; ++c) {
+        const double v = pb[c];
+        col[std::size_t(c + 1)] = (first ? 0.0 : col[std::size_t(c + 1)]) + v;
+        col2[std::size_t(c + 1)] = (first ? 0.0 : col2[std::size_t(c + 1)]) + v * v;
+        bc[std::size_t(c)] = pb[c] - ma;  // near zero mean: smaller terms, less rounding in float
+      }
+      const float* arow = az.data() + (j + hh) * w;
+      for (int i = 0; i < w; ++i) {
+        const float av = arow[i];
+        const float* q = bc.data() + i;
+        if (first && i == 0) {
+          for (int k = 0; k < count; ++k) sab[std::size_t(k)] = av * q[k];
+        } else {
+          for (int k = 0; k < count; ++k) sab[std::size_t(k)] += av * q[k];
+        }
+      }
+    }
+    // The last group of 4 below reads up to 3 lanes past count: defined values, results unused.
+    for (int k = count; k < count + 3 && k < kChunk; ++k) sab[std::size_t(k)] = 0.0f;
+    for (int c = cols + 1; c < cols + 4; ++c) col[std::size_t(c)] = col2[std::size_t(c)] = 0.0;
+    col[0] = col2[0] = 0.0;
+    for (int c = 1; c <= cols; ++c) {
+      col[std::size_t(c)] += col[std::size_t(c - 1)];
+      col2[std::size_t(c)] += col2[std::size_t(c - 1)];
+    }
+    // n var of each window of b in double (its sums of squares exceed float's exact integers), the
+    // correlation in float, 4 windows at a time; 0 for a flat window, as window_correlation() gives.
+    using D4 = double __attribute__((vector_size(32)));
+    using F4 = float __attribute__((vector_size(16)));
+    const double flat = 1e-6 * n, inv_n = 1.0 / n;
+    const float inv_sqrt_va = float(1.0 / std::sqrt(va));
+    for (int k = 0; k < count; k += 4) {  // the arrays have room for the last group's spare lanes
+      D4 s0, s1, q0, q1;
+      F4 ab;
+      std::memcpy(&s0, col.data() + k, sizeof s0);
+      std::memcpy(&s1, col.data() + k + w, sizeof s1);
+      std::memcpy(&q0, col2.data() + k, sizeof q0);
+      std::memcpy(&q1, col2.data() + k + w, sizeof q1);
+      std::memcpy(&ab, sab.data() + k, sizeof ab);
+      const D4 sb = s1 - s0;
+      const D4 vb = q1 - q0 - sb * sb * inv_n;
+      // sum (a - ma) (b - mb) = sum (a - ma) (b - ma) + (ma - mb) sum (a - ma)
+      const D4 cov = __builtin_convertvector(ab, D4) + (double(ma) - sb * inv_n) * residual;
+      const F4 v = __builtin_convertvector(vb > flat ? vb : D4{} + 1.0, F4);
+      F4 root;
+      for (int l = 0; l < 4; ++l) root[l] = std::sqrt(v[l]);  // sqrtps (-fno-math-errno)
+      const F4 c = __builtin_convertvector(cov, F4) * inv_sqrt_va / root;
+      const F4 out4 = __builtin_convertvector(vb > flat, F4) != 0.0f ? c : F4{};
+      std::memcpy(r.data() + k, &out4, sizeof out4);
+    }
+    for (int k = 0; k < count; ++k) {
+      const int d = step < 0 ? ax - (bx0 + k) : bx0 + k - ax;
+      out[d - d_first] = r[std::size_t(k)];
+    }
+  }
+}
+
+float competing_peak(const float* c, int count, int at) {
+  if (count < 2 || at < 0 || at >= count) return -1.0f;
+  int p = at;  // climb to the chosen peak
+  for (;;) {
+    if (p > 0 && c[p - 1] > c[p]) --p;
+    else if (p + 1 < count && c[p + 1] > c[p]) ++p;
+    else break;
+  }
+  // Down its flanks while the curve does not rise: past them the curve rises to another peak (or
+  // an end of the range), so the largest value beyond is the highest other peak.
+  int lo = p, hi = p;
+  while (lo > 0 && c[lo - 1] <= c[lo]) --lo;
+  while (hi + 1 < count && c[hi + 1] <= c[hi]) ++hi;
+  float other = -1.0f;
+  for (int d = 0; d < lo; ++d) other = std::max(other, c[d]);
+  for (int d = hi + 1; d < count; ++d) other = std::max(other, c[d]);
+  return other;
+}
+
 namespace {
 
 // A window with (almost) no texture says nothing about disparity.
@@ -172,7 +300,19 @@ struct WindowPeak {
   RefineStatus status = RefineStatus::kOutside;
   float disparity_px = 0.0f;
   float correlation = 0.0f;
+  int peak_px = 0;  // the whole-pixel peak
 };
+
+// Over the whole range [0, the most the window allows] for the window that gave the answer:
+// whether another peak comes within the uniqueness margin of the chosen one.
+bool ambiguous(const cv::Mat& left, const cv::Mat& right, int wx, int y, const WindowPeak& p, double max_disparity_px,
+               const RefinementOptions& o) {
+  std::array<float, 1025> c;  // max_disparity_px is at most 1024 (the command's range)
+  const int count = std::min(std::min(int(max_disparity_px), wx - o.half_width_px) + 1, int(c.size()));
+  if (p.peak_px >= count) return false;
+  correlation_curve(left, wx, right, y, o.half_width_px, o.half_height_px, 0, count - 1, -1, c.data());
+  return competing_peak(c.data(), count, p.peak_px) > c[std::size_t(p.peak_px)] - float(o.uniqueness_margin);
+}
 
 // Searches [lo, hi] for the window centred at (x + offset, y), checks the peak and checks back
 // from the other view with the same window.
@@ -224,6 +364,7 @@ WindowPeak search_window(const cv::Mat& left, const cv::Mat& right, int x, int y
     out.status = RefineStatus::kInconsistent;
     return out;
   }
+  out.peak_px = best;
   float d = float(best);
   if (best > lo && best < hi) {
     const float cm = c[std::size_t(best - 1 - lo)], c0 = c[std::size_t(best - lo)], cp = c[std::size_t(best + 1 - lo)];
@@ -278,10 +419,17 @@ RefinedDisparity refine_disparity(const cv::Mat& left, const cv::Mat& right, int
       out.disparity_px = pick->disparity_px;
       out.correlation = pick->correlation;
       out.x_shift_px = pick == &a ? -o.side_shift_px : o.side_shift_px;
+      const int pick_offset = pick == &a ? -(o.half_width_px + 1) : o.half_width_px + 1;
+      if (o.uniqueness_margin > 0 && ambiguous(left, right, x + pick_offset, y, *pick, max_disparity_px, o))
+        out.status = RefineStatus::kAmbiguous;
       return out;  // off the edge: no edge re-measurement
     }
   }
   if (out.status != RefineStatus::kOk) return out;
+  if (o.uniqueness_margin > 0 && ambiguous(left, right, x, y, centre, max_disparity_px, o)) {
+    out.status = RefineStatus::kAmbiguous;
+    return out;
+  }
   float d = out.disparity_px;
   // Edges: the field centred on the left edge and the one centred where it lands in the right view.
   if (o.edge_subpixel && bank && std::isfinite(edge_x_px)) {

@@ -45,6 +45,7 @@ SparseStereoOptions SparseStereoOptions::accurate() {
   o.refinement.edge_subpixel = false;  // on natural images the correlation peak is the better estimate
   o.refinement.side_windows = true;
   o.refinement.side_windows_reject = true;
+  o.refinement.uniqueness_margin = 0.05;
   return o;
 }
 
@@ -268,6 +269,7 @@ SparseStereoStats keep_matches(const std::vector<SparseMatch>& candidates, const
       case RefineStatus::kWeak: ++st.weak; break;
       case RefineStatus::kInconsistent: ++st.inconsistent; break;
       case RefineStatus::kAtSearchEdge: ++st.at_search_edge; break;
+      case RefineStatus::kAmbiguous: ++st.ambiguous; break;
       case RefineStatus::kOutside: break;
     }
   }

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "sleipnir/core/error.hpp"
 #include "sleipnir/perception/sparse_refinement.hpp"
@@ -108,6 +109,96 @@ TEST(SparseStereo, BatchedWindowCorrelationsAreTheSingleOnesExactly) {
   EXPECT_GT(nonzero, compared / 2);
 }
 
+// The whole-range curve (the uniqueness test's) is window_correlation() for every shift, both ways,
+// to float's rounding of the cross terms.
+TEST(SparseStereo, CorrelationCurveIsTheWindowCorrelationAtEveryShift) {
+  cv::Mat a8 = stripes(300, 40, 0.0, 4), b8 = stripes(300, 40, 4.6, 4);
+  cv::Mat a, b;
+  a8.convertTo(a, CV_32F);
+  b8.convertTo(b, CV_32F);
+  b(cv::Rect(100, 0, 30, 40)).setTo(90.0f);  // flat windows of b: 0
+  std::mt19937 rng(5);
+  int compared = 0, zero = 0;
+  for (int n = 0; n < 200; ++n) {
+    const int hw = 1 + int(rng() % 8), hh = int(rng() % 8);
+    const int y = hh + int(rng() % unsigned(a.rows - 2 * hh));
+    const int ax = hw + int(rng() % unsigned(a.cols - 2 * hw));
+    const int step = n % 2 == 0 ? -1 : 1;
+    const int room = step < 0 ? ax - hw : a.cols - 1 - hw - ax;  // the largest shift inside b
+    if (room < 1) continue;
+    const int d_first = int(rng() % unsigned(room)), d_last = d_first + int(rng() % unsigned(room - d_first + 1));
+    std::vector<float> curve(std::size_t(d_last - d_first + 2), -7.0f);
+    correlation_curve(a, ax, b, y, hw, hh, d_first, d_last, step, curve.data());
+    for (int d = d_first; d <= d_last; ++d) {
+      const float single = window_correlation(a, ax, y, b, ax + step * d, y, hw, hh);
+      ASSERT_NEAR(curve[std::size_t(d - d_first)], single, 5e-5f) << "hw " << hw << " hh " << hh << " d " << d;
+      ++compared;
+      zero += single == 0.0f;
+    }
+    EXPECT_EQ(curve.back(), -7.0f) << "wrote past d_last";
+  }
+  EXPECT_GT(compared, 5000);
+  EXPECT_GT(zero, 0) << "the flat windows were compared";
+}
+
+TEST(SparseStereo, CompetingPeakIsTheHighestValueBeyondThePeaksFlanks) {
+  const float two[] = {0.1f, 0.5f, 0.9f, 0.5f, 0.2f, 0.6f, 0.3f};
+  EXPECT_FLOAT_EQ(competing_peak(two, 7, 2), 0.6f);
+  EXPECT_FLOAT_EQ(competing_peak(two, 7, 1), 0.6f) << "climbs from a shoulder to its peak";
+  EXPECT_FLOAT_EQ(competing_peak(two, 7, 5), 0.9f);
+  const float end[] = {0.8f, 0.3f, 0.95f, 0.4f};
+  EXPECT_FLOAT_EQ(competing_peak(end, 4, 2), 0.8f) << "a curve rising to the end of the range";
+  const float one[] = {0.1f, 0.3f, 0.9f, 0.9f, 0.2f};
+  EXPECT_FLOAT_EQ(competing_peak(one, 5, 2), -1.0f) << "a plateau is one peak";
+  const float shelf[] = {0.9f, 0.5f, 0.5f, 0.1f, 0.4f};
+  EXPECT_FLOAT_EQ(competing_peak(shelf, 5, 0), 0.4f) << "a flat stretch on the flank is no peak";
+  const float rising[] = {0.1f, 0.2f, 0.4f, 0.8f};
+  EXPECT_FLOAT_EQ(competing_peak(rising, 4, 3), -1.0f);
+  EXPECT_FLOAT_EQ(competing_peak(rising, 1, 0), -1.0f);
+}
+
+// A texture that repeats along the row every 8 px matches equally well 8 px off: the uniqueness
+// margin drops those matches and keeps the ones on random texture beside it.
+TEST(SparseStereo, UniquenessDropsMatchesOnARepeatingTexture) {
+  const int w = 320, h = 120, period = 8, d = 6;
+  cv::Mat scene(h, w + d, CV_8UC1);
+  cv::RNG rng(21);
+  rng.fill(scene, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(scene, scene, cv::Size(0, 0), 1.5);
+  for (int y = 0; y < h; ++y) {  // the right half: a period-8 pattern
+    for (int x = (w + d) / 2; x < w + d; ++x) scene.at<std::uint8_t>(y, x) = x % period < 3 ? 200 : 60;
+  }
+  cv::GaussianBlur(scene, scene, cv::Size(3, 3), 0.8);
+  // The right view sees the scene from column d: a point at x in the left view is at x - d in the right.
+  const cv::Mat left = scene(cv::Rect(0, 0, w, h)).clone(), right = scene(cv::Rect(d, 0, w, h)).clone();
+  SparseStereoOptions o = SparseStereoOptions::accurate();
+  o.matching.max_disparity_px = 40;
+  const auto count = [&](double margin, SparseStereoStats& st) {
+    o.refinement.uniqueness_margin = margin;
+    const auto res = SparseStereo(o).compute(left, right, RectifiedStereo{}, &st);
+    struct { int random = 0, random_right = 0, periodic = 0; } n;
+    for (const auto& m : res.matches) {
+      if (m.x_px < 40 || m.x_px > w - 20 || std::fabs(m.x_px - w / 2) < 20) continue;  // away from the borders
+      if (m.x_px < w / 2) {
+        ++n.random;
+        n.random_right += std::fabs(m.disparity_px - d) < 1.0;
+      } else {
+        ++n.periodic;
+      }
+    }
+    return n;
+  };
+  SparseStereoStats off_stats, on_stats;
+  const auto off = count(0.0, off_stats), on = count(0.05, on_stats);
+  ASSERT_GT(off.periodic, 50) << "without the margin the repeating texture is matched";
+  EXPECT_LT(on.periodic, off.periodic / 10) << off.periodic << " -> " << on.periodic;
+  EXPECT_GT(on_stats.ambiguous, 0);
+  EXPECT_EQ(off_stats.ambiguous, 0);
+  ASSERT_GT(off.random, 100);
+  EXPECT_GT(on.random, off.random * 9 / 10) << "random texture is unique";
+  EXPECT_GT(on.random_right, on.random * 95 / 100);
+}
+
 TEST(SparseStereo, PaperConfigurationFindsTheShiftOnAStripedPair) {
   SparseStereoOptions o = SparseStereoOptions::paper();
   o.matching.max_disparity_px = 40;
@@ -199,8 +290,9 @@ struct SharedPair {
   double scale;
   int max_disparity;
   bool mask;
-  double bad1_floor;  // just above what the accurate preset achieves (OpenCV SGBM's rate is the goal)
-  int min_points;
+  double bad1_floor;  // just above what the accurate preset achieves (the goal, SGBM's rate on the same
+                      // pixels, is not met: BENCHMARKS.md)
+  int min_points;     // teddy and KITTI: issue 13's goals
 };
 
 class SharedPairs : public ::testing::TestWithParam<SharedPair> {};
@@ -231,10 +323,10 @@ TEST_P(SharedPairs, AccurateMatchesMeetTheirFloors) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Middlebury_KITTI, SharedPairs,
-                         ::testing::Values(SharedPair{"tsukuba", 16, 16, true, 0.028, 2200},
-                                           SharedPair{"venus", 8, 20, true, 0.007, 2700},
-                                           SharedPair{"teddy", 4, 60, true, 0.052, 3000},
-                                           SharedPair{"kitti2015_000000", 256, 128, false, 0.14, 4500}),
+                         ::testing::Values(SharedPair{"tsukuba", 16, 16, true, 0.016, 2100},
+                                           SharedPair{"venus", 8, 20, true, 0.006, 2600},
+                                           SharedPair{"teddy", 4, 60, true, 0.042, 1500},
+                                           SharedPair{"kitti2015_000000", 256, 128, false, 0.11, 3000}),
                          [](const auto& p) { return std::string(p.param.name).substr(0, 7); });
 
 }  // namespace

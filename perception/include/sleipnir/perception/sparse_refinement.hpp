@@ -4,6 +4,9 @@
 // small window around the edge, searched a few pixels about the isolated disparity, a parabola
 // through the peak for the subpixel part, a check back from the other view, and, for L and C
 // fields, the edge positions re-measured by receptive fields centred on the edge in both views.
+// With a uniqueness margin the window that gives the answer is also correlated over the whole
+// disparity range: where another peak comes within the margin of the chosen one (a repeating
+// texture, a bookshelf), the match is dropped as ambiguous, as StereoBM's uniqueness ratio does.
 
 #include <string>
 
@@ -26,12 +29,13 @@ struct RefinementOptions {
   bool side_windows = true;
   bool side_windows_reject = false;
   int side_shift_px = 2;
+  double uniqueness_margin = 0.0;
 
   static const core::ParamTable<RefinementOptions>& params();
 };
 
 /// Status of one refinement (a hot-loop result, no exceptions).
-enum class RefineStatus { kOk, kOutside, kFlat, kWeak, kAtSearchEdge, kInconsistent };
+enum class RefineStatus { kOk, kOutside, kFlat, kWeak, kAtSearchEdge, kInconsistent, kAmbiguous };
 
 struct RefinedDisparity {
   RefineStatus status = RefineStatus::kOutside;
@@ -53,6 +57,20 @@ inline constexpr int kMaxWindowsAlongRow = 2 * 64 + 3;
 /// side by side so that the loop over them vectorises.
 void window_correlations(const cv::Mat& a, int ax, const cv::Mat& b, int bx_first, int step, int count, int y, int hw,
                          int hh, float* out);
+
+/// The correlation curve of the window of `a` at (ax, y) against the windows of `b` centred at
+/// (ax + step d, y) (step -1 or +1) for every d in [d_first, d_last] (windows inside the images,
+/// d_first <= d_last; hw and hh at most 15), into out[d - d_first]. The same correlation as window_correlation() up to rounding: the cross terms
+/// use the zero-mean window of a and are summed for all shifts side by side, the window sums of b
+/// slide along the row.
+void correlation_curve(const cv::Mat& a, int ax, const cv::Mat& b, int y, int hw, int hh, int d_first, int d_last,
+                       int step, float* out);
+
+/// The highest other peak of a correlation curve c[0..count): the chosen peak is the one reached by
+/// climbing from `at`, its flanks run down from it while the curve does not rise (a plateau is part
+/// of the peak), and the answer is the largest value beyond them (another peak, or an end of the
+/// range the curve rises to). -1 when there is none.
+float competing_peak(const float* c, int count, int at);
 
 /// Refines the disparity of the reference-view point (x_px, y_px) of `left` against `right`
 /// about `initial_px`. `edge_x_px` is the subpixel edge position when the point is an L or C

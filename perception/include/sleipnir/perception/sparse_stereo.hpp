@@ -76,7 +76,7 @@ struct SparseStereoResult {
 /// Counts of each refinement outcome (for reports and tuning).
 struct SparseStereoStats {
   int features_left = 0, stereo_features_left = 0, isolated_matches = 0, mutual = 0, refined = 0, weak = 0,
-      inconsistent = 0, at_search_edge = 0;
+      inconsistent = 0, at_search_edge = 0, ambiguous = 0;
 };
 
 class SparseStereo {
