@@ -317,7 +317,7 @@ bool ambiguous(const cv::Mat& left, const cv::Mat& right, int wx, int y, const W
 // Searches [lo, hi] for the window centred at (x + offset, y), checks the peak and checks back
 // from the other view with the same window.
 WindowPeak search_window(const cv::Mat& left, const cv::Mat& right, int x, int y, int offset, float initial_px,
-                         double max_disparity_px, int radius_px, const RefinementOptions& o) {
+                         double max_disparity_px, int radius_px, const RefinementOptions& o, bool gradient_step) {
   WindowPeak out;
   const int hw = o.half_width_px, hh = o.half_height_px;
   const int wx = x + offset;
@@ -371,7 +371,7 @@ WindowPeak search_window(const cv::Mat& left, const cv::Mat& right, int x, int y
     const float den = cm - 2.0f * c0 + cp;
     if (den < 0.0f) d += std::clamp(0.5f * (cm - cp) / den, -0.5f, 0.5f);
   }
-  if (o.subpixel == "gradient") d = gradient_subpixel(left, right, wx, y, d, hw, hh);
+  if (gradient_step && o.subpixel == "gradient") d = gradient_subpixel(left, right, wx, y, d, hw, hh);
   out.disparity_px = d;
   out.status = RefineStatus::kOk;
   return out;
@@ -383,17 +383,22 @@ RefinedDisparity refine_disparity(const cv::Mat& left, const cv::Mat& right, int
                                   float edge_x_px, double max_disparity_px, int radius_px,
                                   const RefinementOptions& o, const ReceptiveFieldBank* bank) {
   RefinedDisparity out;
-  const WindowPeak centre = search_window(left, right, x, y, 0, initial_px, max_disparity_px, radius_px, o);
+  const WindowPeak centre = search_window(left, right, x, y, 0, initial_px, max_disparity_px, radius_px, o, true);
   out.status = centre.status;
   out.correlation = centre.correlation;
   out.disparity_px = centre.disparity_px;
+  // Rejecting on the sides needs a centre to compare them with: without one there is no match.
+  if (o.side_windows && o.side_windows_reject && centre.status != RefineStatus::kOk) return out;
   if (o.side_windows) {
     // An edge is the boundary of two half planes; at a depth step they have different
     // disparities. Windows on either side of the edge measure each; where they disagree the edge
     // belongs to the nearer (occluding) side, and the point moves onto that side.
+    // When disagreeing sides reject, a side's disparity is only compared with the centre's (to 1 px),
+    // never kept: the parabola's subpixel part does for that.
     const int off = o.half_width_px + 1;
-    const WindowPeak a = search_window(left, right, x, y, -off, initial_px, max_disparity_px, radius_px, o);
-    const WindowPeak b = search_window(left, right, x, y, +off, initial_px, max_disparity_px, radius_px, o);
+    const bool keep_side = !o.side_windows_reject;
+    const WindowPeak a = search_window(left, right, x, y, -off, initial_px, max_disparity_px, radius_px, o, keep_side);
+    const WindowPeak b = search_window(left, right, x, y, +off, initial_px, max_disparity_px, radius_px, o, keep_side);
     const bool aok = a.status == RefineStatus::kOk, bok = b.status == RefineStatus::kOk;
     const bool agree = (!aok || std::fabs(a.disparity_px - centre.disparity_px) <= 1.0f) &&
                        (!bok || std::fabs(b.disparity_px - centre.disparity_px) <= 1.0f);
