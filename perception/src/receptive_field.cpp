@@ -49,6 +49,15 @@ PhaseOffsetTable::PhaseOffsetTable(const std::vector<double>& odd_profile, const
     phase_.push_back(float(pos_phase[k]));
     magnitude_.push_back(float(pos_mag[k]));
   }
+  if (phase_.size() >= 2) {
+    const std::size_t buckets = 2 * phase_.size();
+    bucket_scale_ = float(double(buckets) / (double(phase_.back()) - double(phase_.front())));
+    bucket_first_.resize(buckets + 1);
+    for (std::size_t b = 0; b <= buckets; ++b) {
+      const float lo = phase_.front() + float(b) / bucket_scale_;
+      bucket_first_[b] = int(std::upper_bound(phase_.begin(), phase_.end(), lo) - phase_.begin());
+    }
+  }
 }
 
 void PhaseOffsetTable::unit_response(double offset_px, double& odd, double& even) const {
@@ -76,8 +85,13 @@ EdgeEstimate PhaseOffsetTable::estimate(float odd, float even) const {
   const float sign = odd >= 0.0f ? 1.0f : -1.0f;
   const float phase = std::atan2(sign * even, std::fabs(odd));
   if (phase < phase_.front() || phase > phase_.back()) return e;
-  const auto it = std::upper_bound(phase_.begin(), phase_.end(), phase);
-  const std::size_t hi = std::min<std::size_t>(std::size_t(it - phase_.begin()), phase_.size() - 1);
+  // The first sample above the phase (std::upper_bound's answer): from its bucket's start, a step
+  // back where the bucket's rounding overshot, then forward.
+  const int last_bucket = int(bucket_first_.size()) - 1;
+  int i = bucket_first_[std::size_t(std::clamp(int((phase - phase_.front()) * bucket_scale_), 0, last_bucket))];
+  while (i > 0 && phase_[std::size_t(i - 1)] > phase) --i;
+  while (i < int(phase_.size()) && phase_[std::size_t(i)] <= phase) ++i;
+  const std::size_t hi = std::min<std::size_t>(std::size_t(i), phase_.size() - 1);
   const std::size_t lo = hi - 1;
   const float t = (phase - phase_[lo]) / (phase_[hi] - phase_[lo]);
   e.offset_px = offset_[lo] + t * (offset_[hi] - offset_[lo]);

@@ -138,5 +138,27 @@ TEST(PhaseOffsetTable, IsOddAndMonotonic) {
   EXPECT_FALSE(t.estimate(0.0f, 0.0f).valid);
 }
 
+// The lookup finds the right pair of samples everywhere: every half sample (the table samples every
+// 1/64 px) from one end of the trusted range to the other, the ends included, for each diameter.
+TEST(PhaseOffsetTable, InvertsEveryIntervalToTheEnds) {
+  for (const int diameter : {7, 11, 21, 31}) {
+    SCOPED_TRACE(diameter);
+    const ReceptiveFieldBank bank(diameter);
+    const auto& t = bank.table();
+    const double end = t.trusted_offset_px();
+    int checked = 0;
+    for (int k = -int(std::lround(end * 128)); k <= int(std::lround(end * 128)); ++k) {
+      const double s = std::clamp(k / 128.0, -end, end);
+      double o, e;
+      t.unit_response(s, o, e);
+      const auto est = t.estimate(float(o), float(e));
+      ASSERT_TRUE(est.valid) << s;
+      ASSERT_NEAR(est.offset_px, s, 2e-3) << s;
+      ++checked;
+    }
+    EXPECT_GT(checked, 256);
+  }
+}
+
 }  // namespace
 }  // namespace sleipnir::perception

@@ -55,6 +55,10 @@ class PhaseOffsetTable {
   std::vector<double> odd_profile_, even_profile_;
   int half_ = 0;
   std::vector<float> phase_, offset_, magnitude_;  // increasing phase, its offset, the unit magnitude there
+  // Where to start looking for a phase: the first sample above each of equal steps of phase, so that
+  // estimate() walks a sample or two instead of bisecting the whole table.
+  std::vector<int> bucket_first_;
+  float bucket_scale_ = 0.0f;  // buckets per radian
   double trusted_px_ = 0.0;
 };
 
