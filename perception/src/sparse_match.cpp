@@ -60,6 +60,11 @@ double window_score(const FeatureMap& from, const FeatureMap& to, int row, int c
   return score;
 }
 
+// The window's scores for all shifts vectorise; a clone for x86-64-v3 (AVX2, FMA) is picked at load
+// time where the processor has it (not under ThreadSanitizer: see dense_stereo.cpp).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
 void search_one_way(const FeatureMap& from, const FeatureMap& to, int dir, const IsolatedStereoOptions& options,
                     std::vector<FieldMatch>& out, int row_begin, int row_end,
                     const std::vector<std::pair<float, float>>* range_px) {
@@ -93,7 +98,7 @@ void search_one_way(const FeatureMap& from, const FeatureMap& to, int dir, const
   // Every shift's window score at once: per shift the terms in the order a one-shift sum adds them
   // (rows, then columns), so each is the same float bit for bit, and the loop over shifts vectorises.
   std::vector<float> scores(std::size_t(h) + 1);
-  const auto score_shifts = [&]<int kDir>(int r, int c, int k_lo, int k_hi) {
+  const auto score_shifts = [&]<int kDir>(int r, int c, int k_lo, int k_hi) __attribute__((always_inline)) {
     float* const out_k = scores.data();
     std::fill(out_k + k_lo, out_k + k_hi + 1, 0.0f);
     for (int dr = -hr; dr <= hr; ++dr) {
