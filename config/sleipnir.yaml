@@ -89,13 +89,6 @@ perception:
       smooth_radius_vertices: 1  # vertices, [0.0, 20.0]: II.E: the disparity along a polyline is the median over 2 r + 1 vertices (0: off)
   fovea:
     enabled: false  # in the loop: fine fields in the fovea, coarse ones elsewhere, both coarser at speed
-    reaction_time_s: 0.3  # s, [0.0, 5.0]: stopping distance: time at speed before braking
-    decel_mps2: 1.5  # m/s^2, [0.1, 10.0]: stopping distance: braking deceleration
-    min_range_m: 3.0  # m, [0.5, 100.0]: the fovea's nearest ground range (at a standstill)
-    depth_m: 12.0  # m, [1.0, 200.0]: the fovea reaches at least this far beyond its near edge
-    look_ahead_s: 3.0  # s, [0.0, 20.0]: ... and at least this much travel at speed beyond it
-    half_width_m: 3.0  # m, [0.5, 50.0]: the fovea's half width across the path
-    height_m: 1.5  # m, [0.0, 10.0]: the fovea covers obstacles up to this height
     fovea_diameter_px: 9  # px, [5.0, 101.0]: receptive field diameter in the fovea
     fovea_spacing_px: 3  # px, [1.0, 101.0]: grid spacing in the fovea
     periphery_diameter_px: 21  # px, [5.0, 101.0]: field diameter outside the fovea
@@ -106,6 +99,13 @@ perception:
     fast_periphery_diameter_px: 31  # px, [5.0, 101.0]: periphery field diameter at speed
     fast_periphery_spacing_px: 19  # px, [1.0, 101.0]: periphery grid spacing at speed
     parallel: false  # fovea and periphery on two threads
+    reaction_time_s: 0.3  # s, [0.0, 5.0]: stopping distance: time at speed before braking
+    decel_mps2: 1.5  # m/s^2, [0.1, 10.0]: stopping distance: braking deceleration
+    min_range_m: 3.0  # m, [0.5, 100.0]: the fovea's nearest ground range (or the stopping distance, if farther)
+    depth_m: 12.0  # m, [1.0, 200.0]: the fovea reaches at least this far beyond its near edge
+    look_ahead_s: 3.0  # s, [0.0, 20.0]: ... and at least this much travel at speed beyond it
+    half_width_m: 3.0  # m, [0.5, 50.0]: the fovea's half width across the path
+    height_m: 1.5  # m, [0.0, 10.0]: the fovea covers obstacles up to this height
   dense_stereo:
     cost: "zncc"  # sad|zncc: window comparison: sad (mean absolute difference) or zncc
     min_disparity_px: 0  # px, [0.0, 1024.0]: smallest disparity searched
@@ -119,6 +119,7 @@ perception:
   dense_detail:
     enabled: false  # dense stereo at 1 / coarse_factor of the resolution everywhere, at the full one in the fovea
     coarse_factor: 2  # [2.0, 4.0]: the coarse pass bins the pair by this (the output's resolution)
+    margin_px: 2.0  # px, [0.0, 64.0]: the fine search reaches this far past the fovea's disparities (full-resolution pixels)
     reaction_time_s: 0.3  # s, [0.0, 5.0]: stopping distance: time at speed before braking
     decel_mps2: 1.5  # m/s^2, [0.1, 10.0]: stopping distance: braking deceleration
     min_range_m: 8.0  # m, [0.5, 100.0]: the fovea's nearest ground range (or the stopping distance, if farther)
@@ -126,7 +127,6 @@ perception:
     look_ahead_s: 3.0  # s, [0.0, 20.0]: ... and at least this much travel at speed beyond it
     half_width_m: 3.0  # m, [0.5, 50.0]: the fovea's half width across the path
     height_m: 1.5  # m, [0.0, 10.0]: the fovea covers obstacles up to this height
-    margin_px: 2.0  # px, [0.0, 64.0]: the fine search reaches this far past the fovea's disparities (full-resolution pixels)
   contour:
     obstacle_height_m: 0.25  # m, [0.02, 3.0]: cutting surface above the ground: points higher than this are obstacles
     overhead_clearance_m: 2.0  # m, [0.1, 20.0]: cutting surface too high to hit: points above it are passed underneath

@@ -18,33 +18,13 @@ const core::ParamTable<DenseDetailOptions>& DenseDetailOptions::params() {
                "dense stereo at 1 / coarse_factor of the resolution everywhere, at the full one in the fovea")
           .add(SLEIPNIR_PARAM(coarse_factor), "", 2, 4,
                "the coarse pass bins the pair by this (the output's resolution)")
-          .add(SLEIPNIR_PARAM(reaction_time_s), "s", 0.0, 5.0, "stopping distance: time at speed before braking")
-          .add(SLEIPNIR_PARAM(decel_mps2), "m/s^2", 0.1, 10.0, "stopping distance: braking deceleration")
-          .add(SLEIPNIR_PARAM(min_range_m), "m", 0.5, 100.0,
-               "the fovea's nearest ground range (or the stopping distance, if farther)")
-          .add(SLEIPNIR_PARAM(depth_m), "m", 1.0, 200.0, "the fovea reaches at least this far beyond its near edge")
-          .add(SLEIPNIR_PARAM(look_ahead_s), "s", 0.0, 20.0, "... and at least this much travel at speed beyond it")
-          .add(SLEIPNIR_PARAM(half_width_m), "m", 0.5, 50.0, "the fovea's half width across the path")
-          .add(SLEIPNIR_PARAM(height_m), "m", 0.0, 10.0, "the fovea covers obstacles up to this height")
+          .include(&O::band)
           .add(SLEIPNIR_PARAM(margin_px), "px", 0.0, 64.0,
                "the fine search reaches this far past the fovea's disparities (full-resolution pixels)");
   return t;
 }
 
 void DenseDetailOptions::validate(const std::string& source) const { params().validate(*this, source); }
-
-FoveaOptions DenseDetailOptions::fovea() const {
-  FoveaOptions f;
-  f.enabled = enabled;
-  f.reaction_time_s = reaction_time_s;
-  f.decel_mps2 = decel_mps2;
-  f.min_range_m = min_range_m;
-  f.depth_m = depth_m;
-  f.look_ahead_s = look_ahead_s;
-  f.half_width_m = half_width_m;
-  f.height_m = height_m;
-  return f;
-}
 
 RectifiedStereo binned_geometry(const RectifiedStereo& g, int factor) {
   RectifiedStereo b = g;

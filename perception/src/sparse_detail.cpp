@@ -10,18 +10,27 @@
 
 namespace sleipnir::perception {
 
+const core::ParamTable<FoveaBand>& FoveaBand::params() {
+  using O = FoveaBand;
+  static const auto t =
+      core::ParamTable<O>()
+          .add(SLEIPNIR_PARAM(reaction_time_s), "s", 0.0, 5.0, "stopping distance: time at speed before braking")
+          .add(SLEIPNIR_PARAM(decel_mps2), "m/s^2", 0.1, 10.0, "stopping distance: braking deceleration")
+          .add(SLEIPNIR_PARAM(min_range_m), "m", 0.5, 100.0,
+               "the fovea's nearest ground range (or the stopping distance, if farther)")
+          .add(SLEIPNIR_PARAM(depth_m), "m", 1.0, 200.0, "the fovea reaches at least this far beyond its near edge")
+          .add(SLEIPNIR_PARAM(look_ahead_s), "s", 0.0, 20.0, "... and at least this much travel at speed beyond it")
+          .add(SLEIPNIR_PARAM(half_width_m), "m", 0.5, 50.0, "the fovea's half width across the path")
+          .add(SLEIPNIR_PARAM(height_m), "m", 0.0, 10.0, "the fovea covers obstacles up to this height");
+  return t;
+}
+
 const core::ParamTable<FoveaOptions>& FoveaOptions::params() {
   using O = FoveaOptions;
   static const auto t =
       core::ParamTable<O>()
           .add(SLEIPNIR_PARAM(enabled), "in the loop: fine fields in the fovea, coarse ones elsewhere, both coarser at speed")
-          .add(SLEIPNIR_PARAM(reaction_time_s), "s", 0.0, 5.0, "stopping distance: time at speed before braking")
-          .add(SLEIPNIR_PARAM(decel_mps2), "m/s^2", 0.1, 10.0, "stopping distance: braking deceleration")
-          .add(SLEIPNIR_PARAM(min_range_m), "m", 0.5, 100.0, "the fovea's nearest ground range (at a standstill)")
-          .add(SLEIPNIR_PARAM(depth_m), "m", 1.0, 200.0, "the fovea reaches at least this far beyond its near edge")
-          .add(SLEIPNIR_PARAM(look_ahead_s), "s", 0.0, 20.0, "... and at least this much travel at speed beyond it")
-          .add(SLEIPNIR_PARAM(half_width_m), "m", 0.5, 50.0, "the fovea's half width across the path")
-          .add(SLEIPNIR_PARAM(height_m), "m", 0.0, 10.0, "the fovea covers obstacles up to this height")
+          .include(&O::band)
           .add(SLEIPNIR_PARAM(fovea_diameter_px), "px", 5, 101, "receptive field diameter in the fovea")
           .add(SLEIPNIR_PARAM(fovea_spacing_px), "px", 1, 101, "grid spacing in the fovea")
           .add(SLEIPNIR_PARAM(periphery_diameter_px), "px", 5, 101, "field diameter outside the fovea")
@@ -35,23 +44,23 @@ const core::ParamTable<FoveaOptions>& FoveaOptions::params() {
   return t;
 }
 
-double stopping_distance_m(double speed_mps, const FoveaOptions& o) {
+double stopping_distance_m(double speed_mps, const FoveaBand& o) {
   const double v = std::max(0.0, speed_mps);
   return v * o.reaction_time_s + v * v / (2.0 * o.decel_mps2);
 }
 
-FoveaRanges fovea_ranges(double speed_mps, const FoveaOptions& o) {
+FoveaRanges fovea_ranges(double speed_mps, const FoveaBand& o) {
   FoveaRanges r;
   r.near_m = std::max(o.min_range_m, stopping_distance_m(speed_mps, o));
   r.far_m = r.near_m + std::max(o.depth_m, std::max(0.0, speed_mps) * o.look_ahead_s);
   return r;
 }
 
-cv::Rect fovea_rect(const RectifiedStereo& g, const CameraMount& mount, double speed_mps, const FoveaOptions& o) {
+cv::Rect fovea_rect(const RectifiedStereo& g, const CameraMount& mount, double speed_mps, const FoveaBand& o) {
   return fovea_view(g, mount, speed_mps, o).rect_px;
 }
 
-FoveaView fovea_view(const RectifiedStereo& g, const CameraMount& mount, double speed_mps, const FoveaOptions& o) {
+FoveaView fovea_view(const RectifiedStereo& g, const CameraMount& mount, double speed_mps, const FoveaBand& o) {
   const FoveaRanges range = fovea_ranges(speed_mps, o);
   // The camera's axes in the body frame (x forward, y left, z up): the optical axis yawed left and
   // pitched down; x right and y down of the image (roll left out).

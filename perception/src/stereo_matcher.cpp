@@ -27,7 +27,7 @@ class DenseMatcher final : public StereoMatcher {
   DenseMatcher(const DenseStereoOptions& o, const DenseDetailOptions& detail) : matcher_(o) {
     if (detail.enabled) {
       detail_ = std::make_unique<DenseDetailStereo>(o, detail);
-      fovea_ = detail.fovea();
+      band_ = detail.band;
     }
   }
   void compute(const cv::Mat& left, const cv::Mat& right, const RectifiedStereo& geometry, StereoOutput& out,
@@ -49,12 +49,12 @@ class DenseMatcher final : public StereoMatcher {
   RectifiedStereo output_geometry(const RectifiedStereo& input) const override {
     return detail_ ? detail_->output_geometry(input) : input;
   }
-  const FoveaOptions* fovea_options() const override { return detail_ ? &fovea_ : nullptr; }
+  const FoveaBand* fovea_band() const override { return detail_ ? &band_ : nullptr; }
 
  private:
   DenseStereoMatcher matcher_;
   std::unique_ptr<DenseDetailStereo> detail_;
-  FoveaOptions fovea_;
+  FoveaBand band_;
 };
 
 // Folsom's sparse non-pixel stereo, rasterised for the range-image consumers; with a fovea from
@@ -78,7 +78,7 @@ class SparseMatcher final : public StereoMatcher {
   }
   StereoMethod method() const override { return StereoMethod::kSparse; }
   int max_disparity_px() const override { return int(std::ceil(uniform_.options().matching.max_disparity_px)); }
-  const FoveaOptions* fovea_options() const override { return variable_ ? &fovea_ : nullptr; }
+  const FoveaBand* fovea_band() const override { return variable_ ? &fovea_.band : nullptr; }
 
  private:
   SparseStereo uniform_;
@@ -187,9 +187,9 @@ StereoContext stereo_context(const StereoMatcher& matcher, const RectifiedStereo
                              const CameraMount& mount, double speed_mps) {
   StereoContext c;
   c.speed_mps = speed_mps;
-  const FoveaOptions* options = matcher.fovea_options();
-  if (!options) return c;
-  const FoveaView v = fovea_view(is_transposed ? transposed(geometry) : geometry, mount, speed_mps, *options);
+  const FoveaBand* band = matcher.fovea_band();
+  if (!band) return c;
+  const FoveaView v = fovea_view(is_transposed ? transposed(geometry) : geometry, mount, speed_mps, *band);
   const cv::Rect& r = v.rect_px;
   c.fovea_px = is_transposed ? cv::Rect(r.y, r.x, r.height, r.width) : r;
   c.fovea_min_depth_m = v.min_depth_m;

@@ -127,7 +127,7 @@ TEST(StereoFrontEnd, TheDenseDetailGivesAFoveaAndHalfScaleOutput) {
   perception::StereoOptions o;
   o.dense.num_disparities = 32;
   o.dense_detail.enabled = true;
-  o.dense_detail.min_range_m = 4.0;
+  o.dense_detail.band.min_range_m = 4.0;
   CameraRig transposed = rig(240, 320, true);  // a 320 x 240 upright camera, its pair stored transposed
   transposed.mount.height_m = 1.5;
   transposed.mount.pitch_rad = 0.2;

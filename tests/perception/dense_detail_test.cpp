@@ -173,14 +173,14 @@ TEST(DenseDetail, ThroughTheMatcherInterface) {
   const auto m = StereoMatcher::create(StereoMethod::kDense, o);
   const RectifiedStereo g = rig(320, 240);
   EXPECT_EQ(m->output_geometry(g), binned_geometry(g, 2));
-  ASSERT_NE(m->fovea_options(), nullptr);
+  ASSERT_NE(m->fovea_band(), nullptr);
   CameraMount mount;
   mount.height_m = 1.5;
   mount.pitch_rad = 0.15;
   const StereoContext c = stereo_context(*m, g, false, mount, 0.0);
   ASSERT_FALSE(c.fovea_px.empty());
-  EXPECT_GT(c.fovea_min_depth_m, 0.9 * o.dense_detail.min_range_m);
-  EXPECT_LT(c.fovea_max_depth_m, 1.1 * (o.dense_detail.min_range_m + o.dense_detail.depth_m));
+  EXPECT_GT(c.fovea_min_depth_m, 0.9 * o.dense_detail.band.min_range_m);
+  EXPECT_LT(c.fovea_max_depth_m, 1.1 * (o.dense_detail.band.min_range_m + o.dense_detail.band.depth_m));
   // Transposed (the mirror box's pair): the same fovea, transposed.
   const StereoContext t = stereo_context(*m, transposed(g), true, mount, 0.0);
   EXPECT_EQ(t.fovea_px, cv::Rect(c.fovea_px.y, c.fovea_px.x, c.fovea_px.height, c.fovea_px.width));
@@ -201,7 +201,7 @@ TEST(DenseDetail, ThroughTheMatcherInterface) {
   o.dense_detail.enabled = false;
   const auto plain = StereoMatcher::create(StereoMethod::kDense, o);
   EXPECT_EQ(plain->output_geometry(g), g);
-  EXPECT_EQ(plain->fovea_options(), nullptr);
+  EXPECT_EQ(plain->fovea_band(), nullptr);
   EXPECT_TRUE(stereo_context(*plain, g, false, mount, 0.0).fovea_px.empty());
 }
 
@@ -210,7 +210,7 @@ TEST(DenseDetail, RefusesBadOptions) {
   o.coarse_factor = 1;
   EXPECT_THROW(DenseDetailStereo({}, o), core::InputError);
   o.coarse_factor = 2;
-  o.min_range_m = -1.0;
+  o.band.min_range_m = -1.0;
   try {
     DenseDetailStereo({}, o);
     FAIL() << "a negative range";

@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "sleipnir/core/error.hpp"
+#include "sleipnir/perception/dense_detail.hpp"
+
 namespace sleipnir::perception {
 namespace {
 
@@ -68,7 +71,7 @@ TEST(VariableDetail, SerialAndParallelAgree) {
 }
 
 TEST(Fovea, StoppingDistanceIsReactionThenBraking) {
-  FoveaOptions o;
+  FoveaBand o;
   o.reaction_time_s = 0.5;
   o.decel_mps2 = 2.0;
   EXPECT_DOUBLE_EQ(stopping_distance_m(0.0, o), 0.0);
@@ -91,7 +94,7 @@ TEST(Fovea, MovesOutAndShrinksInTheImageWithSpeed) {
   g.cy_px = 256.0;
   g.baseline_m = 0.3;
   CameraMount mount;  // 1.5 m up, 0.15 rad down
-  FoveaOptions o;
+  const FoveaBand o;
   const cv::Rect still = fovea_rect(g, mount, 0.0, o);
   const cv::Rect fast = fovea_rect(g, mount, 8.0, o);
   ASSERT_FALSE(still.empty());
@@ -112,6 +115,38 @@ TEST(Fovea, RefusesBadOptions) {
   FoveaOptions o;
   o.fovea_spacing_px = 0;
   EXPECT_ANY_THROW(VariableDetailStereo(SparseStereoOptions::accurate(), o));
+  o = {};
+  o.band.decel_mps2 = 0.0;  // the band's rows are the table's own
+  try {
+    VariableDetailStereo(SparseStereoOptions::accurate(), o);
+    FAIL() << "no braking";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("decel_mps2"), std::string::npos) << e.what();
+  }
+}
+
+// The band's keys sit at each detail section's own level, with each owner's defaults.
+TEST(Fovea, BandKeysAreFlatInBothDetailSections) {
+  const auto cfg = core::ConfigFile::parse(
+      "perception:\n  fovea:\n    depth_m: 20\n    fovea_spacing_px: 4\n"
+      "  dense_detail:\n    min_range_m: 6\n    margin_px: 3\n",
+      "detail.yaml");
+  const auto sparse = cfg.section<FoveaOptions>("perception.fovea");
+  EXPECT_DOUBLE_EQ(sparse.band.depth_m, 20.0);
+  EXPECT_DOUBLE_EQ(sparse.band.min_range_m, FoveaBand{}.min_range_m);
+  EXPECT_EQ(sparse.fovea_spacing_px, 4);
+  const auto dense = cfg.section<DenseDetailOptions>("perception.dense_detail");
+  EXPECT_DOUBLE_EQ(dense.band.min_range_m, 6.0);
+  EXPECT_DOUBLE_EQ(dense.band.depth_m, 27.0) << "the dense detail's own default";
+  EXPECT_DOUBLE_EQ(dense.margin_px, 3.0);
+  EXPECT_EQ(FoveaOptions::params().to_json(sparse)["depth_m"], 20.0) << "written back flat";
+  try {
+    core::ConfigFile::parse("perception:\n  dense_detail:\n    band:\n      depth_m: 3\n", "detail.yaml")
+        .section<DenseDetailOptions>("perception.dense_detail");
+    FAIL() << "'band' is no key of the file";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("perception.dense_detail.band"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -33,21 +33,15 @@ namespace sleipnir::perception {
 
 struct DenseDetailOptions {
   bool enabled = false;
-  int coarse_factor = 2;         // the coarse pass at 1 / factor of the pair's resolution
-  double reaction_time_s = 0.3;  // the fovea's near edge: the stopping distance ...
-  double decel_mps2 = 1.5;
-  double min_range_m = 8.0;  // ... or this ground range, whichever is farther
-  double depth_m = 27.0;     // the fovea reaches at least this far beyond its near edge
-  double look_ahead_s = 3.0; // ... and at least this much travel at speed beyond it
-  double half_width_m = 3.0;
-  double height_m = 1.5;
+  int coarse_factor = 2;  // the coarse pass at 1 / factor of the pair's resolution
+  // The fovea, farther out than the sparse matcher's: the coarse pass's ranges are good to about
+  // 8 m, and 27 m beyond that is where a can is still a few fine pixels wide.
+  FoveaBand band{.min_range_m = 8.0, .depth_m = 27.0};
   double margin_px = 2.0;  // the fine search reaches this far (fine pixels) past the band's disparities
 
   static const core::ParamTable<DenseDetailOptions>& params();
   /// Throws core::InputError naming `source` for inconsistent values.
   void validate(const std::string& source = "perception.dense_detail") const;
-  /// The fovea these options describe, as sparse_detail.hpp's functions take it.
-  FoveaOptions fovea() const;
 };
 
 /// The geometry of a pair binned by `factor` (whole blocks of factor x factor pixels; a last

@@ -19,8 +19,11 @@
 
 namespace sleipnir::perception {
 
-struct FoveaOptions {
-  bool enabled = false;
+/// Where the fovea lies: the ground band ahead from the stopping distance (at least min_range_m)
+/// out to depth_m or look_ahead_s of travel beyond it, half_width_m either side of the path, up to
+/// height_m. The sparse matcher's detail (FoveaOptions) and the dense one's (dense_detail.hpp) each
+/// own one; their tables include its rows at their own level, so the YAML keys stay flat.
+struct FoveaBand {
   double reaction_time_s = 0.3;
   double decel_mps2 = 1.5;
   double min_range_m = 3.0;
@@ -28,6 +31,13 @@ struct FoveaOptions {
   double look_ahead_s = 3.0;
   double half_width_m = 3.0;
   double height_m = 1.5;
+
+  static const core::ParamTable<FoveaBand>& params();
+};
+
+struct FoveaOptions {
+  bool enabled = false;
+  FoveaBand band;
   int fovea_diameter_px = 9;
   int fovea_spacing_px = 3;
   int periphery_diameter_px = 21;
@@ -43,21 +53,21 @@ struct FoveaOptions {
 };
 
 /// Distance to stop from `speed_mps`: the reaction time at speed, then braking at decel_mps2.
-double stopping_distance_m(double speed_mps, const FoveaOptions& options);
+double stopping_distance_m(double speed_mps, const FoveaBand& band);
 
 /// The ground ranges ahead the fovea covers at this speed: from the stopping distance (at least
 /// min_range_m) to depth_m or look_ahead_s of travel beyond it, whichever is farther.
 struct FoveaRanges {
   double near_m = 0.0, far_m = 0.0;
 };
-FoveaRanges fovea_ranges(double speed_mps, const FoveaOptions& options);
+FoveaRanges fovea_ranges(double speed_mps, const FoveaBand& band);
 
 /// The fovea in pixels of the upright reference view: the bounding box of the ground band
 /// [near, far] x [-half_width, +half_width] and of that band raised by height_m, projected through
 /// the camera `geometry` at `mount` (pitch down, height above the ground), clipped to the image.
 /// Empty when the band lies outside the view.
 cv::Rect fovea_rect(const RectifiedStereo& geometry, const CameraMount& mount, double speed_mps,
-                    const FoveaOptions& options);
+                    const FoveaBand& band);
 /// fovea_rect's box with the nearest and farthest depth (along the optical axis, m) of the band's
 /// corners, which bound the depth of every point of the band (the dense matcher's fine search).
 struct FoveaView {
@@ -65,7 +75,7 @@ struct FoveaView {
   double min_depth_m = 0.0, max_depth_m = 0.0;
 };
 FoveaView fovea_view(const RectifiedStereo& geometry, const CameraMount& mount, double speed_mps,
-                     const FoveaOptions& options);
+                     const FoveaBand& band);
 
 /// Sparse stereo with detail that varies across the image and with the vehicle's speed.
 class VariableDetailStereo {

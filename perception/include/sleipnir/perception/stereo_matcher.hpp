@@ -73,8 +73,8 @@ class StereoMatcher {
   /// except for dense stereo with detail (dense_detail.hpp), whose output is at its coarse resolution.
   virtual RectifiedStereo output_geometry(const RectifiedStereo& input) const { return input; }
   /// Whether compute() uses a fovea from the context (the sparse matcher's or the dense detail's),
-  /// and its options.
-  virtual const FoveaOptions* fovea_options() const { return nullptr; }
+  /// and where it lies.
+  virtual const FoveaBand* fovea_band() const { return nullptr; }
   /// The largest disparity searched, px (the image must be wider).
   virtual int max_disparity_px() const = 0;
 
@@ -87,7 +87,7 @@ class StereoMatcher {
 
 /// The context of a pair of `geometry` (the pair as it arrives; `transposed` for the mirror box,
 /// whose fovea is found in the upright view) from a camera at `mount`, the vehicle at `speed_mps`:
-/// the fovea and its depths when `matcher` takes one (fovea_options()), else the speed alone.
+/// the fovea and its depths when `matcher` takes one (fovea_band()), else the speed alone.
 StereoContext stereo_context(const StereoMatcher& matcher, const RectifiedStereo& geometry, bool transposed,
                              const CameraMount& mount, double speed_mps);
 
