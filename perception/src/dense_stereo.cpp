@@ -12,6 +12,7 @@
 
 #include "sleipnir/core/check.hpp"
 #include "sleipnir/core/error.hpp"
+#include "simd_clones.hpp"
 
 // The kernels pass the compiler's vector types between internal, inlined functions; the ABI note GCC
 // gives for such arguments without AVX concerns calls across translation units, which never happen.
@@ -89,15 +90,9 @@ struct Search {
 // The vectorised kernels, written with the compiler's vector types (GCC and Clang vector
 // extensions, kVec floats): each loops over a pixel's disparities, consecutive in memory, kVec at a
 // time (8 floats: one AVX2 register). A clone for x86-64-v3 (AVX2 and FMA) is picked at load time
-// where the processor has it; elsewhere the same code runs on SSE2, two instructions per vector.
-// Every helper is forced inline, so that it is compiled for the clone that calls it. Not under
-// ThreadSanitizer: the clones' ifunc resolver runs while the dynamic loader relocates, before the
-// TSan runtime is up, and its instrumented code crashes the program there.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
-#define SLEIPNIR_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define SLEIPNIR_SIMD_CLONES
-#endif
+// where the processor has it (simd_clones.hpp); elsewhere the same code runs on SSE2, two
+// instructions per vector. Every helper is forced inline, so that it is compiled for the clone that
+// calls it.
 #define SLEIPNIR_KERNEL inline __attribute__((always_inline))
 #ifndef SLEIPNIR_DENSE_VEC
 #define SLEIPNIR_DENSE_VEC 8

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <tuple>
 
+#include "simd_clones.hpp"
+
 namespace sleipnir::perception {
 
 namespace {
@@ -60,11 +62,8 @@ double window_score(const FeatureMap& from, const FeatureMap& to, int row, int c
   return score;
 }
 
-// The window's scores for all shifts vectorise; a clone for x86-64-v3 (AVX2, FMA) is picked at load
-// time where the processor has it (not under ThreadSanitizer: see dense_stereo.cpp).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
-__attribute__((target_clones("arch=x86-64-v3", "default")))
-#endif
+// The window's scores for all shifts vectorise; an AVX2 clone where the processor has one.
+SLEIPNIR_SIMD_CLONES
 void search_one_way(const FeatureMap& from, const FeatureMap& to, int dir, const IsolatedStereoOptions& options,
                     std::vector<FieldMatch>& out, int row_begin, int row_end,
                     const std::vector<std::pair<float, float>>* range_px) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "simd_clones.hpp"
+
 namespace sleipnir::perception {
 
 const core::ParamTable<RefinementOptions>& RefinementOptions::params() {
@@ -113,16 +115,9 @@ void window_correlations(const cv::Mat& a, int ax, const cv::Mat& b, int bx_firs
   }
 }
 
-// The curve's loops run over the windows of b side by side; they vectorise, and a clone for
-// x86-64-v3 (AVX2, FMA) is picked at load time where the processor has it (as in dense_stereo.cpp,
-// and not under ThreadSanitizer, whose runtime is not up when the clone's resolver runs).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
-#define SLEIPNIR_CURVE_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define SLEIPNIR_CURVE_CLONES
-#endif
-
-SLEIPNIR_CURVE_CLONES
+// The curve's loops run over the windows of b side by side; they vectorise, with an AVX2 clone
+// where the processor has one.
+SLEIPNIR_SIMD_CLONES
 void correlation_curve(const cv::Mat& a, int ax, const cv::Mat& b, int y, int hw, int hh, int d_first, int d_last,
                        int step, float* out) {
   const int w = 2 * hw + 1, n = w * (2 * hh + 1);
